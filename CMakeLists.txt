@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.20)
+project(talus VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(TALUS_BUILD_TESTS "Build the test suite" ON)
+option(TALUS_BUILD_BENCH "Build the benchmarks" ON)
+option(TALUS_NATIVE "Optimise for the build machine's CPU (-march=native)" OFF)
+
+find_package(OpenMP REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+
+# Bitwise reproducibility across thread counts and builds: no fused multiply-add contraction,
+# no fast-math reassociation.
+set(TALUS_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+set(TALUS_FP -ffp-contract=off -fno-fast-math)
+if(TALUS_NATIVE)
+  list(APPEND TALUS_FP -march=native)
+endif()
+
+configure_file(src/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/talus/version.hpp @ONLY)
+
+add_library(talus_lib STATIC
+  src/core/error.cpp
+  src/contact/material.cpp
+  src/particles/particles.cpp
+  src/neighbor/neighbor_list.cpp
+  src/engine/simulation.cpp
+  src/engine/runner.cpp
+  src/scenario/schema.cpp
+  src/scenario/scenario.cpp
+  src/scenario/build.cpp
+  src/scenario/timestep.cpp
+  src/io/atomic_file.cpp
+  src/io/vtk.cpp
+  src/io/json.cpp
+  src/io/particle_csv.cpp
+)
+set_target_properties(talus_lib PROPERTIES OUTPUT_NAME talus)
+target_include_directories(talus_lib PUBLIC include src ${CMAKE_BINARY_DIR}/generated)
+target_compile_options(talus_lib PUBLIC ${TALUS_FP} PRIVATE ${TALUS_WARNINGS})
+target_link_libraries(talus_lib PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus fmt::fmt)
+
+add_executable(talus apps/talus/main.cpp)
+target_link_libraries(talus PRIVATE talus_lib CLI11::CLI11)
+target_compile_options(talus PRIVATE ${TALUS_WARNINGS})
+
+if(TALUS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TALUS_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,36 @@
+// The `talus` command: a thin layer over the library.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+
+#include "core/error.hpp"
+#include "scenario/schema.hpp"
+#include "talus/talus.hpp"
+#include "talus/version.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"talus — discrete element simulation of rock avalanches"};
+  app.set_version_flag("--version", std::string(talus::kVersion));
+  app.require_subcommand(1);
+
+  talus::RunOptions opt;
+  auto* run = app.add_subcommand("run", "Run a scenario");
+  run->add_option("scenario", opt.scenario_path, "Scenario file (TOML)")->required();
+  run->add_option("--out,-o", opt.out_dir, "Output folder")->required();
+  run->add_option("--set", opt.overrides, "Override a scenario key: dotted.key=value (repeatable)");
+  run->add_option("--threads,-j", opt.threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  run->add_flag("--quiet,-q", opt.quiet, "No log or progress on the terminal");
+
+  auto* keys = app.add_subcommand("keys", "Print every scenario key as Markdown (docs/scenario.md)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : talus::kExitInputError;
+  }
+  if (*keys) {
+    std::fputs(talus::schema_markdown().c_str(), stdout);
+    return 0;
+  }
+  return talus::run_scenario(opt);
+}

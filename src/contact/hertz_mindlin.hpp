@@ -1,0 +1,56 @@
+#pragma once
+// Hertz normal force with Tsuji-type viscous damping and a Mindlin tangential spring with
+// Coulomb limit, exactly as LIGGGHTS' `pair gran model hertz tangential history` (see
+// shared/VERIFICATION.md). The total normal force is NOT clamped at zero (LIGGGHTS' default,
+// limitForce off): with that choice a binary collision rebounds with the input restitution at
+// every impact speed, which the tests check.
+#include <algorithm>
+#include <cmath>
+
+#include "contact/contact_law.hpp"
+
+namespace talus {
+
+struct HertzMindlin {
+  struct Pair {
+    double e_eff_pa, g_eff_pa, damping_factor, friction, rolling_friction;
+  };
+  static constexpr const char* name() { return "hertz_mindlin"; }
+  static Pair make_pair(const MaterialPair& m) {
+    return {m.e_eff_pa, m.g_eff_pa, m.damping_factor, m.friction, m.rolling_friction};
+  }
+
+  ContactResult evaluate(const ContactGeometry& g, const ContactKinematics& k, const Pair& p,
+                         TangentialHistory& h, double dt) const {
+    const Vec3& n = g.normal;
+    const double sqrt_rd = std::sqrt(g.r_eff_m * g.overlap_m);
+    const double s_n = 2.0 * p.e_eff_pa * sqrt_rd;
+    const double s_t = 8.0 * p.g_eff_pa * sqrt_rd;
+    const double k_n = (2.0 / 3.0) * s_n;  // 4/3 E* sqrt(R* δ)
+    const double gamma_n = p.damping_factor * std::sqrt(s_n * g.m_eff_kg);
+    const double gamma_t = p.damping_factor * std::sqrt(s_t * g.m_eff_kg);
+
+    const double vn = dot(k.v_rel, n);  // > 0 separating
+    const double fn_elastic = k_n * g.overlap_m;
+    const double fn = fn_elastic - gamma_n * vn;
+    const Vec3 vt = k.v_rel - vn * n;
+
+    advance_tangential_history(h, n, vt, dt);
+    Vec3 ft = h * (-s_t);
+    const double ft_spring2 = norm2(ft);
+    const double ft_limit = p.friction * std::fabs(fn);
+    if (ft_spring2 > ft_limit * ft_limit) {
+      // Sliding: the spring is rescaled to the Coulomb limit and damping does no work.
+      const double ratio = ft_limit / std::sqrt(ft_spring2);
+      ft *= ratio;
+      h *= ratio;
+    } else {
+      ft -= gamma_t * vt;
+    }
+    return {fn * n + ft, rolling_resistance_cdt(p.rolling_friction, fn_elastic, g, k.w_rel)};
+  }
+};
+
+static_assert(ContactLaw<HertzMindlin>);
+
+}  // namespace talus

@@ -1,0 +1,32 @@
+#pragma once
+// The three error channels (STYLE.md): input errors (exit code 2, collected and reported
+// together), run-time physics faults (exit code 3, with step/particle/advice), and programmer
+// errors (assertions).
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace talus {
+
+/// Everything wrong with a user's input, each message already formatted as
+/// "file:line: key = value — what is allowed".
+class InputError : public std::runtime_error {
+ public:
+  explicit InputError(std::vector<std::string> messages);
+  explicit InputError(const std::string& message) : InputError(std::vector<std::string>{message}) {}
+  const std::vector<std::string>& messages() const { return messages_; }
+
+ private:
+  std::vector<std::string> messages_;
+};
+
+/// The simulation became unphysical (NaN, overlap deeper than the time step can resolve).
+class PhysicsFault : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+inline constexpr int kExitInputError = 2;
+inline constexpr int kExitPhysicsFault = 3;
+
+}  // namespace talus

@@ -1,0 +1,182 @@
+#include "engine/runner.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "io/atomic_file.hpp"
+#include "io/json.hpp"
+#include "io/vtk.hpp"
+#include "scenario/build.hpp"
+#include "talus/version.hpp"
+
+namespace talus {
+namespace {
+
+double peak_rss_mib() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;
+}
+
+class Log {
+ public:
+  explicit Log(bool echo) : echo_(echo) {}
+  void line(const std::string& s) {
+    text_ += s + "\n";
+    if (echo_) std::fprintf(stderr, "%s\n", s.c_str());
+  }
+  const std::string& text() const { return text_; }
+
+ private:
+  bool echo_;
+  std::string text_;
+};
+
+}  // namespace
+
+int run_scenario(const RunOptions& opt) {
+  namespace fs = std::filesystem;
+  using clock = std::chrono::steady_clock;
+  if (opt.threads > 0) omp_set_num_threads(opt.threads);
+  const bool tty = isatty(STDERR_FILENO) && !opt.quiet;
+
+  Scenario sc;
+  BuiltRun built;
+  try {
+    sc = load_scenario_file(opt.scenario_path, opt.overrides);
+    built = build_simulation(sc);
+  } catch (const InputError& e) {
+    for (const auto& m : e.messages()) std::fprintf(stderr, "%s\n", m.c_str());
+    std::fprintf(stderr, "talus: %zu problem(s) in %s; nothing was run or written.\n",
+                 e.messages().size(), opt.scenario_path.c_str());
+    return kExitInputError;
+  }
+  Simulation& sim = *built.sim;
+
+  std::error_code ec;
+  fs::create_directories(opt.out_dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "error: cannot create output folder %s: %s\n", opt.out_dir.c_str(),
+                 ec.message().c_str());
+    return kExitInputError;
+  }
+  const fs::path out(opt.out_dir);
+  {
+    std::ostringstream os;
+    os << "# Fully resolved scenario: " << opt.scenario_path << " with overrides and defaults\n";
+    for (const auto& o : opt.overrides) os << "# --set " << o << "\n";
+    os << sc.resolved << "\n";
+    write_file_atomic((out / "scenario.toml").string(), os.str());
+  }
+
+  Log log(!opt.quiet);
+  const int threads = omp_get_max_threads();
+  log.line(fmt::format("talus {} run {} -> {} ({} thread{})", kVersion, opt.scenario_path,
+                       opt.out_dir, threads, threads == 1 ? "" : "s"));
+  for (const auto& o : opt.overrides) log.line("  --set " + o);
+  log.line(fmt::format("particles {}, walls {}, contact model {}, skin {:.3g} m",
+                       sim.particles().size(), sim.walls().size(), sim.contact_model_name(),
+                       sim.config().skin_m));
+  log.line("timestep: " + built.timestep.summary());
+  for (const auto& w : built.warnings) log.line(w);
+
+  const double dt = sc.dt_s;
+  const auto total_steps = static_cast<std::uint64_t>(std::llround(sc.end_time_s / dt));
+  const auto frame_steps =
+      std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(sc.output_interval_s / dt)));
+  std::vector<PvdEntry> frames, wall_frames;
+  auto write_frame = [&]() {
+    if (!sc.write_vtk) return;
+    const std::string name = fmt::format("particles_{:06d}.vtp", frames.size());
+    write_file_atomic((out / name).string(), vtp_particles(sim));
+    frames.push_back({sim.time_s(), name});
+    write_file_atomic((out / "particles.pvd").string(), pvd_collection(frames));
+    const std::string wname = fmt::format("walls_{:06d}.vtp", wall_frames.size());
+    write_file_atomic((out / wname).string(), vtp_walls(sim.walls()));
+    wall_frames.push_back({sim.time_s(), wname});
+    write_file_atomic((out / "walls.pvd").string(), pvd_collection(wall_frames));
+  };
+
+  std::string end_reason = "end_time";
+  int rc = 0;
+  const auto t0 = clock::now();
+  auto last_progress = t0;
+  const double mass0 = sim.total_mass_kg();
+  try {
+    sim.step(0);  // initial forces, so frame 0 shows contact counts
+    write_frame();
+    while (sim.steps() < total_steps) {
+      const std::uint64_t chunk = std::min(frame_steps - sim.steps() % frame_steps, total_steps - sim.steps());
+      // Step in slices so the progress line stays live on long frames.
+      std::uint64_t done = 0;
+      while (done < chunk) {
+        const std::uint64_t n = std::min<std::uint64_t>(chunk - done, 200);
+        sim.step(n);
+        done += n;
+        const auto now = clock::now();
+        if (tty && now - last_progress > std::chrono::milliseconds(500)) {
+          last_progress = now;
+          const double el = std::chrono::duration<double>(now - t0).count();
+          const double sps = static_cast<double>(sim.steps()) / el;
+          const double eta = static_cast<double>(total_steps - sim.steps()) / std::max(sps, 1e-9);
+          std::fprintf(stderr, "\r  t = %.4f / %.4f s   %.0f steps/s   ETA %.0f s   KE %.3e J   ",
+                       sim.time_s(), static_cast<double>(total_steps) * dt, sps, eta,
+                       sim.kinetic_energy().total());
+        }
+      }
+      if (sim.steps() % frame_steps == 0 || sim.steps() == total_steps) write_frame();
+    }
+  } catch (const PhysicsFault& f) {
+    if (tty) std::fprintf(stderr, "\n");
+    log.line(std::string("error: physics fault: ") + f.what());
+    end_reason = "physics_fault";
+    rc = kExitPhysicsFault;
+  }
+  if (tty) std::fprintf(stderr, "\n");
+  const double wall = std::chrono::duration<double>(clock::now() - t0).count();
+  const std::size_t n = sim.particles().size();
+  const auto ke = sim.kinetic_energy();
+  JsonObject j;
+  j.add("talus_version", kVersion);
+  j.add("scenario", opt.scenario_path);
+  j.add("end_reason", end_reason);
+  j.add("n_particles", static_cast<std::uint64_t>(n));
+  j.add("n_spheres", static_cast<std::uint64_t>(n));
+  j.add("steps", sim.steps());
+  j.add("dt_s", dt);
+  j.add("sim_time_s", sim.time_s());
+  j.add("wall_time_s", wall);
+  j.add("threads", static_cast<std::int64_t>(threads));
+  j.add("sphere_steps_per_s", wall > 0 ? static_cast<double>(n) * static_cast<double>(sim.steps()) / wall : 0.0);
+  j.add("kinetic_energy_j", ke.total());
+  j.add("translational_kinetic_energy_j", ke.translational_j);
+  j.add("rotational_kinetic_energy_j", ke.rotational_j);
+  j.add("initial_mass_kg", mass0);
+  j.add("total_mass_kg", sim.total_mass_kg());
+  j.add("lost_mass_kg", sim.lost_mass_kg());
+  j.add("lost_particles", sim.lost_count());
+  j.add("touching_contacts", static_cast<std::uint64_t>(sim.touching_contacts()));
+  j.add("neighbor_builds", sim.neighbors().builds);
+  j.add("rayleigh_time_s", built.timestep.rayleigh_s);
+  j.add("hertz_time_s", built.timestep.hertz_s);
+  j.add("peak_memory_mib", peak_rss_mib());
+  j.add("state_hash", fmt::format("{:016x}", sim.state_hash()));
+  write_file_atomic((out / "summary.json").string(), j.str());
+  log.line(fmt::format("{}: {} steps, t = {:.6g} s in {:.2f} s wall ({:.3g} sphere-steps/s), KE {:.4g} J, "
+                       "lost {:.4g} kg", end_reason, sim.steps(), sim.time_s(), wall,
+                       wall > 0 ? static_cast<double>(n) * static_cast<double>(sim.steps()) / wall : 0.0,
+                       ke.total(), sim.lost_mass_kg()));
+  write_file_atomic((out / "run.log").string(), log.text());
+  return rc;
+}
+
+}  // namespace talus

@@ -1,0 +1,20 @@
+#pragma once
+// `talus run`: load, validate, build, then step with snapshots, progress and a log, and write
+// the summary. Nothing is created in the output folder until the input has been accepted.
+#include <string>
+#include <vector>
+
+namespace talus {
+
+struct RunOptions {
+  std::string scenario_path;
+  std::string out_dir;
+  std::vector<std::string> overrides;
+  int threads = 0;  ///< 0 = OpenMP's default
+  bool quiet = false;
+};
+
+/// Returns the process exit code (0, kExitInputError, kExitPhysicsFault).
+int run_scenario(const RunOptions& opt);
+
+}  // namespace talus

@@ -1,0 +1,95 @@
+#pragma once
+// The time-stepping engine: owns particles, walls, materials, the contact law and the contact
+// lists, and advances them. One step, in order (ARCHITECTURE.md): half kick + drift; wall
+// events; neighbour check (remove particles that left the domain, rebuild, re-sort); contact
+// forces into per-contact slots; per-particle gather in a fixed order; half kick.
+#include <cstdint>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "contact/model.hpp"
+#include "geometry/wall.hpp"
+#include "neighbor/neighbor_list.hpp"
+#include "particles/particles.hpp"
+
+namespace talus {
+
+struct SimulationConfig {
+  double dt_s = 1e-5;
+  Vec3 gravity_mps2{0.0, 0.0, -9.81};
+  Vec3 domain_min_m{-1e3, -1e3, -1e3};
+  Vec3 domain_max_m{1e3, 1e3, 1e3};
+  double skin_m = 1e-3;
+  /// δ / r of the smaller partner beyond which the run stops: the step is too large (or the
+  /// material too soft) for the impact speeds and Hertz theory no longer applies.
+  double max_overlap_ratio = 0.25;
+};
+
+struct EnergyReport {
+  double translational_j = 0.0, rotational_j = 0.0;
+  double total() const { return translational_j + rotational_j; }
+};
+
+class Simulation {
+ public:
+  Simulation(SimulationConfig cfg, MaterialTable materials, ContactModel model,
+             std::vector<Wall> walls, Particles particles);
+
+  /// Advance n steps. Throws PhysicsFault when the state becomes unphysical.
+  void step(std::uint64_t n = 1);
+
+  double time_s() const { return time_s_; }
+  std::uint64_t steps() const { return steps_; }
+  const SimulationConfig& config() const { return cfg_; }
+  const Particles& particles() const { return p_; }
+  Particles& particles() { return p_; }
+  const std::vector<Wall>& walls() const { return walls_; }
+  const MaterialTable& materials() const { return materials_; }
+  const NeighborList& neighbors() const { return nl_; }
+
+  EnergyReport kinetic_energy() const;
+  Vec3 linear_momentum() const;
+  double total_mass_kg() const;
+  double lost_mass_kg() const { return lost_mass_kg_; }
+  std::uint64_t lost_count() const { return lost_count_; }
+  /// Touching contacts per particle (particle and wall partners), by current index.
+  std::vector<std::uint32_t> contact_counts() const;
+  std::size_t touching_contacts() const;
+  /// Hash of time and every particle's position, velocity and spin in tag order.
+  std::uint64_t state_hash() const;
+  std::string contact_model_name() const;
+
+  /// Potential energy of gravity, relative to the origin.
+  double potential_energy_j() const;
+
+ private:
+  template <class Law>
+  struct LawState {
+    Law law;
+    std::vector<typename Law::Pair> pairs;  // n_materials², row-major
+  };
+  using LawVariant = std::variant<LawState<HertzMindlin>, LawState<LinearSpringDashpot>>;
+
+  void rebuild();
+  void compute_forces();
+  template <class Law>
+  double contact_forces(const LawState<Law>& s);
+  void gather_forces();
+  [[noreturn]] void fault_overlap(double ratio) const;
+  [[noreturn]] void fault_nonfinite() const;
+
+  SimulationConfig cfg_;
+  MaterialTable materials_;
+  LawVariant law_;
+  std::vector<Wall> walls_;
+  Particles p_;
+  NeighborList nl_;
+  double time_s_ = 0.0;
+  std::uint64_t steps_ = 0;
+  bool forces_valid_ = false;
+  double lost_mass_kg_ = 0.0;
+  std::uint64_t lost_count_ = 0;
+};
+
+}  // namespace talus

@@ -1,0 +1,110 @@
+#include "io/vtk.hpp"
+
+#include <fmt/format.h>
+
+#include <cstdint>
+#include <cstring>
+
+namespace talus {
+namespace {
+
+// Collects DataArray headers and their raw bytes for the appended section.
+class Appended {
+ public:
+  template <class T>
+  std::string array(const char* type, const char* name, int ncomp, const std::vector<T>& data) {
+    const std::string h = fmt::format(
+        R"(<DataArray type="{}" Name="{}" NumberOfComponents="{}" format="appended" offset="{}"/>)",
+        type, name, ncomp, blob_.size());
+    const std::uint64_t nbytes = data.size() * sizeof(T);
+    put(&nbytes, sizeof nbytes);
+    put(data.data(), nbytes);
+    return h + "\n";
+  }
+  const std::string& blob() const { return blob_; }
+
+ private:
+  void put(const void* p, std::size_t n) { blob_.append(static_cast<const char*>(p), n); }
+  std::string blob_;
+};
+
+std::vector<double> flat(const std::vector<Vec3>& v) {
+  std::vector<double> o(3 * v.size());
+  std::memcpy(o.data(), v.data(), o.size() * sizeof(double));
+  return o;
+}
+
+std::string finish(const std::string& body, const Appended& a) {
+  std::string s =
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" "
+      "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<PolyData>\n";
+  s += body;
+  s += "</PolyData>\n<AppendedData encoding=\"raw\">\n_";
+  s += a.blob();
+  s += "\n</AppendedData>\n</VTKFile>\n";
+  return s;
+}
+
+}  // namespace
+
+std::string vtp_particles(const Simulation& sim) {
+  const Particles& p = sim.particles();
+  const std::size_t n = p.size();
+  Appended a;
+  std::vector<std::int64_t> conn(n), offs(n), tag(n);
+  std::vector<std::int32_t> cc(n), mat(n);
+  const auto counts = sim.contact_counts();
+  for (std::size_t k = 0; k < n; ++k) {
+    conn[k] = static_cast<std::int64_t>(k);
+    offs[k] = static_cast<std::int64_t>(k + 1);
+    tag[k] = p.tag[k];
+    cc[k] = static_cast<std::int32_t>(counts[k]);
+    mat[k] = p.material[k];
+  }
+  std::string b = fmt::format("<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\">\n", n, n);
+  b += "<PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
+  b += a.array("Float64", "velocity", 3, flat(p.v));
+  b += a.array("Float64", "angular_velocity", 3, flat(p.w));
+  b += a.array("Float64", "radius", 1, p.radius);
+  b += a.array("Int64", "id", 1, tag);
+  b += a.array("Int32", "contact_count", 1, cc);
+  b += a.array("Int32", "material", 1, mat);
+  b += "</PointData>\n<Points>\n";
+  b += a.array("Float64", "Points", 3, flat(p.x));
+  b += "</Points>\n<Verts>\n";
+  b += a.array("Int64", "connectivity", 1, conn);
+  b += a.array("Int64", "offsets", 1, offs);
+  b += "</Verts>\n</Piece>\n";
+  return finish(b, a);
+}
+
+std::string vtp_walls(const std::vector<Wall>& walls) {
+  std::vector<Vec3> pts;
+  std::vector<std::int64_t> conn, offs;
+  std::vector<std::int32_t> active;
+  for (const Wall& w : walls) {
+    if (w.type != WallType::Rectangle) continue;
+    const Vec3 e1 = w.u1 * w.len1, e2 = w.u2 * w.len2;
+    const auto base = static_cast<std::int64_t>(pts.size());
+    for (const Vec3& q : {w.point, w.point + e1, w.point + e1 + e2, w.point + e2}) pts.push_back(q);
+    for (int k = 0; k < 4; ++k) conn.push_back(base + k);
+    offs.push_back(static_cast<std::int64_t>(conn.size()));
+    active.push_back(w.active ? 1 : 0);
+  }
+  Appended a;
+  std::string b = fmt::format("<Piece NumberOfPoints=\"{}\" NumberOfPolys=\"{}\">\n", pts.size(), offs.size());
+  b += "<CellData>\n" + a.array("Int32", "active", 1, active) + "</CellData>\n";
+  b += "<Points>\n" + a.array("Float64", "Points", 3, flat(pts)) + "</Points>\n";
+  b += "<Polys>\n" + a.array("Int64", "connectivity", 1, conn) + a.array("Int64", "offsets", 1, offs) + "</Polys>\n";
+  b += "</Piece>\n";
+  return finish(b, a);
+}
+
+std::string pvd_collection(const std::vector<PvdEntry>& e) {
+  std::string s = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\">\n<Collection>\n";
+  for (const auto& x : e)
+    s += fmt::format("<DataSet timestep=\"{:.9g}\" part=\"0\" file=\"{}\"/>\n", x.time_s, x.file);
+  return s + "</Collection>\n</VTKFile>\n";
+}
+
+}  // namespace talus

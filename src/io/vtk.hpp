@@ -1,0 +1,23 @@
+#pragma once
+// VTK XML PolyData (.vtp, raw appended binary) per frame and a .pvd time series that ParaView
+// opens as one animated dataset.
+#include <string>
+#include <vector>
+
+#include "engine/simulation.hpp"
+
+namespace talus {
+
+/// Particles as points with velocity, angular_velocity, radius, id (tag), contact_count and
+/// material arrays. Returns the file content.
+std::string vtp_particles(const Simulation& sim);
+/// Rectangle walls as quads (planes are infinite and left out).
+std::string vtp_walls(const std::vector<Wall>& walls);
+
+struct PvdEntry {
+  double time_s;
+  std::string file;
+};
+std::string pvd_collection(const std::vector<PvdEntry>& entries);
+
+}  // namespace talus

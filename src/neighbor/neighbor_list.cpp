@@ -1,0 +1,228 @@
+#include "neighbor/neighbor_list.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace talus {
+namespace {
+
+std::uint64_t pair_key(std::uint32_t a, std::uint32_t b) {
+  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+}
+std::uint64_t wall_key(std::uint32_t tag, std::uint16_t wall) {
+  return (static_cast<std::uint64_t>(tag) << 16) | wall;
+}
+
+// Cumulative sum in place turning counts[0..n) into offsets[0..n] (offsets[n] = total).
+void exclusive_scan(std::vector<std::uint32_t>& a) {
+  std::uint32_t s = 0;
+  for (auto& x : a) {
+    const std::uint32_t c = x;
+    x = s;
+    s += c;
+  }
+  a.push_back(s);
+}
+
+}  // namespace
+
+const NeighborList::SavedHistory* NeighborList::find_saved(const std::vector<SavedHistory>& v,
+                                                           std::uint64_t key) {
+  auto it = std::lower_bound(v.begin(), v.end(), SavedHistory{key, {}});
+  return (it != v.end() && it->key == key) ? &*it : nullptr;
+}
+
+double NeighborList::max_displacement(const Particles& p) const {
+  double m2 = 0.0;
+  const std::size_t n = p.size();
+#pragma omp parallel for schedule(static) reduction(max : m2)
+  for (std::size_t k = 0; k < n; ++k) m2 = std::max(m2, norm2(p.x[k] - p.x_build[k]));
+  return std::sqrt(m2);
+}
+
+void NeighborList::save_history(const Particles& p) {
+  // Keyed by tags: indices change at the re-sort and when particles leave.
+  std::vector<SavedHistory>& saved_pairs = saved_pairs_;
+  std::vector<SavedHistory>& saved_walls = saved_walls_;
+  saved_pairs.clear();
+  saved_walls.clear();
+  for (std::size_t c = 0; c < pairs.size(); ++c) {
+    if (!pairs.touching[c]) continue;
+    const std::uint32_t ti = p.tag[pairs.i[c]], tj = p.tag[pairs.j[c]];
+    // Stored as seen from the lower tag, so the sign survives a swap of i and j.
+    saved_pairs.push_back({pair_key(ti, tj), ti < tj ? pairs.history[c] : -pairs.history[c]});
+  }
+  for (std::size_t c = 0; c < wall_contacts.size(); ++c) {
+    if (!wall_contacts.touching[c]) continue;
+    saved_walls.push_back({wall_key(p.tag[wall_contacts.particle[c]], wall_contacts.wall[c]),
+                           wall_contacts.history[c]});
+  }
+  std::sort(saved_pairs.begin(), saved_pairs.end());
+  std::sort(saved_walls.begin(), saved_walls.end());
+}
+
+void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
+  ++builds;
+  const std::vector<SavedHistory>& saved_pairs = saved_pairs_;
+  const std::vector<SavedHistory>& saved_walls = saved_walls_;
+  const std::size_t n = p.size();
+  // 2. Cell grid over the particles' bounding box; cells at least one interaction range wide.
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  double rmax = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    lo = cmin(lo, p.x[k]);
+    hi = cmax(hi, p.x[k]);
+    rmax = std::max(rmax, p.radius[k]);
+  }
+  if (n == 0) lo = hi = {};
+  double cell = 2.0 * rmax + skin_m_;
+  if (cell <= 0.0) cell = 1.0;
+  const Vec3 ext = hi - lo;
+  auto dims_for = [&](double c) {
+    return std::array<std::int64_t, 3>{static_cast<std::int64_t>(ext.x / c) + 1,
+                                       static_cast<std::int64_t>(ext.y / c) + 1,
+                                       static_cast<std::int64_t>(ext.z / c) + 1};
+  };
+  auto dims = dims_for(cell);
+  // A sparse cloud spread over a large box would need more cells than particles: coarsen.
+  while (dims[0] * dims[1] * dims[2] > static_cast<std::int64_t>(4 * n + 64)) {
+    cell *= 1.5;
+    dims = dims_for(cell);
+  }
+  const std::int64_t nx = dims[0], ny = dims[1], nz = dims[2];
+  const std::size_t ncell = static_cast<std::size_t>(nx * ny * nz);
+  const double inv_cell = 1.0 / cell;
+  auto cell_coord = [&](const Vec3& x, int a) {
+    const double o = a == 0 ? lo.x : (a == 1 ? lo.y : lo.z);
+    const std::int64_t m = a == 0 ? nx : (a == 1 ? ny : nz);
+    return std::clamp<std::int64_t>(static_cast<std::int64_t>((x[a] - o) * inv_cell), 0, m - 1);
+  };
+
+  // 3. Counting sort by cell (stable, so deterministic) and reorder the particles.
+  cell_of_.resize(n);
+  cell_start_.assign(ncell, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::int64_t c = (cell_coord(p.x[k], 2) * ny + cell_coord(p.x[k], 1)) * nx +
+                           cell_coord(p.x[k], 0);
+    cell_of_[k] = static_cast<std::uint32_t>(c);
+    ++cell_start_[c];
+  }
+  exclusive_scan(cell_start_);
+  perm_.resize(n);
+  {
+    std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t k = 0; k < n; ++k) perm_[fill[cell_of_[k]]++] = static_cast<std::uint32_t>(k);
+  }
+  p.permute(perm_);
+  for (std::size_t k = 0; k < n; ++k) p.x_build[k] = p.x[k];
+
+  // 4. Pair candidates j > i within r_i + r_j + skin, counted then filled (two passes keep
+  //    the list order independent of the thread count).
+  auto for_candidates = [&](std::size_t i, auto&& emit) {
+    const Vec3 xi = p.x[i];
+    const double ri = p.radius[i];
+    const std::int64_t cx = cell_coord(xi, 0), cy = cell_coord(xi, 1), cz = cell_coord(xi, 2);
+    for (std::int64_t z = std::max<std::int64_t>(cz - 1, 0); z <= std::min(cz + 1, nz - 1); ++z)
+      for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0); y <= std::min(cy + 1, ny - 1); ++y) {
+        const std::int64_t row = (z * ny + y) * nx;
+        const std::int64_t x0 = std::max<std::int64_t>(cx - 1, 0), x1 = std::min(cx + 1, nx - 1);
+        // Cells x0..x1 of one row are contiguous in the sorted order: one range.
+        std::uint32_t b = cell_start_[row + x0], e = cell_start_[row + x1 + 1];
+        if (b <= i) b = static_cast<std::uint32_t>(i + 1);
+        for (std::uint32_t j = b; j < e; ++j) {
+          const double cut = ri + p.radius[j] + skin_m_;
+          if (norm2(p.x[j] - xi) < cut * cut) emit(j);
+        }
+      }
+  };
+  // Neighbour rows must be visited in increasing index order for "j > i" to be enough;
+  // z-major, then y, then x ranges are increasing because the sort key is (z, y, x).
+  std::vector<std::uint32_t>& ib = pairs.i_begin;
+  ib.assign(n, 0);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t c = 0;
+    for_candidates(i, [&](std::uint32_t) { ++c; });
+    ib[i] = c;
+  }
+  exclusive_scan(ib);
+  const std::size_t np = ib[n];
+  pairs.i.resize(np);
+  pairs.j.resize(np);
+  pairs.history.assign(np, {});
+  pairs.force.assign(np, {});
+  pairs.point.assign(np, {});
+  pairs.torque.assign(np, {});
+  pairs.touching.assign(np, 0);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t c = ib[i];
+    for_candidates(i, [&](std::uint32_t j) {
+      pairs.i[c] = static_cast<std::uint32_t>(i);
+      pairs.j[c] = j;
+      if (!saved_pairs.empty()) {
+        const std::uint32_t ti = p.tag[i], tj = p.tag[j];
+        if (const SavedHistory* s = find_saved(saved_pairs, pair_key(ti, tj))) {
+          pairs.history[c] = ti < tj ? s->h : -s->h;
+          pairs.touching[c] = 1;
+        }
+      }
+      ++c;
+    });
+  }
+  // CSR of pairs by second particle, in increasing pair order.
+  pairs.j_begin.assign(n, 0);
+  for (std::size_t c = 0; c < np; ++c) ++pairs.j_begin[pairs.j[c]];
+  exclusive_scan(pairs.j_begin);
+  pairs.j_pairs.resize(np);
+  {
+    std::vector<std::uint32_t> fill(pairs.j_begin.begin(), pairs.j_begin.end() - 1);
+    for (std::size_t c = 0; c < np; ++c) pairs.j_pairs[fill[pairs.j[c]]++] = static_cast<std::uint32_t>(c);
+  }
+
+  // 5. Wall candidates: walls are few, so every particle tests every active wall.
+  WallContacts& wc = wall_contacts;
+  wc.begin.assign(n, 0);
+  auto for_walls = [&](std::size_t k, auto&& emit) {
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+      if (!walls[w].active) continue;
+      const WallPoint q = closest_point(walls[w], p.x[k]);
+      if (q.distance < p.radius[k] + skin_m_) emit(static_cast<std::uint16_t>(w));
+    }
+  };
+#pragma omp parallel for schedule(static)
+  for (std::size_t k = 0; k < n; ++k) {
+    std::uint32_t c = 0;
+    for_walls(k, [&](std::uint16_t) { ++c; });
+    wc.begin[k] = c;
+  }
+  exclusive_scan(wc.begin);
+  const std::size_t nw = wc.begin[n];
+  wc.particle.resize(nw);
+  wc.wall.resize(nw);
+  wc.history.assign(nw, {});
+  wc.force.assign(nw, {});
+  wc.point.assign(nw, {});
+  wc.torque.assign(nw, {});
+  wc.touching.assign(nw, 0);
+#pragma omp parallel for schedule(static)
+  for (std::size_t k = 0; k < n; ++k) {
+    std::uint32_t c = wc.begin[k];
+    for_walls(k, [&](std::uint16_t w) {
+      wc.particle[c] = static_cast<std::uint32_t>(k);
+      wc.wall[c] = w;
+      if (const SavedHistory* s = find_saved(saved_walls, wall_key(p.tag[k], w))) {
+        wc.history[c] = s->h;
+        wc.touching[c] = 1;
+      }
+      ++c;
+    });
+  }
+  saved_pairs_.clear();
+  saved_walls_.clear();
+}
+
+}  // namespace talus

@@ -1,0 +1,48 @@
+#pragma once
+// Linked-cell neighbour search with a skin (Verlet list). Rebuilt only when some particle has
+// moved more than half the skin since the last build; at each build the particles are
+// re-sorted by cell so neighbours sit close in memory, and the tangential history of every
+// touching contact is carried over by tag.
+#include <cstdint>
+#include <vector>
+
+#include "geometry/wall.hpp"
+#include "neighbor/contact_list.hpp"
+#include "particles/particles.hpp"
+
+namespace talus {
+
+class NeighborList {
+ public:
+  explicit NeighborList(double skin_m = 0.0) : skin_m_(skin_m) {}
+
+  double skin_m() const { return skin_m_; }
+  void set_skin(double s) { skin_m_ = s; }
+
+  /// Largest displacement since the last build, m (parallel max: deterministic).
+  double max_displacement(const Particles& p) const;
+  bool needs_rebuild(const Particles& p) const { return 2.0 * max_displacement(p) > skin_m_; }
+
+  /// Remembers the tangential history of touching contacts by tag; call before particles
+  /// are removed or reordered, then build().
+  void save_history(const Particles& p);
+  /// Sorts `p` spatially, rebuilds both contact lists and restores the saved history.
+  void build(Particles& p, const std::vector<Wall>& walls);
+
+  PairContacts pairs;
+  WallContacts wall_contacts;
+  std::uint64_t builds = 0;
+
+ private:
+  double skin_m_;
+  struct SavedHistory {
+    std::uint64_t key;
+    TangentialHistory h;
+    bool operator<(const SavedHistory& o) const { return key < o.key; }
+  };
+  std::vector<SavedHistory> saved_pairs_, saved_walls_;
+  std::vector<std::uint32_t> cell_of_, cell_start_, perm_;
+  static const SavedHistory* find_saved(const std::vector<SavedHistory>& v, std::uint64_t key);
+};
+
+}  // namespace talus

@@ -1,0 +1,62 @@
+#include "particles/particles.hpp"
+
+#include <numbers>
+
+namespace talus {
+
+std::uint32_t Particles::add(const ParticleInit& p) {
+  const double r = p.radius_m;
+  const double m = p.density_kgpm3 * (4.0 / 3.0) * std::numbers::pi * r * r * r;
+  const double inertia_kgm2 = 0.4 * m * r * r;
+  x.push_back(p.position_m);
+  v.push_back(p.velocity_mps);
+  w.push_back(p.angular_velocity_radps);
+  f.push_back({});
+  t.push_back({});
+  x_build.push_back(p.position_m);
+  radius.push_back(r);
+  mass.push_back(m);
+  inv_mass.push_back(1.0 / m);
+  inertia.push_back(inertia_kgm2);
+  inv_inertia.push_back(p.rotation_locked ? 0.0 : 1.0 / inertia_kgm2);
+  material.push_back(p.material);
+  tag.push_back(next_tag);
+  return next_tag++;
+}
+
+namespace {
+template <class T>
+void apply_perm(std::vector<T>& a, const std::vector<std::uint32_t>& perm, std::vector<T>& tmp) {
+  tmp.resize(perm.size());
+  for (std::size_t k = 0; k < perm.size(); ++k) tmp[k] = a[perm[k]];
+  a.swap(tmp);
+}
+template <class T>
+void apply_keep(std::vector<T>& a, const std::vector<char>& remove) {
+  std::size_t o = 0;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if (!remove[k]) a[o++] = a[k];
+  a.resize(o);
+}
+}  // namespace
+
+void Particles::permute(const std::vector<std::uint32_t>& perm) {
+  std::vector<Vec3> tv;
+  std::vector<double> td;
+  std::vector<std::uint16_t> tm;
+  std::vector<std::uint32_t> tt;
+  apply_perm(x, perm, tv); apply_perm(v, perm, tv); apply_perm(w, perm, tv);
+  apply_perm(f, perm, tv); apply_perm(t, perm, tv); apply_perm(x_build, perm, tv);
+  apply_perm(radius, perm, td); apply_perm(mass, perm, td); apply_perm(inv_mass, perm, td);
+  apply_perm(inertia, perm, td); apply_perm(inv_inertia, perm, td);
+  apply_perm(material, perm, tm);
+  apply_perm(tag, perm, tt);
+}
+
+void Particles::remove_flagged(const std::vector<char>& r) {
+  apply_keep(x, r); apply_keep(v, r); apply_keep(w, r); apply_keep(f, r); apply_keep(t, r);
+  apply_keep(x_build, r); apply_keep(radius, r); apply_keep(mass, r); apply_keep(inv_mass, r);
+  apply_keep(inertia, r); apply_keep(inv_inertia, r); apply_keep(material, r); apply_keep(tag, r);
+}
+
+}  // namespace talus

@@ -1,0 +1,44 @@
+#pragma once
+// Particle storage, structure of arrays. The hot arrays (kinematics, forces, radius, mass,
+// material) are what the step touches; `tag` is the stable identity that survives the spatial
+// re-sorting at every neighbour rebuild and is what output, history and tests key on.
+//
+// Today a particle is one sphere. Clumps (issue 3) add a body layer: these arrays become the
+// spheres, a body index per sphere maps them to rigid bodies, and the contact gather already
+// works from contact points so it sums torque about any body centre.
+#include <cstdint>
+#include <vector>
+
+#include "core/vec3.hpp"
+
+namespace talus {
+
+struct ParticleInit {
+  Vec3 position_m;
+  Vec3 velocity_mps;
+  Vec3 angular_velocity_radps;
+  double radius_m = 0.0;
+  std::uint16_t material = 0;
+  double density_kgpm3 = 0.0;
+  bool rotation_locked = false;
+};
+
+struct Particles {
+  std::vector<Vec3> x, v, w;     // position m, velocity m/s, angular velocity rad/s
+  std::vector<Vec3> f, t;        // force N, torque N·m (gravity included in f)
+  std::vector<Vec3> x_build;     // position at the last neighbour build
+  std::vector<double> radius, mass, inv_mass, inertia, inv_inertia;
+  std::vector<std::uint16_t> material;
+  std::vector<std::uint32_t> tag;
+
+  std::size_t size() const { return x.size(); }
+  std::uint32_t next_tag = 0;
+
+  std::uint32_t add(const ParticleInit& p);
+  /// Reorder every array: new index k takes the particle that was at perm[k].
+  void permute(const std::vector<std::uint32_t>& perm);
+  /// Remove the particles flagged in `remove` (same length as size()); keeps order.
+  void remove_flagged(const std::vector<char>& remove);
+};
+
+}  // namespace talus

@@ -1,0 +1,275 @@
+#include "scenario/build.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <array>
+#include <numbers>
+#include <unordered_map>
+
+#include "core/error.hpp"
+#include "core/rng.hpp"
+
+namespace talus {
+namespace {
+
+Wall make_wall(const WallDef& d, std::uint16_t material) {
+  Wall w;
+  w.name = d.name;
+  w.material = material;
+  if (d.removable) w.remove_at_s = d.remove_at_s;
+  if (d.type == "plane") {
+    w.type = WallType::Plane;
+    w.point = d.point_m;
+    w.normal = normalized(d.normal);
+  } else {
+    w.type = WallType::Rectangle;
+    w.point = d.origin_m;
+    w.len1 = norm(d.edge1_m);
+    w.len2 = norm(d.edge2_m);
+    w.u1 = d.edge1_m * (1.0 / w.len1);
+    w.u2 = d.edge2_m * (1.0 / w.len2);
+    w.normal = cross(w.u1, w.u2);
+  }
+  return w;
+}
+
+// Hash grid of placed spheres for the no-overlap test at insertion. Lookups only: the result
+// does not depend on the map's iteration order.
+class PlacementGrid {
+ public:
+  explicit PlacementGrid(double cell) : cell_(cell) {}
+  bool overlaps(const Particles& p, const Vec3& x, double r) const {
+    const auto c = coords(x);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          auto it = map_.find(key(c[0] + dx, c[1] + dy, c[2] + dz));
+          if (it == map_.end()) continue;
+          for (std::uint32_t k : it->second) {
+            const double s = r + p.radius[k];
+            if (norm2(p.x[k] - x) < s * s) return true;
+          }
+        }
+    return false;
+  }
+  void insert(const Vec3& x, std::uint32_t k) {
+    const auto c = coords(x);
+    map_[key(c[0], c[1], c[2])].push_back(k);
+  }
+
+ private:
+  std::array<std::int64_t, 3> coords(const Vec3& x) const {
+    return {static_cast<std::int64_t>(std::floor(x.x / cell_)),
+            static_cast<std::int64_t>(std::floor(x.y / cell_)),
+            static_cast<std::int64_t>(std::floor(x.z / cell_))};
+  }
+  static std::uint64_t key(std::int64_t a, std::int64_t b, std::int64_t c) {
+    return (static_cast<std::uint64_t>(a & 0x1fffff) << 42) |
+           (static_cast<std::uint64_t>(b & 0x1fffff) << 21) | static_cast<std::uint64_t>(c & 0x1fffff);
+  }
+  double cell_;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> map_;
+};
+
+double sphere_mass(double r, double rho) { return rho * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
+
+const Wall* first_overlapping_wall(const std::vector<Wall>& walls, const Vec3& x, double r,
+                                   double* depth) {
+  for (const Wall& w : walls) {
+    const double d = closest_point(w, x).distance;
+    if (d < r) {
+      *depth = r - d;
+      return &w;
+    }
+  }
+  return nullptr;
+}
+
+bool inside(const Vec3& x, const Vec3& lo, const Vec3& hi) {
+  return x.x >= lo.x && x.y >= lo.y && x.z >= lo.z && x.x <= hi.x && x.y <= hi.y && x.z <= hi.z;
+}
+
+}  // namespace
+
+BuiltRun build_simulation(Scenario& s) {
+  std::vector<std::string> errors;
+  MaterialTable mt;
+  for (const MaterialDef& m : s.materials)
+    mt.add_material({m.name, m.youngs_modulus_pa, m.poisson_ratio, m.density_kgpm3.value_or(0.0)});
+  auto mat_index = [&](const std::string& n) { return static_cast<std::uint16_t>(mt.find(n)); };
+  for (const PairDef& p : s.pairs)
+    mt.set_pair(mat_index(p.a), mat_index(p.b), {p.restitution, p.friction, p.rolling_friction});
+
+  // Which materials particles use, and which partners they can meet.
+  std::vector<char> particle_mat(mt.size(), 0), wall_mat(mt.size(), 0);
+  for (const ParticleDef& p : s.particles) particle_mat[mat_index(p.material)] = 1;
+  for (const InsertDef& d : s.inserts) particle_mat[mat_index(d.material)] = 1;
+  for (const WallDef& w : s.walls) wall_mat[mat_index(w.material)] = 1;
+  for (std::uint16_t a = 0; a < mt.size(); ++a) {
+    if (!particle_mat[a]) continue;
+    if (!s.materials[a].density_kgpm3)
+      errors.push_back(fmt::format("error: {}: materials.{}.density_kgpm3 is required: particles use this material",
+                                   s.file, mt.material(a).name));
+    for (std::uint16_t b = a; b < mt.size(); ++b)
+      if ((particle_mat[b] || wall_mat[b]) && !mt.has_pair(a, b))
+        errors.push_back(fmt::format("error: {}: no [[pairs]] entry for materials \"{}\" and \"{}\", which can "
+                                     "touch; add one with restitution and friction",
+                                     s.file, mt.material(a).name, mt.material(b).name));
+  }
+  if (!errors.empty()) throw InputError(errors);
+  mt.finalize();
+
+  std::vector<Wall> walls;
+  for (const WallDef& d : s.walls) walls.push_back(make_wall(d, mat_index(d.material)));
+
+  Particles p;
+  double rmin = std::numeric_limits<double>::infinity(), rmax = 0;
+  for (const ParticleDef& d : s.particles) {
+    rmin = std::min(rmin, d.radius_m);
+    rmax = std::max(rmax, d.radius_m);
+  }
+  for (const InsertDef& d : s.inserts) {
+    for (double r : d.radii_m) rmin = std::min(rmin, r), rmax = std::max(rmax, r);
+    if (d.radius_min_m) rmin = std::min(rmin, *d.radius_min_m), rmax = std::max(rmax, *d.radius_max_m);
+  }
+  PlacementGrid grid(std::max(2.0 * rmax, 1e-6));
+
+  for (const ParticleDef& d : s.particles) {
+    const std::uint16_t m = mat_index(d.material);
+    double depth = 0;
+    if (!inside(d.position_m, s.domain_min_m, s.domain_max_m)) {
+      errors.push_back(fmt::format("error: {}: particle at ({:g}, {:g}, {:g}) m lies outside the domain "
+                                   "(domain.min_m, domain.max_m)", d.where, d.position_m.x, d.position_m.y, d.position_m.z));
+      continue;
+    }
+    if (const Wall* w = first_overlapping_wall(walls, d.position_m, d.radius_m, &depth)) {
+      errors.push_back(fmt::format("error: {}: particle at ({:g}, {:g}, {:g}) m with radius_m = {:g} overlaps "
+                                   "wall '{}' by {:.3g} m; move it clear of the wall",
+                                   d.where, d.position_m.x, d.position_m.y, d.position_m.z, d.radius_m, w->name, depth));
+      continue;
+    }
+    if (grid.overlaps(p, d.position_m, d.radius_m)) {
+      errors.push_back(fmt::format("error: {}: particle at ({:g}, {:g}, {:g}) m overlaps an earlier particle",
+                                   d.where, d.position_m.x, d.position_m.y, d.position_m.z));
+      continue;
+    }
+    ParticleInit q{d.position_m, d.velocity_mps, d.angular_velocity_radps, d.radius_m, m,
+                   mt.material(m).density_kgpm3, d.rotation_locked};
+    grid.insert(d.position_m, p.add(q));
+  }
+  if (!errors.empty()) throw InputError(errors);
+
+  for (std::size_t ii = 0; ii < s.inserts.size(); ++ii) {
+    const InsertDef& d = s.inserts[ii];
+    const std::uint16_t m = mat_index(d.material);
+    const double rho = mt.material(m).density_kgpm3;
+    Rng rng(d.seed);
+    // Per-class probabilities by number: mass fractions f_k become f_k / m_k.
+    std::vector<double> cdf;
+    if (!d.radii_m.empty()) {
+      double tot = 0;
+      for (std::size_t k = 0; k < d.radii_m.size(); ++k)
+        cdf.push_back(tot += d.fractions[k] / (d.fractions_by_mass ? sphere_mass(d.radii_m[k], rho) : 1.0));
+      if (!(tot > 0)) {
+        errors.push_back(fmt::format("error: {}: insert[{}].fractions must not all be zero", d.where, ii));
+        break;
+      }
+      for (double& c : cdf) c /= tot;
+    }
+    double lens[3];
+    for (int k = 0; k < 3; ++k) lens[k] = norm(d.edges_m[k]);
+    if (!inside(d.corner_m, s.domain_min_m, s.domain_max_m) ||
+        !inside(d.corner_m + d.edges_m[0] + d.edges_m[1] + d.edges_m[2], s.domain_min_m, s.domain_max_m))
+      errors.push_back(fmt::format("error: {}: insert[{}] region is not inside the domain", d.where, ii));
+    double mass_done = 0;
+    std::int64_t placed = 0;
+    const double vol = lens[0] * lens[1] * lens[2];
+    while (d.count ? placed < *d.count : mass_done < *d.mass_kg) {
+      double r;
+      if (!d.radii_m.empty()) {
+        const double u = rng.uniform();
+        std::size_t k = 0;
+        while (k + 1 < cdf.size() && u >= cdf[k]) ++k;
+        r = d.radii_m[k];
+      } else {
+        r = rng.uniform(*d.radius_min_m, *d.radius_max_m);
+      }
+      bool ok = false;
+      Vec3 x;
+      for (std::int64_t attempt = 0; attempt < d.max_attempts && !ok; ++attempt) {
+        x = d.corner_m;
+        bool fits = true;
+        for (int k = 0; k < 3; ++k) {
+          const double margin = r / lens[k];
+          if (margin >= 0.5) fits = false;
+          x += d.edges_m[k] * rng.uniform(margin, 1.0 - margin);
+        }
+        if (!fits) break;
+        double depth;
+        if (first_overlapping_wall(walls, x, r, &depth)) continue;
+        if (grid.overlaps(p, x, r)) continue;
+        ok = true;
+      }
+      if (!ok) {
+        errors.push_back(fmt::format(
+            "error: {}: insert[{}]: could not place particle {} (radius {:.4g} m) after max_attempts = {} "
+            "tries; the region already holds {:.4g} kg at a solid fraction of {:.2f}. Enlarge the region "
+            "or lower {}",
+            d.where, ii, placed + 1, r, d.max_attempts, mass_done,
+            (mass_done / rho) / vol, d.count ? "count" : "mass_kg"));
+        break;
+      }
+      ParticleInit q{x, d.velocity_mps, {}, r, m, rho, false};
+      grid.insert(x, p.add(q));
+      mass_done += sphere_mass(r, rho);
+      ++placed;
+    }
+  }
+  if (!errors.empty()) throw InputError(errors);
+
+  // Computed defaults, recorded so the echoed scenario says what ran.
+  const double skin = s.skin_m.value_or(std::isfinite(rmin) ? 0.5 * rmin : 1e-3);
+  if (!s.skin_m) s.resolved["neighbor"].as_table()->insert_or_assign("skin_m", skin);
+  double speed = 0;
+  if (s.expected_max_speed_mps) {
+    speed = *s.expected_max_speed_mps;
+  } else {
+    double v0 = 0;
+    for (const Vec3& v : p.v) v0 = std::max(v0, norm(v));
+    const double g = norm(s.gravity_mps2);
+    double h = 0;
+    if (g > 0) {
+      const Vec3 gh = s.gravity_mps2 * (1.0 / g);
+      const Vec3 ext = s.domain_max_m - s.domain_min_m;
+      h = std::fabs(gh.x) * ext.x + std::fabs(gh.y) * ext.y + std::fabs(gh.z) * ext.z;
+    }
+    speed = std::max(std::sqrt(v0 * v0 + 2 * g * h), 1e-3);
+    s.resolved["time"].as_table()->insert_or_assign("expected_max_speed_mps", speed);
+  }
+
+  BuiltRun out;
+  out.timestep = check_timestep(s.dt_s, speed, p, mt);
+  if (out.timestep.refuse)
+    throw InputError(fmt::format(
+        "error: {}: time.dt_s = {:.3g} s is too large: the Rayleigh step of the smallest particle "
+        "(radius {:.4g} m) is {:.3g} s and the Hertz contact time at {:.3g} m/s is {:.3g} s; the "
+        "largest safe dt is {:.3g} s (recommended <= {:.3g} s)",
+        s.where("time.dt_s"), s.dt_s, out.timestep.radius_m, out.timestep.rayleigh_s,
+        speed, out.timestep.hertz_s, out.timestep.largest_accepted_dt_s, out.timestep.recommended_dt_s));
+  for (const auto& w : out.timestep.warnings) out.warnings.push_back(fmt::format("warning: {}: {}", s.where("time.dt_s"), w));
+
+  SimulationConfig cfg;
+  cfg.dt_s = s.dt_s;
+  cfg.gravity_mps2 = s.gravity_mps2;
+  cfg.domain_min_m = s.domain_min_m;
+  cfg.domain_max_m = s.domain_max_m;
+  cfg.skin_m = skin;
+  cfg.max_overlap_ratio = s.max_overlap_ratio;
+  ContactModel model = HertzMindlin{};
+  if (s.contact_model == "linear") model = LinearSpringDashpot{s.linear_stiffness_length_m};
+  out.sim = std::make_unique<Simulation>(cfg, std::move(mt), model, std::move(walls), std::move(p));
+  return out;
+}
+
+}  // namespace talus

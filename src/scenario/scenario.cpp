@@ -1,0 +1,553 @@
+#include "scenario/scenario.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "io/particle_csv.hpp"
+#include "scenario/schema.hpp"
+
+namespace talus {
+namespace {
+
+std::string node_text(const toml::node& n) {
+  std::ostringstream os;
+  n.visit([&](auto&& v) {
+    if constexpr (toml::is_string<decltype(v)>) os << '"' << v.get() << '"';
+    else os << v;
+  });
+  std::string t = os.str();
+  if (t.size() > 60) t = t.substr(0, 57) + "...";
+  return t;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> d(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t prev = d[0];
+    d[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t cur = d[j];
+      d[j] = std::min({d[j] + 1, d[j - 1] + 1, prev + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      prev = cur;
+    }
+  }
+  return d[b.size()];
+}
+
+class Checker {
+ public:
+  explicit Checker(std::string file) : file_(std::move(file)) {}
+
+  std::string where(const toml::node& n) const {
+    const auto& src = n.source();
+    if (!src.path || src.path->empty() || src.begin.line == 0) return "--set";
+    return fmt::format("{}:{}", file_, src.begin.line);
+  }
+  void error(const toml::node& n, const std::string& msg) {
+    errors.push_back(fmt::format("error: {}: {}", where(n), msg));
+  }
+  void error(const std::string& msg) { errors.push_back(fmt::format("error: {}: {}", file_, msg)); }
+
+  void walk_table(const toml::table& t, const std::string& path, const std::string& pattern) {
+    for (const auto& [k, node] : t) {
+      const std::string key(k.str());
+      const std::string cpath = path.empty() ? key : path + "." + key;
+      const std::string cpat = pattern == "materials" ? "materials.*"
+                               : pattern.empty()      ? key
+                                                      : pattern + "." + key;
+      const KeyDecl* d = find_key(cpat);
+      if (!d) {
+        unknown(node, cpath, key, pattern);
+        continue;
+      }
+      check_value(node, cpath, *d);
+      if (d->type == KeyType::Table && node.is_table())
+        walk_table(*node.as_table(), cpath, cpat);
+      if (d->type == KeyType::TableArray && node.is_array()) {
+        const auto& arr = *node.as_array();
+        for (std::size_t i = 0; i < arr.size(); ++i) {
+          if (!arr[i].is_table()) {
+            error(arr[i], fmt::format("{}[{}] must be a table", cpath, i));
+            continue;
+          }
+          walk_table(*arr[i].as_table(), fmt::format("{}[{}]", cpath, i), cpat + "[]");
+        }
+      }
+    }
+    // Required keys of this table.
+    for (const KeyDecl& d : scenario_schema()) {
+      if (!d.required) continue;
+      const auto dot = d.path.rfind('.');
+      const std::string parent = dot == std::string::npos ? "" : d.path.substr(0, dot);
+      const std::string leaf = dot == std::string::npos ? d.path : d.path.substr(dot + 1);
+      if (parent != pattern) continue;
+      if (!t.contains(leaf))
+        error(t, fmt::format("missing required key '{}'{} ({})", path.empty() ? leaf : path + "." + leaf,
+                             path.empty() ? "" : " in this table", d.doc));
+    }
+  }
+
+  std::vector<std::string> errors;
+
+ private:
+  void unknown(const toml::node& n, const std::string& cpath, const std::string& key,
+               const std::string& pattern) {
+    std::string best;
+    std::size_t bd = 1000;
+    std::vector<std::string> siblings;
+    for (const KeyDecl& d : scenario_schema()) {
+      const auto dot = d.path.rfind('.');
+      const std::string parent = dot == std::string::npos ? "" : d.path.substr(0, dot);
+      if (parent != (pattern == "materials" ? "materials" : pattern)) continue;
+      const std::string leaf = dot == std::string::npos ? d.path : d.path.substr(dot + 1);
+      siblings.push_back(leaf);
+      const std::size_t e = edit_distance(key, leaf);
+      if (e < bd) {
+        bd = e;
+        best = leaf;
+      }
+    }
+    std::string hint;
+    if (!best.empty() && bd <= std::max<std::size_t>(2, key.size() / 3))
+      hint = fmt::format("; did you mean '{}'?", best);
+    else if (!siblings.empty()) {
+      hint = "; allowed here:";
+      for (const auto& s : siblings) hint += " " + s;
+    }
+    error(n, fmt::format("unknown key '{}'{}", cpath, hint));
+  }
+
+  void check_value(const toml::node& n, const std::string& path, const KeyDecl& d) {
+    auto bad_type = [&] {
+      error(n, fmt::format("{} = {} has the wrong type — must be {}", path, node_text(n),
+                           key_type_name(d.type)));
+    };
+    auto check_range = [&](double v) {
+      const bool lo_ok = d.min_open ? v > d.min : v >= d.min;
+      const bool hi_ok = d.max_open ? v < d.max : v <= d.max;
+      if (!std::isfinite(v) || !lo_ok || !hi_ok)
+        error(n, fmt::format("{} = {} — must be {}{}", path, node_text(n), allowed_text(d),
+                             d.unit.empty() ? "" : " " + d.unit));
+    };
+    switch (d.type) {
+      case KeyType::Float:
+        if (!n.is_number()) return bad_type();
+        return check_range(n.value<double>().value());
+      case KeyType::Int:
+        if (!n.is_integer()) return bad_type();
+        return check_range(static_cast<double>(n.as_integer()->get()));
+      case KeyType::Bool:
+        if (!n.is_boolean()) return bad_type();
+        return;
+      case KeyType::String:
+        if (!n.is_string()) return bad_type();
+        if (!d.choices.empty() &&
+            std::find(d.choices.begin(), d.choices.end(), n.as_string()->get()) == d.choices.end())
+          error(n, fmt::format("{} = {} — must be {}", path, node_text(n), allowed_text(d)));
+        return;
+      case KeyType::Vec3: {
+        const auto* a = n.as_array();
+        if (!a || a->size() != 3 || !std::all_of(a->begin(), a->end(), [](auto& e) { return e.is_number(); }))
+          return bad_type();
+        for (auto& e : *a)
+          if (!std::isfinite(e.template value<double>().value()))
+            error(n, fmt::format("{} = {} — must be finite", path, node_text(n)));
+        return;
+      }
+      case KeyType::FloatArray: {
+        const auto* a = n.as_array();
+        if (!a || !std::all_of(a->begin(), a->end(), [](auto& e) { return e.is_number(); }))
+          return bad_type();
+        return;
+      }
+      case KeyType::StringArray: {
+        const auto* a = n.as_array();
+        if (!a || !std::all_of(a->begin(), a->end(), [](auto& e) { return e.is_string(); }))
+          return bad_type();
+        return;
+      }
+      case KeyType::Table:
+        if (!n.is_table()) return bad_type();
+        return;
+      case KeyType::TableArray:
+        if (!n.is_array_of_tables()) return bad_type();
+        return;
+    }
+  }
+
+  std::string file_;
+};
+
+// --set a.b[2].c=value : creates intermediate tables; indexes existing arrays.
+void apply_override(toml::table& root, const std::string& spec, std::vector<std::string>& errors) {
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    errors.push_back(fmt::format("error: --set '{}': expected key=value, e.g. --set time.dt_s=1e-6", spec));
+    return;
+  }
+  const std::string key = spec.substr(0, eq), value = spec.substr(eq + 1);
+  std::vector<std::string> tokens;
+  {
+    std::string cur;
+    for (char ch : key) {
+      if (ch == '.' || ch == '[') {
+        if (!cur.empty()) tokens.push_back(cur);
+        cur.clear();
+      } else if (ch != ']') {
+        cur += ch;
+      }
+    }
+    if (!cur.empty()) tokens.push_back(cur);
+  }
+  toml::node* node = &root;
+  for (std::size_t i = 0; i + 1 < tokens.size(); ++i) {
+    const std::string& t = tokens[i];
+    const bool is_index = !t.empty() && std::all_of(t.begin(), t.end(), ::isdigit);
+    if (is_index) {
+      auto* arr = node->as_array();
+      const std::size_t idx = std::stoul(t);
+      if (!arr || idx >= arr->size()) {
+        errors.push_back(fmt::format("error: --set '{}': '{}' has no element {}", spec,
+                                     i ? tokens[i - 1] : key, idx));
+        return;
+      }
+      node = arr->get(idx);
+    } else {
+      auto* tbl = node->as_table();
+      if (!tbl) {
+        errors.push_back(fmt::format("error: --set '{}': '{}' is not a table", spec, t));
+        return;
+      }
+      if (!tbl->contains(t)) tbl->insert(t, toml::table{});
+      node = tbl->get(t);
+    }
+  }
+  auto* tbl = node->as_table();
+  if (!tbl || tokens.empty()) {
+    errors.push_back(fmt::format("error: --set '{}': cannot set this key", spec));
+    return;
+  }
+  // Parsed without a file name, so messages about this value say "--set".
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + value);
+  } catch (const toml::parse_error&) {
+    parsed = toml::table{{"v", value}};  // a bare word is a string
+  }
+  tbl->insert_or_assign(tokens.back(), *parsed.get("v"));
+}
+
+Vec3 vec3_of(const toml::node* n, Vec3 def = {}) {
+  if (!n || !n->is_array() || n->as_array()->size() != 3) return def;
+  const auto& a = *n->as_array();
+  return {a[0].value<double>().value_or(0), a[1].value<double>().value_or(0),
+          a[2].value<double>().value_or(0)};
+}
+
+// Reads a value, writing the default into the table when absent so `resolved` shows it.
+template <class T>
+T get_or(toml::table& t, const char* key, T def) {
+  if (auto* n = t.get(key)) return n->value<T>().value_or(def);
+  t.insert(key, def);
+  return def;
+}
+Vec3 vec_or(toml::table& t, const char* key, Vec3 def) {
+  if (auto* n = t.get(key)) return vec3_of(n, def);
+  t.insert(key, toml::array{def.x, def.y, def.z});
+  return def;
+}
+toml::table& sub(toml::table& t, const char* key) {
+  if (!t.contains(key)) t.insert(key, toml::table{});
+  return *t.get(key)->as_table();
+}
+
+Scenario extract(toml::table& root, const std::string& file, std::vector<std::string>& errors,
+                 const Checker& ck) {
+  Scenario s;
+  s.file = file;
+  s.title = get_or<std::string>(root, "title", "");
+  auto& time = sub(root, "time");
+  s.dt_s = get_or(time, "dt_s", 1e-5);
+  s.end_time_s = time["end_time_s"].value_or(0.0);
+  s.output_interval_s = get_or(time, "output_interval_s", s.end_time_s / 20.0);
+  if (auto v = time["expected_max_speed_mps"].value<double>()) s.expected_max_speed_mps = *v;
+  auto& phys = sub(root, "physics");
+  s.gravity_mps2 = vec_or(phys, "gravity_mps2", {0, 0, -9.81});
+  s.contact_model = get_or<std::string>(phys, "contact_model", "hertz_mindlin");
+  if (s.contact_model == "linear")
+    s.linear_stiffness_length_m = get_or(phys, "linear_stiffness_length_m", 0.01);
+  auto& dom = sub(root, "domain");
+  s.domain_min_m = vec3_of(dom.get("min_m"));
+  s.domain_max_m = vec3_of(dom.get("max_m"));
+  if (dom.contains("min_m") && dom.contains("max_m") &&
+      !(s.domain_min_m.x < s.domain_max_m.x && s.domain_min_m.y < s.domain_max_m.y &&
+        s.domain_min_m.z < s.domain_max_m.z))
+    errors.push_back(fmt::format("error: {}: domain.min_m must be below domain.max_m in x, y and z",
+                                 ck.where(*dom.get("max_m"))));
+  auto& nb = sub(root, "neighbor");
+  if (auto v = nb["skin_m"].value<double>()) s.skin_m = *v;
+  s.max_overlap_ratio = get_or(sub(root, "limits"), "max_overlap_ratio", 0.25);
+  s.write_vtk = get_or(sub(root, "output"), "vtk", true);
+
+  if (auto* mats = root["materials"].as_table())
+    for (auto& [k, n] : *mats) {
+      auto* t = n.as_table();
+      if (!t) continue;
+      MaterialDef m;
+      m.name = std::string(k.str());
+      m.youngs_modulus_pa = (*t)["youngs_modulus_pa"].value_or(0.0);
+      m.poisson_ratio = (*t)["poisson_ratio"].value_or(0.0);
+      if (auto d = (*t)["density_kgpm3"].value<double>()) m.density_kgpm3 = *d;
+      s.materials.push_back(m);
+    }
+  auto has_material = [&](const std::string& name) {
+    return std::any_of(s.materials.begin(), s.materials.end(), [&](auto& m) { return m.name == name; });
+  };
+  auto check_material = [&](const toml::node* n, const std::string& path) {
+    if (!n || !n->is_string()) return;
+    const std::string name = n->as_string()->get();
+    if (!has_material(name)) {
+      std::string known;
+      for (auto& m : s.materials) known += " '" + m.name + "'";
+      errors.push_back(fmt::format("error: {}: {} = \"{}\" is not a defined material (defined:{})",
+                                   ck.where(*n), path, name, known.empty() ? " none" : known));
+    }
+  };
+
+  if (auto* pairs = root["pairs"].as_array())
+    for (std::size_t i = 0; i < pairs->size(); ++i) {
+      auto* t = (*pairs)[i].as_table();
+      if (!t) continue;
+      PairDef p;
+      const std::string path = fmt::format("pairs[{}]", i);
+      if (auto* m = (*t)["materials"].as_array()) {
+        if (m->size() != 2) {
+          errors.push_back(fmt::format("error: {}: {}.materials must name exactly two materials",
+                                       ck.where(*m), path));
+        } else {
+          p.a = (*m)[0].value_or(std::string{});
+          p.b = (*m)[1].value_or(std::string{});
+          check_material(&(*m)[0], path + ".materials[0]");
+          check_material(&(*m)[1], path + ".materials[1]");
+        }
+      }
+      p.restitution = (*t)["restitution"].value_or(0.5);
+      p.friction = (*t)["friction"].value_or(0.5);
+      p.rolling_friction = get_or(*t, "rolling_friction", 0.0);
+      s.pairs.push_back(p);
+    }
+
+  if (auto* walls = root["walls"].as_array())
+    for (std::size_t i = 0; i < walls->size(); ++i) {
+      auto* t = (*walls)[i].as_table();
+      if (!t) continue;
+      WallDef w;
+      const std::string path = fmt::format("walls[{}]", i);
+      w.where = ck.where(*t);
+      w.type = (*t)["type"].value_or(std::string{});
+      w.name = get_or<std::string>(*t, "name", fmt::format("wall{}", i));
+      w.material = (*t)["material"].value_or(std::string{});
+      check_material(t->get("material"), path + ".material");
+      if (auto r = (*t)["remove_at_s"].value<double>()) {
+        w.remove_at_s = *r;
+        w.removable = true;
+      }
+      auto need = [&](const char* key) {
+        if (!t->contains(key)) {
+          errors.push_back(fmt::format("error: {}: {} of type \"{}\" needs '{}'", w.where, path, w.type, key));
+          return false;
+        }
+        return true;
+      };
+      if (w.type == "plane") {
+        if (need("point_m") && need("normal")) {
+          w.point_m = vec3_of(t->get("point_m"));
+          w.normal = vec3_of(t->get("normal"));
+          if (norm(w.normal) < 1e-12)
+            errors.push_back(fmt::format("error: {}: {}.normal = {} must not be zero",
+                                         ck.where(*t->get("normal")), path, node_text(*t->get("normal"))));
+        }
+      } else if (w.type == "rectangle") {
+        if (need("origin_m") && need("edge1_m") && need("edge2_m")) {
+          w.origin_m = vec3_of(t->get("origin_m"));
+          w.edge1_m = vec3_of(t->get("edge1_m"));
+          w.edge2_m = vec3_of(t->get("edge2_m"));
+          const double l1 = norm(w.edge1_m), l2 = norm(w.edge2_m);
+          if (l1 < 1e-12 || l2 < 1e-12 || std::fabs(dot(w.edge1_m, w.edge2_m)) > 1e-9 * l1 * l2)
+            errors.push_back(fmt::format(
+                "error: {}: {}.edge1_m and edge2_m must be non-zero and orthogonal", w.where, path));
+        }
+      }
+      s.walls.push_back(w);
+    }
+
+  if (auto* parts = root["particles"].as_table()) {
+    if (auto* list = (*parts)["list"].as_array())
+      for (std::size_t i = 0; i < list->size(); ++i) {
+        auto* t = (*list)[i].as_table();
+        if (!t) continue;
+        ParticleDef p;
+        p.where = ck.where(*t);
+        p.position_m = vec3_of(t->get("position_m"));
+        p.velocity_mps = vec_or(*t, "velocity_mps", {});
+        p.angular_velocity_radps = vec_or(*t, "angular_velocity_radps", {});
+        p.radius_m = (*t)["radius_m"].value_or(0.0);
+        p.material = (*t)["material"].value_or(std::string{});
+        p.rotation_locked = get_or(*t, "rotation_locked", false);
+        check_material(t->get("material"), fmt::format("particles.list[{}].material", i));
+        s.particles.push_back(p);
+      }
+    if (auto csv = (*parts)["csv"].value<std::string>()) {
+      namespace fs = std::filesystem;
+      fs::path cp(*csv);
+      if (cp.is_relative() && !file.empty()) cp = fs::path(file).parent_path() / cp;
+      try {
+        for (ParticleDef& p : read_particle_csv(cp.string())) {
+          if (!has_material(p.material))
+            errors.push_back(fmt::format("error: {}: material \"{}\" is not defined in {}", p.where,
+                                         p.material, file));
+          s.particles.push_back(p);
+        }
+      } catch (const InputError& e) {
+        errors.insert(errors.end(), e.messages().begin(), e.messages().end());
+      }
+    }
+  }
+
+  if (auto* ins = root["insert"].as_array())
+    for (std::size_t i = 0; i < ins->size(); ++i) {
+      auto* t = (*ins)[i].as_table();
+      if (!t) continue;
+      InsertDef d;
+      const std::string path = fmt::format("insert[{}]", i);
+      d.where = ck.where(*t);
+      d.material = (*t)["material"].value_or(std::string{});
+      check_material(t->get("material"), path + ".material");
+      const bool aabb = t->contains("region_min_m") || t->contains("region_max_m");
+      const bool oriented = t->contains("corner_m") || t->contains("edges_m");
+      if (aabb == oriented) {
+        errors.push_back(fmt::format("error: {}: {} needs a region: either region_min_m and "
+                                     "region_max_m, or corner_m and edges_m", d.where, path));
+      } else if (aabb) {
+        const Vec3 lo = vec3_of(t->get("region_min_m")), hi = vec3_of(t->get("region_max_m"));
+        if (!(t->contains("region_min_m") && t->contains("region_max_m")) ||
+            !(lo.x < hi.x && lo.y < hi.y && lo.z < hi.z))
+          errors.push_back(fmt::format("error: {}: {}.region_min_m must be below region_max_m "
+                                       "in x, y and z", d.where, path));
+        d.corner_m = lo;
+        d.edges_m[0] = {hi.x - lo.x, 0, 0};
+        d.edges_m[1] = {0, hi.y - lo.y, 0};
+        d.edges_m[2] = {0, 0, hi.z - lo.z};
+      } else {
+        d.corner_m = vec3_of(t->get("corner_m"));
+        const auto* e = (*t)["edges_m"].as_array();
+        if (!t->contains("corner_m") || !e || e->size() != 9) {
+          errors.push_back(fmt::format("error: {}: {}.edges_m must be 9 numbers (three edge "
+                                       "vectors) with corner_m", d.where, path));
+        } else {
+          for (int k = 0; k < 3; ++k)
+            d.edges_m[k] = {(*e)[3 * k].value_or(0.0), (*e)[3 * k + 1].value_or(0.0),
+                            (*e)[3 * k + 2].value_or(0.0)};
+        }
+      }
+      if (auto c = (*t)["count"].value<std::int64_t>()) d.count = *c;
+      if (auto m = (*t)["mass_kg"].value<double>()) d.mass_kg = *m;
+      if (d.count.has_value() == d.mass_kg.has_value())
+        errors.push_back(fmt::format("error: {}: {} needs exactly one of 'count' and 'mass_kg'", d.where, path));
+      const int nspec = (t->contains("radius_m") ? 1 : 0) + (t->contains("radii_m") ? 1 : 0) +
+                        ((t->contains("radius_min_m") || t->contains("radius_max_m")) ? 1 : 0);
+      if (nspec != 1) {
+        errors.push_back(fmt::format("error: {}: {} needs exactly one radius specification: "
+                                     "radius_m, radii_m (+ fractions), or radius_min_m and radius_max_m",
+                                     d.where, path));
+      } else if (auto r = (*t)["radius_m"].value<double>()) {
+        d.radii_m = {*r};
+        d.fractions = {1.0};
+      } else if (auto* rs = (*t)["radii_m"].as_array()) {
+        for (auto& e : *rs) {
+          const double rad = e.value_or(0.0);
+          if (!(rad > 0)) errors.push_back(fmt::format("error: {}: {}.radii_m: every radius must be > 0 m", ck.where(e), path));
+          d.radii_m.push_back(rad);
+        }
+        if (auto* fr = (*t)["fractions"].as_array()) {
+          for (auto& e : *fr) {
+            const double f = e.value_or(-1.0);
+            if (!(f >= 0)) errors.push_back(fmt::format("error: {}: {}.fractions: every fraction must be >= 0", ck.where(e), path));
+            d.fractions.push_back(f);
+          }
+          if (d.fractions.size() != d.radii_m.size())
+            errors.push_back(fmt::format("error: {}: {}.fractions has {} entries but radii_m has {}",
+                                         ck.where(*fr), path, d.fractions.size(), d.radii_m.size()));
+        } else {
+          d.fractions.assign(d.radii_m.size(), 1.0);
+        }
+        if (d.radii_m.empty())
+          errors.push_back(fmt::format("error: {}: {}.radii_m is empty", ck.where(*rs), path));
+      } else {
+        auto lo = (*t)["radius_min_m"].value<double>(), hi = (*t)["radius_max_m"].value<double>();
+        if (!lo || !hi || *lo > *hi)
+          errors.push_back(fmt::format("error: {}: {} needs radius_min_m <= radius_max_m", d.where, path));
+        else {
+          d.radius_min_m = *lo;
+          d.radius_max_m = *hi;
+        }
+      }
+      d.fractions_by_mass = get_or<std::string>(*t, "fraction_basis", "mass") == "mass";
+      d.velocity_mps = vec_or(*t, "velocity_mps", {});
+      d.seed = static_cast<std::uint64_t>(get_or<std::int64_t>(*t, "seed", 1));
+      d.max_attempts = get_or<std::int64_t>(*t, "max_attempts", 10000);
+      s.inserts.push_back(d);
+    }
+  return s;
+}
+
+Scenario load(toml::table root, const std::string& file, const std::vector<std::string>& overrides) {
+  std::vector<std::string> errors;
+  for (const auto& o : overrides) apply_override(root, o, errors);
+  if (!errors.empty()) throw InputError(errors);
+  Checker ck(file);
+  ck.walk_table(root, "", "");
+  if (!ck.errors.empty()) throw InputError(ck.errors);
+  Scenario s = extract(root, file, errors, ck);
+  if (!errors.empty()) throw InputError(errors);
+  s.resolved = std::move(root);
+  return s;
+}
+
+}  // namespace
+
+std::string Scenario::where(const std::string& path) const {
+  const toml::node* n = resolved.at_path(path).node();
+  if (!n) return file;
+  const auto& src = n->source();
+  if (!src.path || src.path->empty() || src.begin.line == 0) return "--set";
+  return fmt::format("{}:{}", file, src.begin.line);
+}
+
+Scenario load_scenario_string(const std::string& text, const std::string& name,
+                              const std::vector<std::string>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("error: {}:{}:{}: TOML syntax error: {}", name,
+                                 e.source().begin.line, e.source().begin.column, e.description()));
+  }
+  return load(std::move(root), name, overrides);
+}
+
+Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("error: {}: cannot open the scenario file", path));
+  std::ostringstream os;
+  os << in.rdbuf();
+  return load_scenario_string(os.str(), path, overrides);
+}
+
+}  // namespace talus

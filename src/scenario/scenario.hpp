@@ -1,0 +1,87 @@
+#pragma once
+// A scenario as plain structs: parsed from TOML once, validated (every problem collected), then
+// turned into runtime objects by build.hpp. `resolved` is the TOML with --set overrides and
+// defaults applied: exactly what the run used, echoed into the output folder.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "core/vec3.hpp"
+
+namespace talus {
+
+struct MaterialDef {
+  std::string name;
+  double youngs_modulus_pa = 0, poisson_ratio = 0;
+  std::optional<double> density_kgpm3;
+};
+
+struct PairDef {
+  std::string a, b;
+  double restitution = 0, friction = 0, rolling_friction = 0;
+};
+
+struct WallDef {
+  std::string type, name, material;
+  Vec3 point_m, normal, origin_m, edge1_m, edge2_m;
+  double remove_at_s = 0;
+  bool removable = false;
+  std::string where;  ///< "file:line" for messages
+};
+
+struct ParticleDef {
+  Vec3 position_m, velocity_mps, angular_velocity_radps;
+  double radius_m = 0;
+  std::string material;
+  bool rotation_locked = false;
+  std::string where;
+};
+
+struct InsertDef {
+  std::string material;
+  Vec3 corner_m;
+  Vec3 edges_m[3];
+  std::optional<std::int64_t> count;
+  std::optional<double> mass_kg;
+  std::vector<double> radii_m;      ///< discrete classes (one entry for a fixed radius)
+  std::vector<double> fractions;
+  bool fractions_by_mass = true;
+  std::optional<double> radius_min_m, radius_max_m;  ///< uniform distribution instead
+  Vec3 velocity_mps;
+  std::uint64_t seed = 1;
+  std::int64_t max_attempts = 10000;
+  std::string where;
+};
+
+struct Scenario {
+  std::string file;     ///< path as given
+  std::string title;
+  double dt_s = 1e-5, end_time_s = 0, output_interval_s = 0;
+  std::optional<double> expected_max_speed_mps;
+  Vec3 gravity_mps2{0, 0, -9.81};
+  std::string contact_model = "hertz_mindlin";
+  double linear_stiffness_length_m = 0.01;
+  Vec3 domain_min_m, domain_max_m;
+  std::optional<double> skin_m;
+  double max_overlap_ratio = 0.25;
+  bool write_vtk = true;
+  std::vector<MaterialDef> materials;
+  std::vector<PairDef> pairs;
+  std::vector<WallDef> walls;
+  std::vector<ParticleDef> particles;
+  std::vector<InsertDef> inserts;
+  toml::table resolved;
+  /// Source location of a dotted key path, for messages ("file:line", or "--set").
+  std::string where(const std::string& path) const;
+};
+
+/// Parses, applies `overrides` ("dotted.key=value"), validates. Throws InputError listing every
+/// problem found.
+Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides = {});
+Scenario load_scenario_string(const std::string& text, const std::string& name,
+                              const std::vector<std::string>& overrides = {});
+
+}  // namespace talus

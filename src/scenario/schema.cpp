@@ -1,0 +1,177 @@
+#include "scenario/schema.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace talus {
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+KeyDecl F(std::string p, std::string unit, std::string def, double lo, double hi, bool lo_open,
+          bool hi_open, std::string doc, bool required = false) {
+  KeyDecl k{std::move(p), KeyType::Float, std::move(unit), std::move(def), lo, hi, lo_open,
+            hi_open, required, {}, std::move(doc)};
+  return k;
+}
+KeyDecl T(std::string p, KeyType t, std::string unit, std::string def, std::string doc,
+          bool required = false, std::vector<std::string> choices = {}) {
+  KeyDecl k{std::move(p), t, std::move(unit), std::move(def), -kInf, kInf, false, false, required,
+            std::move(choices), std::move(doc)};
+  return k;
+}
+KeyDecl I(std::string p, std::string def, double lo, double hi, std::string doc) {
+  KeyDecl k{std::move(p), KeyType::Int, "", std::move(def), lo, hi, false, false, false, {},
+            std::move(doc)};
+  return k;
+}
+
+std::vector<KeyDecl> make_schema() {
+  using K = KeyType;
+  return {
+      T("title", K::String, "", "\"\"", "Free text describing the run."),
+      T("time", K::Table, "", "", "Time stepping.", true),
+      F("time.dt_s", "s", "1e-5", 0, kInf, true, false,
+        "Fixed time step. Must not exceed the Rayleigh step of the smallest particle; a warning "
+        "is printed above 20 % of it."),
+      F("time.end_time_s", "s", "", 0, kInf, true, false, "Simulated time to run.", true),
+      F("time.output_interval_s", "s", "end_time_s / 20", 0, kInf, true, false,
+        "Interval between snapshots."),
+      F("time.expected_max_speed_mps", "m/s", "sqrt(v0² + 2 |g| H), H = domain extent along g",
+        0, kInf, true, false,
+        "Highest impact speed expected, for the Hertz contact-time check."),
+      T("physics", K::Table, "", "", "Body forces and the contact law."),
+      T("physics.gravity_mps2", K::Vec3, "m/s²", "[0, 0, -9.81]", "Gravitational acceleration."),
+      T("physics.contact_model", K::String, "", "\"hertz_mindlin\"",
+        "Contact law: Hertz-Mindlin with history (LIGGGHTS `hertz tangential history`), or the "
+        "linear spring-dashpot example law.",
+        false, {"hertz_mindlin", "linear"}),
+      F("physics.linear_stiffness_length_m", "m", "0.01", 0, kInf, true, false,
+        "Linear law only: k_n = E* × this length."),
+      T("domain", K::Table, "", "", "Axis-aligned simulation box; particles leaving it are "
+        "removed and counted in lost_mass_kg.", true),
+      T("domain.min_m", K::Vec3, "m", "", "Lower corner.", true),
+      T("domain.max_m", K::Vec3, "m", "", "Upper corner.", true),
+      T("neighbor", K::Table, "", "", "Neighbour search."),
+      F("neighbor.skin_m", "m", "0.5 × smallest radius", 0, kInf, true, false,
+        "Verlet skin: pairs closer than r_i + r_j + skin are candidates; the list is rebuilt "
+        "when a particle moved more than skin / 2."),
+      T("limits", K::Table, "", "", "Run-time safety limits."),
+      F("limits.max_overlap_ratio", "", "0.25", 0, 1, true, false,
+        "Stop the run when an overlap exceeds this fraction of the smaller radius."),
+      T("output", K::Table, "", "", "What is written to the output folder."),
+      T("output.vtk", K::Bool, "", "true", "Write particle snapshots as VTK PolyData (.vtp + .pvd)."),
+      T("materials", K::Table, "", "", "Materials by name.", true),
+      T("materials.*", K::Table, "", "", "One material."),
+      F("materials.*.youngs_modulus_pa", "Pa", "", 0, kInf, true, false, "Young's modulus E.", true),
+      F("materials.*.poisson_ratio", "", "", 0, 0.5, false, true, "Poisson's ratio ν.", true),
+      F("materials.*.density_kgpm3", "kg/m³", "", 0, kInf, true, false,
+        "Density; required for materials that particles use."),
+      T("pairs", K::TableArray, "", "", "Coefficients per pair of materials (every pair that can "
+        "touch must be given)."),
+      T("pairs[].materials", K::StringArray, "", "", "The two material names.", true),
+      F("pairs[].restitution", "", "", 0, 1, true, false, "Coefficient of restitution e.", true),
+      F("pairs[].friction", "", "", 0, kInf, false, false, "Sliding friction coefficient μ.", true),
+      F("pairs[].rolling_friction", "", "0", 0, kInf, false, false,
+        "Rolling resistance μ_r (constant directional torque); 0 = off."),
+      T("walls", K::TableArray, "", "", "Plane and rectangle walls."),
+      T("walls[].type", K::String, "", "", "Wall kind.", true, {"plane", "rectangle"}),
+      T("walls[].name", K::String, "", "\"wall<N>\"", "Name used in messages."),
+      T("walls[].material", K::String, "", "", "Material name.", true),
+      T("walls[].point_m", K::Vec3, "m", "", "plane: a point on it."),
+      T("walls[].normal", K::Vec3, "", "", "plane: normal pointing to the particles' side."),
+      T("walls[].origin_m", K::Vec3, "m", "", "rectangle: one corner."),
+      T("walls[].edge1_m", K::Vec3, "m", "", "rectangle: first edge from the corner."),
+      T("walls[].edge2_m", K::Vec3, "m", "", "rectangle: second edge, orthogonal to the first."),
+      F("walls[].remove_at_s", "s", "never", 0, kInf, false, false,
+        "Time at which the wall disappears (the simplest gate)."),
+      T("particles", K::Table, "", "", "Particles given explicitly."),
+      T("particles.csv", K::String, "", "", "CSV file (relative to the scenario) with columns "
+        "x,y,z,vx,vy,vz,wx,wy,wz,radius,material."),
+      T("particles.list", K::TableArray, "", "", "Particles inline."),
+      T("particles.list[].position_m", K::Vec3, "m", "", "Centre.", true),
+      T("particles.list[].velocity_mps", K::Vec3, "m/s", "[0, 0, 0]", "Velocity."),
+      T("particles.list[].angular_velocity_radps", K::Vec3, "rad/s", "[0, 0, 0]", "Spin."),
+      F("particles.list[].radius_m", "m", "", 0, kInf, true, false, "Radius.", true),
+      T("particles.list[].material", K::String, "", "", "Material name.", true),
+      T("particles.list[].rotation_locked", K::Bool, "", "false",
+        "Keep the spin fixed (a non-rotating particle)."),
+      T("insert", K::TableArray, "", "", "Random insertion without overlap in a box region."),
+      T("insert[].material", K::String, "", "", "Material name.", true),
+      T("insert[].region_min_m", K::Vec3, "m", "", "Axis-aligned region, lower corner."),
+      T("insert[].region_max_m", K::Vec3, "m", "", "Axis-aligned region, upper corner."),
+      T("insert[].corner_m", K::Vec3, "m", "", "Oriented region: a corner (with edges_m)."),
+      T("insert[].edges_m", K::FloatArray, "m", "", "Oriented region: three edge vectors as a "
+        "flat list of 9 numbers, orthogonal edges."),
+      I("insert[].count", "", 1, 1e8, "Number of particles (or give mass_kg)."),
+      F("insert[].mass_kg", "kg", "", 0, kInf, true, false,
+        "Insert until this total mass is reached (within one particle)."),
+      F("insert[].radius_m", "m", "", 0, kInf, true, false, "One radius for all."),
+      F("insert[].radius_min_m", "m", "", 0, kInf, true, false, "Uniform radius distribution."),
+      F("insert[].radius_max_m", "m", "", 0, kInf, true, false, "Uniform radius distribution."),
+      T("insert[].radii_m", K::FloatArray, "m", "", "Discrete radius classes."),
+      T("insert[].fractions", K::FloatArray, "", "equal", "Fraction of each class."),
+      T("insert[].fraction_basis", K::String, "", "\"mass\"", "Fractions by mass or by number.",
+        false, {"mass", "number"}),
+      T("insert[].velocity_mps", K::Vec3, "m/s", "[0, 0, 0]", "Initial velocity."),
+      I("insert[].seed", "1", 0, 9.007199254740992e15, "Random seed."),
+      I("insert[].max_attempts", "10000", 1, 1e9, "Trials per particle before giving up."),
+  };
+}
+}  // namespace
+
+const std::vector<KeyDecl>& scenario_schema() {
+  static const std::vector<KeyDecl> s = make_schema();
+  return s;
+}
+
+const KeyDecl* find_key(const std::string& p) {
+  for (const KeyDecl& k : scenario_schema())
+    if (k.path == p) return &k;
+  return nullptr;
+}
+
+std::string key_type_name(KeyType t) {
+  switch (t) {
+    case KeyType::Float: return "number";
+    case KeyType::Int: return "integer";
+    case KeyType::Bool: return "boolean";
+    case KeyType::String: return "string";
+    case KeyType::Vec3: return "array of 3 numbers";
+    case KeyType::FloatArray: return "array of numbers";
+    case KeyType::StringArray: return "array of strings";
+    case KeyType::Table: return "table";
+    case KeyType::TableArray: return "array of tables";
+  }
+  return "?";
+}
+
+std::string allowed_text(const KeyDecl& k) {
+  if (!k.choices.empty()) {
+    std::string s = "one of";
+    for (std::size_t i = 0; i < k.choices.size(); ++i) s += (i ? ", \"" : " \"") + k.choices[i] + "\"";
+    return s;
+  }
+  const bool lo = std::isfinite(k.min), hi = std::isfinite(k.max);
+  if (lo && hi)
+    return fmt::format("in {}{:g}, {:g}{}", k.min_open ? "(" : "[", k.min, k.max, k.max_open ? ")" : "]");
+  if (lo) return fmt::format("{} {:g}", k.min_open ? ">" : ">=", k.min);
+  if (hi) return fmt::format("{} {:g}", k.max_open ? "<" : "<=", k.max);
+  return key_type_name(k.type);
+}
+
+std::string schema_markdown() {
+  std::string s =
+      "# Scenario keys\n\nGenerated by `talus keys` from the declaration the validator uses "
+      "(src/scenario/schema.cpp). `*` is any name, `[]` any element of an array of tables.\n\n"
+      "| key | type | unit | default | allowed | meaning |\n|---|---|---|---|---|---|\n";
+  for (const KeyDecl& k : scenario_schema()) {
+    const bool ranged = k.type == KeyType::Float || k.type == KeyType::Int || !k.choices.empty();
+    s += fmt::format("| `{}` | {} | {} | {} | {} | {} |\n", k.path, key_type_name(k.type), k.unit,
+                     k.required ? "required" : (k.default_text.empty() ? "—" : k.default_text),
+                     ranged ? allowed_text(k) : "", k.doc);
+  }
+  return s;
+}
+
+}  // namespace talus
