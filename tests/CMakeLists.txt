@@ -4,6 +4,8 @@ include(GoogleTest)
 add_executable(talus_tests
   unit/test_neighbor.cpp
   physics/test_impact.cpp
+  physics/test_incline.cpp
+  physics/test_conservation.cpp
 )
 target_link_libraries(talus_tests PRIVATE talus_lib GTest::gtest GTest::gtest_main)
 target_include_directories(talus_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -37,6 +37,7 @@ concept ContactLaw = requires(const L& law, const typename L::Pair& pair, const 
   typename L::Pair;
   { L::make_pair(mp) } -> std::same_as<typename L::Pair>;
   { law.evaluate(g, k, pair, h, dt) } -> std::same_as<ContactResult>;
+  { law.normal_energy(g, pair) } -> std::same_as<double>;
   { L::name() } -> std::convertible_to<const char*>;
 };
 

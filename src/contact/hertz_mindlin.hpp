@@ -20,6 +20,11 @@ struct HertzMindlin {
     return {m.e_eff_pa, m.g_eff_pa, m.damping_factor, m.friction, m.rolling_friction};
   }
 
+  /// Elastic energy stored in the normal spring, ∫ F dδ = (8/15) E* sqrt(R*) δ^(5/2).
+  double normal_energy(const ContactGeometry& g, const Pair& p) const {
+    return (8.0 / 15.0) * p.e_eff_pa * std::sqrt(g.r_eff_m) * std::pow(g.overlap_m, 2.5);
+  }
+
   ContactResult evaluate(const ContactGeometry& g, const ContactKinematics& k, const Pair& p,
                          TangentialHistory& h, double dt) const {
     const Vec3& n = g.normal;

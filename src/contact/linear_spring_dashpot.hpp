@@ -24,6 +24,10 @@ struct LinearSpringDashpot {
 
   double normal_stiffness(const Pair& p) const { return p.e_eff_pa * stiffness_length_m; }
 
+  double normal_energy(const ContactGeometry& g, const Pair& p) const {
+    return 0.5 * normal_stiffness(p) * g.overlap_m * g.overlap_m;
+  }
+
   ContactResult evaluate(const ContactGeometry& g, const ContactKinematics& k, const Pair& p,
                          TangentialHistory& h, double dt) const {
     const Vec3& n = g.normal;

@@ -277,6 +277,35 @@ double Simulation::potential_energy_j() const {
   return e;
 }
 
+double Simulation::contact_elastic_energy_j() const {
+  return std::visit(
+      [&](const auto& s) {
+        const std::size_t nmat = materials_.size();
+        double e = 0.0;
+        const PairContacts& pc = nl_.pairs;
+        for (std::size_t c = 0; c < pc.size(); ++c) {
+          const std::uint32_t i = pc.i[c], j = pc.j[c];
+          const double ri = p_.radius[i], rj = p_.radius[j];
+          const double delta = ri + rj - norm(p_.x[i] - p_.x[j]);
+          if (delta <= 0) continue;
+          const ContactGeometry g{{}, delta, ri * rj / (ri + rj), 0.0};
+          e += s.law.normal_energy(g, s.pairs[p_.material[i] * nmat + p_.material[j]]);
+        }
+        const WallContacts& wc = nl_.wall_contacts;
+        for (std::size_t c = 0; c < wc.size(); ++c) {
+          const std::uint32_t i = wc.particle[c];
+          const Wall& w = walls_[wc.wall[c]];
+          if (!w.active) continue;
+          const double delta = p_.radius[i] - closest_point(w, p_.x[i]).distance;
+          if (delta <= 0) continue;
+          const ContactGeometry g{{}, delta, p_.radius[i], 0.0};
+          e += s.law.normal_energy(g, s.pairs[p_.material[i] * nmat + w.material]);
+        }
+        return e;
+      },
+      law_);
+}
+
 Vec3 Simulation::linear_momentum() const {
   Vec3 m{};
   for (std::size_t k = 0; k < p_.size(); ++k) m += p_.v[k] * p_.mass[k];

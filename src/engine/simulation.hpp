@@ -50,6 +50,9 @@ class Simulation {
 
   EnergyReport kinetic_energy() const;
   Vec3 linear_momentum() const;
+  /// Elastic energy held in the normal springs of touching contacts (tangential springs are
+  /// not counted), J. With KE it is conserved in an elastic frictionless system.
+  double contact_elastic_energy_j() const;
   double total_mass_kg() const;
   double lost_mass_kg() const { return lost_mass_kg_; }
   std::uint64_t lost_count() const { return lost_count_; }
