@@ -3,6 +3,8 @@ include(GoogleTest)
 
 add_executable(talus_tests
   unit/test_neighbor.cpp
+  unit/test_scenario_errors.cpp
+  determinism/test_threads.cpp
   physics/test_impact.cpp
   physics/test_incline.cpp
   physics/test_conservation.cpp

@@ -18,6 +18,7 @@ std::string node_text(const toml::node& n) {
   std::ostringstream os;
   n.visit([&](auto&& v) {
     if constexpr (toml::is_string<decltype(v)>) os << '"' << v.get() << '"';
+    else if constexpr (toml::is_floating_point<decltype(v)>) os << fmt::format("{}", v.get());
     else os << v;
   });
   std::string t = os.str();

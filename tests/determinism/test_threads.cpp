@@ -1,0 +1,80 @@
+// Bitwise determinism: the same scenario gives the same state hash run to run and for any
+// thread count (per-contact slots + fixed-order per-particle sums, see STYLE.md).
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include "scenario/build.hpp"
+
+using namespace talus;
+
+namespace {
+const char* kPile = R"(
+[time]
+dt_s = 1e-5
+end_time_s = 0.03
+[domain]
+min_m = [-0.3, -0.3, -0.05]
+max_m = [0.3, 0.3, 0.6]
+[materials.rock]
+youngs_modulus_pa = 5e7
+poisson_ratio = 0.32
+density_kgpm3 = 2700
+[[pairs]]
+materials = ["rock", "rock"]
+restitution = 0.26
+friction = 0.466
+rolling_friction = 0.02
+[[walls]]
+type = "plane"
+material = "rock"
+point_m = [0, 0, 0]
+normal = [0, 0, 1]
+[[walls]]
+type = "rectangle"
+material = "rock"
+origin_m = [-0.1, -0.1, 0.05]
+edge1_m = [0.2, 0, 0.02]
+edge2_m = [0, 0.2, 0]
+[[insert]]
+material = "rock"
+region_min_m = [-0.15, -0.15, 0.005]
+region_max_m = [0.15, 0.15, 0.35]
+count = 3000
+radius_min_m = 0.004
+radius_max_m = 0.009
+velocity_mps = [0.0, 0.0, -1.5]
+seed = 99
+)";
+
+std::uint64_t run_with_threads(int threads) {
+  omp_set_num_threads(threads);
+  Scenario s = load_scenario_string(kPile, "pile.toml");
+  BuiltRun b = build_simulation(s);
+  b.sim->step(3000);
+  EXPECT_GT(b.sim->touching_contacts(), 100u);
+  EXPECT_GT(b.sim->neighbors().builds, 2u);
+  return b.sim->state_hash();
+}
+}  // namespace
+
+TEST(Determinism, SameHashForOneAndTwoThreadsAndRepeatedRuns) {
+  const std::uint64_t h1 = run_with_threads(1);
+  const std::uint64_t h2 = run_with_threads(2);
+  const std::uint64_t h2b = run_with_threads(2);
+  const std::uint64_t h3 = run_with_threads(3);
+  EXPECT_EQ(h1, h2);
+  EXPECT_EQ(h2, h2b);
+  EXPECT_EQ(h1, h3);
+}
+
+TEST(Determinism, HashSeesASingleBitOfChange) {
+  omp_set_num_threads(2);
+  Scenario s = load_scenario_string(kPile, "pile.toml");
+  BuiltRun a = build_simulation(s);
+  Scenario s2 = load_scenario_string(kPile, "pile.toml");
+  BuiltRun b = build_simulation(s2);
+  b.sim->particles().v[7].x = std::nextafter(b.sim->particles().v[7].x, 1.0);
+  a.sim->step(500);
+  b.sim->step(500);
+  EXPECT_NE(a.sim->state_hash(), b.sim->state_hash());
+}

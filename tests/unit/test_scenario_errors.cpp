@@ -1,0 +1,151 @@
+// Every input error: the message names the file, the line, the key and what is allowed.
+#include <gtest/gtest.h>
+
+#include "core/error.hpp"
+#include "scenario/build.hpp"
+
+using namespace talus;
+
+namespace {
+
+const std::string kBase = R"([time]
+dt_s = 1e-5
+end_time_s = 0.01
+[domain]
+min_m = [-1, -1, -1]
+max_m = [1, 1, 1]
+[materials.rock]
+youngs_modulus_pa = 5e7
+poisson_ratio = 0.32
+density_kgpm3 = 2700
+[[pairs]]
+materials = ["rock", "rock"]
+restitution = 0.26
+friction = 0.466
+[[walls]]
+type = "plane"
+material = "rock"
+point_m = [0, 0, 0]
+normal = [0, 0, 1]
+[[particles.list]]
+position_m = [0, 0, 0.05]
+radius_m = 0.01
+material = "rock"
+)";
+
+std::string replace(std::string s, const std::string& a, const std::string& b) {
+  const auto p = s.find(a);
+  EXPECT_NE(p, std::string::npos) << a;
+  return s.replace(p, a.size(), b);
+}
+
+// Loads and builds; returns the joined error text ("" if accepted).
+std::string errors_of(const std::string& text, const std::vector<std::string>& sets = {}) {
+  try {
+    Scenario s = load_scenario_string(text, "bad.toml", sets);
+    build_simulation(s);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ScenarioErrors, BaseIsAccepted) { EXPECT_EQ(errors_of(kBase), ""); }
+
+TEST(ScenarioErrors, UnknownKeySuggestsTheNearestOne) {
+  const auto m = errors_of(replace(kBase, "friction = 0.466", "frction = 0.466"));
+
+  EXPECT_NE(m.find("bad.toml:14"), std::string::npos) << m;
+  EXPECT_NE(m.find("unknown key 'pairs[0].frction'"), std::string::npos) << m;
+  EXPECT_NE(m.find("did you mean 'friction'"), std::string::npos) << m;
+}
+
+TEST(ScenarioErrors, WrongType) {
+  const auto m = errors_of(replace(kBase, "end_time_s = 0.01", "end_time_s = \"long\""));
+  EXPECT_NE(m.find("bad.toml:3: time.end_time_s = \"long\" has the wrong type — must be number"),
+            std::string::npos) << m;
+}
+
+TEST(ScenarioErrors, RestitutionOutsideRange) {
+  const std::pair<const char*, const char*> cases[] = {{"0.0", "0"}, {"1.5", "1.5"}, {"-0.2", "-0.2"}};
+  for (const auto& [input, shown] : cases) {
+    const auto m = errors_of(replace(kBase, "restitution = 0.26", std::string("restitution = ") + input));
+    EXPECT_NE(m.find(std::string("bad.toml:13: pairs[0].restitution = ") + shown + " — must be in (0, 1]"),
+              std::string::npos) << m;
+  }
+}
+
+TEST(ScenarioErrors, NegativeFrictionAndRadius) {
+  auto m = errors_of(replace(kBase, "friction = 0.466", "friction = -0.1"));
+  EXPECT_NE(m.find("bad.toml:14: pairs[0].friction = -0.1 — must be >= 0"), std::string::npos) << m;
+  m = errors_of(replace(kBase, "radius_m = 0.01", "radius_m = -0.01"));
+  EXPECT_NE(m.find("bad.toml:22: particles.list[0].radius_m = -0.01 — must be > 0 m"), std::string::npos) << m;
+}
+
+TEST(ScenarioErrors, PoissonRatioRange) {
+  const auto m = errors_of(replace(kBase, "poisson_ratio = 0.32", "poisson_ratio = 0.62"));
+  EXPECT_NE(m.find("bad.toml:9: materials.rock.poisson_ratio = 0.62 — must be in [0, 0.5)"),
+            std::string::npos) << m;
+}
+
+TEST(ScenarioErrors, TimeStepTooLargeGivesTheLargestSafeStep) {
+  const auto m = errors_of(replace(kBase, "dt_s = 1e-5", "dt_s = 5e-3"));
+  EXPECT_NE(m.find("bad.toml:2: time.dt_s = 0.005 s is too large"), std::string::npos) << m;
+  EXPECT_NE(m.find("the largest safe dt is"), std::string::npos) << m;
+}
+
+TEST(ScenarioErrors, ParticleOverlappingAWall) {
+  const auto m = errors_of(replace(kBase, "position_m = [0, 0, 0.05]", "position_m = [0, 0, 0.005]"));
+  EXPECT_NE(m.find("bad.toml:20: particle at (0, 0, 0.005) m with radius_m = 0.01 overlaps wall 'wall0'"),
+            std::string::npos) << m;
+}
+
+TEST(ScenarioErrors, MissingRequiredKeyAndUnknownMaterial) {
+  auto m = errors_of(replace(kBase, "end_time_s = 0.01\n", ""));
+  EXPECT_NE(m.find("missing required key 'time.end_time_s'"), std::string::npos) << m;
+  m = errors_of(replace(kBase, "material = \"rock\"\npoint_m", "material = \"granite\"\npoint_m"));
+  EXPECT_NE(m.find("bad.toml:17: walls[0].material = \"granite\" is not a defined material"),
+            std::string::npos) << m;
+}
+
+TEST(ScenarioErrors, MissingPairCoefficients) {
+  auto text = replace(kBase, "[[pairs]]", "[materials.steel]\nyoungs_modulus_pa = 2e11\npoisson_ratio = 0.3\n[[pairs]]");
+  text = replace(text, "material = \"rock\"\npoint_m", "material = \"steel\"\npoint_m");
+  const auto m = errors_of(text);
+  EXPECT_NE(m.find("no [[pairs]] entry for materials \"rock\" and \"steel\""), std::string::npos) << m;
+}
+
+TEST(ScenarioErrors, SetOverridesAreValidatedAndNamed) {
+  EXPECT_EQ(errors_of(kBase, {"materials.rock.youngs_modulus_pa=1e8", "walls[0].remove_at_s=0.5"}), "");
+  const auto m = errors_of(kBase, {"pairs[0].restitution=2"});
+  EXPECT_NE(m.find("--set: pairs[0].restitution = 2 — must be in (0, 1]"), std::string::npos) << m;
+  EXPECT_NE(errors_of(kBase, {"nokey"}).find("expected key=value"), std::string::npos);
+}
+
+TEST(ScenarioErrors, SetOverrideChangesTheRun) {
+  Scenario s = load_scenario_string(kBase, "ok.toml", {"materials.rock.density_kgpm3=1000"});
+  BuiltRun b = build_simulation(s);
+  EXPECT_NEAR(b.sim->particles().mass[0], 1000 * 4.18879e-6, 1e-9);
+}
+
+TEST(ScenarioErrors, TomlSyntaxErrorHasLine) {
+  const auto m = errors_of(replace(kBase, "dt_s = 1e-5", "dt_s = = 1e-5"));
+  EXPECT_NE(m.find("bad.toml:2:"), std::string::npos) << m;
+  EXPECT_NE(m.find("TOML syntax error"), std::string::npos) << m;
+}
+
+TEST(ScenarioErrors, InsertionThatCannotFitSaysSo) {
+  const auto text = kBase + R"([[insert]]
+material = "rock"
+region_min_m = [-0.05, -0.05, 0.1]
+region_max_m = [0.05, 0.05, 0.2]
+count = 5000
+radius_m = 0.01
+max_attempts = 200
+)";
+  const auto m = errors_of(text);
+  EXPECT_NE(m.find("bad.toml:24: insert[0]: could not place particle"), std::string::npos) << m;
+  EXPECT_NE(m.find("Enlarge the region or lower count"), std::string::npos) << m;
+}
+
+}  // namespace
