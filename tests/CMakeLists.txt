@@ -12,3 +12,9 @@ add_executable(talus_tests
 target_link_libraries(talus_tests PRIVATE talus_lib GTest::gtest GTest::gtest_main)
 target_include_directories(talus_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 gtest_discover_tests(talus_tests DISCOVERY_TIMEOUT 60)
+
+add_test(NAME cli_and_vtk COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:talus>)
+set_tests_properties(cli_and_vtk PROPERTIES TIMEOUT 120)
+add_test(NAME example_01_smoke COMMAND talus run ${CMAKE_SOURCE_DIR}/examples/01_plane_avalanche/scenario.toml
+         --out ${CMAKE_BINARY_DIR}/example_01_smoke --quiet --set time.end_time_s=0.1)
+set_tests_properties(example_01_smoke PROPERTIES TIMEOUT 120)

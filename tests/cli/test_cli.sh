@@ -1,0 +1,24 @@
+#!/bin/bash
+# The command as a user runs it: a bad scenario exits 2 and writes nothing; a good one writes
+# the resolved scenario, the summary, the log and the snapshots, and --set reaches the run.
+set -u
+talus=$1; here=$(cd "$(dirname "$0")" && pwd); tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+"$talus" run "$here/bad.toml" --out "$tmp/bad" 2> "$tmp/err.txt"; rc=$?
+[ $rc -eq 2 ] || fail "bad input exit code $rc, expected 2"
+grep -q "bad.toml:13: pairs\[0\].restitution = 1.26 — must be in (0, 1\]" "$tmp/err.txt" || fail "message: $(cat "$tmp/err.txt")"
+[ ! -e "$tmp/bad" ] || fail "output folder created for bad input"
+
+"$talus" run "$here/small.toml" --out "$tmp/ok" --threads 2 --quiet --set pairs[0].friction=0.25 || fail "good run rc $?"
+for f in scenario.toml summary.json run.log particles.pvd particles_000000.vtp particles_000002.vtp walls.pvd; do
+  [ -s "$tmp/ok/$f" ] || fail "missing $f"
+done
+grep -q "friction = 0.25" "$tmp/ok/scenario.toml" || fail "--set not echoed in scenario.toml"
+grep -q "skin_m" "$tmp/ok/scenario.toml" || fail "computed default skin not echoed"
+for k in n_particles n_spheres steps sim_time_s wall_time_s sphere_steps_per_s kinetic_energy_j total_mass_kg lost_mass_kg talus_version; do
+  grep -q "\"$k\"" "$tmp/ok/summary.json" || fail "summary lacks $k"
+done
+ls "$tmp/ok" | grep -q '\.tmp$' && fail "temporary files left behind"
+/usr/bin/python3 "$here/../io/check_vtk.py" "$tmp/ok" || fail "VTK check"
+echo PASS
