@@ -25,23 +25,6 @@ double peak_rss_mib() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;
 }
 
-template <class T>
-std::size_t bytes(const std::vector<T>& v) { return v.capacity() * sizeof(T); }
-
-std::size_t engine_bytes(const Simulation& s) {
-  const Particles& p = s.particles();
-  std::size_t b = bytes(p.x) + bytes(p.v) + bytes(p.w) + bytes(p.f) + bytes(p.t) + bytes(p.x_build) +
-                  bytes(p.radius) + bytes(p.mass) + bytes(p.inv_mass) + bytes(p.inertia) +
-                  bytes(p.inv_inertia) + bytes(p.material) + bytes(p.tag);
-  const PairContacts& c = s.neighbors().pairs;
-  b += bytes(c.i) + bytes(c.j) + bytes(c.history) + bytes(c.force) + bytes(c.point) + bytes(c.torque) +
-       bytes(c.touching) + bytes(c.i_begin) + bytes(c.j_begin) + bytes(c.j_pairs);
-  const WallContacts& w = s.neighbors().wall_contacts;
-  b += bytes(w.particle) + bytes(w.wall) + bytes(w.history) + bytes(w.force) + bytes(w.point) +
-       bytes(w.torque) + bytes(w.touching) + bytes(w.begin);
-  return b;
-}
-
 std::vector<int> parse_list(const char* s) {
   std::vector<int> v;
   for (const char* p = s; *p;) {
@@ -100,7 +83,7 @@ int main(int argc, char** argv) {
         std::printf("%s,%d,%s,%zu,%llu,%.3f,%.4g,%.4g,%zu,%llu,%.0f,%.1f,%016llx\n", sz.name, nt, phase,
                     sim.particles().size(), static_cast<unsigned long long>(nsteps), wall, sps, sps / nt,
                     sim.touching_contacts(), static_cast<unsigned long long>(sim.neighbors().builds - builds0),
-                    static_cast<double>(engine_bytes(sim)) / static_cast<double>(sim.particles().size()),
+                    static_cast<double>(sim.memory_bytes()) / static_cast<double>(sim.particles().size()),
                     peak_rss_mib(), static_cast<unsigned long long>(sim.state_hash()));
         std::fflush(stdout);
       }

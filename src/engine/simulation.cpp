@@ -74,20 +74,27 @@ double Simulation::contact_forces(const LawState<Law>& s) {
   const std::uint16_t* mat = p_.material.data();
   double worst = 0.0;
 
-  PairContacts& pc = nl_.pairs;
-  const std::size_t np = pc.size();
-#pragma omp parallel for schedule(static) reduction(max : worst)
+  const std::size_t np = nl_.pairs.size();
+  const std::uint32_t* __restrict pi = nl_.pairs.i.data();
+  const std::uint32_t* __restrict pj = nl_.pairs.j.data();
+  const SlotRefs ps = SlotRefs::of(nl_.pairs);
+  const std::size_t nw = nl_.wall_contacts.size();
+  const std::uint32_t* __restrict wpart = nl_.wall_contacts.particle.data();
+  const std::uint16_t* __restrict wwall = nl_.wall_contacts.wall.data();
+  const SlotRefs ws = SlotRefs::of(nl_.wall_contacts);
+  const Wall* walls = walls_.data();
+  // One parallel region for both lists: the slots are independent, so no barrier in between.
+#pragma omp parallel reduction(max : worst)
+  {
+#pragma omp for schedule(static) nowait
   for (std::size_t c = 0; c < np; ++c) {
-    const std::uint32_t i = pc.i[c], j = pc.j[c];
+    const std::uint32_t i = pi[c], j = pj[c];
     const Vec3 d = x[i] - x[j];
     const double dist2 = norm2(d);
     const double ri = rad[i], rj = rad[j];
     const double rsum = ri + rj;
     if (dist2 >= rsum * rsum) {
-      pc.touching[c] = 0;
-      pc.history[c] = {};
-      pc.force[c] = {};
-      pc.torque[c] = {};
+      ps.miss(c);
       continue;
     }
     const double dist = std::sqrt(dist2);
@@ -96,29 +103,25 @@ double Simulation::contact_forces(const LawState<Law>& s) {
     const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
     const ContactGeometry g{n, delta, ri * rj / rsum, mass[i] * mass[j] / (mass[i] + mass[j])};
     const ContactKinematics k{v[i] - v[j] - cross(ai * w[i] + aj * w[j], n), w[i] - w[j]};
-    const ContactResult r = law.evaluate(g, k, table[mat[i] * nmat + mat[j]], pc.history[c], dt);
-    pc.force[c] = r.force;
-    pc.torque[c] = r.torque;
-    pc.point[c] = x[i] - ai * n;
-    pc.touching[c] = 1;
+    const ContactResult r = law.evaluate(g, k, table[mat[i] * nmat + mat[j]], ps.history[c], dt);
+    // Lever arms from each centre to the contact point: −a_i n and +a_j n.
+    const Vec3 nxf = cross(n, r.force);
+    ps.touching[c] = 1;
+    ps.force[c] = r.force;
+    ps.torque_i[c] = r.torque - ai * nxf;
+    ps.torque_j[c] = -r.torque - aj * nxf;
     worst = std::max(worst, delta / std::min(ri, rj));
   }
 
-  WallContacts& wc = nl_.wall_contacts;
-  const std::size_t nw = wc.size();
-  const Wall* walls = walls_.data();
-#pragma omp parallel for schedule(static) reduction(max : worst)
+#pragma omp for schedule(static) nowait
   for (std::size_t c = 0; c < nw; ++c) {
-    const std::uint32_t i = wc.particle[c];
-    const Wall& wall = walls[wc.wall[c]];
+    const std::uint32_t i = wpart[c];
+    const Wall& wall = walls[wwall[c]];
     const double ri = rad[i];
     const WallPoint q = wall.active ? closest_point(wall, x[i]) : WallPoint{{}, ri};
     const double delta = ri - q.distance;
     if (delta <= 0.0) {
-      wc.touching[c] = 0;
-      wc.history[c] = {};
-      wc.force[c] = {};
-      wc.torque[c] = {};
+      ws.miss(c);
       continue;
     }
     const Vec3& n = q.normal;
@@ -126,54 +129,73 @@ double Simulation::contact_forces(const LawState<Law>& s) {
     const ContactGeometry g{n, delta, ri, mass[i]};
     const ContactKinematics k{v[i] - cross(a * w[i], n) - wall.velocity_mps, w[i]};
     const ContactResult r =
-        law.evaluate(g, k, table[mat[i] * nmat + wall.material], wc.history[c], dt);
-    wc.force[c] = r.force;
-    wc.torque[c] = r.torque;
-    wc.point[c] = x[i] - a * n;
-    wc.touching[c] = 1;
+        law.evaluate(g, k, table[mat[i] * nmat + wall.material], ws.history[c], dt);
+    ws.touching[c] = 1;
+    ws.force[c] = r.force;
+    ws.torque_i[c] = r.torque - a * cross(n, r.force);
     worst = std::max(worst, delta / ri);
   }
+  }  // omp parallel
   return worst;
 }
 
-void Simulation::gather_forces() {
+void Simulation::gather_forces(double kick_dt) {
+  // Raw pointers: the compiler cannot prove the vectors' internals unchanged by the stores, and
+  // would reload them in every inner iteration. Slots of non-touching candidates hold zero
+  // force and torque, so the sums need no branch.
   const PairContacts& pc = nl_.pairs;
   const WallContacts& wc = nl_.wall_contacts;
+  const std::uint32_t* __restrict ib = pc.i_begin.data();
+  const std::uint32_t* __restrict jb = pc.j_begin.data();
+  const std::uint32_t* __restrict jp = pc.j_pairs.data();
+  const std::uint32_t* __restrict wb = wc.begin.data();
+  const Vec3* __restrict pf = pc.force.data();
+  const Vec3* __restrict pti = pc.torque_i.data();
+  const Vec3* __restrict ptj = pc.torque_j.data();
+  const Vec3* __restrict wf = wc.force.data();
+  const Vec3* __restrict wt = wc.torque.data();
+  const double* __restrict mass = p_.mass.data();
+  const double* __restrict inv_mass = p_.inv_mass.data();
+  const double* __restrict inv_inertia = p_.inv_inertia.data();
+  Vec3* __restrict fo = p_.f.data();
+  Vec3* __restrict to = p_.t.data();
+  Vec3* __restrict v = p_.v.data();
+  Vec3* __restrict w = p_.w.data();
   const std::size_t n = p_.size();
   const Vec3 g = cfg_.gravity_mps2;
   bool bad = false;
 #pragma omp parallel for schedule(static) reduction(|| : bad)
   for (std::size_t k = 0; k < n; ++k) {
-    const Vec3 xk = p_.x[k];
-    Vec3 f = g * p_.mass[k];
+    Vec3 f = g * mass[k];
     Vec3 t{};
-    for (std::uint32_t c = pc.i_begin[k]; c < pc.i_begin[k + 1]; ++c) {
-      if (!pc.touching[c]) continue;
-      f += pc.force[c];
-      t += cross(pc.point[c] - xk, pc.force[c]) + pc.torque[c];
+    for (std::uint32_t c = ib[k], e = ib[k + 1]; c < e; ++c) {
+      f += pf[c];
+      t += pti[c];
     }
-    for (std::uint32_t e = pc.j_begin[k]; e < pc.j_begin[k + 1]; ++e) {
-      const std::uint32_t c = pc.j_pairs[e];
-      if (!pc.touching[c]) continue;
-      f -= pc.force[c];
-      t -= cross(pc.point[c] - xk, pc.force[c]) + pc.torque[c];
+    for (std::uint32_t q = jb[k], e = jb[k + 1]; q < e; ++q) {
+      const std::uint32_t c = jp[q];
+      f -= pf[c];
+      t += ptj[c];
     }
-    for (std::uint32_t c = wc.begin[k]; c < wc.begin[k + 1]; ++c) {
-      if (!wc.touching[c]) continue;
-      f += wc.force[c];
-      t += cross(wc.point[c] - xk, wc.force[c]) + wc.torque[c];
+    for (std::uint32_t c = wb[k], e = wb[k + 1]; c < e; ++c) {
+      f += wf[c];
+      t += wt[c];
     }
-    p_.f[k] = f;
-    p_.t[k] = t;
+    fo[k] = f;
+    to[k] = t;
     bad = bad || !(is_finite(f) && is_finite(t));
+    if (kick_dt != 0.0) {  // the closing half kick, fused to save a pass over the particles
+      v[k] += f * (kick_dt * inv_mass[k]);
+      w[k] += t * (kick_dt * inv_inertia[k]);
+    }
   }
   if (bad) fault_nonfinite();
 }
 
-void Simulation::compute_forces() {
+void Simulation::compute_forces(double kick_dt) {
   const double worst = std::visit([&](const auto& s) { return contact_forces(s); }, law_);
   if (worst > cfg_.max_overlap_ratio) fault_overlap(worst);
-  gather_forces();
+  gather_forces(kick_dt);
   forces_valid_ = true;
 }
 
@@ -228,19 +250,28 @@ void Simulation::step(std::uint64_t nsteps) {
   const double half = 0.5 * dt;
   if (!forces_valid_) {
     rebuild();
-    compute_forces();
+    compute_forces(0.0);
   }
   for (std::uint64_t s = 0; s < nsteps; ++s) {
     const std::size_t n = p_.size();
     const Vec3 lo = cfg_.domain_min_m, hi = cfg_.domain_max_m;
+    Vec3* __restrict xs = p_.x.data();
+    Vec3* __restrict vs = p_.v.data();
+    Vec3* __restrict ws = p_.w.data();
+    const Vec3* __restrict fs = p_.f.data();
+    const Vec3* __restrict ts = p_.t.data();
+    const Vec3* __restrict xb = p_.x_build.data();
+    const double* __restrict im = p_.inv_mass.data();
+    const double* __restrict ii = p_.inv_inertia.data();
     double disp2 = 0.0;
     bool left = false;
 #pragma omp parallel for schedule(static) reduction(max : disp2) reduction(|| : left)
     for (std::size_t k = 0; k < n; ++k) {
-      half_kick(p_, k, half);
-      drift(p_, k, dt);
-      const Vec3& x = p_.x[k];
-      disp2 = std::max(disp2, norm2(x - p_.x_build[k]));
+      vs[k] += fs[k] * (half * im[k]);
+      ws[k] += ts[k] * (half * ii[k]);
+      xs[k] += vs[k] * dt;
+      const Vec3 x = xs[k];
+      disp2 = std::max(disp2, norm2(x - xb[k]));
       left = left || x.x < lo.x || x.y < lo.y || x.z < lo.z || x.x > hi.x || x.y > hi.y ||
              x.z > hi.z;
     }
@@ -255,10 +286,7 @@ void Simulation::step(std::uint64_t nsteps) {
       }
     if (walls_changed || left || 4.0 * disp2 > nl_.skin_m() * nl_.skin_m()) rebuild();
 
-    compute_forces();
-    const std::size_t m = p_.size();
-#pragma omp parallel for schedule(static)
-    for (std::size_t k = 0; k < m; ++k) half_kick(p_, k, half);
+    compute_forces(half);
   }
 }
 

@@ -62,6 +62,10 @@ class Simulation {
   /// Hash of time and every particle's position, velocity and spin in tag order.
   std::uint64_t state_hash() const;
   std::string contact_model_name() const;
+  /// Bytes held by particle storage and contact lists (including history).
+  std::size_t memory_bytes() const {
+    return p_.memory_bytes() + nl_.pairs.memory_bytes() + nl_.wall_contacts.memory_bytes();
+  }
 
   /// Potential energy of gravity, relative to the origin.
   double potential_energy_j() const;
@@ -75,10 +79,11 @@ class Simulation {
   using LawVariant = std::variant<LawState<HertzMindlin>, LawState<LinearSpringDashpot>>;
 
   void rebuild();
-  void compute_forces();
+  /// Forces into f, t; then, if kick_dt != 0, the closing half kick in the same pass.
+  void compute_forces(double kick_dt);
   template <class Law>
   double contact_forces(const LawState<Law>& s);
-  void gather_forces();
+  void gather_forces(double kick_dt);
   [[noreturn]] void fault_overlap(double ratio) const;
   [[noreturn]] void fault_nonfinite() const;
 

@@ -154,8 +154,8 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
   pairs.j.resize(np);
   pairs.history.assign(np, {});
   pairs.force.assign(np, {});
-  pairs.point.assign(np, {});
-  pairs.torque.assign(np, {});
+  pairs.torque_i.assign(np, {});
+  pairs.torque_j.assign(np, {});
   pairs.touching.assign(np, 0);
 #pragma omp parallel for schedule(dynamic, 256)
   for (std::size_t i = 0; i < n; ++i) {
@@ -205,7 +205,6 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
   wc.wall.resize(nw);
   wc.history.assign(nw, {});
   wc.force.assign(nw, {});
-  wc.point.assign(nw, {});
   wc.torque.assign(nw, {});
   wc.touching.assign(nw, 0);
 #pragma omp parallel for schedule(static)

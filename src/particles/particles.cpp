@@ -40,6 +40,13 @@ void apply_keep(std::vector<T>& a, const std::vector<char>& remove) {
 }
 }  // namespace
 
+std::size_t Particles::memory_bytes() const {
+  std::size_t b = 0;
+  for (const auto* a : {&x, &v, &w, &f, &t, &x_build}) b += a->capacity() * sizeof(Vec3);
+  for (const auto* a : {&radius, &mass, &inv_mass, &inertia, &inv_inertia}) b += a->capacity() * sizeof(double);
+  return b + material.capacity() * sizeof(std::uint16_t) + tag.capacity() * sizeof(std::uint32_t);
+}
+
 void Particles::permute(const std::vector<std::uint32_t>& perm) {
   std::vector<Vec3> tv;
   std::vector<double> td;

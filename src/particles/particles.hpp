@@ -32,6 +32,7 @@ struct Particles {
   std::vector<std::uint32_t> tag;
 
   std::size_t size() const { return x.size(); }
+  std::size_t memory_bytes() const;
   std::uint32_t next_tag = 0;
 
   std::uint32_t add(const ParticleInit& p);
