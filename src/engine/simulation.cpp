@@ -84,7 +84,7 @@ double Simulation::contact_forces(const LawState<Law>& s) {
   const SlotRefs ws = SlotRefs::of(nl_.wall_contacts);
   const Wall* walls = walls_.data();
   // One parallel region for both lists: the slots are independent, so no barrier in between.
-#pragma omp parallel reduction(max : worst)
+#pragma omp parallel reduction(max : worst) if (np + nw >= kMinParallelItems)
   {
 #pragma omp for schedule(static) nowait
   for (std::size_t c = 0; c < np; ++c) {
@@ -164,7 +164,7 @@ void Simulation::gather_forces(double kick_dt) {
   const std::size_t n = p_.size();
   const Vec3 g = cfg_.gravity_mps2;
   bool bad = false;
-#pragma omp parallel for schedule(static) reduction(|| : bad)
+#pragma omp parallel for schedule(static) reduction(|| : bad) if (n >= kMinParallelItems)
   for (std::size_t k = 0; k < n; ++k) {
     Vec3 f = g * mass[k];
     Vec3 t{};
@@ -265,7 +265,8 @@ void Simulation::step(std::uint64_t nsteps) {
     const double* __restrict ii = p_.inv_inertia.data();
     double disp2 = 0.0;
     bool left = false;
-#pragma omp parallel for schedule(static) reduction(max : disp2) reduction(|| : left)
+#pragma omp parallel for schedule(static) reduction(max : disp2) reduction(|| : left) \
+    if (n >= kMinParallelItems)
     for (std::size_t k = 0; k < n; ++k) {
       vs[k] += fs[k] * (half * im[k]);
       ws[k] += ts[k] * (half * ii[k]);

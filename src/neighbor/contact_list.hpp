@@ -11,6 +11,11 @@
 
 namespace talus {
 
+/// Loops shorter than this run on one thread: starting a team costs more than the work, and
+/// oversubscribed machines (ctest -j) suffer badly from idle spinning threads. Results do not
+/// depend on it (every slot is independent; reductions are max/or).
+inline constexpr std::size_t kMinParallelItems = 512;
+
 template <class... V>
 std::size_t capacity_bytes(const V&... v) {
   return (... + (v.capacity() * sizeof(typename V::value_type)));

@@ -38,7 +38,7 @@ const NeighborList::SavedHistory* NeighborList::find_saved(const std::vector<Sav
 double NeighborList::max_displacement(const Particles& p) const {
   double m2 = 0.0;
   const std::size_t n = p.size();
-#pragma omp parallel for schedule(static) reduction(max : m2)
+#pragma omp parallel for schedule(static) reduction(max : m2) if (n >= kMinParallelItems)
   for (std::size_t k = 0; k < n; ++k) m2 = std::max(m2, norm2(p.x[k] - p.x_build[k]));
   return std::sqrt(m2);
 }
@@ -142,7 +142,7 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
   // z-major, then y, then x ranges are increasing because the sort key is (z, y, x).
   std::vector<std::uint32_t>& ib = pairs.i_begin;
   ib.assign(n, 0);
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) if (n >= kMinParallelItems)
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t c = 0;
     for_candidates(i, [&](std::uint32_t) { ++c; });
@@ -157,7 +157,7 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
   pairs.torque_i.assign(np, {});
   pairs.torque_j.assign(np, {});
   pairs.touching.assign(np, 0);
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) if (n >= kMinParallelItems)
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t c = ib[i];
     for_candidates(i, [&](std::uint32_t j) {
@@ -193,7 +193,7 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
       if (q.distance < p.radius[k] + skin_m_) emit(static_cast<std::uint16_t>(w));
     }
   };
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kMinParallelItems)
   for (std::size_t k = 0; k < n; ++k) {
     std::uint32_t c = 0;
     for_walls(k, [&](std::uint16_t) { ++c; });
@@ -207,7 +207,7 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
   wc.force.assign(nw, {});
   wc.torque.assign(nw, {});
   wc.touching.assign(nw, 0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kMinParallelItems)
   for (std::size_t k = 0; k < n; ++k) {
     std::uint32_t c = wc.begin[k];
     for_walls(k, [&](std::uint16_t w) {
