@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
                                          "insert[0].max_attempts=100000"}});
 
   std::printf("scene,threads,phase,spheres,steps,wall_s,sphere_steps_per_s,per_thread,contacts,"
-              "neighbor_builds,engine_bytes_per_sphere,peak_rss_mib,state_hash\n");
+              "neighbor_builds,candidates,engine_bytes_per_sphere,peak_rss_mib,state_hash\n");
   for (const Size& sz : sizes) {
     for (int nt : threads) {
       omp_set_num_threads(nt);
@@ -80,9 +80,10 @@ int main(int argc, char** argv) {
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const double n_avg = 0.5 * static_cast<double>(n0 + sim.particles().size());
         const double sps = n_avg * static_cast<double>(nsteps) / wall;
-        std::printf("%s,%d,%s,%zu,%llu,%.3f,%.4g,%.4g,%zu,%llu,%.0f,%.1f,%016llx\n", sz.name, nt, phase,
+        std::printf("%s,%d,%s,%zu,%llu,%.3f,%.4g,%.4g,%zu,%llu,%llu,%.0f,%.1f,%016llx\n", sz.name, nt, phase,
                     sim.particles().size(), static_cast<unsigned long long>(nsteps), wall, sps, sps / nt,
                     sim.touching_contacts(), static_cast<unsigned long long>(sim.neighbors().builds - builds0),
+                    static_cast<unsigned long long>(sim.neighbors().pairs.size() + sim.neighbors().wall_contacts.size()),
                     static_cast<double>(sim.memory_bytes()) / static_cast<double>(sim.particles().size()),
                     peak_rss_mib(), static_cast<unsigned long long>(sim.state_hash()));
         std::fflush(stdout);

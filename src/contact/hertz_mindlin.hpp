@@ -14,10 +14,12 @@ namespace talus {
 struct HertzMindlin {
   struct Pair {
     double e_eff_pa, g_eff_pa, damping_factor, friction, rolling_friction;
+    double tangential_damping_ratio;  ///< γ_t / γ_n = sqrt(S_t / S_n) = sqrt(4 G* / E*)
   };
   static constexpr const char* name() { return "hertz_mindlin"; }
   static Pair make_pair(const MaterialPair& m) {
-    return {m.e_eff_pa, m.g_eff_pa, m.damping_factor, m.friction, m.rolling_friction};
+    return {m.e_eff_pa, m.g_eff_pa, m.damping_factor, m.friction, m.rolling_friction,
+            std::sqrt(4.0 * m.g_eff_pa / m.e_eff_pa)};
   }
 
   /// Elastic energy stored in the normal spring, ∫ F dδ = (8/15) E* sqrt(R*) δ^(5/2).
@@ -33,7 +35,7 @@ struct HertzMindlin {
     const double s_t = 8.0 * p.g_eff_pa * sqrt_rd;
     const double k_n = (2.0 / 3.0) * s_n;  // 4/3 E* sqrt(R* δ)
     const double gamma_n = p.damping_factor * std::sqrt(s_n * g.m_eff_kg);
-    const double gamma_t = p.damping_factor * std::sqrt(s_t * g.m_eff_kg);
+    const double gamma_t = gamma_n * p.tangential_damping_ratio;  // saves a sqrt per contact
 
     const double vn = dot(k.v_rel, n);  // > 0 separating
     const double fn_elastic = k_n * g.overlap_m;

@@ -61,7 +61,7 @@ void Simulation::rebuild() {
 }
 
 template <class Law>
-double Simulation::contact_forces(const LawState<Law>& s) {
+bool Simulation::contact_forces(const LawState<Law>& s) {
   const Law& law = s.law;
   const auto* table = s.pairs.data();
   const std::size_t nmat = materials_.size();
@@ -72,7 +72,9 @@ double Simulation::contact_forces(const LawState<Law>& s) {
   const double* rad = p_.radius.data();
   const double* mass = p_.mass.data();
   const std::uint16_t* mat = p_.material.data();
-  double worst = 0.0;
+  // Overlap guard as a comparison (no division per contact); the fault path finds the culprit.
+  const double limit = cfg_.max_overlap_ratio;
+  bool too_deep = false;
 
   const std::size_t np = nl_.pairs.size();
   const std::uint32_t* __restrict pi = nl_.pairs.i.data();
@@ -84,7 +86,9 @@ double Simulation::contact_forces(const LawState<Law>& s) {
   const SlotRefs ws = SlotRefs::of(nl_.wall_contacts);
   const Wall* walls = walls_.data();
   // One parallel region for both lists: the slots are independent, so no barrier in between.
-#pragma omp parallel reduction(max : worst) if (np + nw >= kMinParallelItems)
+  // Static blocks: dynamic or guided chunks measured slower on the 2-core VM (see
+  // bench/README.md). Each slot is written by one thread whatever the schedule.
+#pragma omp parallel reduction(|| : too_deep) if (np + nw >= kMinParallelItems)
   {
 #pragma omp for schedule(static) nowait
   for (std::size_t c = 0; c < np; ++c) {
@@ -110,7 +114,7 @@ double Simulation::contact_forces(const LawState<Law>& s) {
     ps.force[c] = r.force;
     ps.torque_i[c] = r.torque - ai * nxf;
     ps.torque_j[c] = -r.torque - aj * nxf;
-    worst = std::max(worst, delta / std::min(ri, rj));
+    too_deep = too_deep || delta > limit * std::min(ri, rj);
   }
 
 #pragma omp for schedule(static) nowait
@@ -133,10 +137,10 @@ double Simulation::contact_forces(const LawState<Law>& s) {
     ws.touching[c] = 1;
     ws.force[c] = r.force;
     ws.torque_i[c] = r.torque - a * cross(n, r.force);
-    worst = std::max(worst, delta / ri);
+    too_deep = too_deep || delta > limit * ri;
   }
   }  // omp parallel
-  return worst;
+  return too_deep;
 }
 
 void Simulation::gather_forces(double kick_dt) {
@@ -193,13 +197,13 @@ void Simulation::gather_forces(double kick_dt) {
 }
 
 void Simulation::compute_forces(double kick_dt) {
-  const double worst = std::visit([&](const auto& s) { return contact_forces(s); }, law_);
-  if (worst > cfg_.max_overlap_ratio) fault_overlap(worst);
+  const bool too_deep = std::visit([&](const auto& s) { return contact_forces(s); }, law_);
+  if (too_deep) fault_overlap();
   gather_forces(kick_dt);
   forces_valid_ = true;
 }
 
-void Simulation::fault_overlap(double ratio) const {
+void Simulation::fault_overlap() const {
   // Find the worst contact serially for the message (only on the failure path).
   std::string where;
   double best = -1.0;
@@ -230,7 +234,7 @@ void Simulation::fault_overlap(double ratio) const {
       "step {} (t = {:.6g} s): overlap {:.3g} of the smaller radius between {} exceeds the limit "
       "{:.3g} (limits.max_overlap_ratio). The time step is too large for the impact speed or the "
       "material is too soft: reduce time.dt_s (now {:.3g} s), or raise youngs_modulus_pa.",
-      steps_, time_s_, ratio, where, cfg_.max_overlap_ratio, cfg_.dt_s));
+      steps_, time_s_, best, where, cfg_.max_overlap_ratio, cfg_.dt_s));
 }
 
 void Simulation::fault_nonfinite() const {

@@ -82,9 +82,9 @@ class Simulation {
   /// Forces into f, t; then, if kick_dt != 0, the closing half kick in the same pass.
   void compute_forces(double kick_dt);
   template <class Law>
-  double contact_forces(const LawState<Law>& s);
+  bool contact_forces(const LawState<Law>& s);  // true: an overlap beyond the limit
   void gather_forces(double kick_dt);
-  [[noreturn]] void fault_overlap(double ratio) const;
+  [[noreturn]] void fault_overlap() const;
   [[noreturn]] void fault_nonfinite() const;
 
   SimulationConfig cfg_;

@@ -27,6 +27,39 @@ void exclusive_scan(std::vector<std::uint32_t>& a) {
   a.push_back(s);
 }
 
+// One pass over rows 0..n-1: gen(i, out) appends row i's entries. Each thread takes one
+// contiguous block of rows and the blocks are concatenated in thread order, so `flat` is
+// ordered by row and identical for any thread count. begin gets n+1 offsets.
+template <class T, class Gen>
+void collect_by_row(std::size_t n, std::vector<std::vector<T>>& bufs, std::vector<std::uint32_t>& begin,
+                    std::vector<T>& flat, Gen&& gen) {
+  begin.assign(n + 1, 0);
+  bufs.resize(static_cast<std::size_t>(omp_get_max_threads()));
+  std::vector<std::size_t> block_lo(bufs.size() + 1, n);
+  int used = 1;
+#pragma omp parallel if (n >= kMinParallelItems)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+#pragma omp single
+    used = static_cast<int>(nt);
+    const std::size_t lo = n * t / nt, hi = n * (t + 1) / nt;
+    block_lo[t] = lo;
+    std::vector<T>& out = bufs[t];
+    out.clear();
+    for (std::size_t i = lo; i < hi; ++i) {
+      const std::size_t before = out.size();
+      gen(i, out);
+      begin[i + 1] = static_cast<std::uint32_t>(out.size() - before);
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) begin[i + 1] += begin[i];
+  flat.resize(begin[n]);
+#pragma omp parallel for schedule(static, 1) if (n >= kMinParallelItems)
+  for (int t = 0; t < used; ++t)
+    std::copy(bufs[t].begin(), bufs[t].end(), flat.begin() + begin[block_lo[t]]);
+}
+
 }  // namespace
 
 const NeighborList::SavedHistory* NeighborList::find_saved(const std::vector<SavedHistory>& v,
@@ -87,8 +120,9 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
                                        static_cast<std::int64_t>(ext.z / c) + 1};
   };
   auto dims = dims_for(cell);
-  // A sparse cloud spread over a large box would need more cells than particles: coarsen.
-  while (dims[0] * dims[1] * dims[2] > static_cast<std::int64_t>(4 * n + 64)) {
+  // A sparse cloud spread over a large box would need far more cells than particles: coarsen
+  // (the cell array is scanned once per build, so a few tens of cells per particle are cheap).
+  while (dims[0] * dims[1] * dims[2] > static_cast<std::int64_t>(32 * n + 4096)) {
     cell *= 1.5;
     dims = dims_for(cell);
   }
@@ -119,8 +153,7 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
   p.permute(perm_);
   for (std::size_t k = 0; k < n; ++k) p.x_build[k] = p.x[k];
 
-  // 4. Pair candidates j > i within r_i + r_j + skin, counted then filled (two passes keep
-  //    the list order independent of the thread count).
+  // 4. Pair candidates j > i within r_i + r_j + skin.
   auto for_candidates = [&](std::size_t i, auto&& emit) {
     const Vec3 xi = p.x[i];
     const double ri = p.radius[i];
@@ -141,37 +174,27 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
   // Neighbour rows must be visited in increasing index order for "j > i" to be enough;
   // z-major, then y, then x ranges are increasing because the sort key is (z, y, x).
   std::vector<std::uint32_t>& ib = pairs.i_begin;
-  ib.assign(n, 0);
-#pragma omp parallel for schedule(dynamic, 256) if (n >= kMinParallelItems)
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint32_t c = 0;
-    for_candidates(i, [&](std::uint32_t) { ++c; });
-    ib[i] = c;
-  }
-  exclusive_scan(ib);
-  const std::size_t np = ib[n];
+  collect_by_row(n, pair_bufs_, ib, pairs.j, [&](std::size_t i, std::vector<std::uint32_t>& out) {
+    for_candidates(i, [&](std::uint32_t j) { out.push_back(j); });
+  });
+  const std::size_t np = pairs.j.size();
   pairs.i.resize(np);
-  pairs.j.resize(np);
   pairs.history.assign(np, {});
   pairs.force.assign(np, {});
   pairs.torque_i.assign(np, {});
   pairs.torque_j.assign(np, {});
   pairs.touching.assign(np, 0);
-#pragma omp parallel for schedule(dynamic, 256) if (n >= kMinParallelItems)
+#pragma omp parallel for schedule(static) if (n >= kMinParallelItems)
   for (std::size_t i = 0; i < n; ++i) {
-    std::uint32_t c = ib[i];
-    for_candidates(i, [&](std::uint32_t j) {
+    for (std::uint32_t c = ib[i]; c < ib[i + 1]; ++c) {
       pairs.i[c] = static_cast<std::uint32_t>(i);
-      pairs.j[c] = j;
-      if (!saved_pairs.empty()) {
-        const std::uint32_t ti = p.tag[i], tj = p.tag[j];
-        if (const SavedHistory* s = find_saved(saved_pairs, pair_key(ti, tj))) {
-          pairs.history[c] = ti < tj ? s->h : -s->h;
-          pairs.touching[c] = 1;
-        }
+      if (saved_pairs.empty()) continue;
+      const std::uint32_t ti = p.tag[i], tj = p.tag[pairs.j[c]];
+      if (const SavedHistory* s = find_saved(saved_pairs, pair_key(ti, tj))) {
+        pairs.history[c] = ti < tj ? s->h : -s->h;
+        pairs.touching[c] = 1;
       }
-      ++c;
-    });
+    }
   }
   // CSR of pairs by second particle, in increasing pair order.
   pairs.j_begin.assign(n, 0);
@@ -185,40 +208,28 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
 
   // 5. Wall candidates: walls are few, so every particle tests every active wall.
   WallContacts& wc = wall_contacts;
-  wc.begin.assign(n, 0);
-  auto for_walls = [&](std::size_t k, auto&& emit) {
+  collect_by_row(n, wall_bufs_, wc.begin, wc.wall, [&](std::size_t k, std::vector<std::uint16_t>& out) {
     for (std::size_t w = 0; w < walls.size(); ++w) {
       if (!walls[w].active) continue;
-      const WallPoint q = closest_point(walls[w], p.x[k]);
-      if (q.distance < p.radius[k] + skin_m_) emit(static_cast<std::uint16_t>(w));
+      if (closest_point(walls[w], p.x[k]).distance < p.radius[k] + skin_m_)
+        out.push_back(static_cast<std::uint16_t>(w));
     }
-  };
-#pragma omp parallel for schedule(static) if (n >= kMinParallelItems)
-  for (std::size_t k = 0; k < n; ++k) {
-    std::uint32_t c = 0;
-    for_walls(k, [&](std::uint16_t) { ++c; });
-    wc.begin[k] = c;
-  }
-  exclusive_scan(wc.begin);
-  const std::size_t nw = wc.begin[n];
+  });
+  const std::size_t nw = wc.wall.size();
   wc.particle.resize(nw);
-  wc.wall.resize(nw);
   wc.history.assign(nw, {});
   wc.force.assign(nw, {});
   wc.torque.assign(nw, {});
   wc.touching.assign(nw, 0);
 #pragma omp parallel for schedule(static) if (n >= kMinParallelItems)
   for (std::size_t k = 0; k < n; ++k) {
-    std::uint32_t c = wc.begin[k];
-    for_walls(k, [&](std::uint16_t w) {
+    for (std::uint32_t c = wc.begin[k]; c < wc.begin[k + 1]; ++c) {
       wc.particle[c] = static_cast<std::uint32_t>(k);
-      wc.wall[c] = w;
-      if (const SavedHistory* s = find_saved(saved_walls, wall_key(p.tag[k], w))) {
+      if (const SavedHistory* s = find_saved(saved_walls, wall_key(p.tag[k], wc.wall[c]))) {
         wc.history[c] = s->h;
         wc.touching[c] = 1;
       }
-      ++c;
-    });
+    }
   }
   saved_pairs_.clear();
   saved_walls_.clear();

@@ -42,6 +42,8 @@ class NeighborList {
   };
   std::vector<SavedHistory> saved_pairs_, saved_walls_;
   std::vector<std::uint32_t> cell_of_, cell_start_, perm_;
+  std::vector<std::vector<std::uint32_t>> pair_bufs_;  // per-thread scratch, kept for capacity
+  std::vector<std::vector<std::uint16_t>> wall_bufs_;
   static const SavedHistory* find_saved(const std::vector<SavedHistory>& v, std::uint64_t key);
 };
 
