@@ -21,7 +21,8 @@ find_package(fmt REQUIRED)
 # Bitwise reproducibility across thread counts and builds: no fused multiply-add contraction,
 # no fast-math reassociation.
 set(TALUS_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
-set(TALUS_FP -ffp-contract=off -fno-fast-math)
+# -fno-math-errno only drops the errno bookkeeping of sqrt (results are bitwise the same).
+set(TALUS_FP -ffp-contract=off -fno-fast-math -fno-math-errno)
 if(TALUS_NATIVE)
   list(APPEND TALUS_FP -march=native)
 endif()

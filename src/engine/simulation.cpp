@@ -79,6 +79,8 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
   const std::size_t np = nl_.pairs.size();
   const std::uint32_t* __restrict pi = nl_.pairs.i.data();
   const std::uint32_t* __restrict pj = nl_.pairs.j.data();
+  const double* __restrict r_eff = nl_.pairs.r_eff.data();
+  const double* __restrict m_eff = nl_.pairs.m_eff.data();
   const SlotRefs ps = SlotRefs::of(nl_.pairs);
   const std::size_t nw = nl_.wall_contacts.size();
   const std::uint32_t* __restrict wpart = nl_.wall_contacts.particle.data();
@@ -105,7 +107,7 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
     const Vec3 n = d * (1.0 / dist);
     const double delta = rsum - dist;
     const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
-    const ContactGeometry g{n, delta, ri * rj / rsum, mass[i] * mass[j] / (mass[i] + mass[j])};
+    const ContactGeometry g{n, delta, r_eff[c], m_eff[c]};
     const ContactKinematics k{v[i] - v[j] - cross(ai * w[i] + aj * w[j], n), w[i] - w[j]};
     const ContactResult r = law.evaluate(g, k, table[mat[i] * nmat + mat[j]], ps.history[c], dt);
     // Lever arms from each centre to the contact point: −a_i n and +a_j n.
@@ -188,10 +190,7 @@ void Simulation::gather_forces(double kick_dt) {
     fo[k] = f;
     to[k] = t;
     bad = bad || !(is_finite(f) && is_finite(t));
-    if (kick_dt != 0.0) {  // the closing half kick, fused to save a pass over the particles
-      v[k] += f * (kick_dt * inv_mass[k]);
-      w[k] += t * (kick_dt * inv_inertia[k]);
-    }
+    if (kick_dt != 0.0) kick(v[k], w[k], f, t, inv_mass[k], inv_inertia[k], kick_dt);
   }
   if (bad) fault_nonfinite();
 }
@@ -257,29 +256,8 @@ void Simulation::step(std::uint64_t nsteps) {
     compute_forces(0.0);
   }
   for (std::uint64_t s = 0; s < nsteps; ++s) {
-    const std::size_t n = p_.size();
-    const Vec3 lo = cfg_.domain_min_m, hi = cfg_.domain_max_m;
-    Vec3* __restrict xs = p_.x.data();
-    Vec3* __restrict vs = p_.v.data();
-    Vec3* __restrict ws = p_.w.data();
-    const Vec3* __restrict fs = p_.f.data();
-    const Vec3* __restrict ts = p_.t.data();
-    const Vec3* __restrict xb = p_.x_build.data();
-    const double* __restrict im = p_.inv_mass.data();
-    const double* __restrict ii = p_.inv_inertia.data();
-    double disp2 = 0.0;
-    bool left = false;
-#pragma omp parallel for schedule(static) reduction(max : disp2) reduction(|| : left) \
-    if (n >= kMinParallelItems)
-    for (std::size_t k = 0; k < n; ++k) {
-      vs[k] += fs[k] * (half * im[k]);
-      ws[k] += ts[k] * (half * ii[k]);
-      xs[k] += vs[k] * dt;
-      const Vec3 x = xs[k];
-      disp2 = std::max(disp2, norm2(x - xb[k]));
-      left = left || x.x < lo.x || x.y < lo.y || x.z < lo.z || x.x > hi.x || x.y > hi.y ||
-             x.z > hi.z;
-    }
+    const DriftReport d =
+        kick_drift(p_, half, dt, cfg_.domain_min_m, cfg_.domain_max_m, kMinParallelItems);
     ++steps_;
     time_s_ = static_cast<double>(steps_) * dt;  // no accumulated round-off in the clock
 
@@ -289,7 +267,8 @@ void Simulation::step(std::uint64_t nsteps) {
         w.active = false;
         walls_changed = true;
       }
-    if (walls_changed || left || 4.0 * disp2 > nl_.skin_m() * nl_.skin_m()) rebuild();
+    if (walls_changed || d.left_domain || 4.0 * d.max_displacement2_m2 > nl_.skin_m() * nl_.skin_m())
+      rebuild();
 
     compute_forces(half);
   }

@@ -23,6 +23,7 @@ std::size_t capacity_bytes(const V&... v) {
 
 struct PairContacts {
   std::vector<std::uint32_t> i, j;             // particle indices, i < j
+  std::vector<double> r_eff, m_eff;            // R*, m* of the pair, fixed between builds
   std::vector<TangentialHistory> history;
   std::vector<Vec3> force;                     // per-step slots: force on i, N
   std::vector<Vec3> torque_i, torque_j;        // torque on i / on j about its centre, N·m
@@ -32,7 +33,8 @@ struct PairContacts {
 
   std::size_t size() const { return i.size(); }
   std::size_t memory_bytes() const {
-    return capacity_bytes(i, j, history, force, torque_i, torque_j, touching, i_begin, j_begin, j_pairs);
+    return capacity_bytes(i, j, r_eff, m_eff, history, force, torque_i, torque_j, touching, i_begin,
+                          j_begin, j_pairs);
   }
 };
 

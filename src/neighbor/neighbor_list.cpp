@@ -9,13 +9,6 @@
 namespace talus {
 namespace {
 
-std::uint64_t pair_key(std::uint32_t a, std::uint32_t b) {
-  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
-}
-std::uint64_t wall_key(std::uint32_t tag, std::uint16_t wall) {
-  return (static_cast<std::uint64_t>(tag) << 16) | wall;
-}
-
 // Cumulative sum in place turning counts[0..n) into offsets[0..n] (offsets[n] = total).
 void exclusive_scan(std::vector<std::uint32_t>& a) {
   std::uint32_t s = 0;
@@ -62,45 +55,27 @@ void collect_by_row(std::size_t n, std::vector<std::vector<T>>& bufs, std::vecto
 
 }  // namespace
 
-const NeighborList::SavedHistory* NeighborList::find_saved(const std::vector<SavedHistory>& v,
-                                                           std::uint64_t key) {
-  auto it = std::lower_bound(v.begin(), v.end(), SavedHistory{key, {}});
-  return (it != v.end() && it->key == key) ? &*it : nullptr;
-}
-
-double NeighborList::max_displacement(const Particles& p) const {
-  double m2 = 0.0;
-  const std::size_t n = p.size();
-#pragma omp parallel for schedule(static) reduction(max : m2) if (n >= kMinParallelItems)
-  for (std::size_t k = 0; k < n; ++k) m2 = std::max(m2, norm2(p.x[k] - p.x_build[k]));
-  return std::sqrt(m2);
-}
-
 void NeighborList::save_history(const Particles& p) {
-  // Keyed by tags: indices change at the re-sort and when particles leave.
-  std::vector<SavedHistory>& saved_pairs = saved_pairs_;
-  std::vector<SavedHistory>& saved_walls = saved_walls_;
-  saved_pairs.clear();
-  saved_walls.clear();
+  // Keyed by tags: indices change at the re-sort and when particles leave. A pair is stored
+  // under its lower tag with the history seen from that particle, so the sign survives a swap
+  // of i and j in the new list.
+  saved_pairs_.clear();
+  saved_walls_.clear();
   for (std::size_t c = 0; c < pairs.size(); ++c) {
     if (!pairs.touching[c]) continue;
     const std::uint32_t ti = p.tag[pairs.i[c]], tj = p.tag[pairs.j[c]];
-    // Stored as seen from the lower tag, so the sign survives a swap of i and j.
-    saved_pairs.push_back({pair_key(ti, tj), ti < tj ? pairs.history[c] : -pairs.history[c]});
+    if (ti < tj) saved_pairs_.add(ti, tj, pairs.history[c]);
+    else saved_pairs_.add(tj, ti, -pairs.history[c]);
   }
-  for (std::size_t c = 0; c < wall_contacts.size(); ++c) {
-    if (!wall_contacts.touching[c]) continue;
-    saved_walls.push_back({wall_key(p.tag[wall_contacts.particle[c]], wall_contacts.wall[c]),
-                           wall_contacts.history[c]});
-  }
-  std::sort(saved_pairs.begin(), saved_pairs.end());
-  std::sort(saved_walls.begin(), saved_walls.end());
+  for (std::size_t c = 0; c < wall_contacts.size(); ++c)
+    if (wall_contacts.touching[c])
+      saved_walls_.add(p.tag[wall_contacts.particle[c]], wall_contacts.wall[c], wall_contacts.history[c]);
+  saved_pairs_.finish(p.next_tag);
+  saved_walls_.finish(p.next_tag);
 }
 
 void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
   ++builds;
-  const std::vector<SavedHistory>& saved_pairs = saved_pairs_;
-  const std::vector<SavedHistory>& saved_walls = saved_walls_;
   const std::size_t n = p.size();
   // 2. Cell grid over the particles' bounding box; cells at least one interaction range wide.
   Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
@@ -179,6 +154,8 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
   });
   const std::size_t np = pairs.j.size();
   pairs.i.resize(np);
+  pairs.r_eff.resize(np);
+  pairs.m_eff.resize(np);
   pairs.history.assign(np, {});
   pairs.force.assign(np, {});
   pairs.torque_i.assign(np, {});
@@ -188,10 +165,14 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
   for (std::size_t i = 0; i < n; ++i) {
     for (std::uint32_t c = ib[i]; c < ib[i + 1]; ++c) {
       pairs.i[c] = static_cast<std::uint32_t>(i);
-      if (saved_pairs.empty()) continue;
-      const std::uint32_t ti = p.tag[i], tj = p.tag[pairs.j[c]];
-      if (const SavedHistory* s = find_saved(saved_pairs, pair_key(ti, tj))) {
-        pairs.history[c] = ti < tj ? s->h : -s->h;
+      // Two divisions per touching contact per step saved by computing these once per build.
+      const std::uint32_t j = pairs.j[c];
+      pairs.r_eff[c] = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
+      pairs.m_eff[c] = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+      if (saved_pairs_.empty()) continue;
+      const std::uint32_t ti = p.tag[i], tj = p.tag[j];
+      if (const TangentialHistory* h = ti < tj ? saved_pairs_.find(ti, tj) : saved_pairs_.find(tj, ti)) {
+        pairs.history[c] = ti < tj ? *h : -*h;
         pairs.touching[c] = 1;
       }
     }
@@ -225,8 +206,8 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
   for (std::size_t k = 0; k < n; ++k) {
     for (std::uint32_t c = wc.begin[k]; c < wc.begin[k + 1]; ++c) {
       wc.particle[c] = static_cast<std::uint32_t>(k);
-      if (const SavedHistory* s = find_saved(saved_walls, wall_key(p.tag[k], wc.wall[c]))) {
-        wc.history[c] = s->h;
+      if (const TangentialHistory* h = saved_walls_.find(p.tag[k], wc.wall[c])) {
+        wc.history[c] = *h;
         wc.touching[c] = 1;
       }
     }

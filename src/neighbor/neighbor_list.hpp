@@ -8,6 +8,7 @@
 
 #include "geometry/wall.hpp"
 #include "neighbor/contact_list.hpp"
+#include "neighbor/history_store.hpp"
 #include "particles/particles.hpp"
 
 namespace talus {
@@ -19,9 +20,8 @@ class NeighborList {
   double skin_m() const { return skin_m_; }
   void set_skin(double s) { skin_m_ = s; }
 
-  /// Largest displacement since the last build, m (parallel max: deterministic).
-  double max_displacement(const Particles& p) const;
-  bool needs_rebuild(const Particles& p) const { return 2.0 * max_displacement(p) > skin_m_; }
+  // When to rebuild is decided by the engine from the drift pass (integrate/verlet.hpp):
+  // some particle moved more than skin / 2 since the last build.
 
   /// Remembers the tangential history of touching contacts by tag; call before particles
   /// are removed or reordered, then build().
@@ -35,16 +35,11 @@ class NeighborList {
 
  private:
   double skin_m_;
-  struct SavedHistory {
-    std::uint64_t key;
-    TangentialHistory h;
-    bool operator<(const SavedHistory& o) const { return key < o.key; }
-  };
-  std::vector<SavedHistory> saved_pairs_, saved_walls_;
+  HistoryStore saved_pairs_, saved_walls_;
   std::vector<std::uint32_t> cell_of_, cell_start_, perm_;
   std::vector<std::vector<std::uint32_t>> pair_bufs_;  // per-thread scratch, kept for capacity
   std::vector<std::vector<std::uint16_t>> wall_bufs_;
-  static const SavedHistory* find_saved(const std::vector<SavedHistory>& v, std::uint64_t key);
+
 };
 
 }  // namespace talus

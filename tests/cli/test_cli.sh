@@ -21,4 +21,11 @@ for k in n_particles n_spheres steps sim_time_s wall_time_s sphere_steps_per_s k
 done
 ls "$tmp/ok" | grep -q '\.tmp$' && fail "temporary files left behind"
 /usr/bin/python3 "$here/../io/check_vtk.py" "$tmp/ok" || fail "VTK check"
+# A run that blows up stops with a reason and advice, and leaves a readable folder (exit 3).
+"$talus" run "$here/small.toml" --out "$tmp/fault" --quiet --set "particles.list[0].velocity_mps=[0.0, 0.0, -20.0]" \
+  --set time.expected_max_speed_mps=0.01 --set limits.max_overlap_ratio=0.05 2> "$tmp/fault.txt"; rc=$?
+[ $rc -eq 3 ] || fail "physics fault exit code $rc, expected 3"
+grep -q '"end_reason": "physics_fault"' "$tmp/fault/summary.json" || fail "summary end_reason"
+grep -q "overlap .* exceeds the limit 0.05 (limits.max_overlap_ratio)" "$tmp/fault/run.log" || fail "fault message: $(cat "$tmp/fault/run.log")"
+grep -q "reduce time.dt_s" "$tmp/fault/run.log" || fail "fault advice"
 echo PASS
