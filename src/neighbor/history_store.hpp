@@ -1,8 +1,9 @@
 #pragma once
 // Tangential history of the touching contacts, kept across a neighbour rebuild. Entries are
-// grouped by an owner tag (the lower tag of a pair, or the particle of a wall contact) with a
-// counting sort, so a lookup reads the owner's few contiguous entries: one or two cache lines,
-// where a binary search over all contacts missed the cache at every probe.
+// grouped by owner (the index, before the rebuild, of the pair's lower-tag particle, or of the
+// particle of a wall contact) with a counting sort. Particles keep nearly their order through
+// a re-sort, so looking up new pairs in order walks this store almost sequentially; a binary
+// search by tag missed the cache at every probe.
 #include <cstdint>
 #include <vector>
 
@@ -15,11 +16,11 @@ class HistoryStore {
   void add(std::uint32_t owner, std::uint32_t partner, const TangentialHistory& h) {
     staged_.push_back({owner, partner, h});
   }
-  /// Groups what was added by owner; owners are tags below n_tags.
-  void finish(std::uint32_t n_tags) {
-    begin_.assign(static_cast<std::size_t>(n_tags) + 1, 0);
+  /// Groups what was added by owner; owners are below n_owners.
+  void finish(std::size_t n_owners) {
+    begin_.assign(n_owners + 1, 0);
     for (const Entry& e : staged_) ++begin_[e.owner + 1];
-    for (std::size_t t = 0; t < n_tags; ++t) begin_[t + 1] += begin_[t];
+    for (std::size_t t = 0; t < n_owners; ++t) begin_[t + 1] += begin_[t];
     sorted_.resize(staged_.size());
     std::vector<std::uint32_t> fill(begin_.begin(), begin_.end() - 1);
     for (const Entry& e : staged_) sorted_[fill[e.owner]++] = e;

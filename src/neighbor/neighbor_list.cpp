@@ -55,23 +55,24 @@ void collect_by_row(std::size_t n, std::vector<std::vector<T>>& bufs, std::vecto
 
 }  // namespace
 
-void NeighborList::save_history(const Particles& p) {
-  // Keyed by tags: indices change at the re-sort and when particles leave. A pair is stored
-  // under its lower tag with the history seen from that particle, so the sign survives a swap
-  // of i and j in the new list.
+void NeighborList::save_history(Particles& p) {
+  // Indices change at the re-sort and when particles leave; `carry` takes each particle's
+  // current index along. A pair is stored under its lower-tag particle, with the history seen
+  // from that particle and the partner's tag, so the sign survives a swap of i and j.
   saved_pairs_.clear();
   saved_walls_.clear();
+  for (std::size_t k = 0; k < p.size(); ++k) p.carry[k] = static_cast<std::uint32_t>(k);
   for (std::size_t c = 0; c < pairs.size(); ++c) {
     if (!pairs.touching[c]) continue;
-    const std::uint32_t ti = p.tag[pairs.i[c]], tj = p.tag[pairs.j[c]];
-    if (ti < tj) saved_pairs_.add(ti, tj, pairs.history[c]);
-    else saved_pairs_.add(tj, ti, -pairs.history[c]);
+    const std::uint32_t i = pairs.i[c], j = pairs.j[c];
+    if (p.tag[i] < p.tag[j]) saved_pairs_.add(i, p.tag[j], pairs.history[c]);
+    else saved_pairs_.add(j, p.tag[i], -pairs.history[c]);
   }
   for (std::size_t c = 0; c < wall_contacts.size(); ++c)
     if (wall_contacts.touching[c])
-      saved_walls_.add(p.tag[wall_contacts.particle[c]], wall_contacts.wall[c], wall_contacts.history[c]);
-  saved_pairs_.finish(p.next_tag);
-  saved_walls_.finish(p.next_tag);
+      saved_walls_.add(wall_contacts.particle[c], wall_contacts.wall[c], wall_contacts.history[c]);
+  saved_pairs_.finish(p.size());
+  saved_walls_.finish(p.size());
 }
 
 void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
@@ -171,7 +172,8 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
       pairs.m_eff[c] = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
       if (saved_pairs_.empty()) continue;
       const std::uint32_t ti = p.tag[i], tj = p.tag[j];
-      if (const TangentialHistory* h = ti < tj ? saved_pairs_.find(ti, tj) : saved_pairs_.find(tj, ti)) {
+      if (const TangentialHistory* h =
+              ti < tj ? saved_pairs_.find(p.carry[i], tj) : saved_pairs_.find(p.carry[j], ti)) {
         pairs.history[c] = ti < tj ? *h : -*h;
         pairs.touching[c] = 1;
       }
@@ -206,7 +208,7 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
   for (std::size_t k = 0; k < n; ++k) {
     for (std::uint32_t c = wc.begin[k]; c < wc.begin[k + 1]; ++c) {
       wc.particle[c] = static_cast<std::uint32_t>(k);
-      if (const TangentialHistory* h = saved_walls_.find(p.tag[k], wc.wall[c])) {
+      if (const TangentialHistory* h = saved_walls_.find(p.carry[k], wc.wall[c])) {
         wc.history[c] = *h;
         wc.touching[c] = 1;
       }

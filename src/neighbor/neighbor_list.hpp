@@ -25,7 +25,7 @@ class NeighborList {
 
   /// Remembers the tangential history of touching contacts by tag; call before particles
   /// are removed or reordered, then build().
-  void save_history(const Particles& p);
+  void save_history(Particles& p);
   /// Sorts `p` spatially, rebuilds both contact lists and restores the saved history.
   void build(Particles& p, const std::vector<Wall>& walls);
 

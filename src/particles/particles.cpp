@@ -21,6 +21,7 @@ std::uint32_t Particles::add(const ParticleInit& p) {
   inv_inertia.push_back(p.rotation_locked ? 0.0 : 1.0 / inertia_kgm2);
   material.push_back(p.material);
   tag.push_back(next_tag);
+  carry.push_back(0);
   return next_tag++;
 }
 
@@ -44,7 +45,8 @@ std::size_t Particles::memory_bytes() const {
   std::size_t b = 0;
   for (const auto* a : {&x, &v, &w, &f, &t, &x_build}) b += a->capacity() * sizeof(Vec3);
   for (const auto* a : {&radius, &mass, &inv_mass, &inertia, &inv_inertia}) b += a->capacity() * sizeof(double);
-  return b + material.capacity() * sizeof(std::uint16_t) + tag.capacity() * sizeof(std::uint32_t);
+  return b + material.capacity() * sizeof(std::uint16_t) +
+         (tag.capacity() + carry.capacity()) * sizeof(std::uint32_t);
 }
 
 void Particles::permute(const std::vector<std::uint32_t>& perm) {
@@ -58,12 +60,14 @@ void Particles::permute(const std::vector<std::uint32_t>& perm) {
   apply_perm(inertia, perm, td); apply_perm(inv_inertia, perm, td);
   apply_perm(material, perm, tm);
   apply_perm(tag, perm, tt);
+  apply_perm(carry, perm, tt);
 }
 
 void Particles::remove_flagged(const std::vector<char>& r) {
   apply_keep(x, r); apply_keep(v, r); apply_keep(w, r); apply_keep(f, r); apply_keep(t, r);
   apply_keep(x_build, r); apply_keep(radius, r); apply_keep(mass, r); apply_keep(inv_mass, r);
   apply_keep(inertia, r); apply_keep(inv_inertia, r); apply_keep(material, r); apply_keep(tag, r);
+  apply_keep(carry, r);
 }
 
 }  // namespace talus

@@ -30,6 +30,10 @@ struct Particles {
   std::vector<double> radius, mass, inv_mass, inertia, inv_inertia;
   std::vector<std::uint16_t> material;
   std::vector<std::uint32_t> tag;
+  /// Bookkeeping that travels with each particle through removal and re-sorting: the
+  /// neighbour list stores a particle's index here before a rebuild, to find its saved
+  /// contact history afterwards with local (cache-friendly) lookups.
+  std::vector<std::uint32_t> carry;
 
   std::size_t size() const { return x.size(); }
   std::size_t memory_bytes() const;
