@@ -14,6 +14,26 @@
 namespace talus {
 
 namespace {
+// This thread's contiguous block [begin, end) of 0..n-1 such that every thread of the team gets
+// an equal share of work_before(n); work_before(k) is the (monotone) work of items 0..k-1.
+template <class Work>
+std::pair<std::size_t, std::size_t> balanced_block(std::size_t n, const Work& work_before) {
+  const auto nt = static_cast<std::uint64_t>(omp_get_num_threads());
+  const auto t = static_cast<std::uint64_t>(omp_get_thread_num());
+  const std::uint64_t total = work_before(n);
+  auto start = [&](std::uint64_t part) {
+    const std::uint64_t target = total * part / nt;
+    std::size_t lo = 0, hi = n;  // first k with work_before(k) >= target
+    while (lo < hi) {
+      const std::size_t mid = (lo + hi) / 2;
+      if (work_before(mid) < target) lo = mid + 1;
+      else hi = mid;
+    }
+    return lo;
+  };
+  return {start(t), t + 1 == nt ? n : start(t + 1)};
+}
+
 template <class Law>
 std::vector<typename Law::Pair> pair_table(const MaterialTable& m) {
   std::vector<typename Law::Pair> t;
@@ -66,101 +86,120 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
   const auto* table = s.pairs.data();
   const std::size_t nmat = materials_.size();
   const double dt = cfg_.dt_s;
-  const Vec3* x = p_.x.data();
-  const Vec3* v = p_.v.data();
-  const Vec3* w = p_.w.data();
-  const double* rad = p_.radius.data();
-  const double* mass = p_.mass.data();
-  const std::uint16_t* mat = p_.material.data();
+  const Vec3* __restrict x = p_.x.data();
+  const Vec3* __restrict v = p_.v.data();
+  const Vec3* __restrict w = p_.w.data();
+  const double* __restrict rad = p_.radius.data();
+  const double* __restrict mass = p_.mass.data();
+  const std::uint16_t* __restrict mat = p_.material.data();
+  Vec3* __restrict fo = p_.f.data();
+  Vec3* __restrict to = p_.t.data();
   // Overlap guard as a comparison (no division per contact); the fault path finds the culprit.
   const double limit = cfg_.max_overlap_ratio;
   bool too_deep = false;
 
-  const std::size_t np = nl_.pairs.size();
-  const std::uint32_t* __restrict pi = nl_.pairs.i.data();
-  const std::uint32_t* __restrict pj = nl_.pairs.j.data();
-  const double* __restrict r_eff = nl_.pairs.r_eff.data();
-  const double* __restrict m_eff = nl_.pairs.m_eff.data();
-  const SlotRefs ps = SlotRefs::of(nl_.pairs);
-  const std::size_t nw = nl_.wall_contacts.size();
-  const std::uint32_t* __restrict wpart = nl_.wall_contacts.particle.data();
-  const std::uint16_t* __restrict wwall = nl_.wall_contacts.wall.data();
-  const SlotRefs ws = SlotRefs::of(nl_.wall_contacts);
+  PairContacts& pc = nl_.pairs;
+  const std::uint32_t* __restrict ib = pc.i_begin.data();
+  const std::uint32_t* __restrict pj = pc.j.data();
+  const double* __restrict r_eff = pc.r_eff.data();
+  const double* __restrict m_eff = pc.m_eff.data();
+  std::uint8_t* __restrict p_touch = pc.touching.data();
+  TangentialHistory* __restrict p_hist = pc.history.data();
+  Vec3* __restrict p_force = pc.force.data();
+  Vec3* __restrict p_torque_j = pc.torque_j.data();
+  WallContacts& wc = nl_.wall_contacts;
+  const std::uint32_t* __restrict wb = wc.begin.data();
+  const std::uint16_t* __restrict wwall = wc.wall.data();
+  std::uint8_t* __restrict w_touch = wc.touching.data();
+  TangentialHistory* __restrict w_hist = wc.history.data();
   const Wall* walls = walls_.data();
-  // One parallel region for both lists: the slots are independent, so no barrier in between.
-  // Static blocks: dynamic or guided chunks measured slower on the 2-core VM (see
-  // bench/README.md). Each slot is written by one thread whatever the schedule.
-#pragma omp parallel reduction(|| : too_deep) if (np + nw >= kMinParallelItems)
-  {
-#pragma omp for schedule(static) nowait
-  for (std::size_t c = 0; c < np; ++c) {
-    const std::uint32_t i = pi[c], j = pj[c];
-    const Vec3 d = x[i] - x[j];
-    const double dist2 = norm2(d);
-    const double ri = rad[i], rj = rad[j];
-    const double rsum = ri + rj;
-    if (dist2 >= rsum * rsum) {
-      ps.miss(c);
-      continue;
-    }
-    const double dist = std::sqrt(dist2);
-    const Vec3 n = d * (1.0 / dist);
-    const double delta = rsum - dist;
-    const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
-    const ContactGeometry g{n, delta, r_eff[c], m_eff[c]};
-    const ContactKinematics k{v[i] - v[j] - cross(ai * w[i] + aj * w[j], n), w[i] - w[j]};
-    const ContactResult r = law.evaluate(g, k, table[mat[i] * nmat + mat[j]], ps.history[c], dt);
-    // Lever arms from each centre to the contact point: −a_i n and +a_j n.
-    const Vec3 nxf = cross(n, r.force);
-    ps.touching[c] = 1;
-    ps.force[c] = r.force;
-    ps.torque_i[c] = r.torque - ai * nxf;
-    ps.torque_j[c] = -r.torque - aj * nxf;
-    too_deep = too_deep || delta > limit * std::min(ri, rj);
-  }
+  const Vec3 g = cfg_.gravity_mps2;
+  const std::size_t n = p_.size();
 
-#pragma omp for schedule(static) nowait
-  for (std::size_t c = 0; c < nw; ++c) {
-    const std::uint32_t i = wpart[c];
-    const Wall& wall = walls[wwall[c]];
+  // One pass per particle i over the pairs it owns (j > i) and its wall contacts: i's share is
+  // summed on the spot (gravity first, then pairs, then walls, always in list order), and only
+  // what partner j needs, the force and j's torque, goes into the pair's slot for the gather.
+  // Each slot and each particle is written by one thread whatever the schedule.
+  // Threads get contiguous blocks of equal work (owned candidates + 1 per particle), not of
+  // equal particle count: the owned half-list is much longer in the dense part of the pile.
+  auto work_before = [&](std::size_t k) { return std::uint64_t{ib[k]} + wb[k] + k; };
+#pragma omp parallel reduction(|| : too_deep) if (n >= kMinParallelItems)
+  {
+  const auto [i_begin, i_end] = balanced_block(n, work_before);
+  for (std::size_t i = i_begin; i < i_end; ++i) {
+    const Vec3 xi = x[i], vi = v[i], wi = w[i];
     const double ri = rad[i];
-    const WallPoint q = wall.active ? closest_point(wall, x[i]) : WallPoint{{}, ri};
-    const double delta = ri - q.distance;
-    if (delta <= 0.0) {
-      ws.miss(c);
-      continue;
+    Vec3 fi = g * mass[i];
+    Vec3 ti{};
+    for (std::uint32_t c = ib[i], e = ib[i + 1]; c < e; ++c) {
+      const std::uint32_t j = pj[c];
+      const Vec3 d = xi - x[j];
+      const double dist2 = norm2(d);
+      const double rj = rad[j];
+      const double rsum = ri + rj;
+      if (dist2 >= rsum * rsum) {
+        if (p_touch[c]) {  // the contact just ended
+          p_touch[c] = 0;
+          p_hist[c] = {};
+          p_force[c] = {};
+          p_torque_j[c] = {};
+        }
+        continue;
+      }
+      const double dist = std::sqrt(dist2);
+      const Vec3 nrm = d * (1.0 / dist);
+      const double delta = rsum - dist;
+      const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
+      const ContactGeometry geo{nrm, delta, r_eff[c], m_eff[c]};
+      const ContactKinematics kin{vi - v[j] - cross(ai * wi + aj * w[j], nrm), wi - w[j]};
+      const ContactResult r = law.evaluate(geo, kin, table[mat[i] * nmat + mat[j]], p_hist[c], dt);
+      // Lever arms from each centre to the contact point: −a_i n and +a_j n.
+      const Vec3 nxf = cross(nrm, r.force);
+      p_touch[c] = 1;
+      p_force[c] = r.force;
+      p_torque_j[c] = -r.torque - aj * nxf;
+      fi += r.force;
+      ti += r.torque - ai * nxf;
+      too_deep = too_deep || delta > limit * std::min(ri, rj);
     }
-    const Vec3& n = q.normal;
-    const double a = q.distance;  // lever arm to the contact point on the wall surface
-    const ContactGeometry g{n, delta, ri, mass[i]};
-    const ContactKinematics k{v[i] - cross(a * w[i], n) - wall.velocity_mps, w[i]};
-    const ContactResult r =
-        law.evaluate(g, k, table[mat[i] * nmat + wall.material], ws.history[c], dt);
-    ws.touching[c] = 1;
-    ws.force[c] = r.force;
-    ws.torque_i[c] = r.torque - a * cross(n, r.force);
-    too_deep = too_deep || delta > limit * ri;
+    for (std::uint32_t c = wb[i], e = wb[i + 1]; c < e; ++c) {
+      const Wall& wall = walls[wwall[c]];
+      const WallPoint q = wall.active ? closest_point(wall, xi) : WallPoint{{}, ri};
+      const double delta = ri - q.distance;
+      if (delta <= 0.0) {
+        if (w_touch[c]) {
+          w_touch[c] = 0;
+          w_hist[c] = {};
+        }
+        continue;
+      }
+      const Vec3& nrm = q.normal;
+      const double a = q.distance;  // lever arm to the contact point on the wall surface
+      const ContactGeometry geo{nrm, delta, ri, mass[i]};
+      const ContactKinematics kin{vi - cross(a * wi, nrm) - wall.velocity_mps, wi};
+      const ContactResult r =
+          law.evaluate(geo, kin, table[mat[i] * nmat + wall.material], w_hist[c], dt);
+      w_touch[c] = 1;
+      fi += r.force;
+      ti += r.torque - a * cross(nrm, r.force);
+      too_deep = too_deep || delta > limit * ri;
+    }
+    fo[i] = fi;
+    to[i] = ti;
   }
   }  // omp parallel
   return too_deep;
 }
 
 void Simulation::gather_forces(double kick_dt) {
-  // Raw pointers: the compiler cannot prove the vectors' internals unchanged by the stores, and
-  // would reload them in every inner iteration. Slots of non-touching candidates hold zero
-  // force and torque, so the sums need no branch.
+  // Adds the contacts each particle is second partner of (CSR, fixed order) to the partial sums
+  // contact_forces left in f and t, then kicks. Slots of non-touching pairs hold zero force and
+  // torque, so the sums need no branch.
   const PairContacts& pc = nl_.pairs;
-  const WallContacts& wc = nl_.wall_contacts;
-  const std::uint32_t* __restrict ib = pc.i_begin.data();
   const std::uint32_t* __restrict jb = pc.j_begin.data();
   const std::uint32_t* __restrict jp = pc.j_pairs.data();
-  const std::uint32_t* __restrict wb = wc.begin.data();
   const Vec3* __restrict pf = pc.force.data();
-  const Vec3* __restrict pti = pc.torque_i.data();
   const Vec3* __restrict ptj = pc.torque_j.data();
-  const Vec3* __restrict wf = wc.force.data();
-  const Vec3* __restrict wt = wc.torque.data();
-  const double* __restrict mass = p_.mass.data();
   const double* __restrict inv_mass = p_.inv_mass.data();
   const double* __restrict inv_inertia = p_.inv_inertia.data();
   Vec3* __restrict fo = p_.f.data();
@@ -168,30 +207,25 @@ void Simulation::gather_forces(double kick_dt) {
   Vec3* __restrict v = p_.v.data();
   Vec3* __restrict w = p_.w.data();
   const std::size_t n = p_.size();
-  const Vec3 g = cfg_.gravity_mps2;
   bool bad = false;
-#pragma omp parallel for schedule(static) reduction(|| : bad) if (n >= kMinParallelItems)
-  for (std::size_t k = 0; k < n; ++k) {
-    Vec3 f = g * mass[k];
-    Vec3 t{};
-    for (std::uint32_t c = ib[k], e = ib[k + 1]; c < e; ++c) {
-      f += pf[c];
-      t += pti[c];
-    }
+  auto work_before = [&](std::size_t k) { return std::uint64_t{jb[k]} + k; };
+#pragma omp parallel reduction(|| : bad) if (n >= kMinParallelItems)
+  {
+  const auto [k_begin, k_end] = balanced_block(n, work_before);
+  for (std::size_t k = k_begin; k < k_end; ++k) {
+    Vec3 f = fo[k];
+    Vec3 t = to[k];
     for (std::uint32_t q = jb[k], e = jb[k + 1]; q < e; ++q) {
       const std::uint32_t c = jp[q];
       f -= pf[c];
       t += ptj[c];
-    }
-    for (std::uint32_t c = wb[k], e = wb[k + 1]; c < e; ++c) {
-      f += wf[c];
-      t += wt[c];
     }
     fo[k] = f;
     to[k] = t;
     bad = bad || !(is_finite(f) && is_finite(t));
     if (kick_dt != 0.0) kick(v[k], w[k], f, t, inv_mass[k], inv_inertia[k], kick_dt);
   }
+  }  // omp parallel
   if (bad) fault_nonfinite();
 }
 

@@ -1,7 +1,8 @@
 #pragma once
-// The contact (candidate pair) lists. Each candidate owns one slot: the kernel writes the force
-// on the first particle and the torque on each partner about that partner's centre, then every
-// particle sums its own slots in a fixed order (CSR below). No two threads write the same memory and the
+// The contact (candidate pair) lists, grouped by first particle. The kernel visits each
+// particle's own candidates in order and sums its share on the spot; for the second partner it
+// leaves the force and that partner's torque in the pair's slot, which the partner then sums in
+// a fixed order (CSR below). No two threads write the same memory and the
 // sum order never depends on the thread count — the determinism guarantee rests on this.
 #include <cstdint>
 #include <vector>
@@ -26,15 +27,15 @@ struct PairContacts {
   std::vector<double> r_eff, m_eff;            // R*, m* of the pair, fixed between builds
   std::vector<TangentialHistory> history;
   std::vector<Vec3> force;                     // per-step slots: force on i, N
-  std::vector<Vec3> torque_i, torque_j;        // torque on i / on j about its centre, N·m
+  std::vector<Vec3> torque_j;                  // torque on j about its centre, N·m
   std::vector<std::uint8_t> touching;
   std::vector<std::uint32_t> i_begin;          // pairs with first particle k: [i_begin[k], i_begin[k+1])
   std::vector<std::uint32_t> j_begin, j_pairs; // CSR of pairs whose second particle is k
 
   std::size_t size() const { return i.size(); }
   std::size_t memory_bytes() const {
-    return capacity_bytes(i, j, r_eff, m_eff, history, force, torque_i, torque_j, touching, i_begin,
-                          j_begin, j_pairs);
+    return capacity_bytes(i, j, r_eff, m_eff, history, force, torque_j, touching, i_begin, j_begin,
+                          j_pairs);
   }
 };
 
@@ -42,39 +43,12 @@ struct WallContacts {
   std::vector<std::uint32_t> particle;
   std::vector<std::uint16_t> wall;
   std::vector<TangentialHistory> history;
-  std::vector<Vec3> force, torque;             // on the particle, torque about its centre
   std::vector<std::uint8_t> touching;
   std::vector<std::uint32_t> begin;            // candidates of particle k: [begin[k], begin[k+1])
 
   std::size_t size() const { return particle.size(); }
   std::size_t memory_bytes() const {
-    return capacity_bytes(particle, wall, history, force, torque, touching, begin);
-  }
-};
-
-/// Raw view of a list's per-contact slots for the force kernels (no vector indirection in the
-/// loop). A slot that is not touching holds zero force and torque, which lets the gather sum
-/// without branches; `miss` clears a slot only when its contact has just ended.
-struct SlotRefs {
-  std::uint8_t* __restrict touching;
-  TangentialHistory* __restrict history;
-  Vec3* __restrict force;
-  Vec3* __restrict torque_i;
-  Vec3* __restrict torque_j;  ///< null for wall lists
-
-  static SlotRefs of(PairContacts& l) {
-    return {l.touching.data(), l.history.data(), l.force.data(), l.torque_i.data(), l.torque_j.data()};
-  }
-  static SlotRefs of(WallContacts& l) {
-    return {l.touching.data(), l.history.data(), l.force.data(), l.torque.data(), nullptr};
-  }
-  void miss(std::size_t c) const {
-    if (!touching[c]) return;
-    touching[c] = 0;
-    history[c] = {};
-    force[c] = {};
-    torque_i[c] = {};
-    if (torque_j) torque_j[c] = {};
+    return capacity_bytes(particle, wall, history, touching, begin);
   }
 };
 

@@ -159,7 +159,6 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
   pairs.m_eff.resize(np);
   pairs.history.assign(np, {});
   pairs.force.assign(np, {});
-  pairs.torque_i.assign(np, {});
   pairs.torque_j.assign(np, {});
   pairs.touching.assign(np, 0);
 #pragma omp parallel for schedule(static) if (n >= kMinParallelItems)
@@ -201,8 +200,6 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
   const std::size_t nw = wc.wall.size();
   wc.particle.resize(nw);
   wc.history.assign(nw, {});
-  wc.force.assign(nw, {});
-  wc.torque.assign(nw, {});
   wc.touching.assign(nw, 0);
 #pragma omp parallel for schedule(static) if (n >= kMinParallelItems)
   for (std::size_t k = 0; k < n; ++k) {
