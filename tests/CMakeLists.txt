@@ -8,6 +8,7 @@ add_executable(talus_tests
   physics/test_impact.cpp
   physics/test_incline.cpp
   physics/test_conservation.cpp
+  physics/test_walls_domain.cpp
 )
 target_link_libraries(talus_tests PRIVATE talus_lib GTest::gtest GTest::gtest_main)
 target_include_directories(talus_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -18,3 +19,6 @@ set_tests_properties(cli_and_vtk PROPERTIES TIMEOUT 120)
 add_test(NAME example_01_smoke COMMAND talus run ${CMAKE_SOURCE_DIR}/examples/01_plane_avalanche/scenario.toml
          --out ${CMAKE_BINARY_DIR}/example_01_smoke --quiet --set time.end_time_s=0.1)
 set_tests_properties(example_01_smoke PROPERTIES TIMEOUT 120)
+# docs/scenario.md is generated from the schema the validator uses; it must be up to date.
+add_test(NAME docs_scenario_md_current
+         COMMAND sh -c "$<TARGET_FILE:talus> keys | diff -u ${CMAKE_SOURCE_DIR}/docs/scenario.md -")

@@ -1,6 +1,8 @@
 // Every input error: the message names the file, the line, the key and what is allowed.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "core/error.hpp"
 #include "scenario/build.hpp"
 
@@ -146,6 +148,97 @@ max_attempts = 200
   const auto m = errors_of(text);
   EXPECT_NE(m.find("bad.toml:24: insert[0]: could not place particle"), std::string::npos) << m;
   EXPECT_NE(m.find("Enlarge the region or lower count"), std::string::npos) << m;
+}
+
+}  // namespace
+
+namespace {
+
+struct BadCase {
+  const char* what;
+  const char* from;
+  const char* to;
+  const char* expect;
+};
+
+class ScenarioMessages : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(ScenarioMessages, NamesTheProblem) {
+  const BadCase& c = GetParam();
+  std::string text = kBase;
+  if (std::string(c.from).empty()) text += c.to;
+  else text = replace(text, c.from, c.to);
+  const auto m = errors_of(text);
+  EXPECT_NE(m.find(c.expect), std::string::npos) << c.what << ":\n" << m;
+}
+
+const BadCase kBadCases[] = {
+    {"domain inverted", "max_m = [1, 1, 1]", "max_m = [1, -2, 1]",
+     "bad.toml:6: domain.min_m must be below domain.max_m in x, y and z"},
+    {"vector of 2", "max_m = [1, 1, 1]", "max_m = [1, 1]",
+     "bad.toml:6: domain.max_m = [ 1, 1 ] has the wrong type — must be array of 3 numbers"},
+    {"plane without normal", "normal = [0, 0, 1]\n", "",
+     "walls[0] of type \"plane\" needs 'normal'"},
+    {"zero normal", "normal = [0, 0, 1]", "normal = [0, 0, 0]", "bad.toml:19: walls[0].normal = [ 0, 0, 0 ] must not be zero"},
+    {"wall type", "type = \"plane\"", "type = \"sphere\"",
+     "bad.toml:16: walls[0].type = \"sphere\" — must be one of \"plane\", \"rectangle\""},
+    {"rectangle edges", "",
+     "[[walls]]\ntype = \"rectangle\"\nmaterial = \"rock\"\norigin_m = [0, 0, 0]\nedge1_m = [1, 0, 0]\nedge2_m = [1, 1, 0]\n",
+     "walls[1].edge1_m and edge2_m must be non-zero and orthogonal"},
+    {"insert without region", "", "[[insert]]\nmaterial = \"rock\"\ncount = 3\nradius_m = 0.01\n",
+     "insert[0] needs a region: either region_min_m and region_max_m, or corner_m and edges_m"},
+    {"insert count and mass", "",
+     "[[insert]]\nmaterial = \"rock\"\nregion_min_m = [0, 0, 0.1]\nregion_max_m = [0.2, 0.2, 0.3]\ncount = 3\nmass_kg = 1.0\nradius_m = 0.01\n",
+     "insert[0] needs exactly one of 'count' and 'mass_kg'"},
+    {"insert two radius specs", "",
+     "[[insert]]\nmaterial = \"rock\"\nregion_min_m = [0, 0, 0.1]\nregion_max_m = [0.2, 0.2, 0.3]\ncount = 3\nradius_m = 0.01\nradii_m = [0.01]\n",
+     "insert[0] needs exactly one radius specification"},
+    {"fractions length", "",
+     "[[insert]]\nmaterial = \"rock\"\nregion_min_m = [0, 0, 0.1]\nregion_max_m = [0.2, 0.2, 0.3]\ncount = 3\nradii_m = [0.01, 0.02]\nfractions = [1.0]\n",
+     "insert[0].fractions has 1 entries but radii_m has 2"},
+    {"insert outside domain", "",
+     "[[insert]]\nmaterial = \"rock\"\nregion_min_m = [0, 0, 0.1]\nregion_max_m = [2, 0.2, 0.3]\ncount = 3\nradius_m = 0.01\n",
+     "insert[0] region is not inside the domain"},
+    {"particle outside domain", "position_m = [0, 0, 0.05]", "position_m = [0, 0, 5]",
+     "bad.toml:20: particle at (0, 0, 5) m lies outside the domain"},
+    {"overlapping particles", "",
+     "[[particles.list]]\nposition_m = [0.005, 0, 0.05]\nradius_m = 0.01\nmaterial = \"rock\"\n",
+     "bad.toml:24: particle at (0.005, 0, 0.05) m overlaps an earlier particle"},
+    {"density missing", "density_kgpm3 = 2700\n", "",
+     "materials.rock.density_kgpm3 is required: particles use this material"},
+    {"missing csv", "", "[particles]\ncsv = \"nowhere.csv\"\n", "cannot open the particle CSV file"},
+    {"contact model", "[time]", "[physics]\ncontact_model = \"hooke\"\n[time]",
+     "physics.contact_model = \"hooke\" — must be one of \"hertz_mindlin\", \"linear\""},
+};
+INSTANTIATE_TEST_SUITE_P(All, ScenarioMessages, ::testing::ValuesIn(kBadCases));
+
+TEST(ScenarioWarnings, TimeStepAboveTwentyPercentOfRayleighWarns) {
+  // Rayleigh step of r = 0.01 m rock: ~4.0e-4 s; 1.2e-4 s is 30 % of it (accepted, warned).
+  // A slow expected impact keeps the Hertz check out of the way.
+  Scenario s = load_scenario_string(replace(kBase, "dt_s = 1e-5", "dt_s = 1.2e-4"), "w.toml",
+                                    {"time.expected_max_speed_mps=0.001"});
+  BuiltRun b = build_simulation(s);
+  ASSERT_FALSE(b.warnings.empty());
+  EXPECT_NE(b.warnings[0].find("warning: w.toml:2: time.dt_s = 0.00012 s is 30 % of the Rayleigh step"),
+            std::string::npos) << b.warnings[0];
+  EXPECT_NEAR(b.timestep.rayleigh_s, 4.04e-4, 0.01e-4);
+}
+
+TEST(ScenarioCsv, ReadsParticlesAndReportsBadRows) {
+  const std::string dir = ::testing::TempDir();
+  {
+    std::ofstream f(dir + "/good.csv");
+    f << "# x,y,z in m\nx,y,z,vx,vy,vz,radius,material\n0,0,0.05,1,0,0,0.01,rock\n0.1,0,0.05,0,0,0,0.02,rock\n";
+    std::ofstream g(dir + "/bad.csv");
+    g << "x,y,z,radius,material\n0,0,0.05,abc,rock\n0.1,0,0.05,-0.01,rock\n";
+  }
+  const std::string base = replace(kBase, "[[particles.list]]\nposition_m = [0, 0, 0.05]\nradius_m = 0.01\nmaterial = \"rock\"\n", "");
+  Scenario s = load_scenario_string(base + "[particles]\ncsv = \"" + dir + "/good.csv\"\n", "csv.toml");
+  BuiltRun b = build_simulation(s);
+  ASSERT_EQ(b.sim->particles().size(), 2u);
+  const auto m = errors_of(base + "[particles]\ncsv = \"" + dir + "/bad.csv\"\n");
+  EXPECT_NE(m.find("bad.csv:2: column 'radius' = 'abc' is not a number"), std::string::npos) << m;
+  EXPECT_NE(m.find("bad.csv:3: radius = -0.01 — must be > 0 m"), std::string::npos) << m;
 }
 
 }  // namespace
