@@ -2,6 +2,7 @@
 // The contract every contact law fulfils. Geometry kernels (sphere-sphere, sphere-wall) fill
 // ContactGeometry and ContactKinematics; the law turns them into a force. A law never knows
 // whether its partner is a wall: a wall is a partner of infinite mass and radius.
+#include <cmath>
 #include <concepts>
 
 #include "contact/material.hpp"
@@ -54,6 +55,18 @@ inline void advance_tangential_history(TangentialHistory& h, const Vec3& n, cons
     if (new2 > 0.0) h *= std::sqrt(old2 / new2);
   }
   h += vt * dt;
+}
+
+/// Coulomb's limit on the tangential spring force ft = −k_t h: when |ft| exceeds μ |F_n| the
+/// contact slides, and force and spring are rescaled to the limit. Returns true when sliding.
+inline bool cap_at_coulomb_limit(Vec3& ft, TangentialHistory& h, double friction, double fn) {
+  const double ft2 = norm2(ft);
+  const double limit = friction * std::fabs(fn);
+  if (ft2 <= limit * limit) return false;
+  const double ratio = limit / std::sqrt(ft2);
+  ft *= ratio;
+  h *= ratio;
+  return true;
 }
 
 /// Constant directional torque ("cdt"): magnitude μ_r F_n,elastic R*, opposing the rolling part

@@ -44,16 +44,8 @@ struct HertzMindlin {
 
     advance_tangential_history(h, n, vt, dt);
     Vec3 ft = h * (-s_t);
-    const double ft_spring2 = norm2(ft);
-    const double ft_limit = p.friction * std::fabs(fn);
-    if (ft_spring2 > ft_limit * ft_limit) {
-      // Sliding: the spring is rescaled to the Coulomb limit and damping does no work.
-      const double ratio = ft_limit / std::sqrt(ft_spring2);
-      ft *= ratio;
-      h *= ratio;
-    } else {
-      ft -= gamma_t * vt;
-    }
+    // Sliding: the spring is rescaled to the Coulomb limit and damping does no work.
+    if (!cap_at_coulomb_limit(ft, h, p.friction, fn)) ft -= gamma_t * vt;
     return {fn * n + ft, rolling_resistance_cdt(p.rolling_friction, fn_elastic, g, k.w_rel)};
   }
 };

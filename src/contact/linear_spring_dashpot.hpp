@@ -44,13 +44,7 @@ struct LinearSpringDashpot {
     const Vec3 vt = k.v_rel - vn * n;
     advance_tangential_history(h, n, vt, dt);
     Vec3 ft = h * (-k_t);
-    const double ft2 = norm2(ft);
-    const double lim = p.friction * std::fabs(fn);
-    if (ft2 > lim * lim) {
-      const double ratio = lim / std::sqrt(ft2);
-      ft *= ratio;
-      h *= ratio;
-    }
+    cap_at_coulomb_limit(ft, h, p.friction, fn);
     return {fn * n + ft, rolling_resistance_cdt(p.rolling_friction, fn_elastic, g, k.w_rel)};
   }
 };
