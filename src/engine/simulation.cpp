@@ -191,7 +191,7 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
   return too_deep;
 }
 
-void Simulation::gather_forces(double kick_dt) {
+DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
   // Adds the contacts each particle is second partner of (CSR, fixed order) to the partial sums
   // contact_forces left in f and t, then kicks. Slots of non-touching pairs hold zero force and
   // torque, so the sums need no branch.
@@ -206,10 +206,16 @@ void Simulation::gather_forces(double kick_dt) {
   Vec3* __restrict to = p_.t.data();
   Vec3* __restrict v = p_.v.data();
   Vec3* __restrict w = p_.w.data();
+  Vec3* __restrict x = p_.x.data();
+  const Vec3* __restrict xb = p_.x_build.data();
+  const Vec3 lo = cfg_.domain_min_m, hi = cfg_.domain_max_m;
+  const double dt = cfg_.dt_s;
   const std::size_t n = p_.size();
   bool bad = false;
+  double disp2 = 0.0;
+  bool left = false;
   auto work_before = [&](std::size_t k) { return std::uint64_t{jb[k]} + k; };
-#pragma omp parallel reduction(|| : bad) if (n >= kMinParallelItems)
+#pragma omp parallel reduction(|| : bad, left) reduction(max : disp2) if (n >= kMinParallelItems)
   {
   const auto [k_begin, k_end] = balanced_block(n, work_before);
   for (std::size_t k = k_begin; k < k_end; ++k) {
@@ -223,17 +229,29 @@ void Simulation::gather_forces(double kick_dt) {
     fo[k] = f;
     to[k] = t;
     bad = bad || !(is_finite(f) && is_finite(t));
-    if (kick_dt != 0.0) kick(v[k], w[k], f, t, inv_mass[k], inv_inertia[k], kick_dt);
+    if (kick_dt == 0.0) continue;
+    kick(v[k], w[k], f, t, inv_mass[k], inv_inertia[k], kick_dt);
+    if (!drift_next) continue;
+    // The next step's opening half kick and drift, fused here: the same arithmetic as
+    // kick_drift(), one pass and one thread team fewer per step.
+    kick(v[k], w[k], f, t, inv_mass[k], inv_inertia[k], kick_dt);
+    x[k] += v[k] * dt;
+    const Vec3 xk = x[k];
+    disp2 = std::max(disp2, norm2(xk - xb[k]));
+    left = left || xk.x < lo.x || xk.y < lo.y || xk.z < lo.z || xk.x > hi.x || xk.y > hi.y ||
+           xk.z > hi.z;
   }
   }  // omp parallel
   if (bad) fault_nonfinite();
+  return {disp2, left};
 }
 
-void Simulation::compute_forces(double kick_dt) {
+DriftReport Simulation::compute_forces(double kick_dt, bool drift_next) {
   const bool too_deep = std::visit([&](const auto& s) { return contact_forces(s); }, law_);
   if (too_deep) fault_overlap();
-  gather_forces(kick_dt);
+  const DriftReport d = gather_forces(kick_dt, drift_next);
   forces_valid_ = true;
+  return d;
 }
 
 void Simulation::fault_overlap() const {
@@ -287,11 +305,12 @@ void Simulation::step(std::uint64_t nsteps) {
   const double half = 0.5 * dt;
   if (!forces_valid_) {
     rebuild();
-    compute_forces(0.0);
+    compute_forces(0.0, false);
   }
+  DriftReport d;
+  bool drifted = false;  // the previous step's gather already did this step's kick and drift
   for (std::uint64_t s = 0; s < nsteps; ++s) {
-    const DriftReport d =
-        kick_drift(p_, half, dt, cfg_.domain_min_m, cfg_.domain_max_m, kMinParallelItems);
+    if (!drifted) d = kick_drift(p_, half, dt, cfg_.domain_min_m, cfg_.domain_max_m, kMinParallelItems);
     ++steps_;
     time_s_ = static_cast<double>(steps_) * dt;  // no accumulated round-off in the clock
 
@@ -304,7 +323,8 @@ void Simulation::step(std::uint64_t nsteps) {
     if (walls_changed || d.left_domain || 4.0 * d.max_displacement2_m2 > nl_.skin_m() * nl_.skin_m())
       rebuild();
 
-    compute_forces(half);
+    drifted = s + 1 < nsteps;
+    d = compute_forces(half, drifted);
   }
 }
 

@@ -10,6 +10,7 @@
 
 #include "contact/model.hpp"
 #include "geometry/wall.hpp"
+#include "integrate/verlet.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "particles/particles.hpp"
 
@@ -79,11 +80,12 @@ class Simulation {
   using LawVariant = std::variant<LawState<HertzMindlin>, LawState<LinearSpringDashpot>>;
 
   void rebuild();
-  /// Forces into f, t; then, if kick_dt != 0, the closing half kick in the same pass.
-  void compute_forces(double kick_dt);
+  /// Forces into f, t; then, if kick_dt != 0, the closing half kick in the same pass, and if
+  /// drift_next, the next step's opening kick and drift too (returning what kick_drift would).
+  DriftReport compute_forces(double kick_dt, bool drift_next);
   template <class Law>
   bool contact_forces(const LawState<Law>& s);  // true: an overlap beyond the limit
-  void gather_forces(double kick_dt);
+  DriftReport gather_forces(double kick_dt, bool drift_next);
   [[noreturn]] void fault_overlap() const;
   [[noreturn]] void fault_nonfinite() const;
 
