@@ -337,12 +337,6 @@ EnergyReport Simulation::kinetic_energy() const {
   return e;
 }
 
-double Simulation::potential_energy_j() const {
-  double e = 0.0;
-  for (std::size_t k = 0; k < p_.size(); ++k) e -= p_.mass[k] * dot(cfg_.gravity_mps2, p_.x[k]);
-  return e;
-}
-
 double Simulation::contact_elastic_energy_j() const {
   return std::visit(
       [&](const auto& s) {

@@ -68,9 +68,6 @@ class Simulation {
     return p_.memory_bytes() + nl_.pairs.memory_bytes() + nl_.wall_contacts.memory_bytes();
   }
 
-  /// Potential energy of gravity, relative to the origin.
-  double potential_energy_j() const;
-
  private:
   template <class Law>
   struct LawState {

@@ -8,14 +8,10 @@
 #include <vector>
 
 #include "contact/contact_law.hpp"
+#include "core/parallel.hpp"
 #include "core/vec3.hpp"
 
 namespace talus {
-
-/// Loops shorter than this run on one thread: starting a team costs more than the work, and
-/// oversubscribed machines (ctest -j) suffer badly from idle spinning threads. Results do not
-/// depend on it (every slot is independent; reductions are max/or).
-inline constexpr std::size_t kMinParallelItems = 512;
 
 template <class... V>
 std::size_t capacity_bytes(const V&... v) {
