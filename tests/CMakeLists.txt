@@ -9,8 +9,9 @@ add_executable(talus_tests
   physics/test_incline.cpp
   physics/test_conservation.cpp
   physics/test_walls_domain.cpp
+  test_main.cpp
 )
-target_link_libraries(talus_tests PRIVATE talus_lib GTest::gtest GTest::gtest_main)
+target_link_libraries(talus_tests PRIVATE talus_lib GTest::gtest)
 target_include_directories(talus_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 gtest_discover_tests(talus_tests DISCOVERY_TIMEOUT 60)
 

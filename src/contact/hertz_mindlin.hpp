@@ -19,7 +19,7 @@ struct HertzMindlin {
   static constexpr const char* name() { return "hertz_mindlin"; }
   static Pair make_pair(const MaterialPair& m) {
     return {m.e_eff_pa, m.g_eff_pa, m.damping_factor, m.friction, m.rolling_friction,
-            std::sqrt(4.0 * m.g_eff_pa / m.e_eff_pa)};
+            m.e_eff_pa > 0.0 ? std::sqrt(4.0 * m.g_eff_pa / m.e_eff_pa) : 0.0};
   }
 
   /// Elastic energy stored in the normal spring, ∫ F dδ = (8/15) E* sqrt(R*) δ^(5/2).

@@ -50,10 +50,15 @@ void MaterialTable::finalize() {
       const Material& i = materials_[a];
       const Material& j = materials_[b];
       MaterialPair& p = pairs_[a * n_ + b];
-      p.e_eff_pa = 1.0 / ((1.0 - i.poisson_ratio * i.poisson_ratio) / i.youngs_modulus_pa +
-                          (1.0 - j.poisson_ratio * j.poisson_ratio) / j.youngs_modulus_pa);
-      p.g_eff_pa = 1.0 / (2.0 * (2.0 - i.poisson_ratio) * (1.0 + i.poisson_ratio) / i.youngs_modulus_pa +
-                          2.0 * (2.0 - j.poisson_ratio) * (1.0 + j.poisson_ratio) / j.youngs_modulus_pa);
+      // A material may be rigid (E = ∞, e.g. a test's ideal plane): its compliance is 0. Two
+      // rigid materials cannot both belong to particles, so such a pair never touches and
+      // keeps E* = G* = 0 rather than dividing by zero.
+      const double ce = (1.0 - i.poisson_ratio * i.poisson_ratio) / i.youngs_modulus_pa +
+                        (1.0 - j.poisson_ratio * j.poisson_ratio) / j.youngs_modulus_pa;
+      const double cg = 2.0 * (2.0 - i.poisson_ratio) * (1.0 + i.poisson_ratio) / i.youngs_modulus_pa +
+                        2.0 * (2.0 - j.poisson_ratio) * (1.0 + j.poisson_ratio) / j.youngs_modulus_pa;
+      p.e_eff_pa = ce > 0.0 ? 1.0 / ce : 0.0;
+      p.g_eff_pa = cg > 0.0 ? 1.0 / cg : 0.0;
       const PairCoefficients& c = coeffs_[a * n_ + b];
       p.restitution = c.restitution;
       p.friction = c.friction;
