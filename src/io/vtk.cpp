@@ -24,13 +24,15 @@ class Appended {
   const std::string& blob() const { return blob_; }
 
  private:
-  void put(const void* p, std::size_t n) { blob_.append(static_cast<const char*>(p), n); }
+  void put(const void* p, std::size_t n) {
+    if (n) blob_.append(static_cast<const char*>(p), n);  // empty arrays have data() == nullptr
+  }
   std::string blob_;
 };
 
 std::vector<double> flat(const std::vector<Vec3>& v) {
   std::vector<double> o(3 * v.size());
-  std::memcpy(o.data(), v.data(), o.size() * sizeof(double));
+  if (!v.empty()) std::memcpy(o.data(), v.data(), o.size() * sizeof(double));  // never memcpy(nullptr)
   return o;
 }
 
