@@ -5,7 +5,6 @@
 //   talus_bench [--scene FILE] [--size small|large|both] [--threads 1,2] [--settle S] [--run S]
 #include <fmt/format.h>
 #include <omp.h>
-#include <sys/resource.h>
 
 #include <chrono>
 #include <cstdio>
@@ -13,17 +12,12 @@
 #include <string>
 #include <vector>
 
+#include "core/memory.hpp"
 #include "scenario/build.hpp"
 
 using namespace talus;
 
 namespace {
-
-double peak_rss_mib() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_maxrss) / 1024.0;
-}
 
 std::vector<int> parse_list(const char* s) {
   std::vector<int> v;

@@ -67,9 +67,7 @@ void Simulation::rebuild() {
   std::vector<char> out(p_.size(), 0);
   bool any = false;
   for (std::size_t k = 0; k < p_.size(); ++k) {
-    const Vec3& x = p_.x[k];
-    if (x.x < cfg_.domain_min_m.x || x.y < cfg_.domain_min_m.y || x.z < cfg_.domain_min_m.z ||
-        x.x > cfg_.domain_max_m.x || x.y > cfg_.domain_max_m.y || x.z > cfg_.domain_max_m.z) {
+    if (!inside_box(p_.x[k], cfg_.domain_min_m, cfg_.domain_max_m)) {
       out[k] = 1;
       any = true;
       lost_mass_kg_ += p_.mass[k];
@@ -232,14 +230,10 @@ DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
     if (kick_dt == 0.0) continue;
     kick(v[k], w[k], f, t, inv_mass[k], inv_inertia[k], kick_dt);
     if (!drift_next) continue;
-    // The next step's opening half kick and drift, fused here: the same arithmetic as
-    // kick_drift(), one pass and one thread team fewer per step.
-    kick(v[k], w[k], f, t, inv_mass[k], inv_inertia[k], kick_dt);
-    x[k] += v[k] * dt;
-    const Vec3 xk = x[k];
-    disp2 = std::max(disp2, norm2(xk - xb[k]));
-    left = left || xk.x < lo.x || xk.y < lo.y || xk.z < lo.z || xk.x > hi.x || xk.y > hi.y ||
-           xk.z > hi.z;
+    // The next step's opening half kick and drift, fused here: one pass and one thread team
+    // fewer per step.
+    kick_drift_one(x[k], v[k], w[k], f, t, inv_mass[k], inv_inertia[k], xb[k], kick_dt, dt, lo, hi,
+                   disp2, left);
   }
   }  // omp parallel
   if (bad) fault_nonfinite();

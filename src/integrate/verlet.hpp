@@ -21,6 +21,18 @@ struct DriftReport {
   bool left_domain = false;
 };
 
+/// One particle's opening half kick and drift; accumulates what the neighbour check needs.
+/// Shared by kick_drift and the fused pass in Simulation::gather_forces.
+inline void kick_drift_one(Vec3& x, Vec3& v, Vec3& w, const Vec3& f, const Vec3& t,
+                           double inv_mass, double inv_inertia, const Vec3& x_build,
+                           double half_dt, double dt, const Vec3& lo, const Vec3& hi,
+                           double& disp2, bool& left) {
+  kick(v, w, f, t, inv_mass, inv_inertia, half_dt);
+  x += v * dt;
+  disp2 = std::max(disp2, norm2(x - x_build));
+  left = left || !inside_box(x, lo, hi);
+}
+
 /// Opening half kick and drift of every particle, with what the neighbour check needs.
 inline DriftReport kick_drift(Particles& p, double half_dt, double dt, const Vec3& lo,
                               const Vec3& hi, std::size_t min_parallel) {
@@ -37,13 +49,9 @@ inline DriftReport kick_drift(Particles& p, double half_dt, double dt, const Vec
   bool left = false;
 #pragma omp parallel for schedule(static) reduction(max : disp2) reduction(|| : left) \
     if (n >= min_parallel)
-  for (std::size_t k = 0; k < n; ++k) {
-    kick(vs[k], ws[k], fs[k], ts[k], im[k], ii[k], half_dt);
-    xs[k] += vs[k] * dt;
-    const Vec3 x = xs[k];
-    disp2 = std::max(disp2, norm2(x - xb[k]));
-    left = left || x.x < lo.x || x.y < lo.y || x.z < lo.z || x.x > hi.x || x.y > hi.y || x.z > hi.z;
-  }
+  for (std::size_t k = 0; k < n; ++k)
+    kick_drift_one(xs[k], vs[k], ws[k], fs[k], ts[k], im[k], ii[k], xb[k], half_dt, dt, lo, hi,
+                   disp2, left);
   return {disp2, left};
 }
 

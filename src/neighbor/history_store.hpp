@@ -8,23 +8,23 @@
 #include <vector>
 
 #include "contact/contact_law.hpp"
+#include "neighbor/bucket_sort.hpp"
 
 namespace talus {
 
 class HistoryStore {
  public:
   void add(std::uint32_t owner, std::uint32_t partner, const TangentialHistory& h) {
-    staged_.push_back({owner, partner, h});
+    staged_.push_back({partner, h});
+    owners_.push_back(owner);
   }
   /// Groups what was added by owner; owners are below n_owners.
   void finish(std::size_t n_owners) {
-    begin_.assign(n_owners + 1, 0);
-    for (const Entry& e : staged_) ++begin_[e.owner + 1];
-    for (std::size_t t = 0; t < n_owners; ++t) begin_[t + 1] += begin_[t];
+    bucket_sort(owners_, n_owners, begin_, order_);
     sorted_.resize(staged_.size());
-    std::vector<std::uint32_t> fill(begin_.begin(), begin_.end() - 1);
-    for (const Entry& e : staged_) sorted_[fill[e.owner]++] = e;
+    for (std::size_t k = 0; k < order_.size(); ++k) sorted_[k] = staged_[order_[k]];
     staged_.clear();
+    owners_.clear();
   }
   const TangentialHistory* find(std::uint32_t owner, std::uint32_t partner) const {
     if (owner + 1 >= begin_.size()) return nullptr;
@@ -35,17 +35,18 @@ class HistoryStore {
   bool empty() const { return sorted_.empty(); }
   void clear() {
     staged_.clear();
+    owners_.clear();
     sorted_.clear();
     begin_.clear();
   }
 
  private:
   struct Entry {
-    std::uint32_t owner, partner;
+    std::uint32_t partner;
     TangentialHistory h;
   };
   std::vector<Entry> staged_, sorted_;
-  std::vector<std::uint32_t> begin_;
+  std::vector<std::uint32_t> owners_, begin_, order_;
 };
 
 }  // namespace talus

@@ -1,5 +1,7 @@
 #include "neighbor/neighbor_list.hpp"
 
+#include "neighbor/bucket_sort.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -8,17 +10,6 @@
 
 namespace talus {
 namespace {
-
-// Cumulative sum in place turning counts[0..n) into offsets[0..n] (offsets[n] = total).
-void exclusive_scan(std::vector<std::uint32_t>& a) {
-  std::uint32_t s = 0;
-  for (auto& x : a) {
-    const std::uint32_t c = x;
-    x = s;
-    s += c;
-  }
-  a.push_back(s);
-}
 
 // One pass over rows 0..n-1: gen(i, out) appends row i's entries. Each thread takes one
 // contiguous block of rows and the blocks are concatenated in thread order, so `flat` is
@@ -113,19 +104,10 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
 
   // 3. Counting sort by cell (stable, so deterministic) and reorder the particles.
   cell_of_.resize(n);
-  cell_start_.assign(ncell, 0);
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::int64_t c = (cell_coord(p.x[k], 2) * ny + cell_coord(p.x[k], 1)) * nx +
-                           cell_coord(p.x[k], 0);
-    cell_of_[k] = static_cast<std::uint32_t>(c);
-    ++cell_start_[c];
-  }
-  exclusive_scan(cell_start_);
-  perm_.resize(n);
-  {
-    std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t k = 0; k < n; ++k) perm_[fill[cell_of_[k]]++] = static_cast<std::uint32_t>(k);
-  }
+  for (std::size_t k = 0; k < n; ++k)
+    cell_of_[k] = static_cast<std::uint32_t>(
+        (cell_coord(p.x[k], 2) * ny + cell_coord(p.x[k], 1)) * nx + cell_coord(p.x[k], 0));
+  bucket_sort(cell_of_, ncell, cell_start_, perm_);
   p.permute(perm_);
   for (std::size_t k = 0; k < n; ++k) p.x_build[k] = p.x[k];
 
@@ -179,14 +161,7 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
     }
   }
   // CSR of pairs by second particle, in increasing pair order.
-  pairs.j_begin.assign(n, 0);
-  for (std::size_t c = 0; c < np; ++c) ++pairs.j_begin[pairs.j[c]];
-  exclusive_scan(pairs.j_begin);
-  pairs.j_pairs.resize(np);
-  {
-    std::vector<std::uint32_t> fill(pairs.j_begin.begin(), pairs.j_begin.end() - 1);
-    for (std::size_t c = 0; c < np; ++c) pairs.j_pairs[fill[pairs.j[c]]++] = static_cast<std::uint32_t>(c);
-  }
+  bucket_sort(pairs.j, n, pairs.j_begin, pairs.j_pairs);
 
   // 5. Wall candidates: walls are few, so every particle tests every active wall.
   WallContacts& wc = wall_contacts;

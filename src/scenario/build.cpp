@@ -86,9 +86,6 @@ const Wall* first_overlapping_wall(const std::vector<Wall>& walls, const Vec3& x
   return nullptr;
 }
 
-bool inside(const Vec3& x, const Vec3& lo, const Vec3& hi) {
-  return x.x >= lo.x && x.y >= lo.y && x.z >= lo.z && x.x <= hi.x && x.y <= hi.y && x.z <= hi.z;
-}
 
 }  // namespace
 
@@ -138,7 +135,7 @@ BuiltRun build_simulation(Scenario& s) {
   for (const ParticleDef& d : s.particles) {
     const std::uint16_t m = mat_index(d.material);
     double depth = 0;
-    if (!inside(d.position_m, s.domain_min_m, s.domain_max_m)) {
+    if (!inside_box(d.position_m, s.domain_min_m, s.domain_max_m)) {
       errors.push_back(fmt::format("error: {}: particle at ({:g}, {:g}, {:g}) m lies outside the domain "
                                    "(domain.min_m, domain.max_m)", d.where, d.position_m.x, d.position_m.y, d.position_m.z));
       continue;
@@ -179,8 +176,8 @@ BuiltRun build_simulation(Scenario& s) {
     }
     double lens[3];
     for (int k = 0; k < 3; ++k) lens[k] = norm(d.edges_m[k]);
-    if (!inside(d.corner_m, s.domain_min_m, s.domain_max_m) ||
-        !inside(d.corner_m + d.edges_m[0] + d.edges_m[1] + d.edges_m[2], s.domain_min_m, s.domain_max_m))
+    if (!inside_box(d.corner_m, s.domain_min_m, s.domain_max_m) ||
+        !inside_box(d.corner_m + d.edges_m[0] + d.edges_m[1] + d.edges_m[2], s.domain_min_m, s.domain_max_m))
       errors.push_back(fmt::format("error: {}: insert[{}] region is not inside the domain", d.where, ii));
     double mass_done = 0;
     std::int64_t placed = 0;
