@@ -21,7 +21,6 @@
 namespace talus {
 namespace {
 
-
 class Log {
  public:
   explicit Log(bool echo) : echo_(echo) {}
