@@ -2,7 +2,7 @@
 // Linked-cell neighbour search with a skin (Verlet list). Rebuilt only when some particle has
 // moved more than half the skin since the last build; at each build the particles are
 // re-sorted by cell so neighbours sit close in memory, and the tangential history of every
-// touching contact is carried over by tag.
+// touching contact is carried over to the new lists.
 #include <cstdint>
 #include <vector>
 
@@ -18,13 +18,12 @@ class NeighborList {
   explicit NeighborList(double skin_m = 0.0) : skin_m_(skin_m) {}
 
   double skin_m() const { return skin_m_; }
-  void set_skin(double s) { skin_m_ = s; }
 
   // When to rebuild is decided by the engine from the drift pass (integrate/verlet.hpp):
   // some particle moved more than skin / 2 since the last build.
 
-  /// Remembers the tangential history of touching contacts by tag; call before particles
-  /// are removed or reordered, then build().
+  /// Remembers the tangential history of touching contacts (HistoryStore, keyed through
+  /// Particles::carry); call before particles are removed or reordered, then build().
   void save_history(Particles& p);
   /// Sorts `p` spatially, rebuilds both contact lists and restores the saved history.
   void build(Particles& p, const std::vector<Wall>& walls);
@@ -39,7 +38,6 @@ class NeighborList {
   std::vector<std::uint32_t> cell_of_, cell_start_, perm_;
   std::vector<std::vector<std::uint32_t>> pair_bufs_;  // per-thread scratch, kept for capacity
   std::vector<std::vector<std::uint16_t>> wall_bufs_;
-
 };
 
 }  // namespace talus
