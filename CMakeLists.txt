@@ -17,6 +17,7 @@ find_package(OpenMP REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 # Bitwise reproducibility across thread counts and builds: no fused multiply-add contraction,
 # no fast-math reassociation.
@@ -33,6 +34,9 @@ add_library(talus_lib STATIC
   src/core/error.cpp
   src/contact/material.cpp
   src/particles/particles.cpp
+  src/particles/bodies.cpp
+  src/particles/sphere_union.cpp
+  src/particles/clump_template.cpp
   src/neighbor/neighbor_list.cpp
   src/engine/simulation.cpp
   src/engine/runner.cpp
@@ -48,7 +52,7 @@ add_library(talus_lib STATIC
 set_target_properties(talus_lib PROPERTIES OUTPUT_NAME talus)
 target_include_directories(talus_lib PUBLIC include src ${CMAKE_BINARY_DIR}/generated)
 target_compile_options(talus_lib PUBLIC ${TALUS_FP} PRIVATE ${TALUS_WARNINGS})
-target_link_libraries(talus_lib PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus fmt::fmt)
+target_link_libraries(talus_lib PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus fmt::fmt Eigen3::Eigen)
 
 add_executable(talus apps/talus/main.cpp)
 target_link_libraries(talus PRIVATE talus_lib CLI11::CLI11)

@@ -3,7 +3,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO=sudo
-pkgs="build-essential cmake libtomlplusplus-dev libcli11-dev libfmt-dev libgtest-dev libbenchmark-dev python3-vtk9 python3-numpy"
+pkgs="build-essential cmake libtomlplusplus-dev libcli11-dev libfmt-dev libeigen3-dev libgtest-dev libbenchmark-dev python3-vtk9 python3-numpy"
 missing=""
 for p in $pkgs; do dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"; done
 if [ -n "$missing" ]; then

@@ -9,6 +9,8 @@
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "integrate/rigid_body.hpp"
+#include "neighbor/bucket_sort.hpp"
 #include "integrate/verlet.hpp"
 
 namespace talus {
@@ -34,6 +36,31 @@ std::pair<std::size_t, std::size_t> balanced_block(std::size_t n, const Work& wo
   return {start(t), t + 1 == nt ? n : start(t + 1)};
 }
 
+// Sets a body's spheres from its state: x = X + R r, v = V + ω × R r, ω; and what the
+// neighbour check needs.
+void place_spheres(const Bodies& bd, std::size_t b, Particles& p, const Vec3& lo, const Vec3& hi,
+                   double& disp2, bool& left) {
+  const Mat3 R = rotation_matrix(bd.q[b]);
+  const Vec3 pi = bd.pi[b], ii = bd.inv_inertia[b];
+  const Vec3 omega = R * Vec3{pi.x * ii.x, pi.y * ii.y, pi.z * ii.z};
+  const Vec3 X = bd.x[b], V = bd.v[b];
+  for (std::uint32_t q = bd.sphere_begin[b], e = bd.sphere_begin[b + 1]; q < e; ++q) {
+    const std::uint32_t s = bd.sphere_index[q];
+    const Vec3 r = R * p.offset[s];
+    p.x[s] = X + r;
+    p.v[s] = V + cross(omega, r);
+    p.w[s] = omega;
+    disp2 = std::max(disp2, norm2(p.x[s] - p.x_build[s]));
+    left = left || !inside_box(p.x[s], lo, hi);
+  }
+}
+
+// Half kick of one body: v += h F / M, π += h Rᵀ T.
+inline void kick_body(Bodies& bd, std::size_t b, const Vec3& F, const Vec3& T, double h) {
+  bd.v[b] += F * (h * bd.inv_mass[b]);
+  bd.pi[b] += rotation_matrix(bd.q[b]).transpose_times(T) * h;
+}
+
 template <class Law>
 std::vector<typename Law::Pair> pair_table(const MaterialTable& m) {
   std::vector<typename Law::Pair> t;
@@ -45,10 +72,18 @@ std::vector<typename Law::Pair> pair_table(const MaterialTable& m) {
 }  // namespace
 
 Simulation::Simulation(SimulationConfig cfg, MaterialTable materials, ContactModel model,
-                       std::vector<Wall> walls, Particles particles)
+                       std::vector<Wall> walls, Particles particles, Bodies bodies)
     : cfg_(cfg), materials_(std::move(materials)), walls_(std::move(walls)),
-      p_(std::move(particles)), nl_(cfg.skin_m) {
+      p_(std::move(particles)), b_(std::move(bodies)), nl_(cfg.skin_m) {
   materials_.finalize();
+  body_f_.assign(b_.size(), {});
+  body_t_.assign(b_.size(), {});
+  index_body_spheres();
+  for (std::size_t b = 0; b < b_.size(); ++b) {
+    double d2 = 0;
+    bool left = false;
+    place_body_spheres(b, d2, left);
+  }
   std::visit(
       [&](const auto& law) {
         using L = std::decay_t<decltype(law)>;
@@ -57,25 +92,67 @@ Simulation::Simulation(SimulationConfig cfg, MaterialTable materials, ContactMod
       model);
 }
 
+void Simulation::place_body_spheres(std::size_t b, double& disp2, bool& left) {
+  place_spheres(b_, b, p_, cfg_.domain_min_m, cfg_.domain_max_m, disp2, left);
+}
+
+void Simulation::index_body_spheres() {
+  // Spheres of each body in increasing index order: a fixed summation order per body.
+  std::vector<std::uint32_t> key(p_.size());
+  clump_spheres_ = 0;
+  const std::uint32_t nb = static_cast<std::uint32_t>(b_.size());
+  for (std::size_t k = 0; k < p_.size(); ++k) {
+    key[k] = p_.body[k] == kNoBody ? nb : p_.body[k];
+    clump_spheres_ += p_.body[k] != kNoBody;
+  }
+  bucket_sort(key, nb + 1, b_.sphere_begin, b_.sphere_index);
+  b_.sphere_begin.resize(nb + 1);
+  b_.sphere_index.resize(b_.sphere_begin[nb]);
+}
+
 std::string Simulation::contact_model_name() const {
   return std::visit([](const auto& s) -> std::string { return s.law.name(); }, law_);
 }
 
 void Simulation::rebuild() {
   nl_.save_history(p_);
-  // Particles outside the domain are removed here, and only here, and always counted.
-  std::vector<char> out(p_.size(), 0);
-  bool any = false;
+  // Particles outside the domain are removed here, and only here, and always counted. A clump
+  // goes as a whole as soon as one of its spheres is out.
+  std::vector<char> out(p_.size(), 0), body_out(b_.size(), 0);
+  bool any = false, any_body = false;
   for (std::size_t k = 0; k < p_.size(); ++k) {
-    if (!inside_box(p_.x[k], cfg_.domain_min_m, cfg_.domain_max_m)) {
-      out[k] = 1;
-      any = true;
-      lost_mass_kg_ += p_.mass[k];
-      ++lost_count_;
+    if (inside_box(p_.x[k], cfg_.domain_min_m, cfg_.domain_max_m)) continue;
+    any = true;
+    if (p_.body[k] != kNoBody) {
+      any_body = true;
+      body_out[p_.body[k]] = 1;
+      continue;
     }
+    out[k] = 1;
+    lost_mass_kg_ += p_.mass[k];
+    ++lost_count_;
+  }
+  if (any_body) {
+    for (std::size_t b = 0; b < b_.size(); ++b)
+      if (body_out[b]) {
+        lost_mass_kg_ += b_.mass[b];
+        ++lost_count_;
+      }
+    for (std::size_t k = 0; k < p_.size(); ++k)
+      if (p_.body[k] != kNoBody && body_out[p_.body[k]]) out[k] = 1;
+    const std::vector<std::uint32_t> map = b_.remove_flagged(body_out);
+    std::size_t o = 0;
+    for (std::size_t b = 0; b < map.size(); ++b)
+      if (map[b] != kNoBody) body_f_[o] = body_f_[b], body_t_[o++] = body_t_[b];
+    body_f_.resize(o);
+    body_t_.resize(o);
+    for (std::size_t k = 0; k < p_.size(); ++k)
+      if (p_.body[k] != kNoBody && !out[k]) p_.body[k] = map[p_.body[k]];
   }
   if (any) p_.remove_flagged(out);
   nl_.build(p_, walls_);
+  if (!b_.size() && clump_spheres_ == 0) return;
+  index_body_spheres();
 }
 
 template <class Law>
@@ -111,7 +188,6 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
   std::uint8_t* __restrict w_touch = wc.touching.data();
   TangentialHistory* __restrict w_hist = wc.history.data();
   const Wall* walls = walls_.data();
-  const Vec3 g = cfg_.gravity_mps2;
   const std::size_t n = p_.size();
 
   // One pass per particle i over the pairs it owns (j > i) and its wall contacts: i's share is
@@ -127,7 +203,7 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
   for (std::size_t i = i_begin; i < i_end; ++i) {
     const Vec3 xi = x[i], vi = v[i], wi = w[i];
     const double ri = rad[i];
-    Vec3 fi = g * mass[i];
+    Vec3 fi{};  // gravity is added by the gather (free spheres) or the body
     Vec3 ti{};
     for (std::uint32_t c = ib[i], e = ib[i + 1]; c < e; ++c) {
       const std::uint32_t j = pj[c];
@@ -200,6 +276,9 @@ DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
   const Vec3* __restrict ptj = pc.torque_j.data();
   const double* __restrict inv_mass = p_.inv_mass.data();
   const double* __restrict inv_inertia = p_.inv_inertia.data();
+  const double* __restrict mass = p_.mass.data();
+  const std::uint32_t* __restrict body = p_.body.data();
+  const Vec3 g = cfg_.gravity_mps2;
   Vec3* __restrict fo = p_.f.data();
   Vec3* __restrict to = p_.t.data();
   Vec3* __restrict v = p_.v.data();
@@ -224,9 +303,15 @@ DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
       f -= pf[c];
       t += ptj[c];
     }
+    bad = bad || !(is_finite(f) && is_finite(t));
+    if (body[k] != kNoBody) {  // a clump's sphere: its body sums it
+      fo[k] = f;
+      to[k] = t;
+      continue;
+    }
+    f += g * mass[k];
     fo[k] = f;
     to[k] = t;
-    bad = bad || !(is_finite(f) && is_finite(t));
     if (kick_dt == 0.0) continue;
     kick(v[k], w[k], f, t, inv_mass[k], inv_inertia[k], kick_dt);
     if (!drift_next) continue;
@@ -237,6 +322,61 @@ DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
   }
   }  // omp parallel
   if (bad) fault_nonfinite();
+  if (b_.size()) {
+    const DriftReport db = body_forces(kick_dt, drift_next);
+    disp2 = std::max(disp2, db.max_displacement2_m2);
+    left = left || db.left_domain;
+  }
+  return {disp2, left};
+}
+
+DriftReport Simulation::body_forces(double kick_dt, bool drift_next) {
+  const std::size_t nb = b_.size();
+  const Vec3 g = cfg_.gravity_mps2;
+  const double half = 0.5 * cfg_.dt_s, dt = cfg_.dt_s;
+  const Vec3* __restrict x = p_.x.data();
+  const Vec3* __restrict fs = p_.f.data();
+  const Vec3* __restrict ts = p_.t.data();
+  double disp2 = 0.0;
+  bool left = false;
+#pragma omp parallel for schedule(static) reduction(max : disp2) reduction(|| : left) \
+    if (clump_spheres_ >= kMinParallelItems)
+  for (std::size_t b = 0; b < nb; ++b) {
+    const Vec3 X = b_.x[b];
+    Vec3 F = g * b_.mass[b], T{};
+    for (std::uint32_t q = b_.sphere_begin[b], e = b_.sphere_begin[b + 1]; q < e; ++q) {
+      const std::uint32_t s = b_.sphere_index[q];
+      F += fs[s];
+      T += ts[s] + cross(x[s] - X, fs[s]);
+    }
+    body_f_[b] = F;
+    body_t_[b] = T;
+    if (kick_dt == 0.0) continue;
+    kick_body(b_, b, F, T, kick_dt);
+    if (!drift_next) continue;
+    kick_body(b_, b, F, T, half);
+    b_.x[b] += b_.v[b] * dt;
+    rotate_free(b_.q[b], b_.pi[b], b_.inv_inertia[b], dt);
+    place_spheres(b_, b, p_, cfg_.domain_min_m, cfg_.domain_max_m, disp2, left);
+  }
+  for (std::size_t b = 0; b < nb; ++b)
+    if (!(is_finite(body_f_[b]) && is_finite(body_t_[b]))) fault_nonfinite();
+  return {disp2, left};
+}
+
+DriftReport Simulation::body_kick_drift(double half_dt) {
+  const std::size_t nb = b_.size();
+  const double dt = cfg_.dt_s;
+  double disp2 = 0.0;
+  bool left = false;
+#pragma omp parallel for schedule(static) reduction(max : disp2) reduction(|| : left) \
+    if (clump_spheres_ >= kMinParallelItems)
+  for (std::size_t b = 0; b < nb; ++b) {
+    kick_body(b_, b, body_f_[b], body_t_[b], half_dt);
+    b_.x[b] += b_.v[b] * dt;
+    rotate_free(b_.q[b], b_.pi[b], b_.inv_inertia[b], dt);
+    place_spheres(b_, b, p_, cfg_.domain_min_m, cfg_.domain_max_m, disp2, left);
+  }
   return {disp2, left};
 }
 
@@ -304,7 +444,14 @@ void Simulation::step(std::uint64_t nsteps) {
   DriftReport d;
   bool drifted = false;  // the previous step's gather already did this step's kick and drift
   for (std::uint64_t s = 0; s < nsteps; ++s) {
-    if (!drifted) d = kick_drift(p_, half, dt, cfg_.domain_min_m, cfg_.domain_max_m, kMinParallelItems);
+    if (!drifted) {
+      d = kick_drift(p_, half, dt, cfg_.domain_min_m, cfg_.domain_max_m, kMinParallelItems);
+      if (b_.size()) {
+        const DriftReport db = body_kick_drift(half);
+        d.max_displacement2_m2 = std::max(d.max_displacement2_m2, db.max_displacement2_m2);
+        d.left_domain = d.left_domain || db.left_domain;
+      }
+    }
     ++steps_;
     time_s_ = static_cast<double>(steps_) * dt;  // no accumulated round-off in the clock
 
@@ -325,8 +472,14 @@ void Simulation::step(std::uint64_t nsteps) {
 EnergyReport Simulation::kinetic_energy() const {
   EnergyReport e;
   for (std::size_t k = 0; k < p_.size(); ++k) {
+    if (p_.body[k] != kNoBody) continue;
     e.translational_j += 0.5 * p_.mass[k] * norm2(p_.v[k]);
     e.rotational_j += 0.5 * p_.inertia[k] * norm2(p_.w[k]);
+  }
+  for (std::size_t b = 0; b < b_.size(); ++b) {
+    e.translational_j += 0.5 * b_.mass[b] * norm2(b_.v[b]);
+    const Vec3 pi = b_.pi[b], ii = b_.inv_inertia[b];
+    e.rotational_j += 0.5 * (pi.x * pi.x * ii.x + pi.y * pi.y * ii.y + pi.z * pi.z * ii.z);
   }
   return e;
 }
@@ -362,12 +515,26 @@ double Simulation::contact_elastic_energy_j() const {
 
 Vec3 Simulation::linear_momentum() const {
   Vec3 m{};
-  for (std::size_t k = 0; k < p_.size(); ++k) m += p_.v[k] * p_.mass[k];
+  for (std::size_t k = 0; k < p_.size(); ++k)
+    if (p_.body[k] == kNoBody) m += p_.v[k] * p_.mass[k];
+  for (std::size_t b = 0; b < b_.size(); ++b) m += b_.v[b] * b_.mass[b];
   return m;
 }
 
+Vec3 Simulation::angular_momentum() const {
+  Vec3 l{};
+  for (std::size_t k = 0; k < p_.size(); ++k)
+    if (p_.body[k] == kNoBody) l += cross(p_.x[k], p_.v[k] * p_.mass[k]) + p_.w[k] * p_.inertia[k];
+  for (std::size_t b = 0; b < b_.size(); ++b)
+    l += cross(b_.x[b], b_.v[b] * b_.mass[b]) + rotate(b_.q[b], b_.pi[b]);
+  return l;
+}
+
 double Simulation::total_mass_kg() const {
-  return std::accumulate(p_.mass.begin(), p_.mass.end(), 0.0);
+  double m = 0;
+  for (std::size_t k = 0; k < p_.size(); ++k)
+    if (p_.body[k] == kNoBody) m += p_.mass[k];
+  return std::accumulate(b_.mass.begin(), b_.mass.end(), m);
 }
 
 std::vector<std::uint32_t> Simulation::contact_counts() const {
@@ -402,6 +569,14 @@ std::uint64_t Simulation::state_hash() const {
     h.add(p_.x[k]);
     h.add(p_.v[k]);
     h.add(p_.w[k]);
+  }
+  for (std::size_t b = 0; b < b_.size(); ++b) {  // bodies keep their order (never re-sorted)
+    h.add(b_.tag[b]);
+    h.add(b_.x[b]);
+    h.add(b_.v[b]);
+    h.add(Vec3{b_.q[b].x, b_.q[b].y, b_.q[b].z});
+    h.add(b_.q[b].w);
+    h.add(b_.pi[b]);
   }
   return h.value();
 }

@@ -12,6 +12,7 @@
 #include "geometry/wall.hpp"
 #include "integrate/verlet.hpp"
 #include "neighbor/neighbor_list.hpp"
+#include "particles/bodies.hpp"
 #include "particles/particles.hpp"
 
 namespace talus {
@@ -34,8 +35,9 @@ struct EnergyReport {
 
 class Simulation {
  public:
+  /// `bodies` are the rigid clumps whose spheres are in `particles` (Particles::body).
   Simulation(SimulationConfig cfg, MaterialTable materials, ContactModel model,
-             std::vector<Wall> walls, Particles particles);
+             std::vector<Wall> walls, Particles particles, Bodies bodies = {});
 
   /// Advance n steps. Throws PhysicsFault when the state becomes unphysical.
   void step(std::uint64_t n = 1);
@@ -45,6 +47,9 @@ class Simulation {
   const SimulationConfig& config() const { return cfg_; }
   const Particles& particles() const { return p_; }
   Particles& particles() { return p_; }
+  const Bodies& bodies() const { return b_; }
+  /// Free spheres plus clumps: what a user counts as particles.
+  std::size_t particle_count() const { return p_.size() - clump_spheres_ + b_.size(); }
   const std::vector<Wall>& walls() const { return walls_; }
   const MaterialTable& materials() const { return materials_; }
   const NeighborList& neighbors() const { return nl_; }
@@ -57,6 +62,8 @@ class Simulation {
   double total_mass_kg() const;
   double lost_mass_kg() const { return lost_mass_kg_; }
   std::uint64_t lost_count() const { return lost_count_; }
+  /// Angular momentum of everything about the origin, kg m²/s (spheres' spin included).
+  Vec3 angular_momentum() const;
   /// Touching contacts per particle (particle and wall partners), by current index.
   std::vector<std::uint32_t> contact_counts() const;
   std::size_t touching_contacts() const;
@@ -65,7 +72,8 @@ class Simulation {
   std::string contact_model_name() const;
   /// Bytes held by particle storage and contact lists (including history).
   std::size_t memory_bytes() const {
-    return p_.memory_bytes() + nl_.pairs.memory_bytes() + nl_.wall_contacts.memory_bytes();
+    return p_.memory_bytes() + b_.memory_bytes() + nl_.pairs.memory_bytes() +
+           nl_.wall_contacts.memory_bytes();
   }
 
  private:
@@ -83,6 +91,13 @@ class Simulation {
   template <class Law>
   bool contact_forces(const LawState<Law>& s);  // true: an overlap beyond the limit
   DriftReport gather_forces(double kick_dt, bool drift_next);
+  /// Sums clump spheres' forces into their bodies, then kicks (and drifts) the bodies as
+  /// gather_forces does the free spheres.
+  DriftReport body_forces(double kick_dt, bool drift_next);
+  /// Opening half kick and drift of every body (the unfused path), from the stored F and T.
+  DriftReport body_kick_drift(double half_dt);
+  void index_body_spheres();
+  void place_body_spheres(std::size_t b, double& disp2, bool& left);
   [[noreturn]] void fault_overlap() const;
   [[noreturn]] void fault_nonfinite() const;
 
@@ -91,6 +106,9 @@ class Simulation {
   LawVariant law_;
   std::vector<Wall> walls_;
   Particles p_;
+  Bodies b_;
+  std::vector<Vec3> body_f_, body_t_;  // per body, world frame, for the unfused kick
+  std::size_t clump_spheres_ = 0;
   NeighborList nl_;
   double time_s_ = 0.0;
   std::uint64_t steps_ = 0;

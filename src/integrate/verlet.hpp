@@ -1,5 +1,5 @@
 #pragma once
-// Velocity Verlet (kick-drift-kick) at fixed dt, for spheres: second order, time-reversible,
+// Velocity Verlet (kick-drift-kick) at fixed dt, for free spheres (clumps: rigid_body.hpp): second order, time-reversible,
 // and its energy error stays bounded for conservative forces (the gas test checks this).
 // The opening kick and the drift are one pass (kick_drift); the closing kick is fused into the
 // force gather (Simulation::gather_forces) to save a pass over the particles, using kick().
@@ -45,13 +45,15 @@ inline DriftReport kick_drift(Particles& p, double half_dt, double dt, const Vec
   const Vec3* __restrict xb = p.x_build.data();
   const double* __restrict im = p.inv_mass.data();
   const double* __restrict ii = p.inv_inertia.data();
+  const std::uint32_t* __restrict body = p.body.data();
   double disp2 = 0.0;
   bool left = false;
 #pragma omp parallel for schedule(static) reduction(max : disp2) reduction(|| : left) \
     if (n >= min_parallel)
   for (std::size_t k = 0; k < n; ++k)
-    kick_drift_one(xs[k], vs[k], ws[k], fs[k], ts[k], im[k], ii[k], xb[k], half_dt, dt, lo, hi,
-                   disp2, left);
+    if (body[k] == kNoBody)  // clump spheres move with their body
+      kick_drift_one(xs[k], vs[k], ws[k], fs[k], ts[k], im[k], ii[k], xb[k], half_dt, dt, lo, hi,
+                     disp2, left);
   return {disp2, left};
 }
 

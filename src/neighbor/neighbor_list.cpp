@@ -115,6 +115,7 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
   auto for_candidates = [&](std::size_t i, auto&& emit) {
     const Vec3 xi = p.x[i];
     const double ri = p.radius[i];
+    const std::uint32_t bi = p.body[i];
     const std::int64_t cx = cell_coord(xi, 0), cy = cell_coord(xi, 1), cz = cell_coord(xi, 2);
     for (std::int64_t z = std::max<std::int64_t>(cz - 1, 0); z <= std::min(cz + 1, nz - 1); ++z)
       for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0); y <= std::min(cy + 1, ny - 1); ++y) {
@@ -125,7 +126,8 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
         if (b <= i) b = static_cast<std::uint32_t>(i + 1);
         for (std::uint32_t j = b; j < e; ++j) {
           const double cut = ri + p.radius[j] + skin_m_;
-          if (norm2(p.x[j] - xi) < cut * cut) emit(j);
+          // Spheres of one clump never touch each other.
+          if (norm2(p.x[j] - xi) < cut * cut && (p.body[j] != bi || bi == kNoBody)) emit(j);
         }
       }
   };

@@ -22,6 +22,29 @@ std::uint32_t Particles::add(const ParticleInit& p) {
   material.push_back(p.material);
   tag.push_back(next_tag);
   carry.push_back(0);
+  body.push_back(kNoBody);
+  offset.push_back({});
+  return next_tag++;
+}
+
+std::uint32_t Particles::add_clump_sphere(double radius_m, std::uint16_t mat, std::uint32_t b,
+                                          const Vec3& offset_m, double body_mass_kg) {
+  x.push_back({});
+  v.push_back({});
+  w.push_back({});
+  f.push_back({});
+  t.push_back({});
+  x_build.push_back({});
+  radius.push_back(radius_m);
+  mass.push_back(body_mass_kg);
+  inv_mass.push_back(0.0);
+  inertia.push_back(0.0);
+  inv_inertia.push_back(0.0);
+  material.push_back(mat);
+  tag.push_back(next_tag);
+  carry.push_back(0);
+  body.push_back(b);
+  offset.push_back(offset_m);
   return next_tag++;
 }
 
@@ -43,10 +66,10 @@ void apply_keep(std::vector<T>& a, const std::vector<char>& remove) {
 
 std::size_t Particles::memory_bytes() const {
   std::size_t b = 0;
-  for (const auto* a : {&x, &v, &w, &f, &t, &x_build}) b += a->capacity() * sizeof(Vec3);
+  for (const auto* a : {&x, &v, &w, &f, &t, &x_build, &offset}) b += a->capacity() * sizeof(Vec3);
   for (const auto* a : {&radius, &mass, &inv_mass, &inertia, &inv_inertia}) b += a->capacity() * sizeof(double);
   return b + material.capacity() * sizeof(std::uint16_t) +
-         (tag.capacity() + carry.capacity()) * sizeof(std::uint32_t);
+         (tag.capacity() + carry.capacity() + body.capacity()) * sizeof(std::uint32_t);
 }
 
 void Particles::permute(const std::vector<std::uint32_t>& perm) {
@@ -61,13 +84,15 @@ void Particles::permute(const std::vector<std::uint32_t>& perm) {
   apply_perm(material, perm, tm);
   apply_perm(tag, perm, tt);
   apply_perm(carry, perm, tt);
+  apply_perm(body, perm, tt);
+  apply_perm(offset, perm, tv);
 }
 
 void Particles::remove_flagged(const std::vector<char>& r) {
   apply_keep(x, r); apply_keep(v, r); apply_keep(w, r); apply_keep(f, r); apply_keep(t, r);
   apply_keep(x_build, r); apply_keep(radius, r); apply_keep(mass, r); apply_keep(inv_mass, r);
   apply_keep(inertia, r); apply_keep(inv_inertia, r); apply_keep(material, r); apply_keep(tag, r);
-  apply_keep(carry, r);
+  apply_keep(carry, r); apply_keep(body, r); apply_keep(offset, r);
 }
 
 }  // namespace talus

@@ -3,13 +3,14 @@
 // material) are what the step touches; `tag` is the stable identity that survives the spatial
 // re-sorting at every neighbour rebuild and is what output, history and tests key on.
 //
-// Today a particle is one sphere. Clumps (issue 3) add a body layer: these arrays become the
-// spheres, a body index per sphere maps them to rigid bodies, and the contact gather already
-// works from contact points so it sums torque about any body centre.
+// An entry is one sphere: a free sphere, or one sphere of a rigid clump (particles/bodies.hpp),
+// marked by its body index. A clump sphere's mass is its body's (that is the mass contacts
+// see, as in LIGGGHTS), its inv_mass and inv_inertia are 0 and the body moves it.
 #include <cstdint>
 #include <vector>
 
 #include "core/vec3.hpp"
+#include "particles/bodies.hpp"
 
 namespace talus {
 
@@ -30,6 +31,8 @@ struct Particles {
   std::vector<double> radius, mass, inv_mass, inertia, inv_inertia;
   std::vector<std::uint16_t> material;
   std::vector<std::uint32_t> tag;
+  std::vector<std::uint32_t> body;  ///< kNoBody for a free sphere
+  std::vector<Vec3> offset;         ///< clump sphere: centre in the body frame, m
   /// Bookkeeping that travels with each particle through removal and re-sorting: the
   /// neighbour list stores a particle's index here before a rebuild, to find its saved
   /// contact history afterwards with local (cache-friendly) lookups.
@@ -40,6 +43,9 @@ struct Particles {
   std::uint32_t next_tag = 0;
 
   std::uint32_t add(const ParticleInit& p);
+  /// A sphere of body `b` at `offset_m` (body frame); position and velocity are set by the body.
+  std::uint32_t add_clump_sphere(double radius_m, std::uint16_t material, std::uint32_t b,
+                                 const Vec3& offset_m, double body_mass_kg);
   /// Reorder every array: new index k takes the particle that was at perm[k].
   void permute(const std::vector<std::uint32_t>& perm);
   /// Remove the particles flagged in `remove` (same length as size()); keeps order.
