@@ -9,10 +9,13 @@ add_executable(talus_tests
   physics/test_incline.cpp
   physics/test_conservation.cpp
   physics/test_walls_domain.cpp
+  physics/test_clumps.cpp
+  unit/test_clump_shape.cpp
   test_main.cpp
 )
 target_link_libraries(talus_tests PRIVATE talus_lib GTest::gtest)
 target_include_directories(talus_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(talus_tests PRIVATE TALUS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(talus_tests DISCOVERY_TIMEOUT 60)
 
 add_test(NAME cli_and_vtk COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:talus>)

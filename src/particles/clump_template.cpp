@@ -45,31 +45,33 @@ double ellipsoid_surface(const Vec3& e) {
 
 double distance_to_ellipsoid_surface(const Vec3& e, const Vec3& p) {
   // Closest point x_i = e_i² y_i / (t + e_i²), t the root of Σ (e_i y_i / (t + e_i²))² = 1 in
-  // (−e_min², 0] for an interior point (Eberly's formulation), found by bisection.
-  const double emin = std::min({e.x, e.y, e.z});
+  // (−e_min², 0] for an interior point (Eberly's formulation), found by bisection. Solved
+  // for u = t + e_min² so that a root near −e_min² keeps its precision.
+  int amin = 0;
+  for (int a = 1; a < 3; ++a)
+    if (e[a] < e[amin]) amin = a;
+  const double emin = e[amin];
   Vec3 y;
-  for (int a = 0; a < 3; ++a) y[a] = std::max(std::fabs(p[a]), 1e-12 * emin);
-  auto F = [&](double t) {
+  for (int a = 0; a < 3; ++a) y[a] = std::max(std::fabs(p[a]), 1e-300);
+  auto den = [&](int a, double u) { return a == amin ? u : u + (e[a] * e[a] - emin * emin); };
+  auto F = [&](double u) {
     double s = 0;
     for (int a = 0; a < 3; ++a) {
-      const double q = e[a] * y[a] / (t + e[a] * e[a]);
+      const double q = e[a] * y[a] / den(a, u);
       s += q * q;
     }
     return s - 1.0;
   };
-  int amin = 0;
-  for (int a = 1; a < 3; ++a)
-    if (e[a] < e[amin]) amin = a;
-  double lo = -e[amin] * e[amin] + e[amin] * y[amin], hi = 0.0;
+  double lo = emin * y[amin], hi = emin * emin;
   if (F(hi) > 0) return 0.0;  // outside or on the surface
-  for (int it = 0; it < 200 && hi - lo > 0; ++it) {
+  for (int it = 0; it < 2000; ++it) {
     const double mid = 0.5 * (lo + hi);
     if (mid <= lo || mid >= hi) break;
     (F(mid) > 0 ? lo : hi) = mid;
   }
-  const double t = 0.5 * (lo + hi);
+  const double u = 0.5 * (lo + hi);
   Vec3 x;
-  for (int a = 0; a < 3; ++a) x[a] = e[a] * e[a] * y[a] / (t + e[a] * e[a]);
+  for (int a = 0; a < 3; ++a) x[a] = e[a] * e[a] * y[a] / den(a, u);
   return norm(x - y);
 }
 
@@ -238,6 +240,29 @@ ShapeReport compare_to_ellipsoid(const ClumpTemplate& t) {
   }
   r.overlap_iou = grid_iou(t.spheres, e, 64);
   return r;
+}
+
+double clump_mass_kg(const ClumpTemplate& t, double scale, double rho, MassRule rule) {
+  const double v = rule == MassRule::Ellipsoid ? ellipsoid_volume(t.ellipsoid_semi_axes_m) : t.volume_m3;
+  return rho * v * scale * scale * scale;
+}
+
+std::uint32_t add_clump(const ClumpTemplate& t, const ClumpPlacement& c, Particles& p, Bodies& b) {
+  const double s = c.scale;
+  // Union inertia per unit density × the density that gives this mass.
+  const double rho_eff = c.mass_kg / (t.volume_m3 * s * s * s);
+  const double s5 = s * s * s * s * s;
+  BodyInit bi{c.position_m, c.velocity_mps, c.angular_velocity_radps, c.orientation, c.mass_kg,
+              t.inertia_per_density_m5 * (rho_eff * s5), c.shape};
+  const std::uint32_t index = static_cast<std::uint32_t>(b.size());
+  const std::uint32_t tag = b.add(bi);
+  const Mat3 R = rotation_matrix(b.q.back());
+  for (const SphereShape& sp : t.spheres) {
+    p.add_clump_sphere(sp.radius_m * s, c.material, index, sp.centre_m * s, c.mass_kg);
+    p.x.back() = c.position_m + R * (sp.centre_m * s);
+    p.x_build.back() = p.x.back();
+  }
+  return tag;
 }
 
 }  // namespace talus

@@ -7,6 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "core/quat.hpp"
+#include "particles/bodies.hpp"
+#include "particles/particles.hpp"
 #include "particles/sphere_union.hpp"
 
 namespace talus {
@@ -48,6 +51,22 @@ ClumpTemplate generate_ellipsoid_clump(const std::string& name, const Vec3& semi
 std::vector<SphereShape> read_multisphere_file(const std::string& path);
 
 ShapeReport compare_to_ellipsoid(const ClumpTemplate& t);
+
+/// Where a clump's mass comes from: the paper's rule (its ellipsoid's volume × density) or the
+/// clump's own union volume × density. Either way the inertia is the union's, scaled to the mass.
+enum class MassRule { Ellipsoid, Union };
+double clump_mass_kg(const ClumpTemplate& t, double scale, double density_kgpm3, MassRule rule);
+
+struct ClumpPlacement {
+  Vec3 position_m, velocity_mps, angular_velocity_radps;  ///< centre of mass; ω in world frame
+  Quat orientation;
+  double scale = 1.0;   ///< the template's lengths × scale
+  double mass_kg = 0.0;
+  std::uint16_t material = 0;
+  std::uint16_t shape = 0;
+};
+/// Adds the body and its spheres; returns the body's tag.
+std::uint32_t add_clump(const ClumpTemplate& t, const ClumpPlacement& c, Particles& p, Bodies& b);
 
 /// Volume, inertia per density (principal, ascending) and surface of an ellipsoid.
 double ellipsoid_volume(const Vec3& semi_axes);

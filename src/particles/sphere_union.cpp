@@ -99,7 +99,9 @@ UnionProperties union_properties(const std::vector<SphereShape>& spheres, int de
   }
   const Vec3 ext = hi - lo;
   const double h = std::max({ext.x, ext.y, ext.z}) * (1.0 + 1e-9);
-  const Moments m = Octree(spheres, depth).run(lo, h);
+  // A cube centred on the bounding box: symmetric shapes get symmetric cells.
+  const Vec3 cube_lo = (lo + hi) * 0.5 - Vec3{0.5 * h, 0.5 * h, 0.5 * h};
+  const Moments m = Octree(spheres, depth).run(cube_lo, h);
 
   u.volume_m3 = m.v;
   u.volume_bound_m3 = m.bound;
