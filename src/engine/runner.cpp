@@ -77,9 +77,22 @@ int run_scenario(const RunOptions& opt) {
   log.line(fmt::format("talus {} run {} -> {} ({} thread{})", kVersion, opt.scenario_path,
                        opt.out_dir, threads, threads == 1 ? "" : "s"));
   for (const auto& o : opt.overrides) log.line("  --set " + o);
-  log.line(fmt::format("particles {}, walls {}, contact model {}, skin {:.3g} m",
-                       sim.particles().size(), sim.walls().size(), sim.contact_model_name(),
-                       sim.config().skin_m));
+  log.line(fmt::format("particles {} ({} clumps, {} spheres in all), walls {}, contact model {}, skin {:.3g} m",
+                       sim.particle_count(), sim.bodies().size(), sim.particles().size(),
+                       sim.walls().size(), sim.contact_model_name(), sim.config().skin_m));
+  for (const ClumpTemplate& t : built.templates) {
+    const ShapeReport r = compare_to_ellipsoid(t);
+    log.line(fmt::format("clump '{}': {} spheres; against its ellipsoid {:.3g} : {:.3g} : {:.3g}: volume "
+                         "{:.3f}, surface {:.3f}, inertia {:.3f} / {:.3f} / {:.3f}, extents {:.3f} / {:.3f} / "
+                         "{:.3f}, overlap (IoU) {:.3f}",
+                         t.name, t.spheres.size(), 2 * t.ellipsoid_semi_axes_m.x, 2 * t.ellipsoid_semi_axes_m.y,
+                         2 * t.ellipsoid_semi_axes_m.z, r.volume_ratio, r.surface_ratio, r.inertia_ratio.x,
+                         r.inertia_ratio.y, r.inertia_ratio.z, r.extent_ratio.x, r.extent_ratio.y,
+                         r.extent_ratio.z, r.overlap_iou));
+  }
+  for (std::size_t k = 0; k < built.classes.size(); ++k)
+    log.line(fmt::format("  class {}: template '{}' × {:.4g}, {:.4g} kg", k, built.templates[built.classes[k].template_index].name,
+                         built.classes[k].scale, built.classes[k].mass_kg));
   log.line("timestep: " + built.timestep.summary());
   for (const auto& w : built.warnings) log.line(w);
 
@@ -87,7 +100,7 @@ int run_scenario(const RunOptions& opt) {
   const auto total_steps = static_cast<std::uint64_t>(std::llround(sc.end_time_s / dt));
   const auto frame_steps =
       std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(sc.output_interval_s / dt)));
-  std::vector<PvdEntry> frames, wall_frames;
+  std::vector<PvdEntry> frames, wall_frames, clump_frames;
   auto write_frame = [&]() {
     if (!sc.write_vtk) return;
     const std::string name = fmt::format("particles_{:06d}.vtp", frames.size());
@@ -98,6 +111,11 @@ int run_scenario(const RunOptions& opt) {
     write_file_atomic((out / wname).string(), vtp_walls(sim.walls()));
     wall_frames.push_back({sim.time_s(), wname});
     write_file_atomic((out / "walls.pvd").string(), pvd_collection(wall_frames));
+    if (sim.bodies().size() == 0 && clump_frames.empty()) return;
+    const std::string cname = fmt::format("clumps_{:06d}.vtp", clump_frames.size());
+    write_file_atomic((out / cname).string(), vtp_clumps(sim));
+    clump_frames.push_back({sim.time_s(), cname});
+    write_file_atomic((out / "clumps.pvd").string(), pvd_collection(clump_frames));
   };
 
   std::string end_reason = "end_time";
@@ -139,11 +157,14 @@ int run_scenario(const RunOptions& opt) {
   const double wall = std::chrono::duration<double>(clock::now() - t0).count();
   const std::size_t n = sim.particles().size();
   const auto ke = sim.kinetic_energy();
+  if (sim.bodies().size() || !built.templates.empty())
+    write_file_atomic((out / "clumps.csv").string(), clumps_csv(sim));
   JsonObject j;
   j.add("talus_version", kVersion);
   j.add("scenario", opt.scenario_path);
   j.add("end_reason", end_reason);
-  j.add("n_particles", static_cast<std::uint64_t>(n));
+  j.add("n_particles", static_cast<std::uint64_t>(sim.particle_count()));
+  j.add("n_clumps", static_cast<std::uint64_t>(sim.bodies().size()));
   j.add("n_spheres", static_cast<std::uint64_t>(n));
   j.add("steps", sim.steps());
   j.add("dt_s", dt);

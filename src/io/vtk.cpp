@@ -55,8 +55,10 @@ std::string vtp_particles(const Simulation& sim) {
   Appended a;
   std::vector<std::int64_t> conn(n), offs(n), tag(n);
   std::vector<std::int32_t> cc(n), mat(n);
+  std::vector<std::int64_t> clump(n);
   const auto counts = sim.contact_counts();
   for (std::size_t k = 0; k < n; ++k) {
+    clump[k] = p.body[k] == kNoBody ? -1 : static_cast<std::int64_t>(sim.bodies().tag[p.body[k]]);
     conn[k] = static_cast<std::int64_t>(k);
     offs[k] = static_cast<std::int64_t>(k + 1);
     tag[k] = p.tag[k];
@@ -71,6 +73,7 @@ std::string vtp_particles(const Simulation& sim) {
   b += a.array("Int64", "id", 1, tag);
   b += a.array("Int32", "contact_count", 1, cc);
   b += a.array("Int32", "material", 1, mat);
+  b += a.array("Int64", "clump_id", 1, clump);
   b += "</PointData>\n<Points>\n";
   b += a.array("Float64", "Points", 3, flat(p.x));
   b += "</Points>\n<Verts>\n";
@@ -78,6 +81,56 @@ std::string vtp_particles(const Simulation& sim) {
   b += a.array("Int64", "offsets", 1, offs);
   b += "</Verts>\n</Piece>\n";
   return finish(b, a);
+}
+
+std::string vtp_clumps(const Simulation& sim) {
+  const Bodies& bd = sim.bodies();
+  const std::size_t n = bd.size();
+  Appended a;
+  std::vector<std::int64_t> conn(n), offs(n), tag(n);
+  std::vector<std::int32_t> shape(n), nsph(n);
+  std::vector<double> quat(4 * n), mass(n);
+  std::vector<Vec3> omega(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    conn[k] = static_cast<std::int64_t>(k);
+    offs[k] = static_cast<std::int64_t>(k + 1);
+    tag[k] = bd.tag[k];
+    shape[k] = bd.shape[k];
+    nsph[k] = static_cast<std::int32_t>(bd.sphere_begin[k + 1] - bd.sphere_begin[k]);
+    const Quat& q = bd.q[k];
+    quat[4 * k] = q.w, quat[4 * k + 1] = q.x, quat[4 * k + 2] = q.y, quat[4 * k + 3] = q.z;
+    mass[k] = bd.mass[k];
+    omega[k] = bd.omega_world(k);
+  }
+  std::string b = fmt::format("<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\">\n", n, n);
+  b += "<PointData Vectors=\"velocity\">\n";
+  b += a.array("Float64", "velocity", 3, flat(bd.v));
+  b += a.array("Float64", "angular_velocity", 3, flat(omega));
+  b += a.array("Float64", "orientation_wxyz", 4, quat);
+  b += a.array("Float64", "mass", 1, mass);
+  b += a.array("Int64", "id", 1, tag);
+  b += a.array("Int32", "class", 1, shape);
+  b += a.array("Int32", "sphere_count", 1, nsph);
+  b += "</PointData>\n<Points>\n";
+  b += a.array("Float64", "Points", 3, flat(bd.x));
+  b += "</Points>\n<Verts>\n";
+  b += a.array("Int64", "connectivity", 1, conn);
+  b += a.array("Int64", "offsets", 1, offs);
+  b += "</Verts>\n</Piece>\n";
+  return finish(b, a);
+}
+
+std::string clumps_csv(const Simulation& sim) {
+  const Bodies& bd = sim.bodies();
+  std::string s = "id,class,mass_kg,x_m,y_m,z_m,qw,qx,qy,qz,vx_mps,vy_mps,vz_mps,wx_radps,wy_radps,wz_radps\n";
+  for (std::size_t k = 0; k < bd.size(); ++k) {
+    const Vec3 w = bd.omega_world(k);
+    const Quat& q = bd.q[k];
+    s += fmt::format("{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n",
+                     bd.tag[k], bd.shape[k], bd.mass[k], bd.x[k].x, bd.x[k].y, bd.x[k].z, q.w, q.x, q.y, q.z,
+                     bd.v[k].x, bd.v[k].y, bd.v[k].z, w.x, w.y, w.z);
+  }
+  return s;
 }
 
 std::string vtp_walls(const std::vector<Wall>& walls) {

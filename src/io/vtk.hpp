@@ -11,6 +11,11 @@ namespace talus {
 /// Particles as points with velocity, angular_velocity, radius, id (tag), contact_count and
 /// material arrays. Returns the file content.
 std::string vtp_particles(const Simulation& sim);
+/// Clumps as points at their centres of mass: velocity, angular_velocity, orientation_wxyz
+/// (body → world quaternion), mass, id, class, sphere_count. The spheres' file carries clump_id.
+std::string vtp_clumps(const Simulation& sim);
+/// One line per clump, the same fields (the state at the end of a run).
+std::string clumps_csv(const Simulation& sim);
 /// Rectangle walls as quads (planes are infinite and left out).
 std::string vtp_walls(const std::vector<Wall>& walls);
 

@@ -87,7 +87,108 @@ const Wall* first_overlapping_wall(const std::vector<Wall>& walls, const Vec3& x
 }
 
 
+void insert_clumps(const Scenario& s, const InsertDef& d, std::size_t ii, std::uint16_t material,
+                   const BuiltRun& out, const std::vector<std::size_t>& classes,
+                   const std::vector<Wall>& walls, PlacementGrid& grid, Particles& p, Bodies& bodies,
+                   Rng& rng, std::vector<std::string>& errors) {
+  // Class probabilities by number: mass fractions f_k become f_k / m_k.
+  std::vector<double> cdf;
+  double tot = 0;
+  for (std::size_t k = 0; k < classes.size(); ++k)
+    cdf.push_back(tot += d.fractions[k] / (d.fractions_by_mass ? out.classes[classes[k]].mass_kg : 1.0));
+  if (!(tot > 0)) {
+    errors.push_back(fmt::format("error: {}: insert[{}].fractions must not all be zero", d.where, ii));
+    return;
+  }
+  for (double& c : cdf) c /= tot;
+  double lens[3];
+  for (int k = 0; k < 3; ++k) lens[k] = norm(d.edges_m[k]);
+  if (!inside_box(d.corner_m, s.domain_min_m, s.domain_max_m) ||
+      !inside_box(d.corner_m + d.edges_m[0] + d.edges_m[1] + d.edges_m[2], s.domain_min_m, s.domain_max_m))
+    errors.push_back(fmt::format("error: {}: insert[{}] region is not inside the domain", d.where, ii));
+  const double vol = lens[0] * lens[1] * lens[2];
+  double mass_done = 0, solid_done = 0;
+  std::int64_t placed = 0;
+  std::vector<Vec3> xs;
+  while (d.count ? placed < *d.count : mass_done < *d.mass_kg) {
+    const double u = rng.uniform();
+    std::size_t k = 0;
+    while (k + 1 < cdf.size() && u >= cdf[k]) ++k;
+    const BuiltRun::ClumpClass& cc = out.classes[classes[k]];
+    const ClumpTemplate& t = out.templates[cc.template_index];
+    // The centre is drawn in the region shrunk by the clump's bounding radius, so every
+    // orientation fits.
+    double reach = 0;
+    for (const SphereShape& q : t.spheres) reach = std::max(reach, (norm(q.centre_m) + q.radius_m) * cc.scale);
+    bool ok = false, fits = true;
+    Vec3 x;
+    Quat q;
+    for (std::int64_t attempt = 0; attempt < d.max_attempts && !ok && fits; ++attempt) {
+      x = d.corner_m;
+      for (int a = 0; a < 3; ++a) {
+        const double margin = reach / lens[a];
+        if (margin >= 0.5) fits = false;
+        x += d.edges_m[a] * rng.uniform(margin, 1.0 - margin);
+      }
+      if (!fits) break;
+      if (d.random_orientation) {
+        const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
+        q = uniform_rotation(u1, u2, u3);
+      }
+      const Mat3 R = rotation_matrix(q);
+      xs.clear();
+      bool clear = true;
+      for (const SphereShape& sp : t.spheres) {
+        const Vec3 xsph = x + R * (sp.centre_m * cc.scale);
+        const double r = sp.radius_m * cc.scale;
+        double depth;
+        if (first_overlapping_wall(walls, xsph, r, &depth) || grid.overlaps(p, xsph, r)) {
+          clear = false;
+          break;
+        }
+        xs.push_back(xsph);
+      }
+      ok = clear;
+    }
+    if (!ok) {
+      errors.push_back(fmt::format(
+          "error: {}: insert[{}]: could not place clump {} (size class {}, {:.4g} kg, bounding radius "
+          "{:.4g} m) after max_attempts = {} tries; the region already holds {:.4g} kg at a solid "
+          "fraction of {:.2f}. Enlarge the region or lower {}",
+          d.where, ii, placed + 1, k + 1, cc.mass_kg, reach, d.max_attempts, mass_done,
+          solid_done / vol, d.count ? "count" : "mass_kg"));
+      return;
+    }
+    ClumpPlacement c;
+    c.position_m = x;
+    c.velocity_mps = d.velocity_mps;
+    c.orientation = q;
+    c.scale = cc.scale;
+    c.mass_kg = cc.mass_kg;
+    c.material = material;
+    c.shape = static_cast<std::uint16_t>(classes[k]);
+    const std::size_t first = p.size();
+    add_clump(t, c, p, bodies);
+    for (std::size_t sp = first; sp < p.size(); ++sp) grid.insert(p.x[sp], static_cast<std::uint32_t>(sp));
+    mass_done += cc.mass_kg;
+    solid_done += t.volume_m3 * cc.scale * cc.scale * cc.scale;
+    ++placed;
+  }
+}
+
 }  // namespace
+
+ClumpTemplate make_template(const ClumpDef& d) {
+  if (d.shape == "ellipsoid") return generate_ellipsoid_clump(d.name, d.axis_ratios, d.sphere_count);
+  std::vector<SphereShape> sp;
+  if (d.shape == "multisphere") {
+    sp = read_multisphere_file(d.file);
+  } else {
+    for (std::size_t q = 0; q + 3 < d.spheres.size(); q += 4)
+      sp.push_back({{d.spheres[q], d.spheres[q + 1], d.spheres[q + 2]}, d.spheres[q + 3]});
+  }
+  return make_clump_template(d.name, std::move(sp));
+}
 
 BuiltRun build_simulation(Scenario& s) {
   std::vector<std::string> errors;
@@ -120,8 +221,51 @@ BuiltRun build_simulation(Scenario& s) {
   std::vector<Wall> walls;
   for (const WallDef& d : s.walls) walls.push_back(make_wall(d, mat_index(d.material)));
 
+  BuiltRun out;
+  for (const ClumpDef& c : s.clumps) {
+    try {
+      out.templates.push_back(make_template(c));
+    } catch (const InputError& e) {
+      for (const auto& m : e.messages()) errors.push_back(fmt::format("{} (clumps.{}, {})", m, c.name, c.where));
+      out.templates.emplace_back();
+    }
+  }
+  if (!errors.empty()) throw InputError(errors);
+  auto template_of = [&](const std::string& name) {
+    for (std::size_t k = 0; k < s.clumps.size(); ++k)
+      if (s.clumps[k].name == name) return k;
+    return std::size_t{0};
+  };
+  // Each clump insertion's classes: scale and mass of one clump of each.
+  std::vector<std::vector<std::size_t>> insert_classes(s.inserts.size());
+  for (std::size_t ii = 0; ii < s.inserts.size(); ++ii) {
+    const InsertDef& d = s.inserts[ii];
+    if (d.clump.empty()) continue;
+    const std::size_t ti = template_of(d.clump);
+    const ClumpTemplate& t = out.templates[ti];
+    const MassRule rule = s.clumps[ti].mass_by_union ? MassRule::Union : MassRule::Ellipsoid;
+    const double rho = mt.material(mat_index(d.material)).density_kgpm3;
+    const std::size_t nclass = d.class_sizes_m.empty() ? d.class_masses_kg.size() : d.class_sizes_m.size();
+    for (std::size_t k = 0; k < nclass; ++k) {
+      double scale;
+      if (!d.class_sizes_m.empty()) {
+        scale = d.class_sizes_m[k] / (2.0 * t.ellipsoid_semi_axes_m.y);
+      } else {
+        scale = std::cbrt(d.class_masses_kg[k] / clump_mass_kg(t, 1.0, rho, rule));
+      }
+      insert_classes[ii].push_back(out.classes.size());
+      out.classes.push_back({ti, scale, clump_mass_kg(t, scale, rho, rule)});
+    }
+  }
+
   Particles p;
+  Bodies bodies;
   double rmin = std::numeric_limits<double>::infinity(), rmax = 0;
+  for (const BuiltRun::ClumpClass& c : out.classes)
+    for (const SphereShape& q : out.templates[c.template_index].spheres) {
+      rmin = std::min(rmin, q.radius_m * c.scale);
+      rmax = std::max(rmax, q.radius_m * c.scale);
+    }
   for (const ParticleDef& d : s.particles) {
     rmin = std::min(rmin, d.radius_m);
     rmax = std::max(rmax, d.radius_m);
@@ -162,6 +306,10 @@ BuiltRun build_simulation(Scenario& s) {
     const std::uint16_t m = mat_index(d.material);
     const double rho = mt.material(m).density_kgpm3;
     Rng rng(d.seed);
+    if (!d.clump.empty()) {
+      insert_clumps(s, d, ii, m, out, insert_classes[ii], walls, grid, p, bodies, rng, errors);
+      continue;
+    }
     // Per-class probabilities by number: mass fractions f_k become f_k / m_k.
     std::vector<double> cdf;
     if (!d.radii_m.empty()) {
@@ -245,7 +393,6 @@ BuiltRun build_simulation(Scenario& s) {
     s.resolved["time"].as_table()->insert_or_assign("expected_max_speed_mps", speed);
   }
 
-  BuiltRun out;
   out.timestep = check_timestep(s.dt_s, speed, p, mt);
   if (out.timestep.refuse)
     throw InputError(fmt::format(
@@ -265,7 +412,8 @@ BuiltRun build_simulation(Scenario& s) {
   cfg.max_overlap_ratio = s.max_overlap_ratio;
   ContactModel model = HertzMindlin{};
   if (s.contact_model == "linear") model = LinearSpringDashpot{s.linear_stiffness_length_m};
-  out.sim = std::make_unique<Simulation>(cfg, std::move(mt), model, std::move(walls), std::move(p));
+  out.sim = std::make_unique<Simulation>(cfg, std::move(mt), model, std::move(walls), std::move(p),
+                                         std::move(bodies));
   return out;
 }
 

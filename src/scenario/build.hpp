@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "engine/simulation.hpp"
+#include "particles/clump_template.hpp"
 #include "scenario/scenario.hpp"
 #include "scenario/timestep.hpp"
 
@@ -15,7 +16,18 @@ struct BuiltRun {
   std::unique_ptr<Simulation> sim;
   TimestepReport timestep;
   std::vector<std::string> warnings;
+  /// Clump templates (body frame, template units) and, per body shape index, the template
+  /// and scale it was made from.
+  std::vector<ClumpTemplate> templates;
+  struct ClumpClass {
+    std::size_t template_index;
+    double scale, mass_kg;
+  };
+  std::vector<ClumpClass> classes;
 };
+
+/// The clump template a scenario entry describes (generated, read from its file, or inline).
+ClumpTemplate make_template(const ClumpDef& d);
 
 /// Builds the run. Computed defaults (skin, expected speed) are written into s.resolved.
 BuiltRun build_simulation(Scenario& s);

@@ -59,7 +59,7 @@ class Checker {
     for (const auto& [k, node] : t) {
       const std::string key(k.str());
       const std::string cpath = path.empty() ? key : path + "." + key;
-      const std::string cpat = pattern == "materials" ? "materials.*"
+      const std::string cpat = (pattern == "materials" || pattern == "clumps") ? pattern + ".*"
                                : pattern.empty()      ? key
                                                       : pattern + "." + key;
       const KeyDecl* d = find_key(cpat);
@@ -105,7 +105,7 @@ class Checker {
     for (const KeyDecl& d : scenario_schema()) {
       const auto dot = d.path.rfind('.');
       const std::string parent = dot == std::string::npos ? "" : d.path.substr(0, dot);
-      if (parent != (pattern == "materials" ? "materials" : pattern)) continue;
+      if (parent != pattern) continue;
       const std::string leaf = dot == std::string::npos ? d.path : d.path.substr(dot + 1);
       siblings.push_back(leaf);
       const std::size_t e = edit_distance(key, leaf);
@@ -421,6 +421,68 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
     }
   }
 
+  if (auto* cl = root["clumps"].as_table())
+    for (auto& [k, n] : *cl) {
+      auto* t = n.as_table();
+      if (!t) continue;
+      ClumpDef c;
+      c.name = std::string(k.str());
+      const std::string path = "clumps." + c.name;
+      c.where = ck.where(*t);
+      c.shape = get_or<std::string>(*t, "shape", "ellipsoid");
+      c.mass_by_union = get_or<std::string>(*t, "mass_rule", "ellipsoid") == "union";
+      auto only_for = [&](const char* key, const char* shape) {
+        if (t->contains(key) && c.shape != shape)
+          errors.push_back(fmt::format("error: {}: {}.{} applies to shape = \"{}\" only (this "
+                                       "template has shape = \"{}\")",
+                                       ck.where(*t->get(key)), path, key, shape, c.shape));
+      };
+      only_for("axis_ratios", "ellipsoid");
+      only_for("sphere_count", "ellipsoid");
+      only_for("file", "multisphere");
+      only_for("spheres", "spheres");
+      if (c.shape == "ellipsoid") {
+        if (auto* ar = (*t)["axis_ratios"].as_array()) {
+          const bool ok = ar->size() == 3 && (*ar)[0].value_or(0.0) > 0 &&
+                          (*ar)[0].value_or(0.0) >= (*ar)[1].value_or(0.0) &&
+                          (*ar)[1].value_or(0.0) >= (*ar)[2].value_or(0.0) && (*ar)[2].value_or(0.0) > 0;
+          if (!ok)
+            errors.push_back(fmt::format("error: {}: {}.axis_ratios = {} must be three numbers a >= b "
+                                         ">= c > 0", ck.where(*ar), path, node_text(*ar)));
+          else
+            c.axis_ratios = {(*ar)[0].value_or(0.0), (*ar)[1].value_or(0.0), (*ar)[2].value_or(0.0)};
+        }
+        c.sphere_count = static_cast<int>(get_or<std::int64_t>(*t, "sphere_count", 8));
+        if (!t->contains("axis_ratios"))
+          t->insert("axis_ratios", toml::array{c.axis_ratios.x, c.axis_ratios.y, c.axis_ratios.z});
+        if (!t->contains("sphere_count")) t->insert("sphere_count", c.sphere_count);
+      } else if (c.shape == "multisphere") {
+        if (auto f = (*t)["file"].value<std::string>()) {
+          namespace fs = std::filesystem;
+          fs::path fp(*f);
+          if (fp.is_relative() && !file.empty()) fp = fs::path(file).parent_path() / fp;
+          c.file = fp.string();
+        } else {
+          errors.push_back(fmt::format("error: {}: {} has shape = \"multisphere\" and needs 'file'", c.where, path));
+        }
+      } else {
+        if (auto* sp = (*t)["spheres"].as_array()) {
+          for (auto& e : *sp) c.spheres.push_back(e.value_or(0.0));
+          bool ok = !c.spheres.empty() && c.spheres.size() % 4 == 0;
+          for (std::size_t q = 3; ok && q < c.spheres.size(); q += 4) ok = c.spheres[q] > 0;
+          if (!ok)
+            errors.push_back(fmt::format("error: {}: {}.spheres must list x, y, z, r (r > 0) for each "
+                                         "sphere: a multiple of 4 numbers, got {}",
+                                         ck.where(*sp), path, c.spheres.size()));
+        } else {
+          errors.push_back(fmt::format("error: {}: {} has shape = \"spheres\" and needs 'spheres'", c.where, path));
+        }
+      }
+      if (!t->contains("shape")) t->insert("shape", c.shape);
+      if (!t->contains("mass_rule")) t->insert("mass_rule", c.mass_by_union ? "union" : "ellipsoid");
+      s.clumps.push_back(c);
+    }
+
   if (auto* ins = root["insert"].as_array())
     for (std::size_t i = 0; i < ins->size(); ++i) {
       auto* t = (*ins)[i].as_table();
@@ -463,7 +525,57 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
         errors.push_back(fmt::format("error: {}: {} needs exactly one of 'count' and 'mass_kg'", d.where, path));
       const int nspec = (t->contains("radius_m") ? 1 : 0) + (t->contains("radii_m") ? 1 : 0) +
                         ((t->contains("radius_min_m") || t->contains("radius_max_m")) ? 1 : 0);
-      if (nspec != 1) {
+      auto read_list = [&](const char* key, std::vector<double>& out) {
+        if (auto* a = (*t)[key].as_array()) {
+          for (auto& e : *a) {
+            const double v = e.value_or(0.0);
+            if (!(v > 0)) errors.push_back(fmt::format("error: {}: {}.{}: every entry must be > 0", ck.where(e), path, key));
+            out.push_back(v);
+          }
+          if (out.empty()) errors.push_back(fmt::format("error: {}: {}.{} is empty", ck.where(*a), path, key));
+        }
+      };
+      auto read_fractions = [&](std::size_t n, const char* what) {
+        if (auto* fr = (*t)["fractions"].as_array()) {
+          for (auto& e : *fr) {
+            const double f = e.value_or(-1.0);
+            if (!(f >= 0)) errors.push_back(fmt::format("error: {}: {}.fractions: every fraction must be >= 0", ck.where(e), path));
+            d.fractions.push_back(f);
+          }
+          if (d.fractions.size() != n)
+            errors.push_back(fmt::format("error: {}: {}.fractions has {} entries but {} has {}",
+                                         ck.where(*fr), path, d.fractions.size(), what, n));
+        } else {
+          d.fractions.assign(n, 1.0);
+        }
+      };
+      if (auto c = (*t)["clump"].value<std::string>()) {
+        d.clump = *c;
+        if (!std::any_of(s.clumps.begin(), s.clumps.end(), [&](const ClumpDef& q) { return q.name == *c; })) {
+          std::string known;
+          for (auto& q : s.clumps) known += " '" + q.name + "'";
+          errors.push_back(fmt::format("error: {}: {}.clump = \"{}\" is not a defined clump template "
+                                       "(defined:{})", ck.where(*t->get("clump")), path, *c, known.empty() ? " none" : known));
+        }
+        if (nspec != 0)
+          errors.push_back(fmt::format("error: {}: {} inserts clumps: give their sizes with class_sizes_m or "
+                                       "class_masses_kg, not radius keys", d.where, path));
+        if (t->contains("class_sizes_m") && t->contains("class_masses_kg"))
+          errors.push_back(fmt::format("error: {}: {} needs one of class_sizes_m and class_masses_kg, not both", d.where, path));
+        read_list("class_sizes_m", d.class_sizes_m);
+        read_list("class_masses_kg", d.class_masses_kg);
+        if (d.class_sizes_m.empty() && d.class_masses_kg.empty()) {
+          d.class_sizes_m = {0.019, 0.0225, 0.0267, 0.0316, 0.0375};
+          t->insert("class_sizes_m", toml::array{0.019, 0.0225, 0.0267, 0.0316, 0.0375});
+        }
+        const bool by_size = !d.class_sizes_m.empty();
+        read_fractions(by_size ? d.class_sizes_m.size() : d.class_masses_kg.size(),
+                       by_size ? "class_sizes_m" : "class_masses_kg");
+        d.random_orientation = get_or<std::string>(*t, "orientation", "random") == "random";
+      } else if (t->contains("class_sizes_m") || t->contains("class_masses_kg") || t->contains("orientation")) {
+        errors.push_back(fmt::format("error: {}: {}: class_sizes_m, class_masses_kg and orientation are for "
+                                     "clumps; set 'clump' to a template name", d.where, path));
+      } else if (nspec != 1) {
         errors.push_back(fmt::format("error: {}: {} needs exactly one radius specification: "
                                      "radius_m, radii_m (+ fractions), or radius_min_m and radius_max_m",
                                      d.where, path));
@@ -476,18 +588,7 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
           if (!(rad > 0)) errors.push_back(fmt::format("error: {}: {}.radii_m: every radius must be > 0 m", ck.where(e), path));
           d.radii_m.push_back(rad);
         }
-        if (auto* fr = (*t)["fractions"].as_array()) {
-          for (auto& e : *fr) {
-            const double f = e.value_or(-1.0);
-            if (!(f >= 0)) errors.push_back(fmt::format("error: {}: {}.fractions: every fraction must be >= 0", ck.where(e), path));
-            d.fractions.push_back(f);
-          }
-          if (d.fractions.size() != d.radii_m.size())
-            errors.push_back(fmt::format("error: {}: {}.fractions has {} entries but radii_m has {}",
-                                         ck.where(*fr), path, d.fractions.size(), d.radii_m.size()));
-        } else {
-          d.fractions.assign(d.radii_m.size(), 1.0);
-        }
+        read_fractions(d.radii_m.size(), "radii_m");
         if (d.radii_m.empty())
           errors.push_back(fmt::format("error: {}: {}.radii_m is empty", ck.where(*rs), path));
       } else {

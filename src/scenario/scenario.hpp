@@ -40,8 +40,21 @@ struct ParticleDef {
   std::string where;
 };
 
+struct ClumpDef {
+  std::string name, shape = "ellipsoid";
+  Vec3 axis_ratios{1.0, 0.75, 0.55};
+  int sphere_count = 8;
+  std::string file;                  ///< resolved path (multisphere)
+  std::vector<double> spheres;       ///< x y z r ... (spheres)
+  bool mass_by_union = false;
+  std::string where;
+};
+
 struct InsertDef {
   std::string material;
+  std::string clump;                 ///< empty: spheres
+  std::vector<double> class_sizes_m, class_masses_kg;
+  bool random_orientation = true;
   Vec3 corner_m;
   Vec3 edges_m[3];
   std::optional<std::int64_t> count;
@@ -72,6 +85,7 @@ struct Scenario {
   std::vector<PairDef> pairs;
   std::vector<WallDef> walls;
   std::vector<ParticleDef> particles;
+  std::vector<ClumpDef> clumps;
   std::vector<InsertDef> inserts;
   toml::table resolved;
   /// Source location of a dotted key path, for messages ("file:line", or "--set").

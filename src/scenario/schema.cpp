@@ -96,8 +96,37 @@ std::vector<KeyDecl> make_schema() {
       T("particles.list[].material", K::String, "", "", "Material name.", true),
       T("particles.list[].rotation_locked", K::Bool, "", "false",
         "Keep the spin fixed (a non-rotating particle)."),
+      T("clumps", K::Table, "", "", "Rock shapes: rigid clumps of overlapping spheres, by name."),
+      T("clumps.*", K::Table, "", "", "One clump template (body frame: centroid at the origin, "
+        "principal axes, x longest)."),
+      T("clumps.*.shape", K::String, "", "\"ellipsoid\"",
+        "ellipsoid: generated from axis_ratios and sphere_count; multisphere: LIGGGHTS template "
+        "file (`x y z r` per line); spheres: given inline in `spheres`.",
+        false, {"ellipsoid", "multisphere", "spheres"}),
+      T("clumps.*.axis_ratios", K::FloatArray, "", "[1.0, 0.75, 0.55]",
+        "ellipsoid: a : b : c (major, intermediate, minor). The default is an assumption: the "
+        "paper shows its measured averages only in a figure (docs/method.md)."),
+      I("clumps.*.sphere_count", "8", 1, 50,
+        "ellipsoid: number of spheres (8: volume overlap 0.91 with the ellipsoid, inertia within "
+        "11 %; cost grows with the count)."),
+      T("clumps.*.file", K::String, "", "", "multisphere: template file, relative to the scenario."),
+      T("clumps.*.spheres", K::FloatArray, "", "", "spheres: x, y, z, r of each sphere as a flat list."),
+      T("clumps.*.mass_rule", K::String, "", "\"ellipsoid\"",
+        "Mass of a clump: its ellipsoid's volume × density (the paper's rule) or its own union "
+        "volume × density. The inertia is the union's, scaled to that mass.",
+        false, {"ellipsoid", "union"}),
       T("insert", K::TableArray, "", "", "Random insertion without overlap in a box region."),
       T("insert[].material", K::String, "", "", "Material name.", true),
+      T("insert[].clump", K::String, "", "", "Insert clumps of this template (clumps.NAME) "
+        "instead of spheres; sizes from class_sizes_m or class_masses_kg."),
+      T("insert[].class_sizes_m", K::FloatArray, "m",
+        "[0.019, 0.0225, 0.0267, 0.0316, 0.0375] for clumps",
+        "Clump classes by intermediate-axis length 2b of the template's ellipsoid (the sieve "
+        "size). The default spans the paper's 19-37.5 mm grading (an assumption)."),
+      T("insert[].class_masses_kg", K::FloatArray, "kg", "", "Clump classes by mass."),
+      T("insert[].orientation", K::String, "", "\"random\"",
+        "Clump orientation: uniformly random, or the template's (body axes = world axes).",
+        false, {"random", "fixed"}),
       T("insert[].region_min_m", K::Vec3, "m", "", "Axis-aligned region, lower corner."),
       T("insert[].region_max_m", K::Vec3, "m", "", "Axis-aligned region, upper corner."),
       T("insert[].corner_m", K::Vec3, "m", "", "Oriented region: a corner (with edges_m)."),
