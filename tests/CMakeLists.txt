@@ -11,6 +11,7 @@ add_executable(talus_tests
   physics/test_walls_domain.cpp
   physics/test_clumps.cpp
   unit/test_clump_shape.cpp
+  unit/test_clump_insert.cpp
   test_main.cpp
 )
 target_link_libraries(talus_tests PRIVATE talus_lib GTest::gtest)

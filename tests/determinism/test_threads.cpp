@@ -67,6 +67,27 @@ TEST(Determinism, SameHashForOneAndTwoThreadsAndRepeatedRuns) {
   EXPECT_EQ(h1, h3);
 }
 
+TEST(Determinism, ClumpsSameHashForAnyThreadCount) {
+  std::string t = kPile;
+  t.replace(t.find("[[insert]]"), 10, "[clumps.rock]\nsphere_count = 5\n[[insert]]\nclump = \"rock\"");
+  const std::string radii = "count = 3000\nradius_min_m = 0.004\nradius_max_m = 0.009";
+  t.replace(t.find(radii), radii.size(), "count = 700\nclass_sizes_m = [0.012, 0.02]");
+  const std::string top = "region_max_m = [0.15, 0.15, 0.35]";
+  t.replace(t.find(top), top.size(), "region_max_m = [0.15, 0.15, 0.12]");
+  auto run = [&](int threads) {
+    omp_set_num_threads(threads);
+    Scenario s = load_scenario_string(t, "pile.toml");
+    BuiltRun b = build_simulation(s);
+    EXPECT_EQ(b.sim->bodies().size(), 700u);
+    b.sim->step(2500);
+    EXPECT_GT(b.sim->touching_contacts(), 100u);
+    return b.sim->state_hash();
+  };
+  const std::uint64_t h1 = run(1), h2 = run(2), h3 = run(3);
+  EXPECT_EQ(h1, h2);
+  EXPECT_EQ(h1, h3);
+}
+
 TEST(Determinism, HashSeesASingleBitOfChange) {
   omp_set_num_threads(2);
   Scenario s = load_scenario_string(kPile, "pile.toml");

@@ -150,6 +150,23 @@ max_attempts = 200
   EXPECT_NE(m.find("Enlarge the region or lower count"), std::string::npos) << m;
 }
 
+TEST(ScenarioErrors, ClumpInsertionThatCannotFitSaysSo) {
+  const auto text = kBase + R"([clumps.r]
+sphere_count = 4
+[[insert]]
+material = "rock"
+clump = "r"
+region_min_m = [-0.05, -0.05, 0.1]
+region_max_m = [0.05, 0.05, 0.2]
+mass_kg = 50
+class_sizes_m = [0.03]
+max_attempts = 200
+)";
+  const auto m = errors_of(text);
+  EXPECT_NE(m.find("bad.toml:26: insert[0]: could not place clump"), std::string::npos) << m;
+  EXPECT_NE(m.find("Enlarge the region or lower mass_kg"), std::string::npos) << m;
+}
+
 }  // namespace
 
 namespace {
@@ -207,6 +224,29 @@ const BadCase kBadCases[] = {
     {"density missing", "density_kgpm3 = 2700\n", "",
      "materials.rock.density_kgpm3 is required: particles use this material"},
     {"missing csv", "", "[particles]\ncsv = \"nowhere.csv\"\n", "cannot open the particle CSV file"},
+    {"unknown clump template", "",
+     "[[insert]]\nmaterial = \"rock\"\nclump = \"boulder\"\nregion_min_m = [0, 0, 0.1]\nregion_max_m = [0.2, 0.2, 0.3]\ncount = 3\n",
+     "bad.toml:26: insert[0].clump = \"boulder\" is not a defined clump template (defined: none)"},
+    {"clump with radius", "",
+     "[clumps.r]\n[[insert]]\nmaterial = \"rock\"\nclump = \"r\"\nregion_min_m = [0, 0, 0.1]\nregion_max_m = [0.2, 0.2, 0.3]\ncount = 3\nradius_m = 0.01\n",
+     "insert[0] inserts clumps: give their sizes with class_sizes_m or class_masses_kg, not radius keys"},
+    {"class keys without clump", "",
+     "[[insert]]\nmaterial = \"rock\"\nregion_min_m = [0, 0, 0.1]\nregion_max_m = [0.2, 0.2, 0.3]\ncount = 3\nradius_m = 0.01\nclass_sizes_m = [0.02]\n",
+     "class_sizes_m, class_masses_kg and orientation are for clumps; set 'clump' to a template name"},
+    {"axis ratios order", "", "[clumps.r]\naxis_ratios = [0.5, 1.0, 0.25]\n",
+     "bad.toml:25: clumps.r.axis_ratios = [ 0.5, 1.0, 0.25 ] must be three numbers a >= b >= c > 0"},
+    {"sphere count range", "", "[clumps.r]\nsphere_count = 80\n", "bad.toml:25: clumps.r.sphere_count = 80"},
+    {"clump shape", "", "[clumps.r]\nshape = \"cube\"\n",
+     "clumps.r.shape = \"cube\" — must be one of \"ellipsoid\", \"multisphere\", \"spheres\""},
+    {"key of another shape", "", "[clumps.r]\nshape = \"spheres\"\nspheres = [0, 0, 0, 0.01]\nsphere_count = 4\n",
+     "bad.toml:27: clumps.r.sphere_count applies to shape = \"ellipsoid\" only"},
+    {"inline spheres not multiple of 4", "", "[clumps.r]\nshape = \"spheres\"\nspheres = [0, 0, 0, 0.01, 1]\n",
+     "clumps.r.spheres must list x, y, z, r (r > 0) for each sphere: a multiple of 4 numbers, got 5"},
+    {"multisphere without file", "", "[clumps.r]\nshape = \"multisphere\"\n",
+     "clumps.r has shape = \"multisphere\" and needs 'file'"},
+    {"multisphere file missing", "", "[clumps.r]\nshape = \"multisphere\"\nfile = \"nowhere.txt\"\n[[insert]]\nmaterial = \"rock\"\nclump = \"r\"\nregion_min_m = [0, 0, 0.1]\nregion_max_m = [0.2, 0.2, 0.3]\ncount = 3\n",
+     "nowhere.txt: cannot open the multisphere template file (clumps.r, bad.toml:24)"},
+    {"unknown clump key", "", "[clumps.r]\nsphere_cnt = 4\n", "did you mean 'sphere_count'?"},
     {"contact model", "[time]", "[physics]\ncontact_model = \"hooke\"\n[time]",
      "physics.contact_model = \"hooke\" — must be one of \"hertz_mindlin\", \"linear\""},
 };
