@@ -353,7 +353,12 @@ DriftReport Simulation::body_forces(double kick_dt, bool drift_next) {
     body_t_[b] = T;
     if (kick_dt == 0.0) continue;
     kick_body(b_, b, F, T, kick_dt);
-    if (!drift_next) continue;
+    if (!drift_next) {
+      // End of a step() call: the spheres show the body's full-step velocity, like free
+      // spheres (positions are unchanged).
+      place_spheres(b_, b, p_, cfg_.domain_min_m, cfg_.domain_max_m, disp2, left);
+      continue;
+    }
     kick_body(b_, b, F, T, half);
     b_.x[b] += b_.v[b] * dt;
     rotate_free(b_.q[b], b_.pi[b], b_.inv_inertia[b], dt);

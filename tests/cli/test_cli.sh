@@ -28,4 +28,12 @@ ls "$tmp/ok" | grep -q '\.tmp$' && fail "temporary files left behind"
 grep -q '"end_reason": "physics_fault"' "$tmp/fault/summary.json" || fail "summary end_reason"
 grep -q "overlap .* exceeds the limit 0.05 (limits.max_overlap_ratio)" "$tmp/fault/run.log" || fail "fault message: $(cat "$tmp/fault/run.log")"
 grep -q "reduce time.dt_s" "$tmp/fault/run.log" || fail "fault advice"
+# Clumps: clump files next to the spheres', consistent with rigid-body motion.
+"$talus" run "$here/clumps.toml" --out "$tmp/clumps" --quiet || fail "clump run rc $?"
+for f in clumps.pvd clumps_000000.vtp clumps_000002.vtp clumps.csv; do
+  [ -s "$tmp/clumps/$f" ] || fail "missing $f"
+done
+grep -q "clump 'rock': 5 spheres; against its ellipsoid" "$tmp/clumps/run.log" || fail "shape report missing"
+grep -q '"n_clumps": 70' "$tmp/clumps/summary.json" || fail "n_clumps"
+/usr/bin/python3 "$here/../io/check_clumps_vtk.py" "$tmp/clumps" || fail "clump VTK check"
 echo PASS
