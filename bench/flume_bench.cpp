@@ -1,8 +1,13 @@
-// Whole-run benchmark on the LIGGGHTS peer's flume (examples/02_flume_spheres): settle with the
-// gate closed (peer phase a), then the avalanche (phase b), timed separately, for each thread
-// count. Prints one CSV row per (size, threads, phase).
+// Whole-run benchmark on the LIGGGHTS peer's flume: settle with the gate closed (peer phase a),
+// then the avalanche (phase b), timed separately, for each thread count. Prints one CSV row per
+// (case, threads, phase). Cases (--size, comma-separated):
+//   small     40 kg of spheres (examples/02_flume_spheres), the peer's sphere run
+//   large     the same 40 kg as ~20,000 smaller spheres
+//   clumps    40 kg of the peer's 6-sphere clumps (examples/03_flume_clumps), the peer's clump run
+//   clumps80  80 kg of talus' default rock (8 spheres), the paper's mass
+//   both = small,large; all = every case
 //
-//   talus_bench [--scene FILE] [--size small|large|both] [--threads 1,2] [--settle S] [--run S]
+//   talus_bench [--size LIST] [--threads 1,2] [--settle S] [--run S]
 #include <fmt/format.h>
 #include <omp.h>
 
@@ -32,36 +37,53 @@ std::vector<int> parse_list(const char* s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string scene = TALUS_SOURCE_DIR "/examples/02_flume_spheres/scenario.toml";
+  const std::string spheres = TALUS_SOURCE_DIR "/examples/02_flume_spheres/scenario.toml";
+  const std::string clumps = TALUS_SOURCE_DIR "/examples/03_flume_clumps/scenario.toml";
   std::string size = "both";
   std::vector<int> threads{1, 2};
   double settle = 1.0, run = 1.0;
   for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--scene")) scene = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--size")) size = argv[i + 1];
+    if (!std::strcmp(argv[i], "--size")) size = argv[i + 1];
     else if (!std::strcmp(argv[i], "--threads")) threads = parse_list(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--settle")) settle = std::atof(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--run")) run = std::atof(argv[i + 1]);
   }
   struct Size {
     const char* name;
+    std::string scene;
     std::vector<std::string> sets;
   };
+  auto wanted = [&](const char* c) {
+    const std::string l = "," + size + ",";
+    const bool group = (size == "all") || (size == "both" && (!std::strcmp(c, "small") || !std::strcmp(c, "large")));
+    return group || l.find(std::string(",") + c + ",") != std::string::npos;
+  };
   std::vector<Size> sizes;
-  if (size == "small" || size == "both") sizes.push_back({"flume_40kg", {}});
+  if (wanted("small")) sizes.push_back({"flume_40kg", spheres, {}});
   // Same flume and mass, radii scaled by 0.46: about ten times as many spheres.
-  if (size == "large" || size == "both")
-    sizes.push_back({"flume_40kg_fine", {"insert[0].radii_m=[0.00437, 0.005175, 0.006141, 0.007268, 0.008625]",
-                                         "insert[0].max_attempts=100000"}});
+  if (wanted("large"))
+    sizes.push_back({"flume_40kg_fine", spheres,
+                     {"insert[0].radii_m=[0.00437, 0.005175, 0.006141, 0.007268, 0.008625]",
+                      "insert[0].max_attempts=100000"}});
+  if (wanted("clumps")) sizes.push_back({"flume_40kg_clumps6", clumps, {}});
+  // 80 kg does not fit the peer's 0.4 m deep release box by random insertion (solid fraction
+  // 0.22 is the most reached): the box is made 0.8 m deep normal to the slope here.
+  if (wanted("clumps80"))
+    sizes.push_back({"flume_80kg_rock8", clumps,
+                     {"insert[0].clump=rock", "insert[0].mass_kg=80",
+                      "walls[4].edge1_m=[0.565685, 0.0, 0.565685]",
+                      "walls[5].origin_m=[-0.848529, -0.2, 1.979899]",
+                      "walls[6].edge1_m=[0.565685, 0.0, 0.565685]",
+                      "insert[0].edges_m=[0.421436, 0.0, -0.421436, 0.0, 0.396, 0.0, 0.562857, 0.0, 0.562857]"}});
 
-  std::printf("scene,threads,phase,spheres,steps,wall_s,sphere_steps_per_s,per_thread,contacts,"
+  std::printf("scene,threads,phase,spheres,clumps,steps,wall_s,sphere_steps_per_s,per_thread,contacts,"
               "neighbor_builds,candidates,engine_bytes_per_sphere,peak_rss_mib,state_hash\n");
   for (const Size& sz : sizes) {
     for (int nt : threads) {
       omp_set_num_threads(nt);
       std::vector<std::string> sets = sz.sets;
       sets.push_back(fmt::format("walls[6].remove_at_s={}", settle));
-      Scenario sc = load_scenario_file(scene, sets);
+      Scenario sc = load_scenario_file(sz.scene, sets);
       BuiltRun b = build_simulation(sc);
       Simulation& sim = *b.sim;
       const double dt = sim.config().dt_s;
@@ -74,8 +96,8 @@ int main(int argc, char** argv) {
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const double n_avg = 0.5 * static_cast<double>(n0 + sim.particles().size());
         const double sps = n_avg * static_cast<double>(nsteps) / wall;
-        std::printf("%s,%d,%s,%zu,%llu,%.3f,%.4g,%.4g,%zu,%llu,%llu,%.0f,%.1f,%016llx\n", sz.name, nt, phase,
-                    sim.particles().size(), static_cast<unsigned long long>(nsteps), wall, sps, sps / nt,
+        std::printf("%s,%d,%s,%zu,%zu,%llu,%.3f,%.4g,%.4g,%zu,%llu,%llu,%.0f,%.1f,%016llx\n", sz.name, nt, phase,
+                    sim.particles().size(), sim.bodies().size(), static_cast<unsigned long long>(nsteps), wall, sps, sps / nt,
                     sim.touching_contacts(), static_cast<unsigned long long>(sim.neighbors().builds - builds0),
                     static_cast<unsigned long long>(sim.neighbors().pairs.size() + sim.neighbors().wall_contacts.size()),
                     static_cast<double>(sim.memory_bytes()) / static_cast<double>(sim.particles().size()),

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include "core/error.hpp"
@@ -44,15 +45,25 @@ void place_spheres(const Bodies& bd, std::size_t b, Particles& p, const Vec3& lo
   const Vec3 pi = bd.pi[b], ii = bd.inv_inertia[b];
   const Vec3 omega = R * Vec3{pi.x * ii.x, pi.y * ii.y, pi.z * ii.z};
   const Vec3 X = bd.x[b], V = bd.v[b];
+  Vec3* __restrict x = p.x.data();
+  Vec3* __restrict v = p.v.data();
+  Vec3* __restrict w = p.w.data();
+  const Vec3* __restrict off = p.offset.data();
+  const Vec3* __restrict xb = p.x_build.data();
+  double d2 = 0.0;  // locals: through the references they would be stored every sphere
+  bool out = false;
   for (std::uint32_t q = bd.sphere_begin[b], e = bd.sphere_begin[b + 1]; q < e; ++q) {
     const std::uint32_t s = bd.sphere_index[q];
-    const Vec3 r = R * p.offset[s];
-    p.x[s] = X + r;
-    p.v[s] = V + cross(omega, r);
-    p.w[s] = omega;
-    disp2 = std::max(disp2, norm2(p.x[s] - p.x_build[s]));
-    left = left || !inside_box(p.x[s], lo, hi);
+    const Vec3 r = R * off[s];
+    const Vec3 xs = X + r;
+    x[s] = xs;
+    v[s] = V + cross(omega, r);
+    w[s] = omega;
+    d2 = std::max(d2, norm2(xs - xb[s]));
+    out = out || !inside_box(xs, lo, hi);
   }
+  disp2 = std::max(disp2, d2);
+  left = left || out;
 }
 
 // Half kick of one body: v += h F / M, π += h Rᵀ T.
@@ -97,10 +108,28 @@ void Simulation::place_body_spheres(std::size_t b, double& disp2, bool& left) {
 }
 
 void Simulation::index_body_spheres() {
+  const std::uint32_t nb = static_cast<std::uint32_t>(b_.size());
+  // Bodies in the order of their first sphere, which is spatial after the neighbour re-sort:
+  // the body passes then walk the sphere arrays almost sequentially.
+  if (nb > 1) {
+    std::vector<std::uint32_t> first(nb, std::numeric_limits<std::uint32_t>::max());
+    for (std::size_t k = p_.size(); k-- > 0;)
+      if (p_.body[k] != kNoBody) first[p_.body[k]] = static_cast<std::uint32_t>(k);
+    std::vector<std::uint32_t> start, perm;
+    bucket_sort(first, p_.size() + 1, start, perm);  // first[] are distinct; kNoBody bodies cannot occur
+    std::vector<std::uint32_t> new_index(nb);
+    for (std::uint32_t k = 0; k < nb; ++k) new_index[perm[k]] = k;
+    b_.permute(perm);
+    std::vector<Vec3> f(nb), t(nb);
+    for (std::uint32_t k = 0; k < nb; ++k) f[k] = body_f_[perm[k]], t[k] = body_t_[perm[k]];
+    body_f_.swap(f);
+    body_t_.swap(t);
+    for (std::uint32_t& b : p_.body)
+      if (b != kNoBody) b = new_index[b];
+  }
   // Spheres of each body in increasing index order: a fixed summation order per body.
   std::vector<std::uint32_t> key(p_.size());
   clump_spheres_ = 0;
-  const std::uint32_t nb = static_cast<std::uint32_t>(b_.size());
   for (std::size_t k = 0; k < p_.size(); ++k) {
     key[k] = p_.body[k] == kNoBody ? nb : p_.body[k];
     clump_spheres_ += p_.body[k] != kNoBody;
@@ -339,30 +368,36 @@ DriftReport Simulation::body_forces(double kick_dt, bool drift_next) {
   const Vec3* __restrict ts = p_.t.data();
   double disp2 = 0.0;
   bool left = false;
-#pragma omp parallel for schedule(static) reduction(max : disp2) reduction(|| : left) \
-    if (clump_spheres_ >= kMinParallelItems)
-  for (std::size_t b = 0; b < nb; ++b) {
-    const Vec3 X = b_.x[b];
-    Vec3 F = g * b_.mass[b], T{};
-    for (std::uint32_t q = b_.sphere_begin[b], e = b_.sphere_begin[b + 1]; q < e; ++q) {
-      const std::uint32_t s = b_.sphere_index[q];
-      F += fs[s];
-      T += ts[s] + cross(x[s] - X, fs[s]);
+  // One thread team, three passes (static schedule, the same blocks each time). Rotation and
+  // placement in their own passes: a short loop body lets the CPU overlap the long dependency
+  // chain of one body's rotation with the next body's.
+#pragma omp parallel if (clump_spheres_ >= kMinParallelItems)
+  {
+#pragma omp for schedule(static)
+    for (std::size_t b = 0; b < nb; ++b) {
+      const Vec3 X = b_.x[b];
+      Vec3 F = g * b_.mass[b], T{};
+      for (std::uint32_t q = b_.sphere_begin[b], e = b_.sphere_begin[b + 1]; q < e; ++q) {
+        const std::uint32_t s = b_.sphere_index[q];
+        F += fs[s];
+        T += ts[s] + cross(x[s] - X, fs[s]);
+      }
+      body_f_[b] = F;
+      body_t_[b] = T;
+      if (kick_dt == 0.0) continue;
+      kick_body(b_, b, F, T, kick_dt);
+      if (!drift_next) continue;
+      kick_body(b_, b, F, T, half);
+      b_.x[b] += b_.v[b] * dt;
+      rotate_free(b_.q[b], b_.pi[b], b_.inv_inertia[b], dt);
     }
-    body_f_[b] = F;
-    body_t_[b] = T;
-    if (kick_dt == 0.0) continue;
-    kick_body(b_, b, F, T, kick_dt);
-    if (!drift_next) {
-      // End of a step() call: the spheres show the body's full-step velocity, like free
-      // spheres (positions are unchanged).
-      place_spheres(b_, b, p_, cfg_.domain_min_m, cfg_.domain_max_m, disp2, left);
-      continue;
+    // Drifted: new positions. Not drifted (the end of a step() call): the spheres take the
+    // body's full-step velocity, like free spheres; positions are unchanged.
+    if (kick_dt != 0.0) {
+#pragma omp for schedule(static) reduction(max : disp2) reduction(|| : left)
+      for (std::size_t b = 0; b < nb; ++b)
+        place_spheres(b_, b, p_, cfg_.domain_min_m, cfg_.domain_max_m, disp2, left);
     }
-    kick_body(b_, b, F, T, half);
-    b_.x[b] += b_.v[b] * dt;
-    rotate_free(b_.q[b], b_.pi[b], b_.inv_inertia[b], dt);
-    place_spheres(b_, b, p_, cfg_.domain_min_m, cfg_.domain_max_m, disp2, left);
   }
   for (std::size_t b = 0; b < nb; ++b)
     if (!(is_finite(body_f_[b]) && is_finite(body_t_[b]))) fault_nonfinite();
@@ -374,13 +409,17 @@ DriftReport Simulation::body_kick_drift(double half_dt) {
   const double dt = cfg_.dt_s;
   double disp2 = 0.0;
   bool left = false;
-#pragma omp parallel for schedule(static) reduction(max : disp2) reduction(|| : left) \
-    if (clump_spheres_ >= kMinParallelItems)
-  for (std::size_t b = 0; b < nb; ++b) {
-    kick_body(b_, b, body_f_[b], body_t_[b], half_dt);
-    b_.x[b] += b_.v[b] * dt;
-    rotate_free(b_.q[b], b_.pi[b], b_.inv_inertia[b], dt);
-    place_spheres(b_, b, p_, cfg_.domain_min_m, cfg_.domain_max_m, disp2, left);
+#pragma omp parallel if (clump_spheres_ >= kMinParallelItems)
+  {
+#pragma omp for schedule(static)
+    for (std::size_t b = 0; b < nb; ++b) {
+      kick_body(b_, b, body_f_[b], body_t_[b], half_dt);
+      b_.x[b] += b_.v[b] * dt;
+      rotate_free(b_.q[b], b_.pi[b], b_.inv_inertia[b], dt);
+    }
+#pragma omp for schedule(static) reduction(max : disp2) reduction(|| : left)
+    for (std::size_t b = 0; b < nb; ++b)
+      place_spheres(b_, b, p_, cfg_.domain_min_m, cfg_.domain_max_m, disp2, left);
   }
   return {disp2, left};
 }
@@ -575,7 +614,10 @@ std::uint64_t Simulation::state_hash() const {
     h.add(p_.v[k]);
     h.add(p_.w[k]);
   }
-  for (std::size_t b = 0; b < b_.size(); ++b) {  // bodies keep their order (never re-sorted)
+  std::vector<std::uint32_t> border(b_.size());
+  std::iota(border.begin(), border.end(), 0u);
+  std::sort(border.begin(), border.end(), [&](auto a, auto b) { return b_.tag[a] < b_.tag[b]; });
+  for (auto b : border) {
     h.add(b_.tag[b]);
     h.add(b_.x[b]);
     h.add(b_.v[b]);

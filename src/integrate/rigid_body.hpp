@@ -16,10 +16,20 @@ namespace detail {
 // sin and cos of the small angles of one step to full double precision without a libm call
 // (|φ| < 0.01: the next Taylor term is below 1e-22); larger angles use the library.
 inline void sin_cos(double phi, double& s, double& c) {
+  const double p2 = phi * phi;
+  if (p2 < 1e-6) {  // |φ| < 1e-3 (any DEM step): the dropped terms are below 1e-24 relative
+    constexpr double i6 = 1.0 / 6, i20 = 1.0 / 20, i12 = 1.0 / 12, i30 = 1.0 / 30;
+    s = phi * (1.0 - p2 * i6 * (1.0 - p2 * i20));
+    c = 1.0 - p2 * 0.5 * (1.0 - p2 * i12 * (1.0 - p2 * i30));
+    return;
+  }
   if (std::fabs(phi) < 1e-2) {
-    const double p2 = phi * phi;
-    s = phi * (1.0 - p2 / 6.0 * (1.0 - p2 / 20.0 * (1.0 - p2 / 42.0 * (1.0 - p2 / 72.0))));
-    c = 1.0 - p2 / 2.0 * (1.0 - p2 / 12.0 * (1.0 - p2 / 30.0 * (1.0 - p2 / 56.0)));
+    // Multiplications by the reciprocals: a division by a constant is not turned into one
+    // without fast-math, and ten dependent divisions per call dominated the body update.
+    constexpr double i6 = 1.0 / 6, i20 = 1.0 / 20, i42 = 1.0 / 42, i72 = 1.0 / 72;
+    constexpr double i2 = 0.5, i12 = 1.0 / 12, i30 = 1.0 / 30, i56 = 1.0 / 56;
+    s = phi * (1.0 - p2 * i6 * (1.0 - p2 * i20 * (1.0 - p2 * i42 * (1.0 - p2 * i72))));
+    c = 1.0 - p2 * i2 * (1.0 - p2 * i12 * (1.0 - p2 * i30 * (1.0 - p2 * i56)));
   } else {
     s = std::sin(phi);
     c = std::cos(phi);
@@ -30,14 +40,13 @@ inline void sin_cos(double phi, double& s, double& c) {
 inline void rotate_about_axis(int k, double h, Quat& q, Vec3& pi, const Vec3& inv_inertia) {
   const double phi = h * pi[k] * inv_inertia[k];
   if (phi == 0.0) return;
-  double s, c;
-  sin_cos(phi, s, c);
+  double sh, ch;  // of φ/2; the full angle's follow by the double-angle formulas
+  sin_cos(0.5 * phi, sh, ch);
+  const double s = 2.0 * sh * ch, c = (ch - sh) * (ch + sh);
   const int a = (k + 1) % 3, b = (k + 2) % 3;
   const double pa = pi[a], pb = pi[b];
   pi[a] = c * pa + s * pb;
   pi[b] = c * pb - s * pa;
-  double sh, ch;
-  sin_cos(0.5 * phi, sh, ch);
   Quat r{ch, 0.0, 0.0, 0.0};
   (k == 0 ? r.x : (k == 1 ? r.y : r.z)) = sh;
   q = q * r;
@@ -51,7 +60,10 @@ inline void rotate_free(Quat& q, Vec3& pi, const Vec3& inv_inertia, double dt) {
   detail::rotate_about_axis(2, dt, q, pi, inv_inertia);
   detail::rotate_about_axis(1, 0.5 * dt, q, pi, inv_inertia);
   detail::rotate_about_axis(0, 0.5 * dt, q, pi, inv_inertia);
-  q = normalized(q);
+  // Back onto the unit sphere: one Newton step for 1/|q| (|q|² − 1 is round-off, ~1e-16, so
+  // this is exact to round-off) without a square root or a division.
+  const double k = 0.5 * (3.0 - norm2(q));
+  q = {q.w * k, q.x * k, q.y * k, q.z * k};
 }
 
 }  // namespace talus

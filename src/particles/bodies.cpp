@@ -36,6 +36,21 @@ void keep(std::vector<T>& a, const std::vector<char>& remove) {
 }
 }  // namespace
 
+namespace {
+template <class T>
+void reorder(std::vector<T>& a, const std::vector<std::uint32_t>& perm) {
+  std::vector<T> t(perm.size());
+  for (std::size_t k = 0; k < perm.size(); ++k) t[k] = a[perm[k]];
+  a.swap(t);
+}
+}  // namespace
+
+void Bodies::permute(const std::vector<std::uint32_t>& perm) {
+  reorder(x, perm); reorder(v, perm); reorder(q, perm); reorder(pi, perm); reorder(inertia, perm);
+  reorder(inv_inertia, perm); reorder(mass, perm); reorder(inv_mass, perm); reorder(tag, perm);
+  reorder(shape, perm);
+}
+
 std::vector<std::uint32_t> Bodies::remove_flagged(const std::vector<char>& r) {
   std::vector<std::uint32_t> map(size(), kNoBody);
   std::uint32_t o = 0;

@@ -43,6 +43,8 @@ struct Bodies {
   std::uint32_t add(const BodyInit& b);
   /// World-frame angular velocity ω = R I⁻¹ π.
   Vec3 omega_world(std::size_t b) const;
+  /// Reorder: new index k takes the body that was at perm[k].
+  void permute(const std::vector<std::uint32_t>& perm);
   /// Remove bodies flagged in `remove`; returns old index → new index (kNoBody if removed).
   std::vector<std::uint32_t> remove_flagged(const std::vector<char>& remove);
   std::size_t memory_bytes() const;
