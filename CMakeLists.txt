@@ -46,6 +46,9 @@ add_library(talus_lib STATIC
   src/scenario/timestep.cpp
   src/io/atomic_file.cpp
   src/io/vtk.cpp
+  src/io/stl.cpp
+  src/geometry/mesh.cpp
+  src/geometry/flume.cpp
   src/io/json.cpp
   src/io/particle_csv.cpp
 )

@@ -5,6 +5,7 @@
 //   large     the same 40 kg as ~20,000 smaller spheres
 //   clumps    40 kg of the peer's 6-sphere clumps (examples/03_flume_clumps), the peer's clump run
 //   clumps80  80 kg of talus' default rock (8 spheres), the paper's mass
+//   mesh      the small case with every board a triangle mesh ([flume], examples/04_flume_mesh)
 //   both = small,large; all = every case
 //
 //   talus_bench [--size LIST] [--threads 1,2] [--settle S] [--run S]
@@ -39,6 +40,7 @@ std::vector<int> parse_list(const char* s) {
 int main(int argc, char** argv) {
   const std::string spheres = TALUS_SOURCE_DIR "/examples/02_flume_spheres/scenario.toml";
   const std::string clumps = TALUS_SOURCE_DIR "/examples/03_flume_clumps/scenario.toml";
+  const std::string mesh = TALUS_SOURCE_DIR "/examples/04_flume_mesh/scenario.toml";
   std::string size = "both";
   std::vector<int> threads{1, 2};
   double settle = 1.0, run = 1.0;
@@ -52,6 +54,7 @@ int main(int argc, char** argv) {
     const char* name;
     std::string scene;
     std::vector<std::string> sets;
+    const char* gate = "walls[6].remove_at_s";  // removed at the end of settling
   };
   auto wanted = [&](const char* c) {
     const std::string l = "," + size + ",";
@@ -65,6 +68,8 @@ int main(int argc, char** argv) {
     sizes.push_back({"flume_40kg_fine", spheres,
                      {"insert[0].radii_m=[0.00437, 0.005175, 0.006141, 0.007268, 0.008625]",
                       "insert[0].max_attempts=100000"}});
+  if (wanted("mesh"))
+    sizes.push_back({"flume_40kg_mesh", mesh, {"flume.gate_opening=\"remove\""}, "flume.gate_open_at_s"});
   if (wanted("clumps")) sizes.push_back({"flume_40kg_clumps6", clumps, {}});
   // 80 kg does not fit the peer's 0.4 m deep release box by random insertion (solid fraction
   // 0.22 is the most reached): the box is made 0.8 m deep normal to the slope here.
@@ -82,7 +87,7 @@ int main(int argc, char** argv) {
     for (int nt : threads) {
       omp_set_num_threads(nt);
       std::vector<std::string> sets = sz.sets;
-      sets.push_back(fmt::format("walls[6].remove_at_s={}", settle));
+      sets.push_back(fmt::format("{}={}", sz.gate, settle));
       Scenario sc = load_scenario_file(sz.scene, sets);
       BuiltRun b = build_simulation(sc);
       Simulation& sim = *b.sim;

@@ -12,6 +12,8 @@ add_executable(talus_tests
   physics/test_clumps.cpp
   unit/test_clump_shape.cpp
   unit/test_clump_insert.cpp
+  unit/test_stl_flume.cpp
+  physics/test_meshes.cpp
   test_main.cpp
 )
 target_link_libraries(talus_tests PRIVATE talus_lib GTest::gtest)

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "io/stl.hpp"
 #include "core/memory.hpp"
 #include "io/atomic_file.hpp"
 #include "io/json.hpp"
@@ -71,15 +72,32 @@ int run_scenario(const RunOptions& opt) {
     os << sc.resolved << "\n";
     write_file_atomic((out / "scenario.toml").string(), os.str());
   }
+  if (sc.flume && sc.write_flume_geometry) {
+    // Every board as built at t = 0, one STL to open in ParaView or to re-use as meshes.
+    TriangleMesh all;
+    for (const MeshWall& w : sim.meshes().meshes) {
+      const auto base = static_cast<std::uint32_t>(all.vertices.size());
+      all.vertices.insert(all.vertices.end(), w.mesh.vertices.begin(), w.mesh.vertices.end());
+      for (const auto& t : w.mesh.triangles) all.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+    }
+    write_file_atomic((out / "flume.stl").string(), stl_binary(all, "talus flume"));
+  }
 
   Log log(!opt.quiet);
   const int threads = omp_get_max_threads();
   log.line(fmt::format("talus {} run {} -> {} ({} thread{})", kVersion, opt.scenario_path,
                        opt.out_dir, threads, threads == 1 ? "" : "s"));
   for (const auto& o : opt.overrides) log.line("  --set " + o);
-  log.line(fmt::format("particles {} ({} clumps, {} spheres in all), walls {}, contact model {}, skin {:.3g} m",
+  log.line(fmt::format("particles {} ({} clumps, {} spheres in all), walls {}, meshes {} ({} triangles), "
+                       "contact model {}, skin {:.3g} m",
                        sim.particle_count(), sim.bodies().size(), sim.particles().size(),
-                       sim.walls().size(), sim.contact_model_name(), sim.config().skin_m));
+                       sim.walls().size(), sim.meshes().meshes.size(), sim.meshes().size(),
+                       sim.contact_model_name(), sim.config().skin_m));
+  if (sc.flume)
+    log.line(fmt::format("flume: slope {:g}° × {:g} m, floor {:g} m, width {:g} m, release box foot at H = {:.4g} m, "
+                         "gate {} ({})", sc.flume->slope_angle_deg, sc.flume->slope_length_m,
+                         sc.flume->floor_length_m, sc.flume->width_m, built.box_foot_height_m, sc.flume->gate,
+                         sc.flume->gate_opening));
   for (const ClumpTemplate& t : built.templates) {
     const ShapeReport r = compare_to_ellipsoid(t);
     log.line(fmt::format("clump '{}': {} spheres; against its ellipsoid {:.3g} : {:.3g} : {:.3g}: volume "
@@ -108,7 +126,7 @@ int run_scenario(const RunOptions& opt) {
     frames.push_back({sim.time_s(), name});
     write_file_atomic((out / "particles.pvd").string(), pvd_collection(frames));
     const std::string wname = fmt::format("walls_{:06d}.vtp", wall_frames.size());
-    write_file_atomic((out / wname).string(), vtp_walls(sim.walls()));
+    write_file_atomic((out / wname).string(), vtp_walls(sim.walls(), sim.meshes()));
     wall_frames.push_back({sim.time_s(), wname});
     write_file_atomic((out / "walls.pvd").string(), pvd_collection(wall_frames));
     if (sim.bodies().size() == 0 && clump_frames.empty()) return;

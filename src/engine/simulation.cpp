@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
@@ -83,10 +84,15 @@ std::vector<typename Law::Pair> pair_table(const MaterialTable& m) {
 }  // namespace
 
 Simulation::Simulation(SimulationConfig cfg, MaterialTable materials, ContactModel model,
-                       std::vector<Wall> walls, Particles particles, Bodies bodies)
+                       std::vector<Wall> walls, Particles particles, Bodies bodies, MeshSet meshes)
     : cfg_(cfg), materials_(std::move(materials)), walls_(std::move(walls)),
-      p_(std::move(particles)), b_(std::move(bodies)), nl_(cfg.skin_m) {
+      p_(std::move(particles)), b_(std::move(bodies)), meshes_(std::move(meshes)), nl_(cfg.skin_m) {
   materials_.finalize();
+  meshes_.init();
+  for (const MeshWall& m : meshes_.meshes) {
+    mesh_active_.push_back(m.active ? 1 : 0);
+    mesh_material_.push_back(m.material);
+  }
   body_f_.assign(b_.size(), {});
   body_t_.assign(b_.size(), {});
   index_body_spheres();
@@ -179,7 +185,8 @@ void Simulation::rebuild() {
       if (p_.body[k] != kNoBody && !out[k]) p_.body[k] = map[p_.body[k]];
   }
   if (any) p_.remove_flagged(out);
-  nl_.build(p_, walls_);
+  nl_.build(p_, walls_, meshes_);
+  meshes_.mark_build();
   if (!b_.size() && clump_spheres_ == 0) return;
   index_body_spheres();
 }
@@ -213,10 +220,18 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
   Vec3* __restrict p_torque_j = pc.torque_j.data();
   WallContacts& wc = nl_.wall_contacts;
   const std::uint32_t* __restrict wb = wc.begin.data();
-  const std::uint16_t* __restrict wwall = wc.wall.data();
+  const std::uint32_t* __restrict wwall = wc.wall.data();
   std::uint8_t* __restrict w_touch = wc.touching.data();
   TangentialHistory* __restrict w_hist = wc.history.data();
   const Wall* walls = walls_.data();
+  const auto nwall = static_cast<std::uint32_t>(walls_.size());
+  const Vec3* __restrict ta = meshes_.a.data();
+  const Vec3* __restrict tb = meshes_.b.data();
+  const Vec3* __restrict tc = meshes_.c.data();
+  const Vec3* __restrict tn = meshes_.normal.data();
+  const std::uint16_t* __restrict mesh_of = meshes_.mesh_of.data();
+  const std::uint8_t* mesh_active = mesh_active_.data();
+  const std::uint16_t* mesh_mat = mesh_material_.data();
   const std::size_t n = p_.size();
 
   // One pass per particle i over the pairs it owns (j > i) and its wall contacts: i's share is
@@ -265,7 +280,9 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
       ti += r.torque - ai * nxf;
       too_deep = too_deep || delta > limit * std::min(ri, rj);
     }
-    for (std::uint32_t c = wb[i], e = wb[i + 1]; c < e; ++c) {
+    const std::uint32_t wend = wb[i + 1];
+    std::uint32_t c = wb[i];
+    for (; c < wend && wwall[c] < nwall; ++c) {
       const Wall& wall = walls[wwall[c]];
       const WallPoint q = wall.active ? closest_point(wall, xi) : WallPoint{{}, ri};
       const double delta = ri - q.distance;
@@ -286,6 +303,91 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
       fi += r.force;
       ti += r.torque - a * cross(nrm, r.force);
       too_deep = too_deep || delta > limit * ri;
+    }
+    if (c < wend) {
+      // Mesh triangles [c, wend): one contact per smooth surface patch. Touching triangles
+      // are taken deepest first; a later one is dropped when its closest point is one already
+      // taken (two triangles sharing the edge or vertex the sphere touches), or when it is an
+      // edge or vertex point lying in the plane of a taken triangle (the neighbours of the
+      // triangle under the sphere on a flat patch, which would add a second, tilted force).
+      const std::uint32_t nt = wend - c;
+      TriPoint tp[NeighborList::kMaxTrianglesPerParticle];
+      double d2[NeighborList::kMaxTrianglesPerParticle];
+      std::uint8_t take[NeighborList::kMaxTrianglesPerParticle];
+      std::uint8_t order[NeighborList::kMaxTrianglesPerParticle];
+      std::uint32_t ntouch = 0;
+      const double r2 = ri * ri;
+      for (std::uint32_t k = 0; k < nt; ++k) {
+        const std::uint32_t t = wwall[c + k] - nwall;
+        take[k] = 0;
+        if (!mesh_active[mesh_of[t]]) continue;
+        tp[k] = closest_point_triangle(xi, ta[t], tb[t], tc[t]);
+        d2[k] = norm2(xi - tp[k].point);
+        if (d2[k] >= r2) continue;
+        std::uint32_t pos = ntouch++;  // insertion sort by depth, ties by list order
+        while (pos > 0 && d2[order[pos - 1]] > d2[k]) {
+          order[pos] = order[pos - 1];
+          --pos;
+        }
+        order[pos] = static_cast<std::uint8_t>(k);
+      }
+      const double eps = 1e-9 * ri, eps2 = eps * eps;
+      for (std::uint32_t q = 0; q < ntouch; ++q) {
+        const std::uint32_t k = order[q];
+        bool keep = true;
+        for (std::uint32_t u = 0; u < q && keep; ++u) {
+          const std::uint32_t j = order[u];
+          if (!take[j]) continue;
+          if (norm2(tp[k].point - tp[j].point) < eps2) keep = false;
+          else if (tp[k].feature != TriFeature::Face) {
+            const std::uint32_t tj = wwall[c + j] - nwall;
+            if (std::fabs(dot(tp[k].point - ta[tj], tn[tj])) < eps) keep = false;
+          }
+        }
+        take[k] = keep;
+      }
+      // A contact that starts on this step inherits the history of one that ended on a
+      // triangle of the same mesh (the closest point moved across an edge): the one whose
+      // triangle faces most nearly the same way.
+      for (std::uint32_t k = 0; k < nt; ++k) {
+        if (!take[k] || w_touch[c + k]) continue;
+        const std::uint32_t t = wwall[c + k] - nwall;
+        std::uint32_t donor = nt;
+        double best = -1.0;
+        for (std::uint32_t j = 0; j < nt; ++j) {
+          if (take[j] || !w_touch[c + j]) continue;
+          const std::uint32_t tj = wwall[c + j] - nwall;
+          if (mesh_of[tj] != mesh_of[t]) continue;
+          const double al = std::fabs(dot(tn[tj], tn[t]));
+          if (al > best) best = al, donor = j;
+        }
+        if (donor == nt) continue;
+        w_hist[c + k] = w_hist[c + donor];
+        w_hist[c + donor] = {};
+        w_touch[c + donor] = 0;
+      }
+      for (std::uint32_t k = 0; k < nt; ++k) {
+        if (!take[k]) {
+          if (w_touch[c + k]) {
+            w_touch[c + k] = 0;
+            w_hist[c + k] = {};
+          }
+          continue;
+        }
+        const std::uint32_t t = wwall[c + k] - nwall;
+        const double dist = std::sqrt(d2[k]);
+        const Vec3 nrm = (xi - tp[k].point) * (1.0 / dist);
+        const double delta = ri - dist;
+        const std::uint16_t m = mesh_of[t];
+        const ContactGeometry geo{nrm, delta, ri, mass[i]};
+        const ContactKinematics kin{vi - cross(dist * wi, nrm) - meshes_.velocity_at(m, tp[k].point), wi};
+        const ContactResult r =
+            law.evaluate(geo, kin, table[mat[i] * nmat + mesh_mat[m]], w_hist[c + k], dt);
+        w_touch[c + k] = 1;
+        fi += r.force;
+        ti += r.torque - dist * cross(nrm, r.force);
+        too_deep = too_deep || delta > limit * ri;
+      }
     }
     fo[i] = fi;
     to[i] = ti;
@@ -432,6 +534,29 @@ DriftReport Simulation::compute_forces(double kick_dt, bool drift_next) {
   return d;
 }
 
+std::optional<double> Simulation::wall_distance(std::uint32_t i, std::uint32_t id) const {
+  const auto nwall = static_cast<std::uint32_t>(walls_.size());
+  if (id < nwall) {
+    if (!walls_[id].active) return std::nullopt;
+    return closest_point(walls_[id], p_.x[i]).distance;
+  }
+  const std::uint32_t t = id - nwall;
+  if (!mesh_active_[meshes_.mesh_of[t]]) return std::nullopt;
+  return norm(p_.x[i] - closest_point_triangle(p_.x[i], meshes_.a[t], meshes_.b[t], meshes_.c[t]).point);
+}
+
+std::string Simulation::wall_name(std::uint32_t id) const {
+  const auto nwall = static_cast<std::uint32_t>(walls_.size());
+  if (id < nwall) return walls_[id].name;
+  const std::uint32_t t = id - nwall;
+  return fmt::format("{}' triangle '{}", meshes_.meshes[meshes_.mesh_of[t]].name, t - meshes_.first[meshes_.mesh_of[t]]);
+}
+
+std::uint16_t Simulation::wall_material(std::uint32_t id) const {
+  const auto nwall = static_cast<std::uint32_t>(walls_.size());
+  return id < nwall ? walls_[id].material : mesh_material_[meshes_.mesh_of[id - nwall]];
+}
+
 void Simulation::fault_overlap() const {
   // Find the worst contact serially for the message (only on the failure path).
   std::string where;
@@ -450,13 +575,13 @@ void Simulation::fault_overlap() const {
   const WallContacts& wc = nl_.wall_contacts;
   for (std::size_t c = 0; c < wc.size(); ++c) {
     const std::uint32_t i = wc.particle[c];
-    const Wall& w = walls_[wc.wall[c]];
-    if (!w.active) continue;
-    const double r = (p_.radius[i] - closest_point(w, p_.x[i]).distance) / p_.radius[i];
+    const auto d = wall_distance(i, wc.wall[c]);
+    if (!d) continue;
+    const double r = (p_.radius[i] - *d) / p_.radius[i];
     if (r > best) {
       best = r;
       where = fmt::format("particle {} and wall '{}' at ({:.4f}, {:.4f}, {:.4f}) m", p_.tag[i],
-                          w.name, p_.x[i].x, p_.x[i].y, p_.x[i].z);
+                          wall_name(wc.wall[c]), p_.x[i].x, p_.x[i].y, p_.x[i].z);
     }
   }
   throw PhysicsFault(fmt::format(
@@ -505,7 +630,20 @@ void Simulation::step(std::uint64_t nsteps) {
         w.active = false;
         walls_changed = true;
       }
-    if (walls_changed || d.left_domain || 4.0 * d.max_displacement2_m2 > nl_.skin_m() * nl_.skin_m())
+    double mesh_disp = 0.0;
+    if (!meshes_.meshes.empty()) {
+      for (std::size_t m = 0; m < meshes_.meshes.size(); ++m)
+        if (mesh_active_[m] && time_s_ >= meshes_.meshes[m].remove_at_s) {
+          mesh_active_[m] = 0;
+          meshes_.meshes[m].active = false;
+          walls_changed = true;
+        }
+      if (meshes_.update(time_s_)) mesh_disp = meshes_.max_displacement_since_build();
+    }
+    // A particle and a mesh may each move half the skin before a pair can be missed.
+    const double half_skin = 0.5 * nl_.skin_m();
+    if (walls_changed || d.left_domain || 4.0 * d.max_displacement2_m2 > nl_.skin_m() * nl_.skin_m() ||
+        mesh_disp > half_skin)
       rebuild();
 
     drifted = s + 1 < nsteps;
@@ -545,12 +683,11 @@ double Simulation::contact_elastic_energy_j() const {
         const WallContacts& wc = nl_.wall_contacts;
         for (std::size_t c = 0; c < wc.size(); ++c) {
           const std::uint32_t i = wc.particle[c];
-          const Wall& w = walls_[wc.wall[c]];
-          if (!w.active) continue;
-          const double delta = p_.radius[i] - closest_point(w, p_.x[i]).distance;
-          if (delta <= 0) continue;
-          const ContactGeometry g{{}, delta, p_.radius[i], 0.0};
-          e += s.law.normal_energy(g, s.pairs[p_.material[i] * nmat + w.material]);
+          if (!wc.touching[c]) continue;  // a mesh triangle dropped as a duplicate is not touching
+          const auto d = wall_distance(i, wc.wall[c]);
+          if (!d || *d >= p_.radius[i]) continue;
+          const ContactGeometry g{{}, p_.radius[i] - *d, p_.radius[i], 0.0};
+          e += s.law.normal_energy(g, s.pairs[p_.material[i] * nmat + wall_material(wc.wall[c])]);
         }
         return e;
       },

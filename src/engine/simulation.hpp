@@ -4,11 +4,14 @@
 // events; neighbour check (remove particles that left the domain, rebuild, re-sort); contact
 // forces into per-contact slots; per-particle gather in a fixed order; half kick.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
 
 #include "contact/model.hpp"
+#include "geometry/mesh.hpp"
+#include "geometry/triangle.hpp"
 #include "geometry/wall.hpp"
 #include "integrate/verlet.hpp"
 #include "neighbor/neighbor_list.hpp"
@@ -37,7 +40,7 @@ class Simulation {
  public:
   /// `bodies` are the rigid clumps whose spheres are in `particles` (Particles::body).
   Simulation(SimulationConfig cfg, MaterialTable materials, ContactModel model,
-             std::vector<Wall> walls, Particles particles, Bodies bodies = {});
+             std::vector<Wall> walls, Particles particles, Bodies bodies = {}, MeshSet meshes = {});
 
   /// Advance n steps. Throws PhysicsFault when the state becomes unphysical.
   void step(std::uint64_t n = 1);
@@ -51,6 +54,7 @@ class Simulation {
   /// Free spheres plus clumps: what a user counts as particles.
   std::size_t particle_count() const { return p_.size() - clump_spheres_ + b_.size(); }
   const std::vector<Wall>& walls() const { return walls_; }
+  const MeshSet& meshes() const { return meshes_; }
   const MaterialTable& materials() const { return materials_; }
   const NeighborList& neighbors() const { return nl_; }
 
@@ -99,6 +103,11 @@ class Simulation {
   void index_body_spheres();
   void place_body_spheres(std::size_t b, double& disp2, bool& left);
   [[noreturn]] void fault_overlap() const;
+  /// Centre-to-surface distance of particle i to wall-contact id (a wall or a mesh triangle);
+  /// none when that wall is inactive.
+  std::optional<double> wall_distance(std::uint32_t i, std::uint32_t id) const;
+  std::string wall_name(std::uint32_t id) const;
+  std::uint16_t wall_material(std::uint32_t id) const;
   [[noreturn]] void fault_nonfinite() const;
 
   SimulationConfig cfg_;
@@ -107,6 +116,9 @@ class Simulation {
   std::vector<Wall> walls_;
   Particles p_;
   Bodies b_;
+  MeshSet meshes_;
+  std::vector<std::uint8_t> mesh_active_;
+  std::vector<std::uint16_t> mesh_material_;
   std::vector<Vec3> body_f_, body_t_;  // per body, world frame, for the unfused kick
   std::size_t clump_spheres_ = 0;
   NeighborList nl_;

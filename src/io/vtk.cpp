@@ -133,11 +133,13 @@ std::string clumps_csv(const Simulation& sim) {
   return s;
 }
 
-std::string vtp_walls(const std::vector<Wall>& walls) {
+std::string vtp_walls(const std::vector<Wall>& walls, const MeshSet& meshes) {
   std::vector<Vec3> pts;
   std::vector<std::int64_t> conn, offs;
-  std::vector<std::int32_t> active;
+  std::vector<std::int32_t> active, part;
+  std::int32_t index = 0;
   for (const Wall& w : walls) {
+    ++index;
     if (w.type != WallType::Rectangle) continue;
     const Vec3 e1 = w.u1 * w.len1, e2 = w.u2 * w.len2;
     const auto base = static_cast<std::int64_t>(pts.size());
@@ -145,10 +147,22 @@ std::string vtp_walls(const std::vector<Wall>& walls) {
     for (int k = 0; k < 4; ++k) conn.push_back(base + k);
     offs.push_back(static_cast<std::int64_t>(conn.size()));
     active.push_back(w.active ? 1 : 0);
+    part.push_back(index - 1);
+  }
+  // Mesh triangles at their current positions; `wall` numbers meshes after the walls.
+  for (std::size_t t = 0; t < meshes.size(); ++t) {
+    const auto base = static_cast<std::int64_t>(pts.size());
+    pts.push_back(meshes.a[t]);
+    pts.push_back(meshes.b[t]);
+    pts.push_back(meshes.c[t]);
+    for (int k = 0; k < 3; ++k) conn.push_back(base + k);
+    offs.push_back(static_cast<std::int64_t>(conn.size()));
+    active.push_back(meshes.meshes[meshes.mesh_of[t]].active ? 1 : 0);
+    part.push_back(static_cast<std::int32_t>(walls.size() + meshes.mesh_of[t]));
   }
   Appended a;
   std::string b = fmt::format("<Piece NumberOfPoints=\"{}\" NumberOfPolys=\"{}\">\n", pts.size(), offs.size());
-  b += "<CellData>\n" + a.array("Int32", "active", 1, active) + "</CellData>\n";
+  b += "<CellData>\n" + a.array("Int32", "active", 1, active) + a.array("Int32", "wall", 1, part) + "</CellData>\n";
   b += "<Points>\n" + a.array("Float64", "Points", 3, flat(pts)) + "</Points>\n";
   b += "<Polys>\n" + a.array("Int64", "connectivity", 1, conn) + a.array("Int64", "offsets", 1, offs) + "</Polys>\n";
   b += "</Piece>\n";

@@ -16,8 +16,9 @@ std::string vtp_particles(const Simulation& sim);
 std::string vtp_clumps(const Simulation& sim);
 /// One line per clump, the same fields (the state at the end of a run).
 std::string clumps_csv(const Simulation& sim);
-/// Rectangle walls as quads (planes are infinite and left out).
-std::string vtp_walls(const std::vector<Wall>& walls);
+/// Rectangle walls as quads (planes are infinite and left out) and mesh triangles at their
+/// current positions, with `active` and `wall` (the wall's index; meshes follow the walls).
+std::string vtp_walls(const std::vector<Wall>& walls, const MeshSet& meshes);
 
 struct PvdEntry {
   double time_s;

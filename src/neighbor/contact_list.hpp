@@ -35,9 +35,12 @@ struct PairContacts {
   }
 };
 
+/// Candidates of a particle against walls: an id below the number of primitive walls is a
+/// `Wall`; id − n_walls is a mesh triangle (MeshSet). A particle's primitive walls come first,
+/// then its triangles, both in increasing id.
 struct WallContacts {
   std::vector<std::uint32_t> particle;
-  std::vector<std::uint16_t> wall;
+  std::vector<std::uint32_t> wall;
   std::vector<TangentialHistory> history;
   std::vector<std::uint8_t> touching;
   std::vector<std::uint32_t> begin;            // candidates of particle k: [begin[k], begin[k+1])

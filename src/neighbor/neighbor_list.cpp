@@ -1,5 +1,7 @@
 #include "neighbor/neighbor_list.hpp"
 
+#include "core/error.hpp"
+#include "geometry/triangle.hpp"
 #include "neighbor/bucket_sort.hpp"
 
 #include <omp.h>
@@ -7,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <stdexcept>
 
 namespace talus {
 namespace {
@@ -66,7 +69,7 @@ void NeighborList::save_history(Particles& p) {
   saved_walls_.finish(p.size());
 }
 
-void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
+void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const MeshSet& meshes) {
   ++builds;
   const std::size_t n = p.size();
   // 2. Cell grid over the particles' bounding box; cells at least one interaction range wide.
@@ -165,15 +168,78 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls) {
   // CSR of pairs by second particle, in increasing pair order.
   bucket_sort(pairs.j, n, pairs.j_begin, pairs.j_pairs);
 
-  // 5. Wall candidates: walls are few, so every particle tests every active wall.
+  // 5. Wall candidates: primitive walls are few, so every particle tests every active one.
+  // Mesh triangles are binned into the same cells (each into every cell its box, grown by the
+  // reach rmax + skin, overlaps), so a particle tests only the triangles of its own cell.
+  const std::size_t ntri = meshes.size();
+  if (ntri) {
+    const double reach = rmax + skin_m_;
+    std::vector<std::uint32_t> counts(ncell + 1, 0);
+    std::vector<std::array<std::int64_t, 6>> span(ntri);
+    auto cells_of = [&](std::size_t t, std::array<std::int64_t, 6>& r) {
+      r = {1, 0, 1, 0, 1, 0};  // empty
+      if (!meshes.meshes[meshes.mesh_of[t]].active || n == 0) return;
+      const Vec3 tlo = cmin(cmin(meshes.a[t], meshes.b[t]), meshes.c[t]) - Vec3{reach, reach, reach};
+      const Vec3 thi = cmax(cmax(meshes.a[t], meshes.b[t]), meshes.c[t]) + Vec3{reach, reach, reach};
+      const std::int64_t dims3[3] = {nx, ny, nz};
+      for (int a = 0; a < 3; ++a) {
+        const double o = a == 0 ? lo.x : (a == 1 ? lo.y : lo.z);
+        const double l = (tlo[a] - o) * inv_cell, h = (thi[a] - o) * inv_cell;
+        if (h < 0.0 || l >= static_cast<double>(dims3[a])) return;  // outside the particles' box
+        r[2 * a] = std::max<std::int64_t>(0, static_cast<std::int64_t>(l));
+        r[2 * a + 1] = std::min<std::int64_t>(dims3[a] - 1, static_cast<std::int64_t>(h));
+      }
+    };
+    for (std::size_t t = 0; t < ntri; ++t) {
+      cells_of(t, span[t]);
+      const auto& r = span[t];
+      for (std::int64_t z = r[4]; z <= r[5]; ++z)
+        for (std::int64_t y = r[2]; y <= r[3]; ++y)
+          for (std::int64_t x = r[0]; x <= r[1]; ++x) ++counts[static_cast<std::size_t>((z * ny + y) * nx + x) + 1];
+    }
+    for (std::size_t k = 0; k < ncell; ++k) counts[k + 1] += counts[k];
+    tri_cell_start_ = counts;
+    tri_cell_list_.resize(counts[ncell]);
+    for (std::size_t t = 0; t < ntri; ++t) {  // increasing t within each cell
+      const auto& r = span[t];
+      for (std::int64_t z = r[4]; z <= r[5]; ++z)
+        for (std::int64_t y = r[2]; y <= r[3]; ++y)
+          for (std::int64_t x = r[0]; x <= r[1]; ++x)
+            tri_cell_list_[counts[static_cast<std::size_t>((z * ny + y) * nx + x)]++] = static_cast<std::uint32_t>(t);
+    }
+  }
+  const auto nwall = static_cast<std::uint32_t>(walls.size());
   WallContacts& wc = wall_contacts;
-  collect_by_row(n, wall_bufs_, wc.begin, wc.wall, [&](std::size_t k, std::vector<std::uint16_t>& out) {
+  std::size_t too_many = 0;
+  collect_by_row(n, wall_bufs_, wc.begin, wc.wall, [&](std::size_t k, std::vector<std::uint32_t>& out) {
     for (std::size_t w = 0; w < walls.size(); ++w) {
       if (!walls[w].active) continue;
       if (closest_point(walls[w], p.x[k]).distance < p.radius[k] + skin_m_)
-        out.push_back(static_cast<std::uint16_t>(w));
+        out.push_back(static_cast<std::uint32_t>(w));
+    }
+    if (!ntri) return;
+    const Vec3 xk = p.x[k];
+    const std::size_t own = static_cast<std::size_t>(
+        (cell_coord(xk, 2) * ny + cell_coord(xk, 1)) * nx + cell_coord(xk, 0));
+    const double cut = p.radius[k] + skin_m_;
+    std::size_t here = 0;
+    for (std::uint32_t q = tri_cell_start_[own], e = tri_cell_start_[own + 1]; q < e; ++q) {
+      const std::uint32_t t = tri_cell_list_[q];
+      const TriPoint tp = closest_point_triangle(xk, meshes.a[t], meshes.b[t], meshes.c[t]);
+      if (norm2(tp.point - xk) < cut * cut) {
+        out.push_back(nwall + t);
+        ++here;
+      }
+    }
+    if (here > kMaxTrianglesPerParticle) {
+#pragma omp atomic write
+      too_many = here;
     }
   });
+  if (too_many)
+    throw PhysicsFault(
+        "a particle is within reach of more than 64 mesh triangles: the mesh is too fine for the "
+        "particle size and skin; coarsen the mesh (flume.mesh_size_m or the STL)");
   const std::size_t nw = wc.wall.size();
   wc.particle.resize(nw);
   wc.history.assign(nw, {});

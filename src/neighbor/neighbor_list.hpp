@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "geometry/mesh.hpp"
 #include "geometry/wall.hpp"
 #include "neighbor/contact_list.hpp"
 #include "neighbor/history_store.hpp"
@@ -26,7 +27,9 @@ class NeighborList {
   /// Particles::carry); call before particles are removed or reordered, then build().
   void save_history(Particles& p);
   /// Sorts `p` spatially, rebuilds both contact lists and restores the saved history.
-  void build(Particles& p, const std::vector<Wall>& walls);
+  void build(Particles& p, const std::vector<Wall>& walls, const MeshSet& meshes);
+  /// Most triangles within reach of one particle (the kernel's fixed-size scratch).
+  static constexpr std::size_t kMaxTrianglesPerParticle = 64;
 
   PairContacts pairs;
   WallContacts wall_contacts;
@@ -37,7 +40,8 @@ class NeighborList {
   HistoryStore saved_pairs_, saved_walls_;
   std::vector<std::uint32_t> cell_of_, cell_start_, perm_;
   std::vector<std::vector<std::uint32_t>> pair_bufs_;  // per-thread scratch, kept for capacity
-  std::vector<std::vector<std::uint16_t>> wall_bufs_;
+  std::vector<std::vector<std::uint32_t>> wall_bufs_;
+  std::vector<std::uint32_t> tri_cell_start_, tri_cell_list_;  // triangles binned by cell
 };
 
 }  // namespace talus

@@ -9,6 +9,8 @@
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "geometry/triangle.hpp"
+#include "io/stl.hpp"
 
 namespace talus {
 namespace {
@@ -72,6 +74,59 @@ class PlacementGrid {
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> map_;
 };
 
+// Mesh triangles binned by their bounding boxes, for the placement checks.
+class TriangleGrid {
+ public:
+  TriangleGrid(const MeshSet& m, double cell) : m_(m), cell_(cell) {
+    for (std::uint32_t t = 0; t < m.size(); ++t) {
+      const Vec3 lo = cmin(cmin(m.a[t], m.b[t]), m.c[t]), hi = cmax(cmax(m.a[t], m.b[t]), m.c[t]);
+      const auto l = coords(lo), h = coords(hi);
+      if ((h[0] - l[0] + 1) * (h[1] - l[1] + 1) * (h[2] - l[2] + 1) > 1000000) {
+        big_.push_back(t);  // huge triangles are tested always
+        continue;
+      }
+      for (auto z = l[2]; z <= h[2]; ++z)
+        for (auto y = l[1]; y <= h[1]; ++y)
+          for (auto x = l[0]; x <= h[0]; ++x) map_[key(x, y, z)].push_back(t);
+    }
+  }
+  /// Depth of the deepest overlap of a sphere with a mesh triangle, and which mesh; 0 if none.
+  double overlap(const Vec3& x, double r, std::size_t* mesh) const {
+    double worst = 0;
+    auto test = [&](std::uint32_t t) {
+      const double d = norm(x - closest_point_triangle(x, m_.a[t], m_.b[t], m_.c[t]).point);
+      if (d < r && r - d > worst) {
+        worst = r - d;
+        *mesh = m_.mesh_of[t];
+      }
+    };
+    for (std::uint32_t t : big_) test(t);
+    const auto l = coords(x - Vec3{r, r, r}), h = coords(x + Vec3{r, r, r});
+    for (auto z = l[2]; z <= h[2]; ++z)
+      for (auto y = l[1]; y <= h[1]; ++y)
+        for (auto xx = l[0]; xx <= h[0]; ++xx) {
+          auto it = map_.find(key(xx, y, z));
+          if (it == map_.end()) continue;
+          for (std::uint32_t t : it->second) test(t);
+        }
+    return worst;
+  }
+
+ private:
+  std::array<std::int64_t, 3> coords(const Vec3& x) const {
+    return {static_cast<std::int64_t>(std::floor(x.x / cell_)), static_cast<std::int64_t>(std::floor(x.y / cell_)),
+            static_cast<std::int64_t>(std::floor(x.z / cell_))};
+  }
+  static std::uint64_t key(std::int64_t a, std::int64_t b, std::int64_t c) {
+    return (static_cast<std::uint64_t>(a & 0x1fffff) << 42) | (static_cast<std::uint64_t>(b & 0x1fffff) << 21) |
+           static_cast<std::uint64_t>(c & 0x1fffff);
+  }
+  const MeshSet& m_;
+  double cell_;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> map_;
+  std::vector<std::uint32_t> big_;
+};
+
 double sphere_mass(double r, double rho) { return rho * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
 
 const Wall* first_overlapping_wall(const std::vector<Wall>& walls, const Vec3& x, double r,
@@ -89,8 +144,8 @@ const Wall* first_overlapping_wall(const std::vector<Wall>& walls, const Vec3& x
 
 void insert_clumps(const Scenario& s, const InsertDef& d, std::size_t ii, std::uint16_t material,
                    const BuiltRun& out, const std::vector<std::size_t>& classes,
-                   const std::vector<Wall>& walls, PlacementGrid& grid, Particles& p, Bodies& bodies,
-                   Rng& rng, std::vector<std::string>& errors) {
+                   const std::vector<Wall>& walls, const TriangleGrid& tri_grid, PlacementGrid& grid,
+                   Particles& p, Bodies& bodies, Rng& rng, std::vector<std::string>& errors) {
   // Class probabilities by number: mass fractions f_k become f_k / m_k.
   std::vector<double> cdf;
   double tot = 0;
@@ -142,7 +197,9 @@ void insert_clumps(const Scenario& s, const InsertDef& d, std::size_t ii, std::u
         const Vec3 xsph = x + R * (sp.centre_m * cc.scale);
         const double r = sp.radius_m * cc.scale;
         double depth;
-        if (first_overlapping_wall(walls, xsph, r, &depth) || grid.overlaps(p, xsph, r)) {
+        std::size_t mh;
+        if (first_overlapping_wall(walls, xsph, r, &depth) || tri_grid.overlap(xsph, r, &mh) > 0 ||
+            grid.overlaps(p, xsph, r)) {
           clear = false;
           break;
         }
@@ -204,6 +261,8 @@ BuiltRun build_simulation(Scenario& s) {
   for (const ParticleDef& p : s.particles) particle_mat[mat_index(p.material)] = 1;
   for (const InsertDef& d : s.inserts) particle_mat[mat_index(d.material)] = 1;
   for (const WallDef& w : s.walls) wall_mat[mat_index(w.material)] = 1;
+  for (const MeshDef& m : s.meshes) wall_mat[mat_index(m.material)] = 1;
+  if (s.flume) wall_mat[mat_index(s.flume_material)] = 1;
   for (std::uint16_t a = 0; a < mt.size(); ++a) {
     if (!particle_mat[a]) continue;
     if (!s.materials[a].density_kgpm3)
@@ -220,6 +279,55 @@ BuiltRun build_simulation(Scenario& s) {
 
   std::vector<Wall> walls;
   for (const WallDef& d : s.walls) walls.push_back(make_wall(d, mat_index(d.material)));
+
+  MeshSet meshes;
+  std::optional<Flume> flume;
+  if (s.flume) {
+    FlumeSpec f = *s.flume;
+    f.material = mat_index(s.flume_material);
+    flume = make_flume(f);
+    for (MeshWall& w : flume->walls) meshes.meshes.push_back(std::move(w));
+    flume->walls.clear();
+  }
+  for (const MeshDef& d : s.meshes) {
+    MeshWall w;
+    w.name = d.name;
+    w.material = mat_index(d.material);
+    try {
+      w.mesh = read_stl(d.file);
+    } catch (const InputError& e) {
+      for (const auto& m : e.messages()) errors.push_back(fmt::format("{} (meshes[].file, {})", m, d.where));
+      continue;
+    }
+    const auto problems = mesh_problems(w.mesh);
+    for (const auto& pr : problems)
+      errors.push_back(fmt::format("error: {}: {} ({}): {}", d.file, "the STL surface looks broken", d.where, pr));
+    constexpr double deg = 3.14159265358979323846 / 180.0;
+    for (Vec3& v : w.mesh.vertices) {
+      v = v * d.scale;
+      v = rotate_about(v, {1, 0, 0}, d.rotate_deg.x * deg);
+      v = rotate_about(v, {0, 1, 0}, d.rotate_deg.y * deg);
+      v = rotate_about(v, {0, 0, 1}, d.rotate_deg.z * deg);
+      v += d.translate_m;
+    }
+    w.motion.velocity_mps = d.velocity_mps;
+    if (!d.table_t_s.empty()) {
+      w.motion.axis_point_m = d.axis_point_m;
+      w.motion.axis_direction = normalized(d.axis);
+      w.motion.time_s = d.table_t_s;
+      for (double a : d.table_angle_deg) w.motion.angle_rad.push_back(a * deg);
+    }
+    if (d.remove_at_s) w.remove_at_s = *d.remove_at_s;
+    meshes.meshes.push_back(std::move(w));
+  }
+  if (!errors.empty()) throw InputError(errors);
+  meshes.init();
+  for (InsertDef& d : s.inserts)
+    if (d.release_box && flume) {
+      d.corner_m = flume->box_corner_m;
+      for (int k = 0; k < 3; ++k) d.edges_m[k] = flume->box_edges_m[k];
+    }
+  const double box_foot_height_m = flume ? flume->box_foot_height_m : 0.0;
 
   BuiltRun out;
   for (const ClumpDef& c : s.clumps) {
@@ -275,6 +383,7 @@ BuiltRun build_simulation(Scenario& s) {
     if (d.radius_min_m) rmin = std::min(rmin, *d.radius_min_m), rmax = std::max(rmax, *d.radius_max_m);
   }
   PlacementGrid grid(std::max(2.0 * rmax, 1e-6));
+  const TriangleGrid tri_grid(meshes, std::max(2.0 * rmax, 0.02));
 
   for (const ParticleDef& d : s.particles) {
     const std::uint16_t m = mat_index(d.material);
@@ -288,6 +397,14 @@ BuiltRun build_simulation(Scenario& s) {
       errors.push_back(fmt::format("error: {}: particle at ({:g}, {:g}, {:g}) m with radius_m = {:g} overlaps "
                                    "wall '{}' by {:.3g} m; move it clear of the wall",
                                    d.where, d.position_m.x, d.position_m.y, d.position_m.z, d.radius_m, w->name, depth));
+      continue;
+    }
+    std::size_t mesh_hit = 0;
+    if (const double o = tri_grid.overlap(d.position_m, d.radius_m, &mesh_hit); o > 0) {
+      errors.push_back(fmt::format("error: {}: particle at ({:g}, {:g}, {:g}) m with radius_m = {:g} overlaps "
+                                   "mesh '{}' by {:.3g} m; move it clear of the mesh",
+                                   d.where, d.position_m.x, d.position_m.y, d.position_m.z, d.radius_m,
+                                   meshes.meshes[mesh_hit].name, o));
       continue;
     }
     if (grid.overlaps(p, d.position_m, d.radius_m)) {
@@ -307,7 +424,7 @@ BuiltRun build_simulation(Scenario& s) {
     const double rho = mt.material(m).density_kgpm3;
     Rng rng(d.seed);
     if (!d.clump.empty()) {
-      insert_clumps(s, d, ii, m, out, insert_classes[ii], walls, grid, p, bodies, rng, errors);
+      insert_clumps(s, d, ii, m, out, insert_classes[ii], walls, tri_grid, grid, p, bodies, rng, errors);
       continue;
     }
     // Per-class probabilities by number: mass fractions f_k become f_k / m_k.
@@ -353,6 +470,8 @@ BuiltRun build_simulation(Scenario& s) {
         if (!fits) break;
         double depth;
         if (first_overlapping_wall(walls, x, r, &depth)) continue;
+        std::size_t mh;
+        if (tri_grid.overlap(x, r, &mh) > 0) continue;
         if (grid.overlaps(p, x, r)) continue;
         ok = true;
       }
@@ -393,6 +512,7 @@ BuiltRun build_simulation(Scenario& s) {
     s.resolved["time"].as_table()->insert_or_assign("expected_max_speed_mps", speed);
   }
 
+  out.box_foot_height_m = box_foot_height_m;
   out.timestep = check_timestep(s.dt_s, speed, p, mt);
   if (out.timestep.refuse)
     throw InputError(fmt::format(
@@ -413,7 +533,7 @@ BuiltRun build_simulation(Scenario& s) {
   ContactModel model = HertzMindlin{};
   if (s.contact_model == "linear") model = LinearSpringDashpot{s.linear_stiffness_length_m};
   out.sim = std::make_unique<Simulation>(cfg, std::move(mt), model, std::move(walls), std::move(p),
-                                         std::move(bodies));
+                                         std::move(bodies), std::move(meshes));
   return out;
 }
 

@@ -24,6 +24,7 @@ struct BuiltRun {
     double scale, mass_kg;
   };
   std::vector<ClumpClass> classes;
+  double box_foot_height_m = 0.0;  ///< the flume's H as built (0 without a flume)
 };
 
 /// The clump template a scenario entry describes (generated, read from its file, or inline).

@@ -283,6 +283,53 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
   s.contact_model = get_or<std::string>(phys, "contact_model", "hertz_mindlin");
   if (s.contact_model == "linear")
     s.linear_stiffness_length_m = get_or(phys, "linear_stiffness_length_m", 0.01);
+  if (auto* fl = root["flume"].as_table()) {
+    FlumeSpec f;
+    auto& t = *fl;
+    s.flume_material = t["material"].value_or(std::string{});
+    f.slope_angle_deg = get_or(t, "slope_angle_deg", f.slope_angle_deg);
+    f.slope_length_m = get_or(t, "slope_length_m", f.slope_length_m);
+    f.floor_length_m = get_or(t, "floor_length_m", f.floor_length_m);
+    f.width_m = get_or(t, "width_m", f.width_m);
+    f.side_wall_height_m = get_or(t, "side_wall_height_m", f.side_wall_height_m);
+    f.slope_and_floor = get_or(t, "slope_and_floor", f.slope_and_floor);
+    f.box_length_m = get_or(t, "box_length_m", f.box_length_m);
+    f.box_depth_m = get_or(t, "box_depth_m", f.box_depth_m);
+    if (auto h = t["box_foot_height_m"].value<double>()) f.box_foot_height_m = *h;
+    f.box_lid = get_or(t, "box_lid", f.box_lid);
+    f.gate = get_or<std::string>(t, "gate", f.gate);
+    f.gate_opening = get_or<std::string>(t, "gate_opening", f.gate_opening);
+    f.gate_open_at_s = get_or(t, "gate_open_at_s", f.gate_open_at_s);
+    f.gate_open_duration_s = get_or(t, "gate_open_duration_s", f.gate_open_duration_s);
+    f.gate_open_angle_deg = get_or(t, "gate_open_angle_deg", f.gate_open_angle_deg);
+    f.end_wall = get_or(t, "end_wall", f.end_wall);
+    f.end_wall_height_m = get_or(t, "end_wall_height_m", f.end_wall_height_m);
+    f.mesh_size_m = get_or(t, "mesh_size_m", f.mesh_size_m);
+    s.write_flume_geometry = get_or(t, "write_geometry", true);
+    const double th = f.slope_angle_deg * 3.14159265358979323846 / 180.0;
+    if (f.box_length_m > f.slope_length_m)
+      errors.push_back(fmt::format("error: {}: flume.box_length_m = {:g} m is longer than the slope "
+                                   "(slope_length_m = {:g} m)", ck.where(t), f.box_length_m, f.slope_length_m));
+    else if (f.box_foot_height_m >= 0.0 && f.box_foot_height_m / std::sin(th) + f.box_length_m > f.slope_length_m + 1e-12)
+      errors.push_back(fmt::format(
+          "error: {}: flume.box_foot_height_m = {:g} m puts the release box beyond the top of the "
+          "slope: at θ = {:g}° it must be at most {:.4g} m (slope_length_m − box_length_m, times sin θ)",
+          ck.where(*t.get("box_foot_height_m")), f.box_foot_height_m, f.slope_angle_deg,
+          (f.slope_length_m - f.box_length_m) * std::sin(th)));
+    s.flume = f;
+  }
+  if (!root.contains("domain")) {
+    if (!s.flume) {
+      errors.push_back(fmt::format("error: {}: missing required key 'domain' (Axis-aligned simulation "
+                                   "box), or give a [flume], which defines it", file));
+    } else {
+      const Flume fl = make_flume(*s.flume);
+      toml::table d;
+      d.insert("min_m", toml::array{fl.domain_min_m.x, fl.domain_min_m.y, fl.domain_min_m.z});
+      d.insert("max_m", toml::array{fl.domain_max_m.x, fl.domain_max_m.y, fl.domain_max_m.z});
+      root.insert("domain", d);
+    }
+  }
   auto& dom = sub(root, "domain");
   s.domain_min_m = vec3_of(dom.get("min_m"));
   s.domain_max_m = vec3_of(dom.get("max_m"));
@@ -387,6 +434,69 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
       }
       s.walls.push_back(w);
     }
+
+  if (auto* ms = root["meshes"].as_array())
+    for (std::size_t i = 0; i < ms->size(); ++i) {
+      auto* t = (*ms)[i].as_table();
+      if (!t) continue;
+      MeshDef m;
+      const std::string path = fmt::format("meshes[{}]", i);
+      m.where = ck.where(*t);
+      namespace fs = std::filesystem;
+      fs::path fp((*t)["file"].value_or(std::string{}));
+      m.name = get_or<std::string>(*t, "name", fp.stem().string());
+      if (fp.is_relative() && !file.empty()) fp = fs::path(file).parent_path() / fp;
+      m.file = fp.string();
+      m.material = (*t)["material"].value_or(std::string{});
+      check_material(t->get("material"), path + ".material");
+      m.scale = get_or(*t, "scale", 1.0);
+      m.rotate_deg = vec_or(*t, "rotate_deg", {});
+      m.translate_m = vec_or(*t, "translate_m", {});
+      m.velocity_mps = vec_or(*t, "velocity_mps", {});
+      if (auto r = (*t)["remove_at_s"].value<double>()) m.remove_at_s = *r;
+      const bool rate = t->contains("angular_velocity_degps"), table = t->contains("angle_table");
+      if (rate || table) {
+        if (rate && table)
+          errors.push_back(fmt::format("error: {}: {} needs one of angular_velocity_degps and angle_table, not both", m.where, path));
+        if (!t->contains("rotation_axis_point_m") || !t->contains("rotation_axis"))
+          errors.push_back(fmt::format("error: {}: {} rotates and needs rotation_axis_point_m and rotation_axis", m.where, path));
+        m.axis_point_m = vec3_of(t->get("rotation_axis_point_m"));
+        m.axis = vec3_of(t->get("rotation_axis"));
+        if (t->contains("rotation_axis") && norm(m.axis) < 1e-12)
+          errors.push_back(fmt::format("error: {}: {}.rotation_axis must not be zero", ck.where(*t->get("rotation_axis")), path));
+        if (rate) {
+          const double w = (*t)["angular_velocity_degps"].value_or(0.0);
+          const double t0 = get_or(*t, "rotation_start_s", 0.0);
+          const double t1 = (*t)["rotation_end_s"].value_or(1e9);
+          if (!(t1 > t0))
+            errors.push_back(fmt::format("error: {}: {}.rotation_end_s must be after rotation_start_s", m.where, path));
+          m.table_t_s = {t0, t1};
+          m.table_angle_deg = {0.0, w * (t1 - t0)};
+        } else {
+          auto* a = (*t)["angle_table"].as_array();
+          std::vector<double> v;
+          for (auto& e : *a) v.push_back(e.value_or(0.0));
+          bool ok = v.size() >= 4 && v.size() % 2 == 0;
+          for (std::size_t q = 2; ok && q < v.size(); q += 2) ok = v[q] > v[q - 2];
+          if (!ok)
+            errors.push_back(fmt::format("error: {}: {}.angle_table must be pairs t, angle (at least two, "
+                                         "times increasing), got {} numbers", ck.where(*a), path, v.size()));
+          for (std::size_t q = 0; q + 1 < v.size(); q += 2) {
+            m.table_t_s.push_back(v[q]);
+            m.table_angle_deg.push_back(v[q + 1]);
+          }
+        }
+      } else {
+        for (const char* k : {"rotation_axis_point_m", "rotation_axis", "rotation_start_s", "rotation_end_s"})
+          if (t->contains(k))
+            errors.push_back(fmt::format("error: {}: {}.{} has no effect without angular_velocity_degps or "
+                                         "angle_table", ck.where(*t->get(k)), path, k));
+      }
+      s.meshes.push_back(m);
+    }
+  if (s.flume) {
+    if (auto* fl = root["flume"].as_table()) check_material(fl->get("material"), "flume.material");
+  }
 
   if (auto* parts = root["particles"].as_table()) {
     if (auto* list = (*parts)["list"].as_array())
@@ -494,7 +604,14 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
       check_material(t->get("material"), path + ".material");
       const bool aabb = t->contains("region_min_m") || t->contains("region_max_m");
       const bool oriented = t->contains("corner_m") || t->contains("edges_m");
-      if (aabb == oriented) {
+      const bool named = t->contains("region");
+      if (named) {
+        d.release_box = true;
+        if (aabb || oriented)
+          errors.push_back(fmt::format("error: {}: {} has region = \"release_box\" and a box; give one", d.where, path));
+        if (!s.flume)
+          errors.push_back(fmt::format("error: {}: {}.region = \"release_box\" needs a [flume]", ck.where(*t->get("region")), path));
+      } else if (aabb == oriented) {
         errors.push_back(fmt::format("error: {}: {} needs a region: either region_min_m and "
                                      "region_max_m, or corner_m and edges_m", d.where, path));
       } else if (aabb) {

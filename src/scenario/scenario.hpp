@@ -10,6 +10,7 @@
 #include <toml++/toml.h>
 
 #include "core/vec3.hpp"
+#include "geometry/flume.hpp"
 
 namespace talus {
 
@@ -32,6 +33,16 @@ struct WallDef {
   std::string where;  ///< "file:line" for messages
 };
 
+struct MeshDef {
+  std::string file, name, material;  ///< file resolved against the scenario's folder
+  double scale = 1.0;
+  Vec3 rotate_deg, translate_m, velocity_mps;
+  Vec3 axis_point_m, axis;
+  std::vector<double> table_t_s, table_angle_deg;  ///< from a rate or a table
+  std::optional<double> remove_at_s;
+  std::string where;
+};
+
 struct ParticleDef {
   Vec3 position_m, velocity_mps, angular_velocity_radps;
   double radius_m = 0;
@@ -52,6 +63,7 @@ struct ClumpDef {
 
 struct InsertDef {
   std::string material;
+  bool release_box = false;          ///< region = "release_box" (filled in by build)
   std::string clump;                 ///< empty: spheres
   std::vector<double> class_sizes_m, class_masses_kg;
   bool random_orientation = true;
@@ -84,6 +96,10 @@ struct Scenario {
   std::vector<MaterialDef> materials;
   std::vector<PairDef> pairs;
   std::vector<WallDef> walls;
+  std::vector<MeshDef> meshes;
+  std::optional<FlumeSpec> flume;
+  std::string flume_material;
+  bool write_flume_geometry = true;
   std::vector<ParticleDef> particles;
   std::vector<ClumpDef> clumps;
   std::vector<InsertDef> inserts;

@@ -48,8 +48,9 @@ std::vector<KeyDecl> make_schema() {
         false, {"hertz_mindlin", "linear"}),
       F("physics.linear_stiffness_length_m", "m", "0.01", 0, kInf, true, false,
         "Linear law only: k_n = E* × this length."),
-      T("domain", K::Table, "", "", "Axis-aligned simulation box; particles leaving it are "
-        "removed and counted in lost_mass_kg.", true),
+      T("domain", K::Table, "", "the flume's box with [flume]", "Axis-aligned simulation box; "
+        "particles leaving it are removed and counted in lost_mass_kg. Required unless [flume] "
+        "is given (then a box around the flume, open past the floor's end)."),
       T("domain.min_m", K::Vec3, "m", "", "Lower corner.", true),
       T("domain.max_m", K::Vec3, "m", "", "Upper corner.", true),
       T("neighbor", K::Table, "", "", "Neighbour search."),
@@ -85,6 +86,57 @@ std::vector<KeyDecl> make_schema() {
       T("walls[].edge2_m", K::Vec3, "m", "", "rectangle: second edge, orthogonal to the first."),
       F("walls[].remove_at_s", "s", "never", 0, kInf, false, false,
         "Time at which the wall disappears (the simplest gate)."),
+      T("meshes", K::TableArray, "", "", "Triangle-mesh walls from STL files (ASCII or binary)."),
+      T("meshes[].file", K::String, "", "", "STL file, relative to the scenario.", true),
+      T("meshes[].name", K::String, "", "the file name", "Name used in messages and output."),
+      T("meshes[].material", K::String, "", "", "Material name.", true),
+      F("meshes[].scale", "", "1", 0, kInf, true, false, "Factor applied to the file's coordinates first "
+        "(0.001 for a file in mm)."),
+      T("meshes[].rotate_deg", K::Vec3, "°", "[0, 0, 0]", "Then rotations about the x, y and z axes "
+        "through the origin, in that order."),
+      T("meshes[].translate_m", K::Vec3, "m", "[0, 0, 0]", "Then a translation."),
+      T("meshes[].velocity_mps", K::Vec3, "m/s", "[0, 0, 0]", "Moving mesh: translation velocity from t = 0."),
+      T("meshes[].rotation_axis_point_m", K::Vec3, "m", "", "Moving mesh: a point on the rotation axis "
+        "(at t = 0)."),
+      T("meshes[].rotation_axis", K::Vec3, "", "", "Moving mesh: direction of the rotation axis "
+        "(right-hand rule)."),
+      F("meshes[].angular_velocity_degps", "°/s", "", -kInf, kInf, false, false,
+        "Moving mesh: constant rate about the axis, from rotation_start_s to rotation_end_s."),
+      F("meshes[].rotation_start_s", "s", "0", 0, kInf, false, false, "Moving mesh: when the rotation starts."),
+      F("meshes[].rotation_end_s", "s", "never", 0, kInf, false, false, "Moving mesh: when it stops."),
+      T("meshes[].angle_table", K::FloatArray, "s, °", "", "Moving mesh: angle about the axis against "
+        "time instead of a rate, as t0, angle0, t1, angle1, ... (piecewise linear, held outside)."),
+      F("meshes[].remove_at_s", "s", "never", 0, kInf, false, false, "Time at which the mesh disappears."),
+      T("flume", K::Table, "", "", "The paper's apparatus, generated as meshes (x = 0 at the toe, x "
+        "downstream, z up, y across): slope, runout floor, side walls, end wall, release box and "
+        "its gate."),
+      T("flume.material", K::String, "", "", "Material of every board.", true),
+      F("flume.slope_angle_deg", "°", "45", 0, 90, true, true, "Slope angle θ."),
+      F("flume.slope_length_m", "m", "2.0", 0, kInf, true, false, "Length of the slope along it."),
+      F("flume.floor_length_m", "m", "3.0", 0, kInf, true, false, "Length of the runout floor from the toe."),
+      F("flume.width_m", "m", "0.4", 0, kInf, true, false, "Distance between the side walls."),
+      F("flume.side_wall_height_m", "m", "0.7", 0, kInf, true, false, "Side walls' height above the slope and floor."),
+      T("flume.slope_and_floor", K::Bool, "", "true", "Generate the slope and the floor (false: an STL "
+        "terrain in [[meshes]] replaces them)."),
+      F("flume.box_length_m", "m", "0.6", 0, kInf, true, false, "Release box length along the slope."),
+      F("flume.box_depth_m", "m", "0.4", 0, kInf, true, false, "Release box depth normal to the slope."),
+      F("flume.box_foot_height_m", "m", "flush with the top of the slope", 0, kInf, false, false,
+        "H: height of the box's downstream foot (the bottom of the gate) above the floor."),
+      T("flume.box_lid", K::Bool, "", "true", "Close the release box with a lid parallel to the slope."),
+      T("flume.gate", K::String, "", "\"normal\"", "Gate normal to the slope (as the LIGGGHTS peer) or vertical.",
+        false, {"normal", "vertical"}),
+      T("flume.gate_opening", K::String, "", "\"rotate\"", "Swing about the hinge at its top edge, or "
+        "vanish at once.", false, {"rotate", "remove"}),
+      F("flume.gate_open_at_s", "s", "0", 0, kInf, false, false, "When the gate starts to open."),
+      F("flume.gate_open_duration_s", "s", "0.1", 0, kInf, true, false, "Time to swing through "
+        "gate_open_angle_deg at a constant rate (90° in 0.1 s: the gate's bottom moves at 6 m/s, "
+        "faster than the rock can follow, so the release is effectively instantaneous)."),
+      F("flume.gate_open_angle_deg", "°", "90", 0, 180, true, false, "How far the gate swings."),
+      T("flume.end_wall", K::Bool, "", "true", "Close the floor's far end (a soil tank)."),
+      F("flume.end_wall_height_m", "m", "0.5", 0, kInf, true, false, "End wall height."),
+      F("flume.mesh_size_m", "m", "0.05", 0, kInf, true, false, "Longest triangle edge of the boards."),
+      T("flume.write_geometry", K::Bool, "", "true", "Write the generated geometry as flume.stl into "
+        "the output folder."),
       T("particles", K::Table, "", "", "Particles given explicitly."),
       T("particles.csv", K::String, "", "", "CSV file (relative to the scenario) with columns "
         "x,y,z,vx,vy,vz,wx,wy,wz,radius,material."),
@@ -127,6 +179,8 @@ std::vector<KeyDecl> make_schema() {
       T("insert[].orientation", K::String, "", "\"random\"",
         "Clump orientation: uniformly random, or the template's (body axes = world axes).",
         false, {"random", "fixed"}),
+      T("insert[].region", K::String, "", "", "A named region instead of a box: the flume's release "
+        "box.", false, {"release_box"}),
       T("insert[].region_min_m", K::Vec3, "m", "", "Axis-aligned region, lower corner."),
       T("insert[].region_max_m", K::Vec3, "m", "", "Axis-aligned region, upper corner."),
       T("insert[].corner_m", K::Vec3, "m", "", "Oriented region: a corner (with edges_m)."),

@@ -22,7 +22,7 @@ TEST(NeighborList, MatchesBruteForce) {
   const double skin = 0.003;
   NeighborList nl(skin);
   nl.save_history(p);
-  nl.build(p, {});
+  nl.build(p, {}, MeshSet{});
   std::set<std::pair<std::uint32_t, std::uint32_t>> found, expect;
   for (std::size_t c = 0; c < nl.pairs.size(); ++c) {
     const auto a = p.tag[nl.pairs.i[c]], b = p.tag[nl.pairs.j[c]];
@@ -58,7 +58,7 @@ TEST(NeighborList, SortIsSpatialAndHistorySurvivesRebuild) {
   }
   NeighborList nl(0.002);
   nl.save_history(p);
-  nl.build(p, {});
+  nl.build(p, {}, MeshSet{});
   // Mark every candidate as touching with a history that encodes the tags (sign convention:
   // seen from the lower tag).
   for (std::size_t c = 0; c < nl.pairs.size(); ++c) {
@@ -69,7 +69,7 @@ TEST(NeighborList, SortIsSpatialAndHistorySurvivesRebuild) {
   // Shuffle positions slightly and rebuild: same pairs (tiny motion), history must follow tags.
   nl.save_history(p);
   for (auto& x : p.x) x += Vec3{1e-6, 0, 0};
-  nl.build(p, {});
+  nl.build(p, {}, MeshSet{});
   std::size_t checked = 0;
   for (std::size_t c = 0; c < nl.pairs.size(); ++c) {
     const double ti = p.tag[nl.pairs.i[c]], tj = p.tag[nl.pairs.j[c]];
