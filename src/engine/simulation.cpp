@@ -311,7 +311,13 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
       // edge or vertex point lying in the plane of a taken triangle (the neighbours of the
       // triangle under the sphere on a flat patch, which would add a second, tilted force).
       const std::uint32_t nt = wend - c;
-      TriPoint tp[NeighborList::kMaxTrianglesPerParticle];
+      // Scratch without initialisation (TriPoint's members have default initialisers, and
+      // zeroing 64 of them per particle cost more than the contacts).
+      struct RawPoint {
+        double x, y, z;
+        TriFeature feature;
+      };
+      RawPoint tp[NeighborList::kMaxTrianglesPerParticle];
       double d2[NeighborList::kMaxTrianglesPerParticle];
       std::uint8_t take[NeighborList::kMaxTrianglesPerParticle];
       std::uint8_t order[NeighborList::kMaxTrianglesPerParticle];
@@ -321,8 +327,12 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
         const std::uint32_t t = wwall[c + k] - nwall;
         take[k] = 0;
         if (!mesh_active[mesh_of[t]]) continue;
-        tp[k] = closest_point_triangle(xi, ta[t], tb[t], tc[t]);
-        d2[k] = norm2(xi - tp[k].point);
+        // Farther from the triangle's plane than the radius: cannot touch (one dot product
+        // instead of the closest-point search for most candidates).
+        if (std::fabs(dot(xi - ta[t], tn[t])) >= ri) continue;
+        const TriPoint q = closest_point_triangle(xi, ta[t], tb[t], tc[t]);
+        tp[k] = {q.point.x, q.point.y, q.point.z, q.feature};
+        d2[k] = norm2(xi - q.point);
         if (d2[k] >= r2) continue;
         std::uint32_t pos = ntouch++;  // insertion sort by depth, ties by list order
         while (pos > 0 && d2[order[pos - 1]] > d2[k]) {
@@ -338,10 +348,11 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
         for (std::uint32_t u = 0; u < q && keep; ++u) {
           const std::uint32_t j = order[u];
           if (!take[j]) continue;
-          if (norm2(tp[k].point - tp[j].point) < eps2) keep = false;
+          const Vec3 pk{tp[k].x, tp[k].y, tp[k].z}, pj{tp[j].x, tp[j].y, tp[j].z};
+          if (norm2(pk - pj) < eps2) keep = false;
           else if (tp[k].feature != TriFeature::Face) {
             const std::uint32_t tj = wwall[c + j] - nwall;
-            if (std::fabs(dot(tp[k].point - ta[tj], tn[tj])) < eps) keep = false;
+            if (std::fabs(dot(pk - ta[tj], tn[tj])) < eps) keep = false;
           }
         }
         take[k] = keep;
@@ -376,11 +387,12 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
         }
         const std::uint32_t t = wwall[c + k] - nwall;
         const double dist = std::sqrt(d2[k]);
-        const Vec3 nrm = (xi - tp[k].point) * (1.0 / dist);
+        const Vec3 point{tp[k].x, tp[k].y, tp[k].z};
+        const Vec3 nrm = (xi - point) * (1.0 / dist);
         const double delta = ri - dist;
         const std::uint16_t m = mesh_of[t];
         const ContactGeometry geo{nrm, delta, ri, mass[i]};
-        const ContactKinematics kin{vi - cross(dist * wi, nrm) - meshes_.velocity_at(m, tp[k].point), wi};
+        const ContactKinematics kin{vi - cross(dist * wi, nrm) - meshes_.velocity_at(m, point), wi};
         const ContactResult r =
             law.evaluate(geo, kin, table[mat[i] * nmat + mesh_mat[m]], w_hist[c + k], dt);
         w_touch[c + k] = 1;
