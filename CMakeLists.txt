@@ -49,6 +49,7 @@ add_library(talus_lib STATIC
   src/io/stl.cpp
   src/geometry/mesh.cpp
   src/geometry/flume.cpp
+  src/analysis/deposit.cpp
   src/io/json.cpp
   src/io/particle_csv.cpp
 )

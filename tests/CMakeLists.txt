@@ -13,6 +13,7 @@ add_executable(talus_tests
   unit/test_clump_shape.cpp
   unit/test_clump_insert.cpp
   unit/test_stl_flume.cpp
+  unit/test_deposit.cpp
   physics/test_meshes.cpp
   test_main.cpp
 )

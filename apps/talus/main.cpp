@@ -21,6 +21,12 @@ int main(int argc, char** argv) {
   run->add_option("--threads,-j", opt.threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
   run->add_flag("--quiet,-q", opt.quiet, "No log or progress on the terminal");
 
+  talus::RunOptions copt;
+  auto* check = app.add_subcommand("check", "Validate a scenario and print what the run would be, without running");
+  check->add_option("scenario", copt.scenario_path, "Scenario file (TOML)")->required();
+  check->add_option("--set", copt.overrides, "Override a scenario key: dotted.key=value (repeatable)");
+  check->add_option("--threads,-j", copt.threads, "OpenMP threads the run would use")->check(CLI::NonNegativeNumber);
+
   auto* keys = app.add_subcommand("keys", "Print every scenario key as Markdown (docs/scenario.md)");
 
   try {
@@ -32,5 +38,6 @@ int main(int argc, char** argv) {
     std::fputs(talus::schema_markdown().c_str(), stdout);
     return 0;
   }
+  if (*check) return talus::check_scenario(copt);
   return talus::run_scenario(opt);
 }

@@ -28,5 +28,6 @@ class PhysicsFault : public std::runtime_error {
 
 inline constexpr int kExitInputError = 2;
 inline constexpr int kExitPhysicsFault = 3;
+inline constexpr int kExitInterrupted = 130;  ///< 128 + SIGINT, as shells report it
 
 }  // namespace talus

@@ -4,8 +4,10 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -36,7 +38,51 @@ class Log {
   std::string text_;
 };
 
+std::atomic<int> g_stop{0};
+extern "C" void on_signal(int) { g_stop.store(1); }
+
+// Throughput used for the wall-time estimate of `talus check`: the benchmark's lowest figure
+// per thread on the reference 2-core machine (bench/README.md), so the estimate errs long.
+constexpr double kEstimatedSphereStepsPerThreadPerS = 8e6;
+
 }  // namespace
+
+int check_scenario(const RunOptions& opt) {
+  if (opt.threads > 0) omp_set_num_threads(opt.threads);
+  Scenario sc;
+  BuiltRun built;
+  try {
+    sc = load_scenario_file(opt.scenario_path, opt.overrides);
+    built = build_simulation(sc);
+  } catch (const InputError& e) {
+    for (const auto& m : e.messages()) std::fprintf(stderr, "%s\n", m.c_str());
+    std::fprintf(stderr, "talus: %zu problem(s) in %s\n", e.messages().size(), opt.scenario_path.c_str());
+    return kExitInputError;
+  }
+  Simulation& sim = *built.sim;
+  sim.step(0);  // builds the contact lists: the memory figure includes them
+  const std::size_t ns = sim.particles().size();
+  const auto steps = static_cast<std::uint64_t>(std::llround(sc.end_time_s / sc.dt_s));
+  const int threads = omp_get_max_threads();
+  const double est = static_cast<double>(ns) * static_cast<double>(steps) /
+                     (kEstimatedSphereStepsPerThreadPerS * std::min(threads, 2) * (threads > 1 ? 0.8 : 1.0));
+  std::printf("%s: OK\n", opt.scenario_path.c_str());
+  std::printf("  particles        %zu (%zu clumps, %zu free spheres), %zu spheres in all, %.4g kg\n",
+              sim.particle_count(), sim.bodies().size(), sim.particle_count() - sim.bodies().size(),
+              ns, sim.total_mass_kg());
+  std::printf("  walls            %zu, meshes %zu (%zu triangles)\n", sim.walls().size(), sim.meshes().meshes.size(),
+              sim.meshes().size());
+  std::printf("  time step        %s\n", built.timestep.summary().c_str());
+  for (const auto& w : built.warnings) std::printf("  %s\n", w.c_str());
+  std::printf("  run              %.4g s simulated = %llu steps, output every %.4g s\n", sc.end_time_s,
+              static_cast<unsigned long long>(steps), sc.output_interval_s);
+  std::printf("  memory           %.1f MiB for particles and contact lists at the start (%.0f bytes per sphere)\n",
+              static_cast<double>(sim.memory_bytes()) / (1024.0 * 1024.0),
+              ns ? static_cast<double>(sim.memory_bytes()) / static_cast<double>(ns) : 0.0);
+  std::printf("  wall time        about %.0f s on %d thread%s (estimate at %.0f million sphere-steps/s per thread)\n",
+              est, threads, threads == 1 ? "" : "s", kEstimatedSphereStepsPerThreadPerS / 1e6);
+  return 0;
+}
 
 int run_scenario(const RunOptions& opt) {
   namespace fs = std::filesystem;
@@ -138,6 +184,10 @@ int run_scenario(const RunOptions& opt) {
 
   std::string end_reason = "end_time";
   int rc = 0;
+  // Ctrl-C / SIGTERM: finish the current frame, then write everything and stop.
+  g_stop.store(0);
+  auto old_int = std::signal(SIGINT, on_signal);
+  auto old_term = std::signal(SIGTERM, on_signal);
   const auto t0 = clock::now();
   auto last_progress = t0;
   const double mass0 = sim.total_mass_kg();
@@ -164,6 +214,12 @@ int run_scenario(const RunOptions& opt) {
         }
       }
       if (sim.steps() % frame_steps == 0 || sim.steps() == total_steps) write_frame();
+      if (g_stop.load()) {
+        if (sim.steps() % frame_steps != 0 && sim.steps() != total_steps) write_frame();
+        end_reason = "interrupted";
+        rc = kExitInterrupted;
+        break;
+      }
     }
   } catch (const PhysicsFault& f) {
     if (tty) std::fprintf(stderr, "\n");
@@ -172,6 +228,8 @@ int run_scenario(const RunOptions& opt) {
     rc = kExitPhysicsFault;
   }
   if (tty) std::fprintf(stderr, "\n");
+  std::signal(SIGINT, old_int);
+  std::signal(SIGTERM, old_term);
   const double wall = std::chrono::duration<double>(clock::now() - t0).count();
   const std::size_t n = sim.particles().size();
   const auto ke = sim.kinetic_energy();

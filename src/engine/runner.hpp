@@ -14,7 +14,12 @@ struct RunOptions {
   bool quiet = false;
 };
 
-/// Returns the process exit code (0, kExitInputError, kExitPhysicsFault).
+/// Returns the process exit code (0, kExitInputError, kExitPhysicsFault). SIGINT/SIGTERM end
+/// the run after the current frame with end_reason = "interrupted" and a complete folder.
 int run_scenario(const RunOptions& opt);
+
+/// `talus check`: validates and builds the scenario and prints what the run would be (counts,
+/// memory, time-step safety, estimated wall time) without running or writing anything.
+int check_scenario(const RunOptions& opt);
 
 }  // namespace talus

@@ -348,8 +348,8 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
         for (std::uint32_t u = 0; u < q && keep; ++u) {
           const std::uint32_t j = order[u];
           if (!take[j]) continue;
-          const Vec3 pk{tp[k].x, tp[k].y, tp[k].z}, pj{tp[j].x, tp[j].y, tp[j].z};
-          if (norm2(pk - pj) < eps2) keep = false;
+          const Vec3 pk{tp[k].x, tp[k].y, tp[k].z}, pq{tp[j].x, tp[j].y, tp[j].z};
+          if (norm2(pk - pq) < eps2) keep = false;
           else if (tp[k].feature != TriFeature::Face) {
             const std::uint32_t tj = wwall[c + j] - nwall;
             if (std::fabs(dot(pk - ta[tj], tn[tj])) < eps) keep = false;

@@ -42,4 +42,16 @@ for f in flume.stl walls.pvd walls_000002.vtp; do [ -s "$tmp/flume/$f" ] || fail
 grep -q "release box foot at H = 0.4" "$tmp/flume/run.log" || fail "flume log line: $(cat "$tmp/flume/run.log")"
 grep -q '"n_particles": 200' "$tmp/flume/summary.json" || fail "flume particles"
 /usr/bin/python3 "$here/../io/check_walls_vtk.py" "$tmp/flume" 7 || fail "walls VTK check"
+# talus check: counts and estimates, nothing written.
+"$talus" check "$here/clumps.toml" > "$tmp/check.txt" || fail "check rc $?"
+grep -q "particles        70 (70 clumps, 0 free spheres), 390 spheres in all" "$tmp/check.txt" || fail "check: $(cat "$tmp/check.txt")"
+grep -q "wall time        about" "$tmp/check.txt" || fail "check: no estimate"
+"$talus" check "$here/bad.toml" 2> /dev/null; [ $? -eq 2 ] || fail "check of a bad scenario must exit 2"
+# Ctrl-C: the run stops after the current frame with a complete, readable folder.
+"$talus" run "$here/small.toml" --out "$tmp/int" --quiet --set time.end_time_s=1000 --set time.output_interval_s=0.01 &
+pid=$!; sleep 3; kill -INT $pid; wait $pid; rc=$?
+[ $rc -eq 130 ] || fail "interrupted run exit code $rc, expected 130"
+grep -q '"end_reason": "interrupted"' "$tmp/int/summary.json" || fail "interrupted end_reason"
+ls "$tmp/int" | grep -q '\.tmp$' && fail "temporary files left after interrupt"
+/usr/bin/python3 "$here/../io/check_vtk.py" "$tmp/int" || fail "VTK after interrupt"
 echo PASS
