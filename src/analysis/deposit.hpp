@@ -17,8 +17,19 @@
 #include <vector>
 
 #include "core/vec3.hpp"
+#include "geometry/mesh.hpp"
 
 namespace talus {
+
+/// Along a user-given flow line over an STL terrain instead of the flume's axes: s is the
+/// distance along the line (in plan view) from the toe's closest point on it, the lateral
+/// coordinate the signed plan distance from the line (left of the flow positive), the height
+/// the vertical distance above the highest terrain triangle under the point.
+struct FlowLine {
+  std::vector<Vec3> points_m;  ///< polyline, downstream order
+  Vec3 toe_m;
+  const TriangleMesh* terrain = nullptr;
+};
 
 struct DepositConfig {
   double bin_m = 0.05;
@@ -26,7 +37,23 @@ struct DepositConfig {
   double rest_speed_mps = 0.01;   ///< a particle slower than this is at rest
   double slope_angle_deg = 45.0;
   double width_m = 0.4;           ///< channel width, centred on y = 0
-  double x_min_m = -2.0, x_max_m = 3.0;
+  double x_min_m = -2.0, x_max_m = 3.0;  ///< range of x (or of s along a flow line)
+  FlowLine flow;                          ///< used when it has two or more points
+};
+
+/// Height of the terrain under (x, y): the highest triangle hit by a vertical line; -inf where
+/// there is none. Triangles binned in plan for the lookups.
+class TerrainHeight {
+ public:
+  TerrainHeight(const TriangleMesh& m, double cell_m);
+  double at(double x, double y) const;
+
+ private:
+  const TriangleMesh& m_;
+  double cell_;
+  double x0_ = 0, y0_ = 0;
+  int nx_ = 0, ny_ = 0;
+  std::vector<std::vector<std::uint32_t>> bins_;
 };
 
 /// One particle (a free sphere or a clump) as the analysis sees it.

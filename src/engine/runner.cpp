@@ -10,8 +10,10 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 
+#include "analysis/deposit.hpp"
 #include "core/error.hpp"
 #include "io/stl.hpp"
 #include "core/memory.hpp"
@@ -44,6 +46,32 @@ extern "C" void on_signal(int) { g_stop.store(1); }
 // Throughput used for the wall-time estimate of `talus check`: the benchmark's lowest figure
 // per thread on the reference 2-core machine (bench/README.md), so the estimate errs long.
 constexpr double kEstimatedSphereStepsPerThreadPerS = 8e6;
+
+// The deposit as the analysis sees it: free spheres and clumps, each with its spheres.
+std::vector<DepositParticle> deposit_particles(const Simulation& sim) {
+  const Particles& p = sim.particles();
+  const Bodies& b = sim.bodies();
+  std::vector<DepositParticle> out;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    if (p.body[k] != kNoBody) continue;
+    out.push_back({p.x[k], p.mass[k], norm(p.v[k]), 2.0 * p.radius[k], {{p.x[k], p.radius[k]}}});
+  }
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    DepositParticle d;
+    d.centre_m = b.x[k];
+    d.mass_kg = b.mass[k];
+    d.speed_mps = norm(b.v[k]);
+    double rho = 0;
+    for (std::uint32_t q = b.sphere_begin[k]; q < b.sphere_begin[k + 1]; ++q) {
+      const std::uint32_t s = b.sphere_index[q];
+      d.spheres.push_back({p.x[s], p.radius[s]});
+      rho = sim.materials().material(p.material[s]).density_kgpm3;
+    }
+    d.equivalent_diameter_m = rho > 0 ? std::cbrt(6.0 * d.mass_kg / (3.14159265358979323846 * rho)) : 0.0;
+    out.push_back(std::move(d));
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -235,6 +263,35 @@ int run_scenario(const RunOptions& opt) {
   const auto ke = sim.kinetic_energy();
   if (sim.bodies().size() || !built.templates.empty())
     write_file_atomic((out / "clumps.csv").string(), clumps_csv(sim));
+  std::optional<DepositResult> deposit;
+  if (sc.analysis.enabled) {
+    DepositConfig dc;
+    const auto& a = sc.analysis;
+    dc.bin_m = a.bin_m;
+    dc.layers_threshold = a.layers_threshold;
+    dc.rest_speed_mps = a.rest_speed_mps;
+    if (sc.flume) {
+      const double th = sc.flume->slope_angle_deg * 3.14159265358979323846 / 180.0;
+      dc.slope_angle_deg = sc.flume->slope_angle_deg;
+      dc.width_m = sc.flume->width_m;
+      dc.x_min_m = -sc.flume->slope_length_m * std::cos(th) - 0.1;
+      dc.x_max_m = sc.flume->floor_length_m + 0.1;
+    }
+    if (a.width_m) dc.width_m = *a.width_m;
+    if (!a.flow_line_m.empty()) {
+      dc.flow.points_m = a.flow_line_m;
+      dc.flow.toe_m = a.toe_m;
+      double len = 0;
+      for (std::size_t q = 0; q + 1 < a.flow_line_m.size(); ++q) len += norm(a.flow_line_m[q + 1] - a.flow_line_m[q]);
+      dc.x_min_m = -len;
+      dc.x_max_m = len;
+      for (const MeshWall& w : sim.meshes().meshes)
+        if (w.name == a.terrain) dc.flow.terrain = &w.mesh;
+    }
+    deposit = analyse_deposit(deposit_particles(sim), dc);
+    write_file_atomic((out / "deposition_profile.csv").string(), deposition_profile_csv(*deposit));
+    write_file_atomic((out / "deposition_map.csv").string(), deposition_map_csv(*deposit));
+  }
   JsonObject j;
   j.add("talus_version", kVersion);
   j.add("scenario", opt.scenario_path);
@@ -255,6 +312,17 @@ int run_scenario(const RunOptions& opt) {
   j.add("total_mass_kg", sim.total_mass_kg());
   j.add("lost_mass_kg", sim.lost_mass_kg());
   j.add("lost_particles", sim.lost_count());
+  if (deposit) {
+    if (deposit->runout_m) j.add("runout_m", *deposit->runout_m);
+    else j.add_null("runout_m");
+    if (deposit->max_runout_m) j.add("max_runout_m", *deposit->max_runout_m);
+    else j.add_null("max_runout_m");
+    j.add("deposit_mass_kg", deposit->deposit_mass_kg);
+    j.add("mass_on_slope_kg", deposit->mass_on_slope_kg);
+    j.add("mass_on_floor_kg", deposit->mass_on_floor_kg);
+    j.add("particles_at_rest", static_cast<std::uint64_t>(deposit->particles_at_rest));
+    j.add("particle_size_m", deposit->particle_size_m);
+  }
   j.add("touching_contacts", static_cast<std::uint64_t>(sim.touching_contacts()));
   j.add("neighbor_builds", sim.neighbors().builds);
   j.add("rayleigh_time_s", built.timestep.rayleigh_s);

@@ -240,7 +240,8 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
   // Each slot and each particle is written by one thread whatever the schedule.
   // Threads get contiguous blocks of equal work (owned candidates + 1 per particle), not of
   // equal particle count: the owned half-list is much longer in the dense part of the pile.
-  auto work_before = [&](std::size_t k) { return std::uint64_t{ib[k]} + wb[k] + k; };
+  const std::uint32_t* __restrict wwork = wc.work_begin.data();
+  auto work_before = [&](std::size_t k) { return std::uint64_t{ib[k]} + wwork[k] + k; };
 #pragma omp parallel reduction(|| : too_deep) if (n >= kMinParallelItems)
   {
   const auto [i_begin, i_end] = balanced_block(n, work_before);

@@ -14,6 +14,7 @@ class JsonObject {
   void add(const std::string& key, bool v);
   void add(const std::string& key, const std::string& v);
   void add(const std::string& key, const char* v) { add(key, std::string(v)); }
+  void add_null(const std::string& key) { items_.emplace_back(key, "null"); }
   std::string str() const;
 
  private:

@@ -44,10 +44,14 @@ struct WallContacts {
   std::vector<TangentialHistory> history;
   std::vector<std::uint8_t> touching;
   std::vector<std::uint32_t> begin;            // candidates of particle k: [begin[k], begin[k+1])
+  /// Prefix sums of the kernel work of particles' wall candidates (a triangle counts as
+  /// kTriangleWork pair candidates), for balancing threads.
+  std::vector<std::uint32_t> work_begin;
+  static constexpr std::uint32_t kTriangleWork = 4;
 
   std::size_t size() const { return particle.size(); }
   std::size_t memory_bytes() const {
-    return capacity_bytes(particle, wall, history, touching, begin);
+    return capacity_bytes(particle, wall, history, touching, begin, work_begin);
   }
 };
 

@@ -169,44 +169,21 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
   bucket_sort(pairs.j, n, pairs.j_begin, pairs.j_pairs);
 
   // 5. Wall candidates: primitive walls are few, so every particle tests every active one.
-  // Mesh triangles are binned into the same cells (each into every cell its box, grown by the
-  // reach rmax + skin, overlaps), so a particle tests only the triangles of its own cell.
+  // Mesh triangles come from TriangleBins: static meshes binned once per run, moving ones at
+  // every build; a particle tests the triangles of the cell it lies in.
   const std::size_t ntri = meshes.size();
   if (ntri) {
     const double reach = rmax + skin_m_;
-    std::vector<std::uint32_t> counts(ncell + 1, 0);
-    std::vector<std::array<std::int64_t, 6>> span(ntri);
-    auto cells_of = [&](std::size_t t, std::array<std::int64_t, 6>& r) {
-      r = {1, 0, 1, 0, 1, 0};  // empty
-      if (!meshes.meshes[meshes.mesh_of[t]].active || n == 0) return;
-      const Vec3 tlo = cmin(cmin(meshes.a[t], meshes.b[t]), meshes.c[t]) - Vec3{reach, reach, reach};
-      const Vec3 thi = cmax(cmax(meshes.a[t], meshes.b[t]), meshes.c[t]) + Vec3{reach, reach, reach};
-      const std::int64_t dims3[3] = {nx, ny, nz};
-      for (int a = 0; a < 3; ++a) {
-        const double o = a == 0 ? lo.x : (a == 1 ? lo.y : lo.z);
-        const double l = (tlo[a] - o) * inv_cell, h = (thi[a] - o) * inv_cell;
-        if (h < 0.0 || l >= static_cast<double>(dims3[a])) return;  // outside the particles' box
-        r[2 * a] = std::max<std::int64_t>(0, static_cast<std::int64_t>(l));
-        r[2 * a + 1] = std::min<std::int64_t>(dims3[a] - 1, static_cast<std::int64_t>(h));
-      }
-    };
-    for (std::size_t t = 0; t < ntri; ++t) {
-      cells_of(t, span[t]);
-      const auto& r = span[t];
-      for (std::int64_t z = r[4]; z <= r[5]; ++z)
-        for (std::int64_t y = r[2]; y <= r[3]; ++y)
-          for (std::int64_t x = r[0]; x <= r[1]; ++x) ++counts[static_cast<std::size_t>((z * ny + y) * nx + x) + 1];
+    if (!static_bins_.built() || reach > static_bins_.reach()) {
+      std::vector<std::uint32_t> fixed;
+      for (std::uint32_t t = 0; t < ntri; ++t)
+        if (!meshes.meshes[meshes.mesh_of[t]].motion.moves()) fixed.push_back(t);
+      static_bins_.build(meshes, fixed, cell, reach);
     }
-    for (std::size_t k = 0; k < ncell; ++k) counts[k + 1] += counts[k];
-    tri_cell_start_ = counts;
-    tri_cell_list_.resize(counts[ncell]);
-    for (std::size_t t = 0; t < ntri; ++t) {  // increasing t within each cell
-      const auto& r = span[t];
-      for (std::int64_t z = r[4]; z <= r[5]; ++z)
-        for (std::int64_t y = r[2]; y <= r[3]; ++y)
-          for (std::int64_t x = r[0]; x <= r[1]; ++x)
-            tri_cell_list_[counts[static_cast<std::size_t>((z * ny + y) * nx + x)]++] = static_cast<std::uint32_t>(t);
-    }
+    std::vector<std::uint32_t> moving;
+    for (std::uint32_t t = 0; t < ntri; ++t)
+      if (meshes.meshes[meshes.mesh_of[t]].motion.moves() && meshes.meshes[meshes.mesh_of[t]].active) moving.push_back(t);
+    moving_bins_.build(meshes, moving, cell, reach);
   }
   const auto nwall = static_cast<std::uint32_t>(walls.size());
   WallContacts& wc = wall_contacts;
@@ -219,18 +196,19 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
     }
     if (!ntri) return;
     const Vec3 xk = p.x[k];
-    const std::size_t own = static_cast<std::size_t>(
-        (cell_coord(xk, 2) * ny + cell_coord(xk, 1)) * nx + cell_coord(xk, 0));
     const double cut = p.radius[k] + skin_m_;
     std::size_t here = 0;
-    for (std::uint32_t q = tri_cell_start_[own], e = tri_cell_start_[own + 1]; q < e; ++q) {
-      const std::uint32_t t = tri_cell_list_[q];
+    auto test = [&](std::uint32_t t) {
+      if (!meshes.meshes[meshes.mesh_of[t]].active) return;
+      if (std::fabs(dot(xk - meshes.a[t], meshes.normal[t])) >= cut) return;
       const TriPoint tp = closest_point_triangle(xk, meshes.a[t], meshes.b[t], meshes.c[t]);
       if (norm2(tp.point - xk) < cut * cut) {
         out.push_back(nwall + t);
         ++here;
       }
-    }
+    };
+    static_bins_.for_cell(xk, test);
+    moving_bins_.for_cell(xk, test);
     if (here > kMaxTrianglesPerParticle) {
 #pragma omp atomic write
       too_many = here;
@@ -240,6 +218,13 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
     throw PhysicsFault(
         "a particle is within reach of more than 64 mesh triangles: the mesh is too fine for the "
         "particle size and skin; coarsen the mesh (flume.mesh_size_m or the STL)");
+  wc.work_begin.assign(n + 1, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    std::uint32_t w = 0;
+    for (std::uint32_t c = wc.begin[k]; c < wc.begin[k + 1]; ++c)
+      w += wc.wall[c] < nwall ? 1u : WallContacts::kTriangleWork;
+    wc.work_begin[k + 1] = wc.work_begin[k] + w;
+  }
   const std::size_t nw = wc.wall.size();
   wc.particle.resize(nw);
   wc.history.assign(nw, {});

@@ -10,6 +10,7 @@
 #include "geometry/wall.hpp"
 #include "neighbor/contact_list.hpp"
 #include "neighbor/history_store.hpp"
+#include "neighbor/triangle_bins.hpp"
 #include "particles/particles.hpp"
 
 namespace talus {
@@ -41,7 +42,7 @@ class NeighborList {
   std::vector<std::uint32_t> cell_of_, cell_start_, perm_;
   std::vector<std::vector<std::uint32_t>> pair_bufs_;  // per-thread scratch, kept for capacity
   std::vector<std::vector<std::uint32_t>> wall_bufs_;
-  std::vector<std::uint32_t> tri_cell_start_, tri_cell_list_;  // triangles binned by cell
+  TriangleBins static_bins_, moving_bins_;
 };
 
 }  // namespace talus

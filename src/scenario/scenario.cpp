@@ -498,6 +498,36 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
     if (auto* fl = root["flume"].as_table()) check_material(fl->get("material"), "flume.material");
   }
 
+  {
+    auto& an = sub(root, "analysis");
+    auto& a = s.analysis;
+    a.bin_m = get_or(an, "bin_m", 0.05);
+    a.layers_threshold = get_or(an, "layers_threshold", 1.5);
+    a.rest_speed_mps = get_or(an, "rest_speed_mps", 0.01);
+    if (auto w = an["width_m"].value<double>()) a.width_m = *w;
+    if (auto* fl = an["flow_line_m"].as_array()) {
+      std::vector<double> v;
+      for (auto& e : *fl) v.push_back(e.value_or(0.0));
+      if (v.size() < 6 || v.size() % 3 != 0)
+        errors.push_back(fmt::format("error: {}: analysis.flow_line_m must be points x, y, z (at least two): a "
+                                     "multiple of 3 numbers, got {}", ck.where(*fl), v.size()));
+      for (std::size_t q = 0; q + 2 < v.size(); q += 3) a.flow_line_m.push_back({v[q], v[q + 1], v[q + 2]});
+      if (!an.contains("toe_m"))
+        errors.push_back(fmt::format("error: {}: analysis.flow_line_m needs analysis.toe_m, the point runout "
+                                     "is measured from", ck.where(*fl)));
+      a.toe_m = vec3_of(an.get("toe_m"));
+      a.terrain = an["terrain"].value_or(std::string{});
+      if (!a.width_m)
+        errors.push_back(fmt::format("error: {}: analysis.flow_line_m needs analysis.width_m, the width of the "
+                                     "band analysed across the flow", ck.where(*fl)));
+      const bool known = std::any_of(s.meshes.begin(), s.meshes.end(), [&](const MeshDef& m) { return m.name == a.terrain; });
+      if (!a.terrain.empty() && !known)
+        errors.push_back(fmt::format("error: {}: analysis.terrain = \"{}\" is not the name of a [[meshes]] entry",
+                                     ck.where(*an.get("terrain")), a.terrain));
+    }
+    a.enabled = s.flume.has_value() || !a.flow_line_m.empty();
+  }
+
   if (auto* parts = root["particles"].as_table()) {
     if (auto* list = (*parts)["list"].as_array())
       for (std::size_t i = 0; i < list->size(); ++i) {

@@ -100,6 +100,14 @@ struct Scenario {
   std::optional<FlumeSpec> flume;
   std::string flume_material;
   bool write_flume_geometry = true;
+  struct Analysis {
+    bool enabled = false;  ///< a [flume] or a flow line
+    double bin_m = 0.05, layers_threshold = 1.5, rest_speed_mps = 0.01;
+    std::optional<double> width_m;
+    std::vector<Vec3> flow_line_m;
+    Vec3 toe_m;
+    std::string terrain;
+  } analysis;
   std::vector<ParticleDef> particles;
   std::vector<ClumpDef> clumps;
   std::vector<InsertDef> inserts;

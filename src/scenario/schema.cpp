@@ -137,6 +137,20 @@ std::vector<KeyDecl> make_schema() {
       F("flume.mesh_size_m", "m", "0.05", 0, kInf, true, false, "Longest triangle edge of the boards."),
       T("flume.write_geometry", K::Bool, "", "true", "Write the generated geometry as flume.stl into "
         "the output folder."),
+      T("analysis", K::Table, "", "", "Runout and deposition at the end of a run with [flume] or a "
+        "flow line (docs/method.md has the definitions)."),
+      F("analysis.bin_m", "m", "0.05", 0, kInf, true, false, "Cell size along and across the flow."),
+      F("analysis.layers_threshold", "layers", "1.5", 0, kInf, true, false,
+        "A cell is depositional when its thickness, in units of the mean particle size, reaches "
+        "this (one layer ≈ 1, two ≈ 1.8 in close packing)."),
+      F("analysis.rest_speed_mps", "m/s", "0.01", 0, kInf, true, false, "A particle slower than this is at rest."),
+      T("analysis.flow_line_m", K::FloatArray, "m", "", "An STL terrain's flow line: points x, y, z "
+        "downstream as a flat list (at least two); runout is measured along it in plan view."),
+      T("analysis.toe_m", K::Vec3, "m", "", "Flow line: the point runout is measured from."),
+      T("analysis.terrain", K::String, "", "", "Flow line: name of the [[meshes]] entry that is the "
+        "terrain (heights are measured above it)."),
+      F("analysis.width_m", "m", "the flume's width", 0, kInf, true, false,
+        "Width of the band analysed across the flow."),
       T("particles", K::Table, "", "", "Particles given explicitly."),
       T("particles.csv", K::String, "", "", "CSV file (relative to the scenario) with columns "
         "x,y,z,vx,vy,vz,wx,wy,wz,radius,material."),

@@ -38,7 +38,10 @@ grep -q '"n_clumps": 70' "$tmp/clumps/summary.json" || fail "n_clumps"
 /usr/bin/python3 "$here/../io/check_clumps_vtk.py" "$tmp/clumps" || fail "clump VTK check"
 # The flume generator with its hinged gate: geometry as STL, walls turning in the VTK frames.
 "$talus" run "$here/flume.toml" --out "$tmp/flume" --quiet || fail "flume run rc $?"
-for f in flume.stl walls.pvd walls_000002.vtp; do [ -s "$tmp/flume/$f" ] || fail "missing $f"; done
+for f in flume.stl walls.pvd walls_000002.vtp deposition_profile.csv deposition_map.csv; do [ -s "$tmp/flume/$f" ] || fail "missing $f"; done
+for k in runout_m max_runout_m deposit_mass_kg mass_on_slope_kg mass_on_floor_kg; do
+  grep -q "\"$k\"" "$tmp/flume/summary.json" || fail "flume summary lacks $k"
+done
 grep -q "release box foot at H = 0.4" "$tmp/flume/run.log" || fail "flume log line: $(cat "$tmp/flume/run.log")"
 grep -q '"n_particles": 200' "$tmp/flume/summary.json" || fail "flume particles"
 /usr/bin/python3 "$here/../io/check_walls_vtk.py" "$tmp/flume" 7 || fail "walls VTK check"

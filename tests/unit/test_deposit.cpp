@@ -83,6 +83,43 @@ TEST(Deposit, HeightOnTheSlopeIsNormalToIt) {
   EXPECT_NEAR(r.mass_on_slope_kg, 0.01 * ps.size(), 1e-12);
 }
 
+TEST(Deposit, FlowLineOverATerrainMeasuresAlongTheLine) {
+  TriangleMesh floor;
+  append_rectangle(floor, {-1, -3, 0}, {5, 0, 0}, {0, 6, 0}, 0.25);
+  std::vector<DepositParticle> ps;
+  column(ps, 0.2, 0.6, 3);
+  column(ps, 0.6, 1.0, 1);
+  DepositConfig c;
+  c.flow.points_m = {{-1, 0, 0}, {3, 0, 0}};
+  c.flow.toe_m = {0, 0, 0};
+  c.flow.terrain = &floor;
+  const DepositResult straight = analyse_deposit(ps, c);
+  ASSERT_TRUE(straight.runout_m.has_value());
+  EXPECT_NEAR(*straight.runout_m, 0.6, 1e-9);  // as in the flume's own axes
+  // An L-shaped flow line turning left at (1, 0): a heap on the second leg between 0.2 and
+  // 0.6 m past the bend is 1.2-1.6 m down the line.
+  std::vector<DepositParticle> heap;
+  for (double y = 0.2 + kR; y < 0.6; y += kD)
+    for (double x = 0.8 + kR; x < 1.2; x += kD)
+      for (int k = 0; k < 3; ++k) heap.push_back(ball({x, y, kR + k * kD}));
+  c.flow.points_m = {{0, 0, 0}, {1, 0, 0}, {1, 2, 0}};
+  c.flow.toe_m = {0, 0, 0};
+  const DepositResult bent = analyse_deposit(heap, c);
+  ASSERT_TRUE(bent.runout_m.has_value());
+  EXPECT_NEAR(*bent.runout_m, 1.6, 1e-9);
+  EXPECT_NEAR(*bent.max_runout_m, 1.6, 1e-9);
+  EXPECT_NEAR(bent.max_layers[static_cast<std::size_t>((1.3 + 2.0) / 0.05)], 3.0, 1e-9);
+}
+
+TEST(Deposit, TerrainHeightUnderAPoint) {
+  TriangleMesh m;  // z = 0.5 - 0.25 x over [0, 2] x [-1, 1]
+  append_rectangle(m, {0, -1, 0.5}, {2, 0, -0.5}, {0, 2, 0}, 0.1);
+  const TerrainHeight h(m, 0.05);
+  EXPECT_NEAR(h.at(0.73, 0.2), 0.5 - 0.25 * 0.73, 1e-12);
+  EXPECT_NEAR(h.at(1.0, -0.999), 0.25, 1e-12);
+  EXPECT_FALSE(std::isfinite(h.at(2.5, 0.0)));
+}
+
 TEST(Deposit, CsvHasOneRowPerBin) {
   std::vector<DepositParticle> ps;
   column(ps, 0.0, 0.2, 2);
