@@ -135,13 +135,14 @@ DepositResult analyse_deposit(const std::vector<DepositParticle>& ps, const Depo
     }
     r.mean_layers[i] = d > 0 ? r.mean_height_m[i] / d : 0.0;
     r.max_layers[i] = d > 0 ? r.max_height_m[i] / d : 0.0;
-    if (r.mean_layers[i] >= cfg.layers_threshold && (thickest < 0 || r.mean_layers[i] > r.mean_layers[thickest]))
+    // Depositional where some cell across reaches the threshold; the thickest by y average.
+    if (r.max_layers[i] >= cfg.layers_threshold && (thickest < 0 || r.mean_layers[i] > r.mean_layers[thickest]))
       thickest = i;
   }
   if (thickest >= 0) {
     int lo = thickest, hi = thickest;
-    while (lo > 0 && r.mean_layers[lo - 1] >= cfg.layers_threshold) --lo;
-    while (hi + 1 < nx && r.mean_layers[hi + 1] >= cfg.layers_threshold) ++hi;
+    while (lo > 0 && r.max_layers[lo - 1] >= cfg.layers_threshold) --lo;
+    while (hi + 1 < nx && r.max_layers[hi + 1] >= cfg.layers_threshold) ++hi;
     r.runout_m = cfg.x_min_m + (hi + 1) * cfg.bin_m;
     const double x0 = cfg.x_min_m + lo * cfg.bin_m, x1 = *r.runout_m;
     for (const DepositParticle& p : ps) {

@@ -8,9 +8,9 @@
 //   ("layers"). One layer of particles is about 1 d thick, two about 1.8 d in close packing,
 //   so a cell is depositional when its thickness is at least `layers_threshold` (1.5).
 // - Profile: per x bin, the thickness averaged over the y bins of the channel and its maximum.
-// - Depositional area: the run of consecutive x bins whose y-averaged thickness reaches the
-//   threshold and that contains the thickest bin; `runout_m` is the downstream edge of its last
-//   bin. No such bin: no depositional area (runout_m absent).
+// - Depositional area: the run of consecutive x bins in which some cell across reaches the
+//   threshold, containing the bin of largest y-averaged thickness; `runout_m` is the downstream
+//   edge of its last bin. No such bin: no depositional area (runout_m absent).
 // - `max_runout_m`: the downstream extent (x + r) of the farthest particle at rest.
 #include <optional>
 #include <string>

@@ -266,6 +266,12 @@ const BadCase kBadCases[] = {
      "insert[0].region = \"release_box\" needs a [flume]"},
     {"no domain", "[domain]\nmin_m = [-1, -1, -1]\nmax_m = [1, 1, 1]\n", "",
      "missing required key 'domain' (Axis-aligned simulation box), or give a [flume], which defines it"},
+    {"flow line without toe", "", "[analysis]\nflow_line_m = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0]\nwidth_m = 0.5\n",
+     "bad.toml:25: analysis.flow_line_m needs analysis.toe_m, the point runout is measured from"},
+    {"flow line of one point", "", "[analysis]\nflow_line_m = [0.0, 0.0, 0.0]\ntoe_m = [0.0, 0.0, 0.0]\nwidth_m = 0.5\n",
+     "analysis.flow_line_m must be points x, y, z (at least two): a multiple of 3 numbers, got 3"},
+    {"flow line terrain unknown", "", "[analysis]\nflow_line_m = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0]\ntoe_m = [0.0, 0.0, 0.0]\nwidth_m = 0.5\nterrain = \"hill\"\n",
+     "analysis.terrain = \"hill\" is not the name of a [[meshes]] entry"},
     {"contact model", "[time]", "[physics]\ncontact_model = \"hooke\"\n[time]",
      "physics.contact_model = \"hooke\" — must be one of \"hertz_mindlin\", \"linear\""},
 };
