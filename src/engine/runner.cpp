@@ -73,20 +73,27 @@ std::vector<DepositParticle> deposit_particles(const Simulation& sim) {
   return out;
 }
 
+// Loads and builds; on bad input prints every problem and returns false.
+bool load_and_build(const RunOptions& opt, Scenario& sc, BuiltRun& built, const char* consequence) {
+  try {
+    sc = load_scenario_file(opt.scenario_path, opt.overrides);
+    built = build_simulation(sc);
+  } catch (const InputError& e) {
+    for (const auto& m : e.messages()) std::fprintf(stderr, "%s\n", m.c_str());
+    std::fprintf(stderr, "talus: %zu problem(s) in %s%s\n", e.messages().size(), opt.scenario_path.c_str(),
+                 consequence);
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 int check_scenario(const RunOptions& opt) {
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
   Scenario sc;
   BuiltRun built;
-  try {
-    sc = load_scenario_file(opt.scenario_path, opt.overrides);
-    built = build_simulation(sc);
-  } catch (const InputError& e) {
-    for (const auto& m : e.messages()) std::fprintf(stderr, "%s\n", m.c_str());
-    std::fprintf(stderr, "talus: %zu problem(s) in %s\n", e.messages().size(), opt.scenario_path.c_str());
-    return kExitInputError;
-  }
+  if (!load_and_build(opt, sc, built, "")) return kExitInputError;
   Simulation& sim = *built.sim;
   sim.step(0);  // builds the contact lists: the memory figure includes them
   const std::size_t ns = sim.particles().size();
@@ -120,15 +127,7 @@ int run_scenario(const RunOptions& opt) {
 
   Scenario sc;
   BuiltRun built;
-  try {
-    sc = load_scenario_file(opt.scenario_path, opt.overrides);
-    built = build_simulation(sc);
-  } catch (const InputError& e) {
-    for (const auto& m : e.messages()) std::fprintf(stderr, "%s\n", m.c_str());
-    std::fprintf(stderr, "talus: %zu problem(s) in %s; nothing was run or written.\n",
-                 e.messages().size(), opt.scenario_path.c_str());
-    return kExitInputError;
-  }
+  if (!load_and_build(opt, sc, built, "; nothing was run or written.")) return kExitInputError;
   Simulation& sim = *built.sim;
 
   std::error_code ec;

@@ -142,25 +142,40 @@ const Wall* first_overlapping_wall(const std::vector<Wall>& walls, const Vec3& x
 }
 
 
+// Class probabilities by number, as a cumulative table: mass fractions f_k become f_k / m_k.
+// Empty (with an error) when every fraction is zero.
+std::vector<double> class_cdf(const InsertDef& d, std::size_t ii, const std::vector<double>& class_mass_kg,
+                              std::vector<std::string>& errors) {
+  std::vector<double> cdf;
+  double tot = 0;
+  for (std::size_t k = 0; k < class_mass_kg.size(); ++k)
+    cdf.push_back(tot += d.fractions[k] / (d.fractions_by_mass ? class_mass_kg[k] : 1.0));
+  if (!(tot > 0)) {
+    errors.push_back(fmt::format("error: {}: insert[{}].fractions must not all be zero", d.where, ii));
+    return {};
+  }
+  for (double& c : cdf) c /= tot;
+  return cdf;
+}
+
+// Edge lengths of an insertion region, with an error when it is not inside the domain.
+std::array<double, 3> region_lengths(const Scenario& s, const InsertDef& d, std::size_t ii,
+                                     std::vector<std::string>& errors) {
+  if (!inside_box(d.corner_m, s.domain_min_m, s.domain_max_m) ||
+      !inside_box(d.corner_m + d.edges_m[0] + d.edges_m[1] + d.edges_m[2], s.domain_min_m, s.domain_max_m))
+    errors.push_back(fmt::format("error: {}: insert[{}] region is not inside the domain", d.where, ii));
+  return {norm(d.edges_m[0]), norm(d.edges_m[1]), norm(d.edges_m[2])};
+}
+
 void insert_clumps(const Scenario& s, const InsertDef& d, std::size_t ii, std::uint16_t material,
                    const BuiltRun& out, const std::vector<std::size_t>& classes,
                    const std::vector<Wall>& walls, const TriangleGrid& tri_grid, PlacementGrid& grid,
                    Particles& p, Bodies& bodies, Rng& rng, std::vector<std::string>& errors) {
-  // Class probabilities by number: mass fractions f_k become f_k / m_k.
-  std::vector<double> cdf;
-  double tot = 0;
-  for (std::size_t k = 0; k < classes.size(); ++k)
-    cdf.push_back(tot += d.fractions[k] / (d.fractions_by_mass ? out.classes[classes[k]].mass_kg : 1.0));
-  if (!(tot > 0)) {
-    errors.push_back(fmt::format("error: {}: insert[{}].fractions must not all be zero", d.where, ii));
-    return;
-  }
-  for (double& c : cdf) c /= tot;
-  double lens[3];
-  for (int k = 0; k < 3; ++k) lens[k] = norm(d.edges_m[k]);
-  if (!inside_box(d.corner_m, s.domain_min_m, s.domain_max_m) ||
-      !inside_box(d.corner_m + d.edges_m[0] + d.edges_m[1] + d.edges_m[2], s.domain_min_m, s.domain_max_m))
-    errors.push_back(fmt::format("error: {}: insert[{}] region is not inside the domain", d.where, ii));
+  std::vector<double> masses;
+  for (std::size_t k : classes) masses.push_back(out.classes[k].mass_kg);
+  const std::vector<double> cdf = class_cdf(d, ii, masses, errors);
+  if (cdf.empty()) return;
+  const std::array<double, 3> lens = region_lengths(s, d, ii, errors);
   const double vol = lens[0] * lens[1] * lens[2];
   double mass_done = 0, solid_done = 0;
   std::int64_t placed = 0;
@@ -427,23 +442,14 @@ BuiltRun build_simulation(Scenario& s) {
       insert_clumps(s, d, ii, m, out, insert_classes[ii], walls, tri_grid, grid, p, bodies, rng, errors);
       continue;
     }
-    // Per-class probabilities by number: mass fractions f_k become f_k / m_k.
     std::vector<double> cdf;
     if (!d.radii_m.empty()) {
-      double tot = 0;
-      for (std::size_t k = 0; k < d.radii_m.size(); ++k)
-        cdf.push_back(tot += d.fractions[k] / (d.fractions_by_mass ? sphere_mass(d.radii_m[k], rho) : 1.0));
-      if (!(tot > 0)) {
-        errors.push_back(fmt::format("error: {}: insert[{}].fractions must not all be zero", d.where, ii));
-        break;
-      }
-      for (double& c : cdf) c /= tot;
+      std::vector<double> masses;
+      for (double r : d.radii_m) masses.push_back(sphere_mass(r, rho));
+      cdf = class_cdf(d, ii, masses, errors);
+      if (cdf.empty()) break;
     }
-    double lens[3];
-    for (int k = 0; k < 3; ++k) lens[k] = norm(d.edges_m[k]);
-    if (!inside_box(d.corner_m, s.domain_min_m, s.domain_max_m) ||
-        !inside_box(d.corner_m + d.edges_m[0] + d.edges_m[1] + d.edges_m[2], s.domain_min_m, s.domain_max_m))
-      errors.push_back(fmt::format("error: {}: insert[{}] region is not inside the domain", d.where, ii));
+    const std::array<double, 3> lens = region_lengths(s, d, ii, errors);
     double mass_done = 0;
     std::int64_t placed = 0;
     const double vol = lens[0] * lens[1] * lens[2];
