@@ -10,6 +10,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <sstream>
 
@@ -188,25 +189,44 @@ int run_scenario(const RunOptions& opt) {
   for (const auto& w : built.warnings) log.line(w);
 
   const double dt = sc.dt_s;
-  const auto total_steps = static_cast<std::uint64_t>(std::llround(sc.end_time_s / dt));
+  const bool flume_mode = sc.run.flume;
+  const std::uint64_t never = std::numeric_limits<std::uint64_t>::max();
+  const std::uint64_t total_steps =
+      flume_mode ? never : static_cast<std::uint64_t>(std::llround(sc.end_time_s / dt));
   const auto frame_steps =
       std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(sc.output_interval_s / dt)));
+  const std::uint64_t check_steps =
+      flume_mode ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(sc.run.check_interval_s / dt)))
+                 : never;
+  // Flume mode: every wall and mesh schedule is held (the gate stays shut) until the release.
+  bool released = !flume_mode;
+  double release_time = 0.0, rest_since = -1.0;
+  std::string settle_end;
+  if (flume_mode) sim.set_schedule_origin(std::numeric_limits<double>::infinity());
   std::vector<PvdEntry> frames, wall_frames, clump_frames;
+  // Times in the .pvd files are from the release (negative while settling).
+  auto pvd = [&](const std::vector<PvdEntry>& e) {
+    std::vector<PvdEntry> shifted = e;
+    for (PvdEntry& x : shifted) x.time_s -= released ? release_time : 0.0;
+    return pvd_collection(shifted);
+  };
+  std::uint64_t last_frame_step = never;
   auto write_frame = [&]() {
-    if (!sc.write_vtk) return;
+    if (!sc.write_vtk || last_frame_step == sim.steps()) return;
+    last_frame_step = sim.steps();
     const std::string name = fmt::format("particles_{:06d}.vtp", frames.size());
     write_file_atomic((out / name).string(), vtp_particles(sim));
     frames.push_back({sim.time_s(), name});
-    write_file_atomic((out / "particles.pvd").string(), pvd_collection(frames));
+    write_file_atomic((out / "particles.pvd").string(), pvd(frames));
     const std::string wname = fmt::format("walls_{:06d}.vtp", wall_frames.size());
     write_file_atomic((out / wname).string(), vtp_walls(sim.walls(), sim.meshes()));
     wall_frames.push_back({sim.time_s(), wname});
-    write_file_atomic((out / "walls.pvd").string(), pvd_collection(wall_frames));
+    write_file_atomic((out / "walls.pvd").string(), pvd(wall_frames));
     if (sim.bodies().size() == 0 && clump_frames.empty()) return;
     const std::string cname = fmt::format("clumps_{:06d}.vtp", clump_frames.size());
     write_file_atomic((out / cname).string(), vtp_clumps(sim));
     clump_frames.push_back({sim.time_s(), cname});
-    write_file_atomic((out / "clumps.pvd").string(), pvd_collection(clump_frames));
+    write_file_atomic((out / "clumps.pvd").string(), pvd(clump_frames));
   };
 
   std::string end_reason = "end_time";
@@ -218,31 +238,69 @@ int run_scenario(const RunOptions& opt) {
   const auto t0 = clock::now();
   auto last_progress = t0;
   const double mass0 = sim.total_mass_kg();
+  // Translational only: a sphere spinning in place about the contact normal (twist is not
+  // resisted) is at rest for the deposit; so is the peer's criterion.
+  auto ke_per_particle = [&]() {
+    return sim.kinetic_energy().translational_j / static_cast<double>(std::max<std::size_t>(1, sim.particle_count()));
+  };
   try {
     sim.step(0);  // initial forces, so frame 0 shows contact counts
     write_frame();
     while (sim.steps() < total_steps) {
-      const std::uint64_t chunk = std::min(frame_steps - sim.steps() % frame_steps, total_steps - sim.steps());
+      const std::uint64_t st = sim.steps();
+      const std::uint64_t next = std::min({st + frame_steps - st % frame_steps,
+                                           check_steps == never ? never : st + check_steps - st % check_steps,
+                                           total_steps});
       // Step in slices so the progress line stays live on long frames.
-      std::uint64_t done = 0;
-      while (done < chunk) {
-        const std::uint64_t n = std::min<std::uint64_t>(chunk - done, 200);
-        sim.step(n);
-        done += n;
+      while (sim.steps() < next) {
+        sim.step(std::min<std::uint64_t>(next - sim.steps(), 200));
         const auto now = clock::now();
         if (tty && now - last_progress > std::chrono::milliseconds(500)) {
           last_progress = now;
           const double el = std::chrono::duration<double>(now - t0).count();
           const double sps = static_cast<double>(sim.steps()) / el;
-          const double eta = static_cast<double>(total_steps - sim.steps()) / std::max(sps, 1e-9);
-          std::fprintf(stderr, "\r  t = %.4f / %.4f s   %.0f steps/s   ETA %.0f s   KE %.3e J   ",
-                       sim.time_s(), static_cast<double>(total_steps) * dt, sps, eta,
-                       sim.kinetic_energy().total());
+          if (flume_mode)
+            std::fprintf(stderr, "\r  %s t = %.4f s   %.0f steps/s   KE %.3e J   ", released ? "flowing" : "settling",
+                         sim.time_s() - (released ? release_time : 0.0), sps, sim.kinetic_energy().total());
+          else
+            std::fprintf(stderr, "\r  t = %.4f / %.4f s   %.0f steps/s   ETA %.0f s   KE %.3e J   ", sim.time_s(),
+                         static_cast<double>(total_steps) * dt, sps,
+                         static_cast<double>(total_steps - sim.steps()) / std::max(sps, 1e-9),
+                         sim.kinetic_energy().total());
         }
       }
       if (sim.steps() % frame_steps == 0 || sim.steps() == total_steps) write_frame();
+      if (flume_mode && sim.steps() % check_steps == 0) {
+        const double e = ke_per_particle(), t = sim.time_s();
+        if (!released) {
+          if (e < sc.run.settle_ke_per_particle_j || t >= sc.run.settle_max_s) {
+            settle_end = e < sc.run.settle_ke_per_particle_j ? "settled" : "settle_max_s";
+            released = true;
+            release_time = t;
+            sim.set_schedule_origin(t);
+            write_frame();
+            log.line(fmt::format("release at t = {:.4g} s ({}: {:.3g} J per particle)", t, settle_end, e));
+          }
+        } else {
+          if (e < sc.run.rest_ke_per_particle_j) {
+            if (rest_since < 0) rest_since = t;
+          } else {
+            rest_since = -1.0;
+          }
+          if (rest_since >= 0 && t - rest_since >= sc.run.rest_duration_s - 0.5 * dt) {
+            end_reason = "at_rest";
+            write_frame();
+            break;
+          }
+          if (t - release_time >= sc.run.max_time_s - 0.5 * dt) {
+            end_reason = "max_time";
+            write_frame();
+            break;
+          }
+        }
+      }
       if (g_stop.load()) {
-        if (sim.steps() % frame_steps != 0 && sim.steps() != total_steps) write_frame();
+        write_frame();
         end_reason = "interrupted";
         rc = kExitInterrupted;
         break;
@@ -299,6 +357,18 @@ int run_scenario(const RunOptions& opt) {
   j.add("n_clumps", static_cast<std::uint64_t>(sim.bodies().size()));
   j.add("n_spheres", static_cast<std::uint64_t>(n));
   j.add("steps", sim.steps());
+  j.add("run_mode", flume_mode ? "flume" : "fixed");
+  if (flume_mode) {
+    if (released) {
+      j.add("release_time_s", release_time);
+      j.add("settle_end", settle_end);
+      j.add("time_after_release_s", sim.time_s() - release_time);
+    } else {
+      j.add_null("release_time_s");
+    }
+  }
+  j.add("at_rest", ke.translational_j / static_cast<double>(std::max<std::size_t>(1, sim.particle_count())) <
+                       sc.run.rest_ke_per_particle_j);
   j.add("dt_s", dt);
   j.add("sim_time_s", sim.time_s());
   j.add("wall_time_s", wall);

@@ -638,20 +638,21 @@ void Simulation::step(std::uint64_t nsteps) {
     time_s_ = static_cast<double>(steps_) * dt;  // no accumulated round-off in the clock
 
     bool walls_changed = false;
+    const double ts = time_s_ - schedule_origin_s_;  // schedule time (−inf while held)
     for (Wall& w : walls_)
-      if (w.active && time_s_ >= w.remove_at_s) {
+      if (w.active && ts >= w.remove_at_s) {
         w.active = false;
         walls_changed = true;
       }
     double mesh_disp = 0.0;
     if (!meshes_.meshes.empty()) {
       for (std::size_t m = 0; m < meshes_.meshes.size(); ++m)
-        if (mesh_active_[m] && time_s_ >= meshes_.meshes[m].remove_at_s) {
+        if (mesh_active_[m] && ts >= meshes_.meshes[m].remove_at_s) {
           mesh_active_[m] = 0;
           meshes_.meshes[m].active = false;
           walls_changed = true;
         }
-      if (meshes_.update(time_s_)) mesh_disp = meshes_.max_displacement_since_build();
+      if (meshes_.update(ts)) mesh_disp = meshes_.max_displacement_since_build();
     }
     // A particle and a mesh may each move half the skin before a pair can be missed.
     const double half_skin = 0.5 * nl_.skin_m();

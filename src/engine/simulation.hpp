@@ -46,6 +46,10 @@ class Simulation {
   void step(std::uint64_t n = 1);
 
   double time_s() const { return time_s_; }
+  /// Wall and mesh schedules (removal times, motions) run on t − origin: +inf holds them (the
+  /// gate stays shut while a flume settles), the release time starts them. Default 0.
+  void set_schedule_origin(double t_s) { schedule_origin_s_ = t_s; }
+  double schedule_origin() const { return schedule_origin_s_; }
   std::uint64_t steps() const { return steps_; }
   const SimulationConfig& config() const { return cfg_; }
   const Particles& particles() const { return p_; }
@@ -123,6 +127,7 @@ class Simulation {
   std::size_t clump_spheres_ = 0;
   NeighborList nl_;
   double time_s_ = 0.0;
+  double schedule_origin_s_ = 0.0;
   std::uint64_t steps_ = 0;
   bool forces_valid_ = false;
   double lost_mass_kg_ = 0.0;

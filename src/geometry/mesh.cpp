@@ -127,12 +127,14 @@ bool MeshSet::update(double t) {
     const MeshWall& w = meshes[m];
     if (!w.motion.moves()) continue;
     const MeshMotion& mo = w.motion;
-    const Vec3 shift = mo.velocity_mps * t;
+    // Before t = 0 (a schedule held, t = −inf) a mesh rests where it starts.
+    const bool started = t >= 0.0;
+    const Vec3 shift = started ? mo.velocity_mps * t : Vec3{};
     const double ang = mo.angle_at(t);
-    velocity[m] = mo.velocity_mps;
+    velocity[m] = started ? mo.velocity_mps : Vec3{};
     omega[m] = mo.axis_direction * mo.angular_rate_at(t);
     pivot[m] = mo.axis_point_m + shift;
-    if (t > 0.0 && ang == angle[m] && norm2(mo.velocity_mps) == 0.0) continue;  // at rest
+    if (t != 0.0 && ang == angle[m] && norm2(velocity[m]) == 0.0) continue;  // at rest
     angle[m] = ang;
     moved = true;
     auto place = [&](const Vec3& v0) {

@@ -67,7 +67,8 @@ struct MeshSet {
   bool empty() const { return a.empty(); }
   /// Builds the flat arrays at t = 0.
   void init();
-  /// Moves the moving meshes to time t. Returns true if anything moved.
+  /// Moves the moving meshes to schedule time t (t < 0, even −inf: not started). Returns true
+  /// if anything moved.
   bool update(double t);
   /// Upper bound of how far any vertex of any mesh moved since mark_build().
   double max_displacement_since_build() const;

@@ -275,8 +275,23 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
   s.title = get_or<std::string>(root, "title", "");
   auto& time = sub(root, "time");
   s.dt_s = get_or(time, "dt_s", 1e-5);
+  {
+    auto& r = sub(root, "run");
+    s.run.flume = get_or<std::string>(r, "mode", "fixed") == "flume";
+    if (s.run.flume) {
+      s.run.settle_ke_per_particle_j = get_or(r, "settle_ke_per_particle_j", 1e-6);
+      s.run.settle_max_s = get_or(r, "settle_max_s", 2.0);
+      s.run.rest_ke_per_particle_j = get_or(r, "rest_ke_per_particle_j", 1e-6);
+      s.run.rest_duration_s = get_or(r, "rest_duration_s", 0.2);
+      s.run.max_time_s = get_or(r, "max_time_s", 10.0);
+      s.run.check_interval_s = get_or(r, "check_interval_s", 0.01);
+    }
+  }
   s.end_time_s = time["end_time_s"].value_or(0.0);
-  s.output_interval_s = get_or(time, "output_interval_s", s.end_time_s / 20.0);
+  if (!s.run.flume && !time.contains("end_time_s"))
+    errors.push_back(fmt::format("error: {}: missing required key 'time.end_time_s' (Simulated time to run), or "
+                                 "set run.mode = \"flume\" to run until at rest", ck.where(time)));
+  s.output_interval_s = get_or(time, "output_interval_s", s.run.flume ? 0.05 : s.end_time_s / 20.0);
   if (auto v = time["expected_max_speed_mps"].value<double>()) s.expected_max_speed_mps = *v;
   auto& phys = sub(root, "physics");
   s.gravity_mps2 = vec_or(phys, "gravity_mps2", {0, 0, -9.81});

@@ -85,6 +85,11 @@ struct Scenario {
   std::string file;     ///< path as given
   std::string title;
   double dt_s = 1e-5, end_time_s = 0, output_interval_s = 0;
+  struct Run {
+    bool flume = false;  ///< run.mode = "flume"
+    double settle_ke_per_particle_j = 1e-6, settle_max_s = 2.0, rest_ke_per_particle_j = 1e-6,
+           rest_duration_s = 0.2, max_time_s = 10.0, check_interval_s = 0.01;
+  } run;
   std::optional<double> expected_max_speed_mps;
   Vec3 gravity_mps2{0, 0, -9.81};
   std::string contact_model = "hertz_mindlin";

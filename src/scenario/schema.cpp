@@ -34,9 +34,22 @@ std::vector<KeyDecl> make_schema() {
       F("time.dt_s", "s", "1e-5", 0, kInf, true, false,
         "Fixed time step. Must not exceed the Rayleigh step of the smallest particle; a warning "
         "is printed above 20 % of it."),
-      F("time.end_time_s", "s", "", 0, kInf, true, false, "Simulated time to run.", true),
-      F("time.output_interval_s", "s", "end_time_s / 20", 0, kInf, true, false,
+      F("time.end_time_s", "s", "", 0, kInf, true, false, "Simulated time to run (run.mode = \"fixed\", "
+        "where it is required)."),
+      F("time.output_interval_s", "s", "end_time_s / 20 (fixed), 0.05 (flume)", 0, kInf, true, false,
         "Interval between snapshots."),
+      T("run", K::Table, "", "", "How a run proceeds and ends."),
+      T("run.mode", K::String, "", "\"fixed\"", "fixed: run time.end_time_s. flume: settle with the gate "
+        "closed until the translational kinetic energy per particle is below settle_ke_per_particle_j, release "
+        "(t = 0 of every wall and mesh schedule: the gate opens then), run until at rest or max_time_s.",
+        false, {"fixed", "flume"}),
+      F("run.settle_ke_per_particle_j", "J", "1e-6", 0, kInf, true, false, "flume: settling ends below this."),
+      F("run.settle_max_s", "s", "2.0", 0, kInf, true, false, "flume: the release comes at the latest then."),
+      F("run.rest_ke_per_particle_j", "J", "1e-6", 0, kInf, true, false,
+        "flume: at rest when the translational kinetic energy per particle stays below this ..."),
+      F("run.rest_duration_s", "s", "0.2", 0, kInf, false, false, "flume: ... for this long."),
+      F("run.max_time_s", "s", "10.0", 0, kInf, true, false, "flume: the run ends at the latest this long after the release."),
+      F("run.check_interval_s", "s", "0.01", 0, kInf, true, false, "flume: how often the energy is checked."),
       F("time.expected_max_speed_mps", "m/s", "sqrt(v0² + 2 |g| H), H = domain extent along g",
         0, kInf, true, false,
         "Highest impact speed expected, for the Hertz contact-time check."),

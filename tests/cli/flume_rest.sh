@@ -1,0 +1,25 @@
+#!/bin/bash
+# The flume end to end, small: settle with the gate shut, release, run to rest. The run ends
+# at rest, its mass adds up (slope + floor + lost = initial), and the same seed gives the same
+# runout and state, bit for bit.
+set -u
+talus=$1; here=$(cd "$(dirname "$0")" && pwd); tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+args=(--quiet --set 'run.mode="flume"' --set run.settle_max_s=0.2 --set run.max_time_s=4.0
+      --set insert[0].count=150 --set output.vtk=false
+      --set pairs[0].rolling_friction=0.1 --set pairs[1].rolling_friction=0.1)  # spheres roll for ever without it
+"$talus" run "$here/flume.toml" --out "$tmp/a" "${args[@]}" || fail "run a rc $?"
+"$talus" run "$here/flume.toml" --out "$tmp/b" "${args[@]}" --threads 1 || fail "run b rc $?"
+/usr/bin/python3 - "$tmp/a/summary.json" "$tmp/b/summary.json" <<'PY' || fail "summary checks"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+assert a["end_reason"] == "at_rest", a["end_reason"]
+assert a["release_time_s"] is not None and a["time_after_release_s"] > 0.5, a
+total = a["mass_on_slope_kg"] + a["mass_on_floor_kg"] + a["lost_mass_kg"]
+assert abs(total - a["initial_mass_kg"]) < 1e-9 * a["initial_mass_kg"], (total, a["initial_mass_kg"])
+assert a["mass_on_floor_kg"] > 0.5 * a["initial_mass_kg"], "the rock did not leave the box"
+for k in ("runout_m", "max_runout_m", "state_hash", "steps"):
+    assert a[k] == b[k], (k, a[k], b[k])   # same seed, 2 threads vs 1: identical
+print("flume to rest OK:", a["steps"], "steps, max runout", a["max_runout_m"])
+PY
+echo PASS
