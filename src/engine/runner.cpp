@@ -98,7 +98,9 @@ int check_scenario(const RunOptions& opt) {
   Simulation& sim = *built.sim;
   sim.step(0);  // builds the contact lists: the memory figure includes them
   const std::size_t ns = sim.particles().size();
-  const auto steps = static_cast<std::uint64_t>(std::llround(sc.end_time_s / sc.dt_s));
+  // Flume mode ends at rest; the bound is settling and flow at their longest.
+  const double sim_s = sc.run.flume ? sc.run.settle_max_s + sc.run.max_time_s : sc.end_time_s;
+  const auto steps = static_cast<std::uint64_t>(std::llround(sim_s / sc.dt_s));
   const int threads = omp_get_max_threads();
   const double est = static_cast<double>(ns) * static_cast<double>(steps) /
                      (kEstimatedSphereStepsPerThreadPerS * std::min(threads, 2) * (threads > 1 ? 0.8 : 1.0));
@@ -110,13 +112,14 @@ int check_scenario(const RunOptions& opt) {
               sim.meshes().size());
   std::printf("  time step        %s\n", built.timestep.summary().c_str());
   for (const auto& w : built.warnings) std::printf("  %s\n", w.c_str());
-  std::printf("  run              %.4g s simulated = %llu steps, output every %.4g s\n", sc.end_time_s,
+  std::printf("  run              %s%.4g s simulated = %llu steps, output every %.4g s\n",
+              sc.run.flume ? "settle + flow until at rest, at most " : "", sim_s,
               static_cast<unsigned long long>(steps), sc.output_interval_s);
   std::printf("  memory           %.1f MiB for particles and contact lists at the start (%.0f bytes per sphere)\n",
               static_cast<double>(sim.memory_bytes()) / (1024.0 * 1024.0),
               ns ? static_cast<double>(sim.memory_bytes()) / static_cast<double>(ns) : 0.0);
-  std::printf("  wall time        about %.0f s on %d thread%s (estimate at %.0f million sphere-steps/s per thread)\n",
-              est, threads, threads == 1 ? "" : "s", kEstimatedSphereStepsPerThreadPerS / 1e6);
+  std::printf("  wall time        %s%.0f s on %d thread%s (estimate at %.0f million sphere-steps/s per thread)\n",
+              sc.run.flume ? "at most about " : "about ", est, threads, threads == 1 ? "" : "s", kEstimatedSphereStepsPerThreadPerS / 1e6);
   return 0;
 }
 
