@@ -29,6 +29,10 @@ if(TALUS_NATIVE)
 endif()
 
 configure_file(src/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/talus/version.hpp @ONLY)
+# The base case is compiled in; re-configure when the example changes.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS examples/06_paper_base/scenario.toml)
+file(READ examples/06_paper_base/scenario.toml TALUS_BASE_CASE_TOML)
+configure_file(src/scenario/base_case.hpp.in ${CMAKE_BINARY_DIR}/generated/talus/base_case.hpp @ONLY)
 
 add_library(talus_lib STATIC
   src/core/error.cpp

@@ -15,8 +15,10 @@ int main(int argc, char** argv) {
 
   talus::RunOptions opt;
   auto* run = app.add_subcommand("run", "Run a scenario");
-  run->add_option("scenario", opt.scenario_path, "Scenario file (TOML)")->required();
-  run->add_option("--out,-o", opt.out_dir, "Output folder")->required();
+  opt.out_dir = "out/base_case";
+  run->add_option("scenario", opt.scenario_path,
+                  "Scenario file (TOML); none: the paper's base case (45°, H = 800 mm, 80 kg of clumps)");
+  run->add_option("--out,-o", opt.out_dir, "Output folder (default out/base_case)");
   run->add_option("--set", opt.overrides, "Override a scenario key: dotted.key=value (repeatable)");
   run->add_option("--threads,-j", opt.threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
   run->add_flag("--quiet,-q", opt.quiet, "No log or progress on the terminal");

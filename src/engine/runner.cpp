@@ -22,6 +22,7 @@
 #include "io/json.hpp"
 #include "io/vtk.hpp"
 #include "scenario/build.hpp"
+#include "talus/base_case.hpp"
 #include "talus/version.hpp"
 
 namespace talus {
@@ -74,14 +75,19 @@ std::vector<DepositParticle> deposit_particles(const Simulation& sim) {
   return out;
 }
 
+std::string display_name(const RunOptions& opt) {
+  return opt.scenario_path.empty() ? std::string(kBaseCaseName) : opt.scenario_path;
+}
+
 // Loads and builds; on bad input prints every problem and returns false.
 bool load_and_build(const RunOptions& opt, Scenario& sc, BuiltRun& built, const char* consequence) {
   try {
-    sc = load_scenario_file(opt.scenario_path, opt.overrides);
+    sc = opt.scenario_path.empty() ? load_scenario_string(kBaseCaseToml, kBaseCaseName, opt.overrides)
+                                   : load_scenario_file(opt.scenario_path, opt.overrides);
     built = build_simulation(sc);
   } catch (const InputError& e) {
     for (const auto& m : e.messages()) std::fprintf(stderr, "%s\n", m.c_str());
-    std::fprintf(stderr, "talus: %zu problem(s) in %s%s\n", e.messages().size(), opt.scenario_path.c_str(),
+    std::fprintf(stderr, "talus: %zu problem(s) in %s%s\n", e.messages().size(), display_name(opt).c_str(),
                  consequence);
     return false;
   }
@@ -144,7 +150,7 @@ int run_scenario(const RunOptions& opt) {
   const fs::path out(opt.out_dir);
   {
     std::ostringstream os;
-    os << "# Fully resolved scenario: " << opt.scenario_path << " with overrides and defaults\n";
+    os << "# Fully resolved scenario: " << display_name(opt) << " with overrides and defaults\n";
     for (const auto& o : opt.overrides) os << "# --set " << o << "\n";
     os << sc.resolved << "\n";
     write_file_atomic((out / "scenario.toml").string(), os.str());
@@ -162,7 +168,7 @@ int run_scenario(const RunOptions& opt) {
 
   Log log(!opt.quiet);
   const int threads = omp_get_max_threads();
-  log.line(fmt::format("talus {} run {} -> {} ({} thread{})", kVersion, opt.scenario_path,
+  log.line(fmt::format("talus {} run {} -> {} ({} thread{})", kVersion, display_name(opt),
                        opt.out_dir, threads, threads == 1 ? "" : "s"));
   for (const auto& o : opt.overrides) log.line("  --set " + o);
   log.line(fmt::format("particles {} ({} clumps, {} spheres in all), walls {}, meshes {} ({} triangles), "
@@ -354,7 +360,7 @@ int run_scenario(const RunOptions& opt) {
   }
   JsonObject j;
   j.add("talus_version", kVersion);
-  j.add("scenario", opt.scenario_path);
+  j.add("scenario", display_name(opt));
   j.add("end_reason", end_reason);
   j.add("n_particles", static_cast<std::uint64_t>(sim.particle_count()));
   j.add("n_clumps", static_cast<std::uint64_t>(sim.bodies().size()));
@@ -406,6 +412,16 @@ int run_scenario(const RunOptions& opt) {
                        "lost {:.4g} kg", end_reason, sim.steps(), sim.time_s(), wall,
                        wall > 0 ? static_cast<double>(n) * static_cast<double>(sim.steps()) / wall : 0.0,
                        ke.total(), sim.lost_mass_kg()));
+  if (deposit) {
+    // The answer a user runs a flume for, last on the terminal.
+    log.line(deposit->runout_m
+                 ? fmt::format("runout {:.3f} m (downstream edge of the deposit 2+ layers thick), farthest particle {:.3f} m, "
+                               "{:.3g} kg deposited", *deposit->runout_m, deposit->max_runout_m.value_or(0.0),
+                               deposit->deposit_mass_kg)
+                 : fmt::format("runout: no depositional area (no cell 2+ layers thick); {}",
+                               deposit->max_runout_m ? fmt::format("farthest particle at rest {:.3f} m", *deposit->max_runout_m)
+                                                     : std::string("no particle at rest")));
+  }
   write_file_atomic((out / "run.log").string(), log.text());
   return rc;
 }

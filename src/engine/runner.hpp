@@ -7,7 +7,7 @@
 namespace talus {
 
 struct RunOptions {
-  std::string scenario_path;
+  std::string scenario_path;  ///< empty: the built-in base case (the paper's 45°, 800 mm, 80 kg)
   std::string out_dir;
   std::vector<std::string> overrides;
   int threads = 0;  ///< 0 = OpenMP's default

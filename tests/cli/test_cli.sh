@@ -45,6 +45,12 @@ done
 grep -q "release box foot at H = 0.4" "$tmp/flume/run.log" || fail "flume log line: $(cat "$tmp/flume/run.log")"
 grep -q '"n_particles": 200' "$tmp/flume/summary.json" || fail "flume particles"
 /usr/bin/python3 "$here/../io/check_walls_vtk.py" "$tmp/flume" 7 || fail "walls VTK check"
+# No scenario: the paper's base case (here cut down to 2 kg and a few steps).
+"$talus" run --out "$tmp/base" --quiet --set insert[0].mass_kg=2 --set run.settle_max_s=0.01 --set run.max_time_s=0.01 \
+  || fail "base case rc $?"
+grep -q '"scenario": "examples/06_paper_base/scenario.toml (built in)"' "$tmp/base/summary.json" || fail "base case name"
+grep -q "runout" "$tmp/base/run.log" || fail "base case prints no runout"
+grep -q "box_foot_height_m = 0.8" "$tmp/base/scenario.toml" || fail "base case scenario not echoed"
 # talus check: counts and estimates, nothing written.
 "$talus" check "$here/clumps.toml" > "$tmp/check.txt" || fail "check rc $?"
 grep -q "particles        70 (70 clumps, 0 free spheres), 390 spheres in all" "$tmp/check.txt" || fail "check: $(cat "$tmp/check.txt")"
