@@ -167,6 +167,19 @@ std::array<double, 3> region_lengths(const Scenario& s, const InsertDef& d, std:
   return {norm(d.edges_m[0]), norm(d.edges_m[1]), norm(d.edges_m[2])};
 }
 
+// How large the region must be: at the solid fraction random insertion reached here, the
+// target mass needs this volume (and for the flume's box, this depth).
+std::string size_advice(const Scenario& s, const InsertDef& d, double mass_done, double vol) {
+  if (!d.mass_kg || mass_done <= 0) return "";
+  const double need = vol * *d.mass_kg / mass_done;
+  std::string a = fmt::format(" At the packing reached, {:.4g} kg needs a region of about {:.3g} m³ (this one is {:.3g} m³)",
+                              *d.mass_kg, need, vol);
+  if (d.release_box && s.flume)
+    a += fmt::format(", e.g. flume.box_depth_m = {:.2f} m (now {:.2f})", s.flume->box_depth_m * need / vol,
+                     s.flume->box_depth_m);
+  return a + ".";
+}
+
 void insert_clumps(const Scenario& s, const InsertDef& d, std::size_t ii, std::uint16_t material,
                    const BuiltRun& out, const std::vector<std::size_t>& classes,
                    const std::vector<Wall>& walls, const TriangleGrid& tri_grid, PlacementGrid& grid,
@@ -226,9 +239,9 @@ void insert_clumps(const Scenario& s, const InsertDef& d, std::size_t ii, std::u
       errors.push_back(fmt::format(
           "error: {}: insert[{}]: could not place clump {} (size class {}, {:.4g} kg, bounding radius "
           "{:.4g} m) after max_attempts = {} tries; the region already holds {:.4g} kg at a solid "
-          "fraction of {:.2f}. Enlarge the region or lower {}",
+          "fraction of {:.2f}. Enlarge the region or lower {}.{}",
           d.where, ii, placed + 1, k + 1, cc.mass_kg, reach, d.max_attempts, mass_done,
-          solid_done / vol, d.count ? "count" : "mass_kg"));
+          solid_done / vol, d.count ? "count" : "mass_kg", size_advice(s, d, mass_done, vol)));
       return;
     }
     ClumpPlacement c;
@@ -485,9 +498,9 @@ BuiltRun build_simulation(Scenario& s) {
         errors.push_back(fmt::format(
             "error: {}: insert[{}]: could not place particle {} (radius {:.4g} m) after max_attempts = {} "
             "tries; the region already holds {:.4g} kg at a solid fraction of {:.2f}. Enlarge the region "
-            "or lower {}",
+            "or lower {}.{}",
             d.where, ii, placed + 1, r, d.max_attempts, mass_done,
-            (mass_done / rho) / vol, d.count ? "count" : "mass_kg"));
+            (mass_done / rho) / vol, d.count ? "count" : "mass_kg", size_advice(s, d, mass_done, vol)));
         break;
       }
       ParticleInit q{x, d.velocity_mps, {}, r, m, rho, false};

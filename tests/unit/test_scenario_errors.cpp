@@ -165,6 +165,42 @@ max_attempts = 200
   const auto m = errors_of(text);
   EXPECT_NE(m.find("bad.toml:26: insert[0]: could not place clump"), std::string::npos) << m;
   EXPECT_NE(m.find("Enlarge the region or lower mass_kg"), std::string::npos) << m;
+  EXPECT_NE(m.find("50 kg needs a region of about"), std::string::npos) << m;
+}
+
+TEST(ScenarioErrors, ReleaseBoxTooSmallSaysHowDeep) {
+  const auto m = errors_of(R"([time]
+end_time_s = 0.01
+[materials.rock]
+youngs_modulus_pa = 5e7
+poisson_ratio = 0.32
+density_kgpm3 = 2700
+[materials.board]
+youngs_modulus_pa = 5e7
+poisson_ratio = 0.32
+[[pairs]]
+materials = ["rock", "rock"]
+restitution = 0.26
+friction = 0.466
+[[pairs]]
+materials = ["rock", "board"]
+restitution = 0.64
+friction = 0.325
+[flume]
+material = "board"
+box_depth_m = 0.1
+[clumps.r]
+sphere_count = 4
+[[insert]]
+material = "rock"
+clump = "r"
+region = "release_box"
+mass_kg = 80
+max_attempts = 300
+)");
+  EXPECT_NE(m.find("80 kg needs a region of about"), std::string::npos) << m;
+  EXPECT_NE(m.find("e.g. flume.box_depth_m = "), std::string::npos) << m;
+  EXPECT_NE(m.find("(now 0.10)"), std::string::npos) << m;
 }
 
 }  // namespace
