@@ -47,53 +47,60 @@ std::string finish(const std::string& body, const Appended& a) {
   return s;
 }
 
+// A cloud of points, one vertex cell each: the piece around `point_data` (the PointData arrays,
+// already added to `a`).
+std::string point_cloud(Appended& a, const std::vector<Vec3>& x, const std::string& point_data_tag,
+                        const std::string& point_data) {
+  const std::size_t n = x.size();
+  std::vector<std::int64_t> conn(n), offs(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    conn[k] = static_cast<std::int64_t>(k);
+    offs[k] = static_cast<std::int64_t>(k + 1);
+  }
+  std::string b = fmt::format("<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\">\n", n, n);
+  b += point_data_tag + "\n" + point_data + "</PointData>\n<Points>\n";
+  b += a.array("Float64", "Points", 3, flat(x));
+  b += "</Points>\n<Verts>\n";
+  b += a.array("Int64", "connectivity", 1, conn);
+  b += a.array("Int64", "offsets", 1, offs);
+  b += "</Verts>\n</Piece>\n";
+  return b;
+}
+
 }  // namespace
 
 std::string vtp_particles(const Simulation& sim) {
   const Particles& p = sim.particles();
   const std::size_t n = p.size();
   Appended a;
-  std::vector<std::int64_t> conn(n), offs(n), tag(n);
+  std::vector<std::int64_t> tag(n), clump(n);
   std::vector<std::int32_t> cc(n), mat(n);
-  std::vector<std::int64_t> clump(n);
   const auto counts = sim.contact_counts();
   for (std::size_t k = 0; k < n; ++k) {
     clump[k] = p.body[k] == kNoBody ? -1 : static_cast<std::int64_t>(sim.bodies().tag[p.body[k]]);
-    conn[k] = static_cast<std::int64_t>(k);
-    offs[k] = static_cast<std::int64_t>(k + 1);
     tag[k] = p.tag[k];
     cc[k] = static_cast<std::int32_t>(counts[k]);
     mat[k] = p.material[k];
   }
-  std::string b = fmt::format("<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\">\n", n, n);
-  b += "<PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
-  b += a.array("Float64", "velocity", 3, flat(p.v));
-  b += a.array("Float64", "angular_velocity", 3, flat(p.w));
-  b += a.array("Float64", "radius", 1, p.radius);
-  b += a.array("Int64", "id", 1, tag);
-  b += a.array("Int32", "contact_count", 1, cc);
-  b += a.array("Int32", "material", 1, mat);
-  b += a.array("Int64", "clump_id", 1, clump);
-  b += "</PointData>\n<Points>\n";
-  b += a.array("Float64", "Points", 3, flat(p.x));
-  b += "</Points>\n<Verts>\n";
-  b += a.array("Int64", "connectivity", 1, conn);
-  b += a.array("Int64", "offsets", 1, offs);
-  b += "</Verts>\n</Piece>\n";
-  return finish(b, a);
+  std::string d = a.array("Float64", "velocity", 3, flat(p.v));
+  d += a.array("Float64", "angular_velocity", 3, flat(p.w));
+  d += a.array("Float64", "radius", 1, p.radius);
+  d += a.array("Int64", "id", 1, tag);
+  d += a.array("Int32", "contact_count", 1, cc);
+  d += a.array("Int32", "material", 1, mat);
+  d += a.array("Int64", "clump_id", 1, clump);
+  return finish(point_cloud(a, p.x, "<PointData Scalars=\"radius\" Vectors=\"velocity\">", d), a);
 }
 
 std::string vtp_clumps(const Simulation& sim) {
   const Bodies& bd = sim.bodies();
   const std::size_t n = bd.size();
   Appended a;
-  std::vector<std::int64_t> conn(n), offs(n), tag(n);
+  std::vector<std::int64_t> tag(n);
   std::vector<std::int32_t> shape(n), nsph(n);
   std::vector<double> quat(4 * n), mass(n);
   std::vector<Vec3> omega(n);
   for (std::size_t k = 0; k < n; ++k) {
-    conn[k] = static_cast<std::int64_t>(k);
-    offs[k] = static_cast<std::int64_t>(k + 1);
     tag[k] = bd.tag[k];
     shape[k] = bd.shape[k];
     nsph[k] = static_cast<std::int32_t>(bd.sphere_begin[k + 1] - bd.sphere_begin[k]);
@@ -102,22 +109,14 @@ std::string vtp_clumps(const Simulation& sim) {
     mass[k] = bd.mass[k];
     omega[k] = bd.omega_world(k);
   }
-  std::string b = fmt::format("<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\">\n", n, n);
-  b += "<PointData Vectors=\"velocity\">\n";
-  b += a.array("Float64", "velocity", 3, flat(bd.v));
-  b += a.array("Float64", "angular_velocity", 3, flat(omega));
-  b += a.array("Float64", "orientation_wxyz", 4, quat);
-  b += a.array("Float64", "mass", 1, mass);
-  b += a.array("Int64", "id", 1, tag);
-  b += a.array("Int32", "class", 1, shape);
-  b += a.array("Int32", "sphere_count", 1, nsph);
-  b += "</PointData>\n<Points>\n";
-  b += a.array("Float64", "Points", 3, flat(bd.x));
-  b += "</Points>\n<Verts>\n";
-  b += a.array("Int64", "connectivity", 1, conn);
-  b += a.array("Int64", "offsets", 1, offs);
-  b += "</Verts>\n</Piece>\n";
-  return finish(b, a);
+  std::string d = a.array("Float64", "velocity", 3, flat(bd.v));
+  d += a.array("Float64", "angular_velocity", 3, flat(omega));
+  d += a.array("Float64", "orientation_wxyz", 4, quat);
+  d += a.array("Float64", "mass", 1, mass);
+  d += a.array("Int64", "id", 1, tag);
+  d += a.array("Int32", "class", 1, shape);
+  d += a.array("Int32", "sphere_count", 1, nsph);
+  return finish(point_cloud(a, bd.x, "<PointData Vectors=\"velocity\">", d), a);
 }
 
 std::string clumps_csv(const Simulation& sim) {
