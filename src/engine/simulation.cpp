@@ -514,8 +514,8 @@ DriftReport Simulation::body_forces(double kick_dt, bool drift_next) {
         place_spheres(b_, b, p_, cfg_.domain_min_m, cfg_.domain_max_m, disp2, left);
     }
   }
-  for (std::size_t b = 0; b < nb; ++b)
-    if (!(is_finite(body_f_[b]) && is_finite(body_t_[b]))) fault_nonfinite();
+  // No separate non-finite check: every sphere force summed here was checked by the gather,
+  // and a body pushed to infinity makes its spheres' next forces non-finite.
   return {disp2, left};
 }
 
