@@ -64,6 +64,14 @@ Flume make_flume(const FlumeSpec& s) {
     gate.motion.time_s = {s.gate_open_at_s, s.gate_open_at_s + s.gate_open_duration_s};
     gate.motion.angle_rad = {0.0, s.gate_open_angle_deg * std::numbers::pi / 180.0};
   }
+  // The box's own sides, from its back to the gate: the side walls rise side_wall_height_m
+  // above the slope, which a deep box (or a steep slope) overtops, and rock settling against
+  // the gate would leak out over them. They stay after the release, as on the apparatus.
+  for (const double y : {y0, -y0}) {
+    const Vec3 dy{0.0, y - y0, 0.0};
+    append_quad(wall(y < 0 ? "box_side_minus_y" : "box_side_plus_y").mesh, back + dy, foot + dy,
+                hinge + dy, back + nrm * s.box_depth_m + dy, s.mesh_size_m);
+  }
   const double m = 0.002;  // keep inserted particles clear of the boards
   f.box_corner_m = back + down * m + nrm * m + Vec3{0.0, m, 0.0};
   f.box_edges_m[0] = down * std::max(usable - 2 * m, 0.0);

@@ -68,6 +68,28 @@ void append_rectangle(TriangleMesh& m, const Vec3& o, const Vec3& e1, const Vec3
     }
 }
 
+void append_quad(TriangleMesh& m, const Vec3& p00, const Vec3& p10, const Vec3& p11,
+                 const Vec3& p01, double h) {
+  const auto cells = [h](double a, double b) {
+    return std::max(1, static_cast<int>(std::ceil(std::max(a, b) / h - 1e-9)));
+  };
+  const int n1 = cells(norm(p10 - p00), norm(p11 - p01));
+  const int n2 = cells(norm(p01 - p00), norm(p11 - p10));
+  const auto base = static_cast<std::uint32_t>(m.vertices.size());
+  for (int j = 0; j <= n2; ++j)
+    for (int i = 0; i <= n1; ++i) {
+      const double s = static_cast<double>(i) / n1, t = static_cast<double>(j) / n2;
+      m.vertices.push_back(p00 * ((1 - s) * (1 - t)) + p10 * (s * (1 - t)) + p11 * (s * t) +
+                           p01 * ((1 - s) * t));
+    }
+  auto id = [&](int i, int j) { return base + static_cast<std::uint32_t>(j * (n1 + 1) + i); };
+  for (int j = 0; j < n2; ++j)
+    for (int i = 0; i < n1; ++i) {
+      m.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      m.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+}
+
 Vec3 rotate_about(const Vec3& v, const Vec3& k, double ang) {
   const double c = std::cos(ang), s = std::sin(ang);
   return v * c + cross(k, v) * s + k * (dot(k, v) * (1.0 - c));

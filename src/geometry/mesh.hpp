@@ -29,6 +29,11 @@ std::vector<std::string> mesh_problems(const TriangleMesh& m);
 void append_rectangle(TriangleMesh& m, const Vec3& origin, const Vec3& e1, const Vec3& e2,
                       double max_edge_m);
 
+/// Appends the planar convex quadrilateral p00 p10 p11 p01 (in order round its edge) as a
+/// bilinear grid of triangles, fine enough that no grid edge is longer than max_edge_m.
+void append_quad(TriangleMesh& m, const Vec3& p00, const Vec3& p10, const Vec3& p11,
+                 const Vec3& p01, double max_edge_m);
+
 /// Rotation of v by angle about a unit axis (Rodrigues).
 Vec3 rotate_about(const Vec3& v, const Vec3& axis, double angle_rad);
 

@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "geometry/flume.hpp"
+#include "geometry/triangle.hpp"
 #include "io/stl.hpp"
 
 using namespace talus;
@@ -22,6 +23,17 @@ TriangleMesh all_of(const Flume& f) {
     for (auto t : w.mesh.triangles) m.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
   }
   return m;
+}
+
+// Whether p lies on some triangle of the flume's walls (within 1e-9 m).
+bool on_a_wall(const Flume& f, const Vec3& p) {
+  for (const MeshWall& w : f.walls)
+    for (const auto& t : w.mesh.triangles) {
+      const TriPoint q = closest_point_triangle(p, w.mesh.vertices[t[0]], w.mesh.vertices[t[1]],
+                                                w.mesh.vertices[t[2]]);
+      if (norm(q.point - p) < 1e-9) return true;
+    }
+  return false;
 }
 
 std::string error_of(const std::string& bytes) {
@@ -115,6 +127,32 @@ TEST(Flume, GeometryFollowsTheSpec) {
   EXPECT_NO_THROW(find("end_wall"));
   s.end_wall = false;
   for (const MeshWall& w : make_flume(s).walls) EXPECT_NE(w.name, "end_wall");
+}
+
+TEST(Flume, ReleaseBoxIsClosedAtItsSides) {
+  // A deep box on a steep slope rises above the side walls; rock settling in it must not leak
+  // out sideways. Every point of the box's two side faces lies on a wall, for either gate.
+  for (const char* gate : {"normal", "vertical"})
+    for (const double theta : {45.0, 60.0}) {
+      FlumeSpec s;
+      s.slope_angle_deg = theta;
+      s.box_foot_height_m = 0.8;
+      s.side_wall_height_m = 0.3;
+      s.box_depth_m = 0.3;  // the vertical gate leaves 0.08 m of the box's length at 60°
+      s.gate = gate;
+      const Flume f = make_flume(s);
+      const Vec3 corner = f.box_corner_m, along = f.box_edges_m[0], depth = f.box_edges_m[2];
+      int checked = 0;
+      for (const double y : {-0.5 * s.width_m, 0.5 * s.width_m})
+        for (int i = 0; i <= 10; ++i)
+          for (int k = 0; k <= 10; ++k) {
+            Vec3 p = corner + along * (i / 10.0) + depth * (k / 10.0);
+            p.y = y;
+            EXPECT_TRUE(on_a_wall(f, p)) << gate << " θ " << theta << " at " << p.x << " " << p.z;
+            ++checked;
+          }
+      EXPECT_EQ(checked, 242);
+    }
 }
 
 }  // namespace
