@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <map>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -329,6 +330,25 @@ int run_scenario(const RunOptions& opt) {
   const auto ke = sim.kinetic_energy();
   if (sim.bodies().size() || !built.templates.empty())
     write_file_atomic((out / "clumps.csv").string(), clumps_csv(sim));
+  if (!sim.losses().empty()) {
+    // Say where mass went, so that a leak in the geometry is seen, not averaged away.
+    write_file_atomic((out / "lost.csv").string(), lost_csv(sim));
+    std::map<std::string, std::pair<std::size_t, double>> by_face;
+    double first = sim.losses().front().time_s, last = first;
+    for (const Simulation::Loss& l : sim.losses()) {
+      auto& e = by_face[exit_face(l.x_m, sim.config().domain_min_m, sim.config().domain_max_m)];
+      ++e.first;
+      e.second += l.mass_kg;
+      last = l.time_s;
+    }
+    std::string faces;
+    for (const auto& [face, e] : by_face)
+      faces += fmt::format("{}{} ({:.3g} kg) through {}", faces.empty() ? "" : ", ", e.first, e.second, face);
+    log.line(fmt::format("lost: {} particles left the domain between t = {:.3g} and {:.3g} s{}: {} "
+                         "(each in lost.csv)", sim.losses().size(), first, last,
+                         flume_mode && released ? fmt::format(" (release at {:.3g} s)", release_time) : "",
+                         faces));
+  }
   std::optional<DepositResult> deposit;
   if (sc.analysis.enabled) {
     DepositConfig dc;

@@ -166,12 +166,14 @@ void Simulation::rebuild() {
     out[k] = 1;
     lost_mass_kg_ += p_.mass[k];
     ++lost_count_;
+    losses_.push_back({time_s_, p_.tag[k], false, p_.mass[k], p_.x[k], p_.v[k]});
   }
   if (any_body) {
     for (std::size_t b = 0; b < b_.size(); ++b)
       if (body_out[b]) {
         lost_mass_kg_ += b_.mass[b];
         ++lost_count_;
+        losses_.push_back({time_s_, b_.tag[b], true, b_.mass[b], b_.x[b], b_.v[b]});
       }
     for (std::size_t k = 0; k < p_.size(); ++k)
       if (p_.body[k] != kNoBody && body_out[p_.body[k]]) out[k] = 1;

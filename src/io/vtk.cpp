@@ -132,6 +132,25 @@ std::string clumps_csv(const Simulation& sim) {
   return s;
 }
 
+std::string exit_face(const Vec3& x, const Vec3& lo, const Vec3& hi) {
+  const double past[6] = {lo.x - x.x, x.x - hi.x, lo.y - x.y, x.y - hi.y, lo.z - x.z, x.z - hi.z};
+  static const char* names[6] = {"x-", "x+", "y-", "y+", "z-", "z+"};
+  int best = 0;
+  for (int k = 1; k < 6; ++k)
+    if (past[k] > past[best]) best = k;
+  return names[best];
+}
+
+std::string lost_csv(const Simulation& sim) {
+  const auto& cfg = sim.config();
+  std::string s = "time_s,kind,id,mass_kg,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,face\n";
+  for (const Simulation::Loss& l : sim.losses())
+    s += fmt::format("{:.9g},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{}\n", l.time_s,
+                     l.clump ? "clump" : "sphere", l.tag, l.mass_kg, l.x_m.x, l.x_m.y, l.x_m.z, l.v_mps.x,
+                     l.v_mps.y, l.v_mps.z, exit_face(l.x_m, cfg.domain_min_m, cfg.domain_max_m));
+  return s;
+}
+
 std::string vtp_walls(const std::vector<Wall>& walls, const MeshSet& meshes) {
   std::vector<Vec3> pts;
   std::vector<std::int64_t> conn, offs;

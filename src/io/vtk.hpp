@@ -16,6 +16,10 @@ std::string vtp_particles(const Simulation& sim);
 std::string vtp_clumps(const Simulation& sim);
 /// One line per clump, the same fields (the state at the end of a run).
 std::string clumps_csv(const Simulation& sim);
+/// Every particle that left the domain: when, where, how fast, and through which face.
+std::string lost_csv(const Simulation& sim);
+/// The domain face a removed particle went through ("x+", "z-", ...): the one it is farthest past.
+std::string exit_face(const Vec3& x, const Vec3& lo, const Vec3& hi);
 /// Rectangle walls as quads (planes are infinite and left out) and mesh triangles at their
 /// current positions, with `active` and `wall` (the wall's index; meshes follow the walls).
 std::string vtp_walls(const std::vector<Wall>& walls, const MeshSet& meshes);

@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "helpers.hpp"
+#include "io/vtk.hpp"
 
 using namespace talus;
 using namespace talus::test;
@@ -97,6 +98,17 @@ TEST(Domain, ParticleLeavingTheDomainIsRemovedAndCounted) {
   EXPECT_DOUBLE_EQ(sim.lost_mass_kg(), m_out);
   EXPECT_DOUBLE_EQ(sim.total_mass_kg() + sim.lost_mass_kg(), m_total);
   EXPECT_EQ(sim.particles().tag[0], 1u);
+  // The record says which particle went, when, where and through which face.
+  ASSERT_EQ(sim.losses().size(), 1u);
+  const Simulation::Loss& l = sim.losses()[0];
+  EXPECT_EQ(l.tag, 0u);
+  EXPECT_FALSE(l.clump);
+  EXPECT_DOUBLE_EQ(l.mass_kg, m_out);
+  EXPECT_GE(l.time_s, 0.2);
+  EXPECT_LE(l.time_s, 0.2005);  // removed at the first check after it crossed
+  EXPECT_NEAR(l.x_m.x, 1.0 + 5.0 * (l.time_s - 0.2), 1e-9);
+  EXPECT_EQ(exit_face(l.x_m, cfg.domain_min_m, cfg.domain_max_m), "x+");
+  EXPECT_EQ(exit_face({0, 0, -1.5}, cfg.domain_min_m, cfg.domain_max_m), "z-");
 }
 
 }  // namespace
