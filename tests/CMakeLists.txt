@@ -29,6 +29,9 @@ add_test(NAME example_01_smoke COMMAND talus run ${CMAKE_SOURCE_DIR}/examples/01
 set_tests_properties(example_01_smoke PROPERTIES TIMEOUT 120)
 add_test(NAME flume_to_rest COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/flume_rest.sh $<TARGET_FILE:talus>)
 set_tests_properties(flume_to_rest PROPERTIES TIMEOUT 600)
+# The eight paper cases extend the base case and mean what their names say.
+add_test(NAME paper_cases_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/paper_cases.sh $<TARGET_FILE:talus>)
+set_tests_properties(paper_cases_check PROPERTIES TIMEOUT 120)
 # An STL terrain with a flow line: the deposit analysis runs and writes its files.
 add_test(NAME example_05_terrain_smoke COMMAND sh -c "$<TARGET_FILE:talus> run ${CMAKE_SOURCE_DIR}/examples/05_terrain_stl/scenario.toml --out ${CMAKE_BINARY_DIR}/example_05_smoke --quiet --set time.end_time_s=0.05 && grep -q max_runout_m ${CMAKE_BINARY_DIR}/example_05_smoke/summary.json && test -s ${CMAKE_BINARY_DIR}/example_05_smoke/deposition_map.csv")
 set_tests_properties(example_05_terrain_smoke PROPERTIES TIMEOUT 120)

@@ -26,6 +26,17 @@ std::string node_text(const toml::node& n) {
   return t;
 }
 
+// A file named in the scenario is relative to the file that names it (a key inherited through
+// `extends` is relative to the base file); a --set value is relative to the top scenario.
+std::string relative_to_source(const toml::node* n, const std::string& file, const std::string& name) {
+  namespace fs = std::filesystem;
+  fs::path p(name);
+  if (!p.is_relative()) return p.string();
+  std::string from = file;
+  if (n && n->source().path && !n->source().path->empty()) from = *n->source().path;
+  return from.empty() ? p.string() : (fs::path(from).parent_path() / p).string();
+}
+
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> d(b.size() + 1);
   for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
@@ -48,7 +59,7 @@ class Checker {
   std::string where(const toml::node& n) const {
     const auto& src = n.source();
     if (!src.path || src.path->empty() || src.begin.line == 0) return "--set";
-    return fmt::format("{}:{}", file_, src.begin.line);
+    return fmt::format("{}:{}", *src.path, src.begin.line);
   }
   void error(const toml::node& n, const std::string& msg) {
     errors.push_back(fmt::format("error: {}: {}", where(n), msg));
@@ -460,8 +471,7 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
       namespace fs = std::filesystem;
       fs::path fp((*t)["file"].value_or(std::string{}));
       m.name = get_or<std::string>(*t, "name", fp.stem().string());
-      if (fp.is_relative() && !file.empty()) fp = fs::path(file).parent_path() / fp;
-      m.file = fp.string();
+      m.file = relative_to_source(t->get("file"), file, fp.string());
       m.material = (*t)["material"].value_or(std::string{});
       check_material(t->get("material"), path + ".material");
       m.scale = get_or(*t, "scale", 1.0);
@@ -560,11 +570,9 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
         s.particles.push_back(p);
       }
     if (auto csv = (*parts)["csv"].value<std::string>()) {
-      namespace fs = std::filesystem;
-      fs::path cp(*csv);
-      if (cp.is_relative() && !file.empty()) cp = fs::path(file).parent_path() / cp;
+      const std::string cp = relative_to_source(parts->get("csv"), file, *csv);
       try {
-        for (ParticleDef& p : read_particle_csv(cp.string())) {
+        for (ParticleDef& p : read_particle_csv(cp)) {
           if (!has_material(p.material))
             errors.push_back(fmt::format("error: {}: material \"{}\" is not defined in {}", p.where,
                                          p.material, file));
@@ -613,10 +621,7 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
         if (!t->contains("sphere_count")) t->insert("sphere_count", c.sphere_count);
       } else if (c.shape == "multisphere") {
         if (auto f = (*t)["file"].value<std::string>()) {
-          namespace fs = std::filesystem;
-          fs::path fp(*f);
-          if (fp.is_relative() && !file.empty()) fp = fs::path(file).parent_path() / fp;
-          c.file = fp.string();
+          c.file = relative_to_source(t->get("file"), file, *f);
         } else {
           errors.push_back(fmt::format("error: {}: {} has shape = \"multisphere\" and needs 'file'", c.where, path));
         }
@@ -771,8 +776,70 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
   return s;
 }
 
+toml::table parse_scenario_text(const std::string& text, const std::string& name) {
+  try {
+    return toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("error: {}:{}:{}: TOML syntax error: {}", name,
+                                 e.source().begin.line, e.source().begin.column, e.description()));
+  }
+}
+
+std::string read_scenario_text(const std::string& path, const std::string& cited_by) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("error: {}: cannot open the scenario file {}", cited_by, path));
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+// The child's keys over the base's: tables merge key by key, arrays of tables element by
+// element (the child's [[insert]] changes the base's first insert), anything else is replaced.
+// Nodes are moved, so each keeps the file and line it came from.
+void merge_into(toml::table& base, toml::table& child) {
+  for (auto& [k, node] : child) {
+    toml::node* b = base.get(k);
+    if (b && b->is_table() && node.is_table()) {
+      merge_into(*b->as_table(), *node.as_table());
+    } else if (b && b->is_array_of_tables() && node.is_array_of_tables()) {
+      toml::array& ba = *b->as_array();
+      toml::array& ca = *node.as_array();
+      for (std::size_t i = 0; i < ca.size(); ++i) {
+        if (i < ba.size()) merge_into(*ba[i].as_table(), *ca[i].as_table());
+        else ba.push_back(std::move(*ca[i].as_table()));
+      }
+    } else {
+      base.insert_or_assign(k, std::move(node));
+    }
+  }
+}
+
+// `extends = "base.toml"`: the scenario is the base file with this file's keys over it.
+void resolve_extends(toml::table& root, const std::string& file, std::vector<std::string> chain) {
+  const toml::node* e = root.get("extends");
+  if (!e) return;
+  const std::string here = e->source().path && e->source().path->size()
+                               ? fmt::format("{}:{}", *e->source().path, e->source().begin.line)
+                               : file;
+  if (!e->is_string())
+    throw InputError(fmt::format("error: {}: extends: expected the base scenario's file name (a string)", here));
+  const std::string base_file = relative_to_source(e, file, **e->as_string());
+  chain.push_back(std::filesystem::weakly_canonical(file.empty() ? "." : file).string());
+  const std::string canon = std::filesystem::weakly_canonical(base_file).string();
+  if (std::find(chain.begin(), chain.end(), canon) != chain.end())
+    throw InputError(fmt::format("error: {}: extends: {} extends itself (through a loop of extends)", here, base_file));
+  if (chain.size() > 16)
+    throw InputError(fmt::format("error: {}: extends: more than 16 files deep", here));
+  toml::table base = parse_scenario_text(read_scenario_text(base_file, here + ": extends"), base_file);
+  resolve_extends(base, base_file, chain);
+  root.erase("extends");
+  merge_into(base, root);
+  root = std::move(base);
+}
+
 Scenario load(toml::table root, const std::string& file, const std::vector<std::string>& overrides) {
   std::vector<std::string> errors;
+  resolve_extends(root, file, {});
   for (const auto& o : overrides) apply_override(root, o, errors);
   if (!errors.empty()) throw InputError(errors);
   Checker ck(file);
@@ -791,19 +858,12 @@ std::string Scenario::where(const std::string& path) const {
   if (!n) return file;
   const auto& src = n->source();
   if (!src.path || src.path->empty() || src.begin.line == 0) return "--set";
-  return fmt::format("{}:{}", file, src.begin.line);
+  return fmt::format("{}:{}", *src.path, src.begin.line);
 }
 
 Scenario load_scenario_string(const std::string& text, const std::string& name,
                               const std::vector<std::string>& overrides) {
-  toml::table root;
-  try {
-    root = toml::parse(text, name);
-  } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("error: {}:{}:{}: TOML syntax error: {}", name,
-                                 e.source().begin.line, e.source().begin.column, e.description()));
-  }
-  return load(std::move(root), name, overrides);
+  return load(parse_scenario_text(text, name), name, overrides);
 }
 
 Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides) {

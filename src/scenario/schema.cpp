@@ -30,6 +30,9 @@ std::vector<KeyDecl> make_schema() {
   using K = KeyType;
   return {
       T("title", K::String, "", "\"\"", "Free text describing the run."),
+      T("extends", K::String, "", "", "A base scenario file, relative to this one: the run is the base "
+        "with this file's keys over it (tables merge key by key, arrays of tables such as [[insert]] "
+        "element by element, other values are replaced). The resolved scenario.toml has it all."),
       T("time", K::Table, "", "", "Time stepping.", true),
       F("time.dt_s", "s", "1e-5", 0, kInf, true, false,
         "Fixed time step. Must not exceed the Rayleigh step of the smallest particle; a warning "

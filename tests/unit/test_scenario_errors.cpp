@@ -1,6 +1,7 @@
 // Every input error: the message names the file, the line, the key and what is allowed.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "core/error.hpp"
@@ -340,6 +341,57 @@ TEST(ScenarioCsv, ReadsParticlesAndReportsBadRows) {
   const auto m = errors_of(base + "[particles]\ncsv = \"" + dir + "/bad.csv\"\n");
   EXPECT_NE(m.find("bad.csv:2: column 'radius' = 'abc' is not a number"), std::string::npos) << m;
   EXPECT_NE(m.find("bad.csv:3: radius = -0.01 — must be > 0 m"), std::string::npos) << m;
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+  std::ofstream(path) << text;
+}
+
+std::string file_errors_of(const std::string& path) {
+  try {
+    Scenario s = load_scenario_file(path);
+    build_simulation(s);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ScenarioExtends, ChildKeysOverTheBaseAndFilesStayRelativeToTheirOwnScenario) {
+  const std::string dir = ::testing::TempDir() + "/extends";
+  write_text(dir + "/b/good.csv", "x,y,z,radius,material\n0.3,0,0.05,0.01,rock\n");
+  write_text(dir + "/b/base.toml", kBase + "[particles]\ncsv = \"good.csv\"\n");
+  write_text(dir + "/c/child.toml",
+             "extends = \"../b/base.toml\"\n[time]\nend_time_s = 0.02\n"
+             "[materials.rock]\ndensity_kgpm3 = 3000\n[particles]\n[[particles.list]]\nradius_m = 0.02\n");
+  const Scenario s = load_scenario_file(dir + "/c/child.toml");
+  EXPECT_DOUBLE_EQ(s.end_time_s, 0.02);  // the child's
+  EXPECT_DOUBLE_EQ(s.dt_s, 1e-5);        // the base's
+  ASSERT_EQ(s.particles.size(), 2u);     // the base's list (first element merged) and its CSV
+  EXPECT_DOUBLE_EQ(s.particles[0].radius_m, 0.02);
+  EXPECT_DOUBLE_EQ(s.particles[0].position_m.z, 0.05);
+  EXPECT_DOUBLE_EQ(s.particles[1].position_m.x, 0.3);  // good.csv found next to base.toml
+  EXPECT_FALSE(s.resolved.contains("extends"));
+  EXPECT_EQ(s.resolved["materials"]["rock"]["density_kgpm3"].value_or(0.0), 3000.0);
+  EXPECT_EQ(s.resolved["materials"]["rock"]["poisson_ratio"].value_or(0.0), 0.32);
+}
+
+TEST(ScenarioExtends, ErrorsNameTheFileTheKeyCameFrom) {
+  const std::string dir = ::testing::TempDir() + "/extends_err";
+  write_text(dir + "/base.toml", replace(kBase, "friction = 0.466", "frction = 0.466"));
+  write_text(dir + "/child.toml", "extends = \"base.toml\"\n[time]\ndt_s = -1\n");
+  const std::string m = file_errors_of(dir + "/child.toml");
+  EXPECT_NE(m.find("base.toml:14: unknown key 'pairs[0].frction'"), std::string::npos) << m;
+  EXPECT_NE(m.find("child.toml:3"), std::string::npos) << m;
+  write_text(dir + "/a.toml", "extends = \"b.toml\"\n");
+  write_text(dir + "/b.toml", "extends = \"a.toml\"\n");
+  EXPECT_NE(file_errors_of(dir + "/a.toml").find("extends itself"), std::string::npos);
+  write_text(dir + "/lost.toml", "extends = \"nowhere.toml\"\n");
+  const std::string n = file_errors_of(dir + "/lost.toml");
+  EXPECT_NE(n.find("lost.toml:1: extends: cannot open the scenario file"), std::string::npos) << n;
+  write_text(dir + "/num.toml", "extends = 3\n");
+  EXPECT_NE(file_errors_of(dir + "/num.toml").find("num.toml:1: extends: expected"), std::string::npos);
 }
 
 }  // namespace
