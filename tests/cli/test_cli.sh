@@ -36,6 +36,20 @@ done
 grep -q "clump 'rock': 5 spheres; against its ellipsoid" "$tmp/clumps/run.log" || fail "shape report missing"
 grep -q '"n_clumps": 70' "$tmp/clumps/summary.json" || fail "n_clumps"
 /usr/bin/python3 "$here/../io/check_clumps_vtk.py" "$tmp/clumps" || fail "clump VTK check"
+# The LIGGGHTS-dump converter: every sphere, each with its clump's mass (the multisphere
+# convention), so the per-body masses summed once add up to the run's total mass.
+/usr/bin/python3 "$here/../../tools/talus_to_liggghts_dump.py" "$tmp/clumps" "$tmp/clumps.dump" > /dev/null || fail "dump converter"
+/usr/bin/python3 - "$tmp/clumps.dump" "$tmp/clumps/summary.json" <<'PY' || fail "dump converter content"
+import json, sys
+lines = open(sys.argv[1]).read().split("\n")
+k = lines.index("ITEM: ATOMS id type mol x y z vx vy vz radius mass")
+rows = [l.split() for l in lines[k + 1:] if l.strip()]
+s = json.load(open(sys.argv[2]))
+assert len(rows) == s["n_spheres"], (len(rows), s["n_spheres"])
+body = {r[2]: float(r[10]) for r in rows}
+assert len(body) == s["n_clumps"], len(body)
+assert abs(sum(body.values()) - s["total_mass_kg"]) < 1e-6 * s["total_mass_kg"], sum(body.values())
+PY
 # The flume generator with its hinged gate: geometry as STL, walls turning in the VTK frames.
 "$talus" run "$here/flume.toml" --out "$tmp/flume" --quiet || fail "flume run rc $?"
 for f in flume.stl walls.pvd walls_000002.vtp deposition_profile.csv deposition_map.csv; do [ -s "$tmp/flume/$f" ] || fail "missing $f"; done
