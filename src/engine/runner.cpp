@@ -5,13 +5,13 @@
 #include <unistd.h>
 
 #include <atomic>
-#include <map>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <optional>
 #include <sstream>
 
