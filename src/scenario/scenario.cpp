@@ -785,9 +785,12 @@ toml::table parse_scenario_text(const std::string& text, const std::string& name
   }
 }
 
-std::string read_scenario_text(const std::string& path, const std::string& cited_by) {
+// cited_by: where the file is named (an `extends` line), or empty for the scenario itself.
+std::string read_scenario_text(const std::string& path, const std::string& cited_by = "") {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("error: {}: cannot open the scenario file {}", cited_by, path));
+  if (!in)
+    throw InputError(cited_by.empty() ? fmt::format("error: {}: cannot open the scenario file", path)
+                                      : fmt::format("error: {}: cannot open the scenario file {}", cited_by, path));
   std::ostringstream os;
   os << in.rdbuf();
   return os.str();
@@ -867,11 +870,7 @@ Scenario load_scenario_string(const std::string& text, const std::string& name,
 }
 
 Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("error: {}: cannot open the scenario file", path));
-  std::ostringstream os;
-  os << in.rdbuf();
-  return load_scenario_string(os.str(), path, overrides);
+  return load_scenario_string(read_scenario_text(path), path, overrides);
 }
 
 }  // namespace talus
