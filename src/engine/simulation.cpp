@@ -157,6 +157,7 @@ void Simulation::rebuild() {
   bool any = false, any_body = false;
   for (std::size_t k = 0; k < p_.size(); ++k) {
     if (inside_box(p_.x[k], cfg_.domain_min_m, cfg_.domain_max_m)) continue;
+    if (!is_finite(p_.x[k])) fault_nonfinite();  // blown up, not gone: NaN is never inside
     any = true;
     if (p_.body[k] != kNoBody) {
       any_body = true;
@@ -413,11 +414,13 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
 
 DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
   // Adds the contacts each particle is second partner of (CSR, fixed order) to the partial sums
-  // contact_forces left in f and t, then kicks. Slots of non-touching pairs hold zero force and
-  // torque, so the sums need no branch.
+  // contact_forces left in f and t, then kicks. Only touching slots are read: the flags (one
+  // byte per candidate) stay in cache, the 48-byte slots of the ~90 % of candidates that do not
+  // touch would not, and skipping a zero slot changes no sum.
   const PairContacts& pc = nl_.pairs;
   const std::uint32_t* __restrict jb = pc.j_begin.data();
   const std::uint32_t* __restrict jp = pc.j_pairs.data();
+  const std::uint8_t* __restrict touching = pc.touching.data();
   const Vec3* __restrict pf = pc.force.data();
   const Vec3* __restrict ptj = pc.torque_j.data();
   const double* __restrict inv_mass = p_.inv_mass.data();
@@ -438,23 +441,23 @@ DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
   double disp2 = 0.0;
   bool left = false;
   auto work_before = [&](std::size_t k) { return std::uint64_t{jb[k]} + k; };
-#pragma omp parallel reduction(|| : bad, left) reduction(max : disp2) if (n >= kMinParallelItems)
+  // A clump's spheres are gathered by their body's pass (body_forces), in the same order; with
+  // clumps only there is nothing left to do here.
+  const bool free_spheres = clump_spheres_ < n;
+#pragma omp parallel reduction(|| : bad, left) reduction(max : disp2) if (free_spheres && n >= kMinParallelItems)
   {
-  const auto [k_begin, k_end] = balanced_block(n, work_before);
+  const auto [k_begin, k_end] = free_spheres ? balanced_block(n, work_before) : std::pair<std::size_t, std::size_t>{0, 0};
   for (std::size_t k = k_begin; k < k_end; ++k) {
+    if (body[k] != kNoBody) continue;
     Vec3 f = fo[k];
     Vec3 t = to[k];
     for (std::uint32_t q = jb[k], e = jb[k + 1]; q < e; ++q) {
       const std::uint32_t c = jp[q];
+      if (!touching[c]) continue;
       f -= pf[c];
       t += ptj[c];
     }
     bad = bad || !(is_finite(f) && is_finite(t));
-    if (body[k] != kNoBody) {  // a clump's sphere: its body sums it
-      fo[k] = f;
-      to[k] = t;
-      continue;
-    }
     f += g * mass[k];
     fo[k] = f;
     to[k] = t;
@@ -467,28 +470,34 @@ DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
                    disp2, left);
   }
   }  // omp parallel
-  if (bad) fault_nonfinite();
   if (b_.size()) {
-    const DriftReport db = body_forces(kick_dt, drift_next);
+    const DriftReport db = body_forces(kick_dt, drift_next, bad);
     disp2 = std::max(disp2, db.max_displacement2_m2);
     left = left || db.left_domain;
   }
+  if (bad) fault_nonfinite();
   return {disp2, left};
 }
 
-DriftReport Simulation::body_forces(double kick_dt, bool drift_next) {
+DriftReport Simulation::body_forces(double kick_dt, bool drift_next, bool& bad) {
   const std::size_t nb = b_.size();
   const Vec3 g = cfg_.gravity_mps2;
   const double half = 0.5 * cfg_.dt_s, dt = cfg_.dt_s;
   const Vec3* __restrict x = p_.x.data();
-  const Vec3* __restrict fs = p_.f.data();
-  const Vec3* __restrict ts = p_.t.data();
+  Vec3* __restrict fs = p_.f.data();
+  Vec3* __restrict ts = p_.t.data();
+  const PairContacts& pc = nl_.pairs;
+  const std::uint32_t* __restrict jb = pc.j_begin.data();
+  const std::uint32_t* __restrict jp = pc.j_pairs.data();
+  const std::uint8_t* __restrict touching = pc.touching.data();
+  const Vec3* __restrict pf = pc.force.data();
+  const Vec3* __restrict ptj = pc.torque_j.data();
   double disp2 = 0.0;
-  bool left = false;
+  bool left = false, nonfinite = false;
   // One thread team, three passes (static schedule, the same blocks each time). Rotation and
   // placement in their own passes: a short loop body lets the CPU overlap the long dependency
   // chain of one body's rotation with the next body's.
-#pragma omp parallel if (clump_spheres_ >= kMinParallelItems)
+#pragma omp parallel reduction(|| : nonfinite) if (clump_spheres_ >= kMinParallelItems)
   {
 #pragma omp for schedule(static)
     for (std::size_t b = 0; b < nb; ++b) {
@@ -496,11 +505,25 @@ DriftReport Simulation::body_forces(double kick_dt, bool drift_next) {
       Vec3 F = g * b_.mass[b], T{};
       for (std::uint32_t q = b_.sphere_begin[b], e = b_.sphere_begin[b + 1]; q < e; ++q) {
         const std::uint32_t s = b_.sphere_index[q];
-        F += fs[s];
-        T += ts[s] + cross(x[s] - X, fs[s]);
+        // The sphere's gather (its share as second partner, in CSR order), then the body sum.
+        Vec3 f = fs[s], t = ts[s];
+        for (std::uint32_t r = jb[s], re = jb[s + 1]; r < re; ++r) {
+          const std::uint32_t c = jp[r];
+          if (!touching[c]) continue;
+          f -= pf[c];
+          t += ptj[c];
+        }
+        fs[s] = f;  // the sphere's total, for diagnostics and output
+        ts[s] = t;
+        F += f;
+        T += t + cross(x[s] - X, f);
       }
       body_f_[b] = F;
       body_t_[b] = T;
+      if (!(is_finite(F) && is_finite(T))) {
+        nonfinite = true;
+        continue;
+      }
       if (kick_dt == 0.0) continue;
       kick_body(b_, b, F, T, kick_dt);
       if (!drift_next) continue;
@@ -516,8 +539,8 @@ DriftReport Simulation::body_forces(double kick_dt, bool drift_next) {
         place_spheres(b_, b, p_, cfg_.domain_min_m, cfg_.domain_max_m, disp2, left);
     }
   }
-  // No separate non-finite check: every sphere force summed here was checked by the gather,
-  // and a body pushed to infinity makes its spheres' next forces non-finite.
+  // A non-finite sphere force makes its body's sum non-finite (inf − inf is NaN).
+  bad = bad || nonfinite;
   return {disp2, left};
 }
 

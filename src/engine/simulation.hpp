@@ -108,9 +108,9 @@ class Simulation {
   template <class Law>
   bool contact_forces(const LawState<Law>& s);  // true: an overlap beyond the limit
   DriftReport gather_forces(double kick_dt, bool drift_next);
-  /// Sums clump spheres' forces into their bodies, then kicks (and drifts) the bodies as
-  /// gather_forces does the free spheres.
-  DriftReport body_forces(double kick_dt, bool drift_next);
+  /// Gathers clump spheres' forces (as gather_forces does free spheres') and sums them into
+  /// their bodies, then kicks (and drifts) the bodies; sets `bad` on a non-finite force.
+  DriftReport body_forces(double kick_dt, bool drift_next, bool& bad);
   /// Opening half kick and drift of every body (the unfused path), from the stored F and T.
   DriftReport body_kick_drift(double half_dt);
   void index_body_spheres();

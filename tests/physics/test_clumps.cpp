@@ -3,8 +3,12 @@
 // sliding, a one-sphere clump against the sphere core, momentum in a clump collision.
 #include <gtest/gtest.h>
 
+#include <fenv.h>
+
+#include <limits>
 #include <numbers>
 
+#include "core/error.hpp"
 #include "helpers.hpp"
 #include "integrate/rigid_body.hpp"
 #include "particles/clump_template.hpp"
@@ -193,6 +197,34 @@ TEST(Clump, CollisionConservesMomentumAndNeverTouchesItself) {
   EXPECT_LT(sim.bodies().v[0].x, 0.5);      // and bounced
   EXPECT_NEAR(norm(sim.linear_momentum() - p0), 0.0, 1e-12 * m);
   EXPECT_NEAR(norm(sim.angular_momentum() - l0), 0.0, 1e-10 * norm(l0));
+}
+
+// A state that blows up (here a NaN velocity, as a far too large step would make) stops the
+// run with a PhysicsFault that says so, whether the bad force lands on a clump or on a free
+// sphere, and a particle with a NaN position is not taken for one that left the domain.
+TEST(Clump, NonFiniteStateStopsTheRun) {
+  struct NoTraps {  // the test runner traps invalid operations; here NaN is the point
+    int old = fedisableexcept(FE_ALL_EXCEPT);
+    ~NoTraps() { feenableexcept(old); }
+  } no_traps;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (int c = 0; c < 3; ++c) {  // NaN on: the clump touching the sphere, the sphere, a lone clump
+    World w;
+    add_clump(rock(), at({0, 0, 0}, 0.02, 0.2, {}, c != 1 ? Vec3{nan, 0, 0} : Vec3{}), w.p, w.b);
+    double reach = 0;  // the clump's extent along +x
+    for (std::size_t k = 0; k < w.p.size(); ++k) reach = std::max(reach, w.p.x[k].x + w.p.radius[k]);
+    const double r = 0.006, x = c == 2 ? 0.5 : reach + r - 1e-4;  // touching, 0.1 mm deep
+    w.p.add(sphere({x, 0, 0}, r, kRho, c == 1 ? Vec3{nan, 0, 0} : Vec3{}));
+    Simulation sim(config(1e-6), one_material({}, 0.5, 0.4), HertzMindlin{}, {}, std::move(w.p),
+                   std::move(w.b));
+    try {
+      sim.step(100);
+      ADD_FAILURE() << "case " << c << ": no fault with a NaN velocity";
+    } catch (const PhysicsFault& e) {
+      EXPECT_NE(std::string(e.what()).find("non-finite"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(sim.lost_count(), 0u) << "case " << c;
+  }
 }
 
 }  // namespace
