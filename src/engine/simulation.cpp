@@ -525,9 +525,14 @@ DriftReport Simulation::body_forces(double kick_dt, bool drift_next, bool& bad) 
         continue;
       }
       if (kick_dt == 0.0) continue;
-      kick_body(b_, b, F, T, kick_dt);
+      // The torque in the body frame once for both kicks (q does not change between them).
+      const Vec3 Tb = rotation_matrix(b_.q[b]).transpose_times(T);
+      const double im = b_.inv_mass[b];
+      b_.v[b] += F * (kick_dt * im);
+      b_.pi[b] += Tb * kick_dt;
       if (!drift_next) continue;
-      kick_body(b_, b, F, T, half);
+      b_.v[b] += F * (half * im);
+      b_.pi[b] += Tb * half;
       b_.x[b] += b_.v[b] * dt;
       rotate_free(b_.q[b], b_.pi[b], b_.inv_inertia[b], dt);
     }
