@@ -1,5 +1,7 @@
 #!/bin/bash
 # Installs talus' build dependencies from Debian 12's repositories and builds it (Release).
+#   tools/setup.sh            everything: library, talus, tests, benchmarks
+#   tools/setup.sh talus      only what `talus` needs (the README's first command)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO=sudo
@@ -11,4 +13,4 @@ if [ -n "$missing" ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends $missing
 fi
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
-cmake --build build -j"$(nproc)"
+cmake --build build -j"$(nproc)" ${1:+--target "$@"}

@@ -2,7 +2,8 @@
 // The time-stepping engine: owns particles, walls, materials, the contact law and the contact
 // lists, and advances them. One step, in order (ARCHITECTURE.md): half kick + drift; wall
 // events; neighbour check (remove particles that left the domain, rebuild, re-sort); contact
-// forces into per-contact slots; per-particle gather in a fixed order; half kick.
+// forces into per-contact slots; per-particle gather in a fixed order (clump spheres in their
+// body's pass); half kick.
 #include <cstdint>
 #include <optional>
 #include <string>
