@@ -73,6 +73,29 @@ inline void kick_body(Bodies& bd, std::size_t b, const Vec3& F, const Vec3& T, d
   bd.pi[b] += rotation_matrix(bd.q[b]).transpose_times(T) * h;
 }
 
+// What a particle gets as second partner of its pairs: the force (negated) and torque slots
+// the contact kernel left, touching pairs only, in CSR order (a fixed summation order). Only
+// touching slots are read: the flags (one byte per candidate) stay in cache, the 48-byte slots
+// of the ~90 % of candidates that do not touch would not, and skipping a zero changes no sum.
+struct SecondPartnerSlots {
+  const std::uint32_t* __restrict begin;
+  const std::uint32_t* __restrict pairs;
+  const std::uint8_t* __restrict touching;
+  const Vec3* __restrict force;
+  const Vec3* __restrict torque_j;
+  explicit SecondPartnerSlots(const PairContacts& pc)
+      : begin(pc.j_begin.data()), pairs(pc.j_pairs.data()), touching(pc.touching.data()),
+        force(pc.force.data()), torque_j(pc.torque_j.data()) {}
+  void add_to(std::size_t k, Vec3& f, Vec3& t) const {
+    for (std::uint32_t q = begin[k], e = begin[k + 1]; q < e; ++q) {
+      const std::uint32_t c = pairs[q];
+      if (!touching[c]) continue;
+      f -= force[c];
+      t += torque_j[c];
+    }
+  }
+};
+
 template <class Law>
 std::vector<typename Law::Pair> pair_table(const MaterialTable& m) {
   std::vector<typename Law::Pair> t;
@@ -413,16 +436,10 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
 }
 
 DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
-  // Adds the contacts each particle is second partner of (CSR, fixed order) to the partial sums
-  // contact_forces left in f and t, then kicks. Only touching slots are read: the flags (one
-  // byte per candidate) stay in cache, the 48-byte slots of the ~90 % of candidates that do not
-  // touch would not, and skipping a zero slot changes no sum.
-  const PairContacts& pc = nl_.pairs;
-  const std::uint32_t* __restrict jb = pc.j_begin.data();
-  const std::uint32_t* __restrict jp = pc.j_pairs.data();
-  const std::uint8_t* __restrict touching = pc.touching.data();
-  const Vec3* __restrict pf = pc.force.data();
-  const Vec3* __restrict ptj = pc.torque_j.data();
+  // Adds what each free sphere gets as second partner to the partial sums contact_forces left
+  // in f and t, then kicks.
+  const SecondPartnerSlots slots(nl_.pairs);
+  const std::uint32_t* __restrict jb = nl_.pairs.j_begin.data();
   const double* __restrict inv_mass = p_.inv_mass.data();
   const double* __restrict inv_inertia = p_.inv_inertia.data();
   const double* __restrict mass = p_.mass.data();
@@ -451,12 +468,7 @@ DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
     if (body[k] != kNoBody) continue;
     Vec3 f = fo[k];
     Vec3 t = to[k];
-    for (std::uint32_t q = jb[k], e = jb[k + 1]; q < e; ++q) {
-      const std::uint32_t c = jp[q];
-      if (!touching[c]) continue;
-      f -= pf[c];
-      t += ptj[c];
-    }
+    slots.add_to(k, f, t);
     bad = bad || !(is_finite(f) && is_finite(t));
     f += g * mass[k];
     fo[k] = f;
@@ -486,12 +498,7 @@ DriftReport Simulation::body_forces(double kick_dt, bool drift_next, bool& bad) 
   const Vec3* __restrict x = p_.x.data();
   Vec3* __restrict fs = p_.f.data();
   Vec3* __restrict ts = p_.t.data();
-  const PairContacts& pc = nl_.pairs;
-  const std::uint32_t* __restrict jb = pc.j_begin.data();
-  const std::uint32_t* __restrict jp = pc.j_pairs.data();
-  const std::uint8_t* __restrict touching = pc.touching.data();
-  const Vec3* __restrict pf = pc.force.data();
-  const Vec3* __restrict ptj = pc.torque_j.data();
+  const SecondPartnerSlots slots(nl_.pairs);
   double disp2 = 0.0;
   bool left = false, nonfinite = false;
   // One thread team, three passes (static schedule, the same blocks each time). Rotation and
@@ -507,12 +514,7 @@ DriftReport Simulation::body_forces(double kick_dt, bool drift_next, bool& bad) 
         const std::uint32_t s = b_.sphere_index[q];
         // The sphere's gather (its share as second partner, in CSR order), then the body sum.
         Vec3 f = fs[s], t = ts[s];
-        for (std::uint32_t r = jb[s], re = jb[s + 1]; r < re; ++r) {
-          const std::uint32_t c = jp[r];
-          if (!touching[c]) continue;
-          f -= pf[c];
-          t += ptj[c];
-        }
+        slots.add_to(s, f, t);
         fs[s] = f;  // the sphere's total, for diagnostics and output
         ts[s] = t;
         F += f;
