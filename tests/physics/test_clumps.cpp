@@ -1,6 +1,7 @@
 // Rigid clumps against rigid-body theory: torque-free rotation (steady about principal axes,
 // the tennis-racket flip, conservation), resting height on a plane, incline at rest and
-// sliding, a one-sphere clump against the sphere core, momentum in a clump collision.
+// sliding, a one-sphere clump against the sphere core, momentum in a clump collision, and a
+// blown-up (NaN) state stopping the run.
 #include <gtest/gtest.h>
 
 #include <fenv.h>
