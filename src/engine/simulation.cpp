@@ -283,11 +283,10 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
       const double rj = rad[j];
       const double rsum = ri + rj;
       if (dist2 >= rsum * rsum) {
-        if (p_touch[c]) {  // the contact just ended
+        // The contact just ended; its force slots go unread (the gather checks the flag).
+        if (p_touch[c]) {
           p_touch[c] = 0;
           p_hist[c] = {};
-          p_force[c] = {};
-          p_torque_j[c] = {};
         }
         continue;
       }
