@@ -19,7 +19,7 @@ for r in $(seq "${ROUNDS:-3}"); do
   for k in "${!bins[@]}"; do
     # CSV: scene,threads,phase,...,wall_s (7th),...,state_hash (last)
     "${bins[$k]}" "$@" | tail -n +2 |
-      awk -F, -v b="$k" -v r="$r" '{printf "%s %s %s/%s %.3f %s\n", b, r, $3, $2, $7, $NF}' | tee -a "$rows"
+      awk -F, -v b="$k" -v r="$r" '{printf "%s %s %s/%s/%s %.3f %s\n", b, r, $1, $3, $2, $7, $NF}' | tee -a "$rows"
   done
 done
 echo "# median wall time (s) per binary and phase/threads; binaries: ${bins[*]}"

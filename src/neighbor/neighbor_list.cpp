@@ -105,14 +105,58 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
     return std::clamp<std::int64_t>(static_cast<std::int64_t>((x[a] - o) * inv_cell), 0, m - 1);
   };
 
-  // 3. Counting sort by cell (stable, so deterministic) and reorder the particles.
+  // 3. Storage order: by cell (a stable counting sort, so deterministic), and the spheres of
+  // one clump together, in the cell of their mean centre: the body passes (gather, kick,
+  // placement) then stream through the sphere arrays instead of jumping to eight scattered
+  // entries per body. Free spheres sort by their own cell, as before.
   cell_of_.resize(n);
+  auto cell_index = [&](const Vec3& x) {
+    return static_cast<std::uint32_t>((cell_coord(x, 2) * ny + cell_coord(x, 1)) * nx + cell_coord(x, 0));
+  };
+  std::uint32_t nbody = 0;
   for (std::size_t k = 0; k < n; ++k)
-    cell_of_[k] = static_cast<std::uint32_t>(
-        (cell_coord(p.x[k], 2) * ny + cell_coord(p.x[k], 1)) * nx + cell_coord(p.x[k], 0));
-  bucket_sort(cell_of_, ncell, cell_start_, perm_);
+    if (p.body[k] != kNoBody) nbody = std::max(nbody, p.body[k] + 1);
+  if (nbody == 0) {
+    for (std::size_t k = 0; k < n; ++k) cell_of_[k] = cell_index(p.x[k]);
+    bucket_sort(cell_of_, ncell, cell_start_, perm_);
+  } else {
+    std::vector<Vec3> sum(nbody);
+    std::vector<std::uint32_t> count(nbody, 0), by_body;
+    for (std::size_t k = 0; k < n; ++k)
+      if (const std::uint32_t b = p.body[k]; b != kNoBody) sum[b] += p.x[k], ++count[b];
+    // First by body (free spheres last, in their order), then stably by cell.
+    std::vector<std::uint32_t> key(n);
+    for (std::size_t k = 0; k < n; ++k) key[k] = p.body[k] == kNoBody ? nbody : p.body[k];
+    bucket_sort(key, std::size_t{nbody} + 1, cell_start_, by_body);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint32_t o = by_body[k], b = p.body[o];
+      cell_of_[k] = cell_index(b == kNoBody ? p.x[o] : sum[b] * (1.0 / count[b]));
+    }
+    bucket_sort(cell_of_, ncell, cell_start_, perm_);
+    for (std::uint32_t& o : perm_) o = by_body[o];
+  }
   p.permute(perm_);
   for (std::size_t k = 0; k < n; ++k) p.x_build[k] = p.x[k];
+  // The search grid bins every sphere by its own centre: cell_list_ holds the sphere indices
+  // cell by cell (the identity without clumps), and scan_ copies of position, radius and body
+  // in that order make the candidate scan sequential.
+  const bool identity = nbody == 0;
+  if (!identity) {
+    for (std::size_t k = 0; k < n; ++k) cell_of_[k] = cell_index(p.x[k]);
+    bucket_sort(cell_of_, ncell, cell_start_, cell_list_);
+  } else {
+    cell_list_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) cell_list_[k] = static_cast<std::uint32_t>(k);
+  }
+  scan_x_.resize(n);
+  scan_r_.resize(n);
+  scan_body_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t j = cell_list_[k];
+    scan_x_[k] = p.x[j];
+    scan_r_[k] = p.radius[j];
+    scan_body_[k] = p.body[j];
+  }
 
   // 4. Pair candidates j > i within r_i + r_j + skin.
   auto for_candidates = [&](std::size_t i, auto&& emit) {
@@ -124,21 +168,25 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
       for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0); y <= std::min(cy + 1, ny - 1); ++y) {
         const std::int64_t row = (z * ny + y) * nx;
         const std::int64_t x0 = std::max<std::int64_t>(cx - 1, 0), x1 = std::min(cx + 1, nx - 1);
-        // Cells x0..x1 of one row are contiguous in the sorted order: one range.
+        // Cells x0..x1 of one row are contiguous in the grid order: one range.
         std::uint32_t b = cell_start_[row + x0], e = cell_start_[row + x1 + 1];
-        if (b <= i) b = static_cast<std::uint32_t>(i + 1);
-        for (std::uint32_t j = b; j < e; ++j) {
-          const double cut = ri + p.radius[j] + skin_m_;
+        if (identity && b <= i) b = static_cast<std::uint32_t>(i + 1);
+        for (std::uint32_t k = b; k < e; ++k) {
+          const std::uint32_t j = cell_list_[k];
+          if (j <= i) continue;
+          const double cut = ri + scan_r_[k] + skin_m_;
           // Spheres of one clump never touch each other.
-          if (norm2(p.x[j] - xi) < cut * cut && (p.body[j] != bi || bi == kNoBody)) emit(j);
+          if (norm2(scan_x_[k] - xi) < cut * cut && (scan_body_[k] != bi || bi == kNoBody)) emit(j);
         }
       }
   };
-  // Neighbour rows must be visited in increasing index order for "j > i" to be enough;
-  // z-major, then y, then x ranges are increasing because the sort key is (z, y, x).
+  // Each row in increasing j (the kernel then walks a neighbouring clump's spheres in order).
+  // Without clumps the ranges already come in increasing order, since the sort key is (z, y, x).
   std::vector<std::uint32_t>& ib = pairs.i_begin;
   collect_by_row(n, pair_bufs_, ib, pairs.j, [&](std::size_t i, std::vector<std::uint32_t>& out) {
+    const std::size_t first = out.size();
     for_candidates(i, [&](std::uint32_t j) { out.push_back(j); });
+    if (!identity) std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
   });
   const std::size_t np = pairs.j.size();
   pairs.i.resize(np);

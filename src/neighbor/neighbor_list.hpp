@@ -39,7 +39,9 @@ class NeighborList {
  private:
   double skin_m_;
   HistoryStore saved_pairs_, saved_walls_;
-  std::vector<std::uint32_t> cell_of_, cell_start_, perm_;
+  std::vector<std::uint32_t> cell_of_, cell_start_, perm_, cell_list_, scan_body_;
+  std::vector<Vec3> scan_x_;
+  std::vector<double> scan_r_;
   std::vector<std::vector<std::uint32_t>> pair_bufs_;  // per-thread scratch, kept for capacity
   std::vector<std::vector<std::uint32_t>> wall_bufs_;
   TriangleBins static_bins_, moving_bins_;
