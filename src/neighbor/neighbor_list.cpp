@@ -192,14 +192,19 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
   pairs.i.resize(np);
   pairs.r_eff.resize(np);
   pairs.m_eff.resize(np);
-  pairs.history.assign(np, {});
-  pairs.force.assign(np, {});
-  pairs.torque_j.assign(np, {});
-  pairs.touching.assign(np, 0);
+  // History and flags are set in the parallel pass below (a serial fill of these arrays cost
+  // more than the pass itself). The force slots are left as they are: the kernel writes a
+  // touching pair's slots before the gather reads them, and nothing reads the others.
+  pairs.history.resize(np);
+  pairs.force.resize(np);
+  pairs.torque_j.resize(np);
+  pairs.touching.resize(np);
 #pragma omp parallel for schedule(static) if (n >= kMinParallelItems)
   for (std::size_t i = 0; i < n; ++i) {
     for (std::uint32_t c = ib[i]; c < ib[i + 1]; ++c) {
       pairs.i[c] = static_cast<std::uint32_t>(i);
+      pairs.history[c] = {};
+      pairs.touching[c] = 0;
       // Two divisions per touching contact per step saved by computing these once per build.
       const std::uint32_t j = pairs.j[c];
       pairs.r_eff[c] = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
@@ -275,12 +280,14 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
   }
   const std::size_t nw = wc.wall.size();
   wc.particle.resize(nw);
-  wc.history.assign(nw, {});
-  wc.touching.assign(nw, 0);
+  wc.history.resize(nw);
+  wc.touching.resize(nw);
 #pragma omp parallel for schedule(static) if (n >= kMinParallelItems)
   for (std::size_t k = 0; k < n; ++k) {
     for (std::uint32_t c = wc.begin[k]; c < wc.begin[k + 1]; ++c) {
       wc.particle[c] = static_cast<std::uint32_t>(k);
+      wc.history[c] = {};
+      wc.touching[c] = 0;
       if (const TangentialHistory* h = saved_walls_.find(p.carry[k], wc.wall[c])) {
         wc.history[c] = *h;
         wc.touching[c] = 1;
