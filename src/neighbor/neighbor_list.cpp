@@ -137,57 +137,115 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
   }
   p.permute(perm_);
   for (std::size_t k = 0; k < n; ++k) p.x_build[k] = p.x[k];
-  // The search grid bins every sphere by its own centre: cell_list_ holds the sphere indices
-  // cell by cell (the identity without clumps), and scan_ copies of position, radius and body
-  // in that order make the candidate scan sequential.
-  const bool identity = nbody == 0;
-  if (!identity) {
-    for (std::size_t k = 0; k < n; ++k) cell_of_[k] = cell_index(p.x[k]);
-    bucket_sort(cell_of_, ncell, cell_start_, cell_list_);
+  // 4. Pair candidates j > i within r_i + r_j + skin, each row in increasing j.
+  std::vector<std::uint32_t>& ib = pairs.i_begin;
+  if (nbody == 0) {
+    // Spheres only: cells x0..x1 of one grid row are contiguous in the sorted order, so a
+    // particle scans nine index ranges from i + 1 on, and they come in increasing order
+    // because the sort key is (z, y, x).
+    auto for_candidates = [&](std::size_t i, auto&& emit) {
+      const Vec3 xi = p.x[i];
+      const double ri = p.radius[i];
+      const std::int64_t cx = cell_coord(xi, 0), cy = cell_coord(xi, 1), cz = cell_coord(xi, 2);
+      for (std::int64_t z = std::max<std::int64_t>(cz - 1, 0); z <= std::min(cz + 1, nz - 1); ++z)
+        for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0); y <= std::min(cy + 1, ny - 1); ++y) {
+          const std::int64_t row = (z * ny + y) * nx;
+          const std::int64_t x0 = std::max<std::int64_t>(cx - 1, 0), x1 = std::min(cx + 1, nx - 1);
+          std::uint32_t b = cell_start_[row + x0], e = cell_start_[row + x1 + 1];
+          if (b <= i) b = static_cast<std::uint32_t>(i + 1);
+          for (std::uint32_t j = b; j < e; ++j) {
+            const double cut = ri + p.radius[j] + skin_m_;
+            if (norm2(p.x[j] - xi) < cut * cut) emit(j);
+          }
+        }
+    };
+    collect_by_row(n, pair_bufs_, ib, pairs.j, [&](std::size_t i, std::vector<std::uint32_t>& out) {
+      for_candidates(i, [&](std::uint32_t j) { out.push_back(j); });
+    });
   } else {
-    cell_list_.resize(n);
-    for (std::size_t k = 0; k < n; ++k) cell_list_[k] = static_cast<std::uint32_t>(k);
-  }
-  scan_x_.resize(n);
-  scan_r_.resize(n);
-  scan_body_.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::uint32_t j = cell_list_[k];
-    scan_x_[k] = p.x[j];
-    scan_r_[k] = p.radius[j];
-    scan_body_[k] = p.body[j];
-  }
-
-  // 4. Pair candidates j > i within r_i + r_j + skin.
-  auto for_candidates = [&](std::size_t i, auto&& emit) {
-    const Vec3 xi = p.x[i];
-    const double ri = p.radius[i];
-    const std::uint32_t bi = p.body[i];
-    const std::int64_t cx = cell_coord(xi, 0), cy = cell_coord(xi, 1), cz = cell_coord(xi, 2);
-    for (std::int64_t z = std::max<std::int64_t>(cz - 1, 0); z <= std::min(cz + 1, nz - 1); ++z)
-      for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0); y <= std::min(cy + 1, ny - 1); ++y) {
-        const std::int64_t row = (z * ny + y) * nx;
-        const std::int64_t x0 = std::max<std::int64_t>(cx - 1, 0), x1 = std::min(cx + 1, nx - 1);
-        // Cells x0..x1 of one row are contiguous in the grid order: one range.
-        std::uint32_t b = cell_start_[row + x0], e = cell_start_[row + x1 + 1];
-        if (identity && b <= i) b = static_cast<std::uint32_t>(i + 1);
-        for (std::uint32_t k = b; k < e; ++k) {
-          const std::uint32_t j = cell_list_[k];
-          if (j <= i) continue;
-          const double cut = ri + scan_r_[k] + skin_m_;
-          // Spheres of one clump never touch each other.
-          if (norm2(scan_x_[k] - xi) < cut * cut && (scan_body_[k] != bi || bi == kNoBody)) emit(j);
+    // With clumps the search runs on units, a clump or a free sphere, each a contiguous range
+    // of spheres now, with a bounding sphere: first unit pairs within R_A + R_B + skin (eight
+    // times fewer items than spheres), then sphere pairs only between the spheres of
+    // neighbouring units. Two spheres within r_i + r_j + skin always have their units within
+    // R_A + R_B + skin (triangle inequality), so nothing is missed; spheres of one clump are
+    // one unit and never pair. Units B > A only: a sphere of A owns pairs with higher indices.
+    unit_begin_.clear();
+    unit_of_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      if (k == 0 || p.body[k] == kNoBody || p.body[k] != p.body[k - 1])
+        unit_begin_.push_back(static_cast<std::uint32_t>(k));
+      unit_of_[k] = static_cast<std::uint32_t>(unit_begin_.size() - 1);
+    }
+    const std::size_t nu = unit_begin_.size();
+    unit_begin_.push_back(static_cast<std::uint32_t>(n));
+    unit_c_.resize(nu);
+    unit_r_.resize(nu);
+    double umax = 0.0;
+    for (std::size_t u = 0; u < nu; ++u) {
+      Vec3 c{};
+      for (std::uint32_t k = unit_begin_[u]; k < unit_begin_[u + 1]; ++k) c += p.x[k];
+      c *= 1.0 / static_cast<double>(unit_begin_[u + 1] - unit_begin_[u]);
+      double r = 0.0;
+      for (std::uint32_t k = unit_begin_[u]; k < unit_begin_[u + 1]; ++k)
+        r = std::max(r, norm(p.x[k] - c) + p.radius[k]);
+      unit_c_[u] = c;
+      unit_r_[u] = r * (1.0 + 1e-12);  // round-off in the distances must not lose a pair
+      umax = std::max(umax, unit_r_[u]);
+    }
+    double ucell = 2.0 * umax + skin_m_;
+    auto udims_for = [&](double c) {
+      return std::array<std::int64_t, 3>{static_cast<std::int64_t>(ext.x / c) + 1,
+                                         static_cast<std::int64_t>(ext.y / c) + 1,
+                                         static_cast<std::int64_t>(ext.z / c) + 1};
+    };
+    auto ud = udims_for(ucell);
+    while (ud[0] * ud[1] * ud[2] > static_cast<std::int64_t>(32 * nu + 4096)) {
+      ucell *= 1.5;
+      ud = udims_for(ucell);
+    }
+    const double inv_ucell = 1.0 / ucell;
+    auto ucoord = [&](const Vec3& x, int a) {
+      const double o = a == 0 ? lo.x : (a == 1 ? lo.y : lo.z);
+      return std::clamp<std::int64_t>(static_cast<std::int64_t>((x[a] - o) * inv_ucell), 0, ud[a] - 1);
+    };
+    std::vector<std::uint32_t> ukey(nu);
+    for (std::size_t u = 0; u < nu; ++u)
+      ukey[u] = static_cast<std::uint32_t>((ucoord(unit_c_[u], 2) * ud[1] + ucoord(unit_c_[u], 1)) * ud[0] +
+                                           ucoord(unit_c_[u], 0));
+    bucket_sort(ukey, static_cast<std::size_t>(ud[0] * ud[1] * ud[2]), unit_cell_start_, unit_list_);
+    unit_scan_.resize(nu);
+    for (std::size_t k = 0; k < nu; ++k) unit_scan_[k] = {unit_c_[unit_list_[k]], unit_r_[unit_list_[k]]};
+    collect_by_row(nu, unit_bufs_, unit_nb_begin_, unit_nb_, [&](std::size_t a, std::vector<std::uint32_t>& out) {
+      const std::size_t first = out.size();
+      const Vec3 ca = unit_c_[a];
+      const double ra = unit_r_[a] + skin_m_;
+      const std::int64_t cx = ucoord(ca, 0), cy = ucoord(ca, 1), cz = ucoord(ca, 2);
+      for (std::int64_t z = std::max<std::int64_t>(cz - 1, 0); z <= std::min(cz + 1, ud[2] - 1); ++z)
+        for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0); y <= std::min(cy + 1, ud[1] - 1); ++y) {
+          const std::int64_t row = (z * ud[1] + y) * ud[0];
+          const std::int64_t x0 = std::max<std::int64_t>(cx - 1, 0), x1 = std::min(cx + 1, ud[0] - 1);
+          for (std::uint32_t k = unit_cell_start_[row + x0], e = unit_cell_start_[row + x1 + 1]; k < e; ++k) {
+            if (unit_list_[k] <= a) continue;
+            const double cut = ra + unit_scan_[k].r;
+            if (norm2(unit_scan_[k].c - ca) < cut * cut) out.push_back(unit_list_[k]);
+          }
+        }
+      std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
+    });
+    // Units in increasing order and each a contiguous range: the row comes out in increasing j.
+    collect_by_row(n, pair_bufs_, ib, pairs.j, [&](std::size_t i, std::vector<std::uint32_t>& out) {
+      const Vec3 xi = p.x[i];
+      const double ri = p.radius[i] + skin_m_;
+      const std::uint32_t a = unit_of_[i];
+      for (std::uint32_t q = unit_nb_begin_[a]; q < unit_nb_begin_[a + 1]; ++q) {
+        const std::uint32_t u = unit_nb_[q];
+        for (std::uint32_t j = unit_begin_[u]; j < unit_begin_[u + 1]; ++j) {
+          const double cut = ri + p.radius[j];
+          if (norm2(p.x[j] - xi) < cut * cut) out.push_back(j);
         }
       }
-  };
-  // Each row in increasing j (the kernel then walks a neighbouring clump's spheres in order).
-  // Without clumps the ranges already come in increasing order, since the sort key is (z, y, x).
-  std::vector<std::uint32_t>& ib = pairs.i_begin;
-  collect_by_row(n, pair_bufs_, ib, pairs.j, [&](std::size_t i, std::vector<std::uint32_t>& out) {
-    const std::size_t first = out.size();
-    for_candidates(i, [&](std::uint32_t j) { out.push_back(j); });
-    if (!identity) std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
-  });
+    });
+  }
   const std::size_t np = pairs.j.size();
   pairs.i.resize(np);
   pairs.r_eff.resize(np);
