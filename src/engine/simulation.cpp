@@ -39,29 +39,52 @@ std::pair<std::size_t, std::size_t> balanced_block(std::size_t n, const Work& wo
 }
 
 // Sets a body's spheres from its state: x = X + R r, v = V + ω × R r, ω; and what the
-// neighbour check needs.
+// neighbour check needs. Written in scalars on purpose: with Vec3 temporaries GCC packed pairs
+// of components into vector registers, spilled them as two 8-byte stores and reloaded them as
+// one 16-byte load, which stalls store forwarding (perf showed half the function's samples
+// there); this form computes the same operations in the same order (same hash), 5 % less time
+// per step on the 80 kg pile. SLP vectorisation is off here for the same reason.
+#if defined(__GNUC__) && !defined(__clang__)
+__attribute__((optimize("no-tree-slp-vectorize")))
+#endif
 void place_spheres(const Bodies& bd, std::size_t b, Particles& p, const Vec3& lo, const Vec3& hi,
                    double& disp2, bool& left) {
   const Mat3 R = rotation_matrix(bd.q[b]);
+  const double r00 = R.r0.x, r01 = R.r0.y, r02 = R.r0.z, r10 = R.r1.x, r11 = R.r1.y, r12 = R.r1.z,
+               r20 = R.r2.x, r21 = R.r2.y, r22 = R.r2.z;
   const Vec3 pi = bd.pi[b], ii = bd.inv_inertia[b];
-  const Vec3 omega = R * Vec3{pi.x * ii.x, pi.y * ii.y, pi.z * ii.z};
-  const Vec3 X = bd.x[b], V = bd.v[b];
-  Vec3* __restrict x = p.x.data();
-  Vec3* __restrict v = p.v.data();
-  Vec3* __restrict w = p.w.data();
-  const Vec3* __restrict off = p.offset.data();
-  const Vec3* __restrict xb = p.x_build.data();
+  const double bx = pi.x * ii.x, by = pi.y * ii.y, bz = pi.z * ii.z;  // ω in the body frame
+  const double ox = r00 * bx + r01 * by + r02 * bz, oy = r10 * bx + r11 * by + r12 * bz,
+               oz = r20 * bx + r21 * by + r22 * bz;
+  const double Xx = bd.x[b].x, Xy = bd.x[b].y, Xz = bd.x[b].z;
+  const double Vx = bd.v[b].x, Vy = bd.v[b].y, Vz = bd.v[b].z;
+  static_assert(sizeof(Vec3) == 3 * sizeof(double));
+  double* __restrict x = &p.x.data()->x;
+  double* __restrict v = &p.v.data()->x;
+  double* __restrict w = &p.w.data()->x;
+  const double* __restrict off = &p.offset.data()->x;
+  const double* __restrict xb = &p.x_build.data()->x;
   double d2 = 0.0;  // locals: through the references they would be stored every sphere
   bool out = false;
   for (std::uint32_t q = bd.sphere_begin[b], e = bd.sphere_begin[b + 1]; q < e; ++q) {
-    const std::uint32_t s = bd.sphere_index[q];
-    const Vec3 r = R * off[s];
-    const Vec3 xs = X + r;
-    x[s] = xs;
-    v[s] = V + cross(omega, r);
-    w[s] = omega;
-    d2 = std::max(d2, norm2(xs - xb[s]));
-    out = out || !inside_box(xs, lo, hi);
+    const std::size_t s = 3 * std::size_t{bd.sphere_index[q]};
+    const double ax = off[s], ay = off[s + 1], az = off[s + 2];
+    const double rx = r00 * ax + r01 * ay + r02 * az;
+    const double ry = r10 * ax + r11 * ay + r12 * az;
+    const double rz = r20 * ax + r21 * ay + r22 * az;
+    const double px = Xx + rx, py = Xy + ry, pz = Xz + rz;
+    x[s] = px;
+    x[s + 1] = py;
+    x[s + 2] = pz;
+    v[s] = Vx + (oy * rz - oz * ry);
+    v[s + 1] = Vy + (oz * rx - ox * rz);
+    v[s + 2] = Vz + (ox * ry - oy * rx);
+    w[s] = ox;
+    w[s + 1] = oy;
+    w[s + 2] = oz;
+    const double dx = px - xb[s], dy = py - xb[s + 1], dz = pz - xb[s + 2];
+    d2 = std::max(d2, dx * dx + dy * dy + dz * dz);
+    out = out || !(px >= lo.x && py >= lo.y && pz >= lo.z && px <= hi.x && py <= hi.y && pz <= hi.z);
   }
   disp2 = std::max(disp2, d2);
   left = left || out;
