@@ -81,3 +81,62 @@ TEST(NeighborList, SortIsSpatialAndHistorySurvivesRebuild) {
   }
   EXPECT_GT(checked, 100u);
 }
+
+// With clumps the search runs on units (a clump's bounding sphere, or a free sphere): it must
+// still find exactly the brute-force pairs between spheres of different clumps (and free
+// spheres), never two spheres of one clump, each row in increasing index, and the build must
+// leave every clump's spheres contiguous (what the unit search and the body passes rely on).
+TEST(NeighborList, ClumpsMatchBruteForceAndStayContiguous) {
+  Particles p;
+  Rng rng(11);
+  std::uint32_t body = 0;
+  // Interleave clumps and free spheres so the input order is scattered.
+  for (int k = 0; k < 700; ++k) {
+    if (k % 3 == 0) {
+      ParticleInit q;
+      q.position_m = {rng.uniform(0, 0.4), rng.uniform(0, 0.25), rng.uniform(0, 0.2)};
+      q.radius_m = rng.uniform(0.003, 0.01);
+      q.density_kgpm3 = 2700;
+      p.add(q);
+      continue;
+    }
+    const Vec3 c{rng.uniform(0, 0.4), rng.uniform(0, 0.25), rng.uniform(0, 0.2)};
+    const int ns = 1 + static_cast<int>(rng.uniform(0, 8));  // 1 to 8 spheres
+    for (int s = 0; s < ns; ++s) {
+      const Vec3 off{rng.uniform(-0.015, 0.015), rng.uniform(-0.01, 0.01), rng.uniform(-0.008, 0.008)};
+      const std::uint32_t idx = p.add_clump_sphere(rng.uniform(0.004, 0.009), 0, body, off, 0.05);
+      p.x[idx] = c + off;
+    }
+    ++body;
+  }
+  const double skin = 0.0025;
+  NeighborList nl(skin);
+  nl.save_history(p);
+  nl.build(p, {}, MeshSet{});
+  // Contiguous: once a body's run of spheres ends, that body never appears again.
+  std::set<std::uint32_t> closed;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    if (k > 0 && p.body[k - 1] != kNoBody && p.body[k - 1] != p.body[k]) closed.insert(p.body[k - 1]);
+    if (p.body[k] != kNoBody) EXPECT_FALSE(closed.count(p.body[k])) << "body " << p.body[k] << " split";
+  }
+  std::set<std::pair<std::uint32_t, std::uint32_t>> found, expect;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (auto c = nl.pairs.i_begin[i]; c < nl.pairs.i_begin[i + 1]; ++c) {
+      if (c > nl.pairs.i_begin[i]) EXPECT_LT(nl.pairs.j[c - 1], nl.pairs.j[c]) << "row " << i << " not increasing";
+      const std::uint32_t j = nl.pairs.j[c];
+      EXPECT_EQ(nl.pairs.i[c], i);
+      EXPECT_LT(i, j);
+      EXPECT_TRUE(p.body[i] == kNoBody || p.body[i] != p.body[j]) << "two spheres of one clump";
+      const auto a = p.tag[i], b = p.tag[j];
+      EXPECT_TRUE(found.insert({std::min(a, b), std::max(a, b)}).second) << "duplicate pair";
+    }
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      if (p.body[i] != kNoBody && p.body[i] == p.body[j]) continue;
+      const double cut = p.radius[i] + p.radius[j] + skin;
+      if (norm2(p.x[i] - p.x[j]) < cut * cut)
+        expect.insert({std::min(p.tag[i], p.tag[j]), std::max(p.tag[i], p.tag[j])});
+    }
+  EXPECT_GT(expect.size(), 1000u);
+  EXPECT_EQ(found, expect);
+}
