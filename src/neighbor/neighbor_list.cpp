@@ -47,6 +47,23 @@ void collect_by_row(std::size_t n, std::vector<std::vector<T>>& bufs, std::vecto
     std::copy(bufs[t].begin(), bufs[t].end(), flat.begin() + begin[block_lo[t]]);
 }
 
+// Cell counts per axis for cells at least `cell` wide over `ext`. A sparse cloud spread over a
+// large box would need far more cells than items: `cell` is coarsened until there are at most
+// 32 per item (the cell array is scanned once per build, so a few tens per item are cheap).
+std::array<std::int64_t, 3> grid_dims(const Vec3& ext, double& cell, std::size_t items) {
+  auto dims_for = [&](double c) {
+    return std::array<std::int64_t, 3>{static_cast<std::int64_t>(ext.x / c) + 1,
+                                       static_cast<std::int64_t>(ext.y / c) + 1,
+                                       static_cast<std::int64_t>(ext.z / c) + 1};
+  };
+  auto dims = dims_for(cell);
+  while (dims[0] * dims[1] * dims[2] > static_cast<std::int64_t>(32 * items + 4096)) {
+    cell *= 1.5;
+    dims = dims_for(cell);
+  }
+  return dims;
+}
+
 }  // namespace
 
 void NeighborList::save_history(Particles& p) {
@@ -84,18 +101,7 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
   double cell = 2.0 * rmax + skin_m_;
   if (cell <= 0.0) cell = 1.0;
   const Vec3 ext = hi - lo;
-  auto dims_for = [&](double c) {
-    return std::array<std::int64_t, 3>{static_cast<std::int64_t>(ext.x / c) + 1,
-                                       static_cast<std::int64_t>(ext.y / c) + 1,
-                                       static_cast<std::int64_t>(ext.z / c) + 1};
-  };
-  auto dims = dims_for(cell);
-  // A sparse cloud spread over a large box would need far more cells than particles: coarsen
-  // (the cell array is scanned once per build, so a few tens of cells per particle are cheap).
-  while (dims[0] * dims[1] * dims[2] > static_cast<std::int64_t>(32 * n + 4096)) {
-    cell *= 1.5;
-    dims = dims_for(cell);
-  }
+  const auto dims = grid_dims(ext, cell, n);
   const std::int64_t nx = dims[0], ny = dims[1], nz = dims[2];
   const std::size_t ncell = static_cast<std::size_t>(nx * ny * nz);
   const double inv_cell = 1.0 / cell;
@@ -193,16 +199,7 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
       umax = std::max(umax, unit_r_[u]);
     }
     double ucell = 2.0 * umax + skin_m_;
-    auto udims_for = [&](double c) {
-      return std::array<std::int64_t, 3>{static_cast<std::int64_t>(ext.x / c) + 1,
-                                         static_cast<std::int64_t>(ext.y / c) + 1,
-                                         static_cast<std::int64_t>(ext.z / c) + 1};
-    };
-    auto ud = udims_for(ucell);
-    while (ud[0] * ud[1] * ud[2] > static_cast<std::int64_t>(32 * nu + 4096)) {
-      ucell *= 1.5;
-      ud = udims_for(ucell);
-    }
+    const auto ud = grid_dims(ext, ucell, nu);
     const double inv_ucell = 1.0 / ucell;
     auto ucoord = [&](const Vec3& x, int a) {
       const double o = a == 0 ? lo.x : (a == 1 ? lo.y : lo.z);
