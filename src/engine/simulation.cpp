@@ -84,7 +84,7 @@ void place_spheres(const Bodies& bd, std::size_t b, Particles& p, const Vec3& lo
     w[s + 2] = oz;
     const double dx = px - xb[s], dy = py - xb[s + 1], dz = pz - xb[s + 2];
     d2 = std::max(d2, dx * dx + dy * dy + dz * dz);
-    out = out || !(px >= lo.x && py >= lo.y && pz >= lo.z && px <= hi.x && py <= hi.y && pz <= hi.z);
+    out = out || !inside_box(Vec3{px, py, pz}, lo, hi);
   }
   disp2 = std::max(disp2, d2);
   left = left || out;

@@ -184,8 +184,7 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
     }
     const std::size_t nu = unit_begin_.size();
     unit_begin_.push_back(static_cast<std::uint32_t>(n));
-    unit_c_.resize(nu);
-    unit_r_.resize(nu);
+    unit_bound_.resize(nu);
     double umax = 0.0;
     for (std::size_t u = 0; u < nu; ++u) {
       Vec3 c{};
@@ -194,9 +193,8 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
       double r = 0.0;
       for (std::uint32_t k = unit_begin_[u]; k < unit_begin_[u + 1]; ++k)
         r = std::max(r, norm(p.x[k] - c) + p.radius[k]);
-      unit_c_[u] = c;
-      unit_r_[u] = r * (1.0 + 1e-12);  // round-off in the distances must not lose a pair
-      umax = std::max(umax, unit_r_[u]);
+      unit_bound_[u] = {c, r * (1.0 + 1e-12)};  // round-off in the distances must not lose a pair
+      umax = std::max(umax, unit_bound_[u].r);
     }
     double ucell = 2.0 * umax + skin_m_;
     const auto ud = grid_dims(ext, ucell, nu);
@@ -207,15 +205,15 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
     };
     std::vector<std::uint32_t> ukey(nu);
     for (std::size_t u = 0; u < nu; ++u)
-      ukey[u] = static_cast<std::uint32_t>((ucoord(unit_c_[u], 2) * ud[1] + ucoord(unit_c_[u], 1)) * ud[0] +
-                                           ucoord(unit_c_[u], 0));
+      ukey[u] = static_cast<std::uint32_t>((ucoord(unit_bound_[u].c, 2) * ud[1] + ucoord(unit_bound_[u].c, 1)) * ud[0] +
+                                           ucoord(unit_bound_[u].c, 0));
     bucket_sort(ukey, static_cast<std::size_t>(ud[0] * ud[1] * ud[2]), unit_cell_start_, unit_list_);
     unit_scan_.resize(nu);
-    for (std::size_t k = 0; k < nu; ++k) unit_scan_[k] = {unit_c_[unit_list_[k]], unit_r_[unit_list_[k]]};
+    for (std::size_t k = 0; k < nu; ++k) unit_scan_[k] = unit_bound_[unit_list_[k]];
     collect_by_row(nu, unit_bufs_, unit_nb_begin_, unit_nb_, [&](std::size_t a, std::vector<std::uint32_t>& out) {
       const std::size_t first = out.size();
-      const Vec3 ca = unit_c_[a];
-      const double ra = unit_r_[a] + skin_m_;
+      const Vec3 ca = unit_bound_[a].c;
+      const double ra = unit_bound_[a].r + skin_m_;
       const std::int64_t cx = ucoord(ca, 0), cy = ucoord(ca, 1), cz = ucoord(ca, 2);
       for (std::int64_t z = std::max<std::int64_t>(cz - 1, 0); z <= std::min(cz + 1, ud[2] - 1); ++z)
         for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0); y <= std::min(cy + 1, ud[1] - 1); ++y) {

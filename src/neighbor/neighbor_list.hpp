@@ -42,14 +42,12 @@ class NeighborList {
   std::vector<std::uint32_t> cell_of_, cell_start_, perm_;
   // Search units with clumps (a clump or a free sphere): sphere ranges, bounding spheres, their
   // grid and each unit's higher neighbours.
-  struct UnitScan {
+  struct UnitBound {
     Vec3 c;
     double r;
   };
   std::vector<std::uint32_t> unit_begin_, unit_of_, unit_cell_start_, unit_list_, unit_nb_begin_, unit_nb_;
-  std::vector<Vec3> unit_c_;
-  std::vector<double> unit_r_;
-  std::vector<UnitScan> unit_scan_;
+  std::vector<UnitBound> unit_bound_, unit_scan_;  // by unit; the same in grid order
   std::vector<std::vector<std::uint32_t>> unit_bufs_;
   std::vector<std::vector<std::uint32_t>> pair_bufs_;  // per-thread scratch, kept for capacity
   std::vector<std::vector<std::uint32_t>> wall_bufs_;
