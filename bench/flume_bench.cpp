@@ -8,12 +8,22 @@
 //   mesh      the small case with every board a triangle mesh ([flume], examples/04_flume_mesh)
 //   both = small,large; all = every case
 //
-//   talus_bench [--size LIST] [--threads 1,2] [--settle S] [--run S]
+//   talus_bench [--size LIST] [--threads 1,2] [--settle S] [--run S] [--set KEY=VALUE]...
+//               [--alternate-skin A,B]
+//
+// --alternate-skin compares two neighbour skins inside one run (separate runs on these VMs
+// drift by 20-30 %): the skin switches between A and B at every neighbour rebuild, steps are
+// taken one at a time and each is timed into the bucket of the skin its lists were built
+// with (a rebuild step into the new skin's), and a '#' line per phase gives each skin's time
+// per step and the ratio B/A. Stepping one at a time skips the fused kick of step(n), the
+// same for both skins. The trajectory is neither A's nor B's (its state hash is its own).
 #include <fmt/format.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -44,8 +54,23 @@ int main(int argc, char** argv) {
   std::string size = "both";
   std::vector<int> threads{1, 2};
   double settle = 1.0, run = 1.0;
+  std::vector<std::string> extra_sets;
+  std::vector<double> alt_skin;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--size")) size = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--set")) extra_sets.emplace_back(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--alternate-skin")) {
+      alt_skin.clear();
+      for (const char* p = argv[i + 1]; *p;) {
+        alt_skin.push_back(std::atof(p));
+        while (*p && *p != ',') ++p;
+        if (*p == ',') ++p;
+      }
+      if (alt_skin.size() != 2 || !(alt_skin[0] > 0.0) || !(alt_skin[1] > 0.0)) {
+        std::fprintf(stderr, "talus_bench: --alternate-skin wants two positive skins in m, e.g. 0.003,0.0015\n");
+        return 2;
+      }
+    }
     else if (!std::strcmp(argv[i], "--threads")) threads = parse_list(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--settle")) settle = std::atof(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--run")) run = std::atof(argv[i + 1]);
@@ -87,17 +112,46 @@ int main(int argc, char** argv) {
     for (int nt : threads) {
       omp_set_num_threads(nt);
       std::vector<std::string> sets = sz.sets;
+      sets.insert(sets.end(), extra_sets.begin(), extra_sets.end());
       sets.push_back(fmt::format("{}={}", sz.gate, settle));
       Scenario sc = load_scenario_file(sz.scene, sets);
       BuiltRun b = build_simulation(sc);
       Simulation& sim = *b.sim;
       const double dt = sim.config().dt_s;
+      int skin_now = 0, skin_next = 0;  // alternation: skin of the current lists, of the next build
+      if (!alt_skin.empty()) sim.set_next_skin_m(alt_skin[0]);
       for (auto [phase, seconds] : {std::pair{"settle", settle}, std::pair{"avalanche", run}}) {
         const auto nsteps = static_cast<std::uint64_t>(seconds / dt + 0.5);
         const std::size_t n0 = sim.particles().size();
         const auto builds0 = sim.neighbors().builds;
         const auto t0 = std::chrono::steady_clock::now();
-        sim.step(nsteps);
+        if (alt_skin.empty()) {
+          sim.step(nsteps);
+        } else {
+          double sum_s[2] = {0.0, 0.0};
+          std::uint64_t steps[2] = {0, 0}, builds[2] = {0, 0};
+          for (std::uint64_t k = 0; k < nsteps; ++k) {
+            const auto b0 = sim.neighbors().builds;
+            const auto s0 = std::chrono::steady_clock::now();
+            sim.step(1);
+            const double ds = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
+            if (sim.neighbors().builds != b0) {
+              skin_now = skin_next;
+              skin_next = 1 - skin_now;
+              sim.set_next_skin_m(alt_skin[skin_next]);
+              ++builds[skin_now];
+            }
+            sum_s[skin_now] += ds;
+            ++steps[skin_now];
+          }
+          const double a = sum_s[0] / std::max<double>(1.0, static_cast<double>(steps[0]));
+          const double b = sum_s[1] / std::max<double>(1.0, static_cast<double>(steps[1]));
+          std::printf("# %s,%d,%s alternate skin: A %g m %.4g ms/step (%llu steps, %llu builds), "
+                      "B %g m %.4g ms/step (%llu steps, %llu builds), B/A %.4f\n",
+                      sz.name, nt, phase, alt_skin[0], 1e3 * a, static_cast<unsigned long long>(steps[0]),
+                      static_cast<unsigned long long>(builds[0]), alt_skin[1], 1e3 * b,
+                      static_cast<unsigned long long>(steps[1]), static_cast<unsigned long long>(builds[1]), b / a);
+        }
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const double n_avg = 0.5 * static_cast<double>(n0 + sim.particles().size());
         const double sps = n_avg * static_cast<double>(nsteps) / wall;

@@ -62,6 +62,8 @@ class Simulation {
   const MeshSet& meshes() const { return meshes_; }
   const MaterialTable& materials() const { return materials_; }
   const NeighborList& neighbors() const { return nl_; }
+  /// Changes the neighbour skin from the next rebuild on (the benchmark's skin alternation).
+  void set_next_skin_m(double skin_m) { nl_.set_next_skin_m(skin_m); }
 
   EnergyReport kinetic_energy() const;
   Vec3 linear_momentum() const;

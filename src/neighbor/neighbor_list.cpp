@@ -88,6 +88,7 @@ void NeighborList::save_history(Particles& p) {
 
 void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const MeshSet& meshes) {
   ++builds;
+  skin_m_ = next_skin_m_;
   const std::size_t n = p.size();
   // 2. Cell grid over the particles' bounding box; cells at least one interaction range wide.
   Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};

@@ -17,9 +17,13 @@ namespace talus {
 
 class NeighborList {
  public:
-  explicit NeighborList(double skin_m = 0.0) : skin_m_(skin_m) {}
+  explicit NeighborList(double skin_m = 0.0) : skin_m_(skin_m), next_skin_m_(skin_m) {}
 
+  /// The skin the current lists were built with (what the rebuild check must use).
   double skin_m() const { return skin_m_; }
+  /// The skin of the next build(). The current lists keep theirs: a larger skin applied to
+  /// lists built with a smaller one would let the rebuild check miss pairs.
+  void set_next_skin_m(double s) { next_skin_m_ = s; }
 
   // When to rebuild is decided by the engine from the drift pass (integrate/verlet.hpp):
   // some particle moved more than skin / 2 since the last build.
@@ -37,7 +41,7 @@ class NeighborList {
   std::uint64_t builds = 0;
 
  private:
-  double skin_m_;
+  double skin_m_, next_skin_m_;
   HistoryStore saved_pairs_, saved_walls_;
   std::vector<std::uint32_t> cell_of_, cell_start_, perm_;
   // Search units with clumps (a clump or a free sphere): sphere ranges, bounding spheres, their

@@ -512,7 +512,15 @@ BuiltRun build_simulation(Scenario& s) {
   if (!errors.empty()) throw InputError(errors);
 
   // Computed defaults, recorded so the echoed scenario says what ran.
-  const double skin = s.skin_m.value_or(std::isfinite(rmin) ? 0.5 * rmin : 1e-3);
+  // Half the smallest radius for spheres, a quarter with clumps: a clump's spheres overlap, so
+  // a skin shell around one holds many partners that never touch (with half, nine in ten
+  // candidates of the 80 kg pile did not touch), and the candidate pass over them costs more
+  // than the extra rebuilds of the thinner skin (bench/README.md, `--alternate-skin`).
+  bool overlapping = false;
+  for (const BuiltRun::ClumpClass& c : out.classes)
+    overlapping = overlapping || out.templates[c.template_index].spheres.size() > 1;
+  const double skin_factor = overlapping ? 0.25 : 0.5;
+  const double skin = s.skin_m.value_or(std::isfinite(rmin) ? skin_factor * rmin : 1e-3);
   if (!s.skin_m) s.resolved["neighbor"].as_table()->insert_or_assign("skin_m", skin);
   double speed = 0;
   if (s.expected_max_speed_mps) {

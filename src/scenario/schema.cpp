@@ -70,7 +70,7 @@ std::vector<KeyDecl> make_schema() {
       T("domain.min_m", K::Vec3, "m", "", "Lower corner.", true),
       T("domain.max_m", K::Vec3, "m", "", "Upper corner.", true),
       T("neighbor", K::Table, "", "", "Neighbour search."),
-      F("neighbor.skin_m", "m", "0.5 × smallest radius", 0, kInf, true, false,
+      F("neighbor.skin_m", "m", "0.5 × smallest radius (0.25 × with clumps)", 0, kInf, true, false,
         "Verlet skin: pairs closer than r_i + r_j + skin are candidates; the list is rebuilt "
         "when a particle moved more than skin / 2."),
       T("limits", K::Table, "", "", "Run-time safety limits."),

@@ -140,3 +140,35 @@ TEST(NeighborList, ClumpsMatchBruteForceAndStayContiguous) {
   EXPECT_GT(expect.size(), 1000u);
   EXPECT_EQ(found, expect);
 }
+
+// A skin change takes effect at the next build only: the rebuild check must keep using the
+// skin the current lists were built with (a larger one applied early would let pairs be
+// missed), and the next build must find exactly the pairs within the new skin.
+TEST(NeighborList, NextSkinAppliesAtTheNextBuild) {
+  Particles p;
+  Rng rng(5);
+  for (int k = 0; k < 400; ++k) {
+    ParticleInit q;
+    q.position_m = {rng.uniform(0, 0.2), rng.uniform(0, 0.2), rng.uniform(0, 0.2)};
+    q.radius_m = rng.uniform(0.004, 0.008);
+    q.density_kgpm3 = 2700;
+    p.add(q);
+  }
+  NeighborList nl(0.001);
+  nl.save_history(p);
+  nl.build(p, {}, MeshSet{});
+  const std::size_t thin = nl.pairs.size();
+  nl.set_next_skin_m(0.006);
+  EXPECT_EQ(nl.skin_m(), 0.001);
+  nl.save_history(p);
+  nl.build(p, {}, MeshSet{});
+  EXPECT_EQ(nl.skin_m(), 0.006);
+  std::size_t expect = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      const double cut = p.radius[i] + p.radius[j] + 0.006;
+      expect += norm2(p.x[i] - p.x[j]) < cut * cut;
+    }
+  EXPECT_EQ(nl.pairs.size(), expect);
+  EXPECT_GT(nl.pairs.size(), thin + thin / 2);  // the thicker shell did take more candidates
+}
