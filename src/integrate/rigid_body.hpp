@@ -36,34 +36,52 @@ inline void sin_cos(double phi, double& s, double& c) {
   }
 }
 
-/// Exact rotation about principal axis k for time h: π turns by −φ about k, q by +φ.
-inline void rotate_about_axis(int k, double h, Quat& q, Vec3& pi, const Vec3& inv_inertia) {
-  const double phi = h * pi[k] * inv_inertia[k];
+/// Exact rotation about principal axis K for time h: π turns by −φ about K, q by +φ. In
+/// scalars: q r with r = (cos φ/2, sin φ/2 e_K) has two non-zero parts, and the general
+/// product (sixteen multiplications, half of them by zero, which IEEE arithmetic may not drop)
+/// gave the same values the eight below do (each component is one sum of two products, and
+/// the added ±0 change nothing), bitwise.
+template <int K>
+inline void rotate_about_axis(double h, double& qw, double& qx, double& qy, double& qz, double (&pi)[3],
+                              const double (&inv_inertia)[3]) {
+  const double phi = h * pi[K] * inv_inertia[K];
   if (phi == 0.0) return;
   double sh, ch;  // of φ/2; the full angle's follow by the double-angle formulas
   sin_cos(0.5 * phi, sh, ch);
   const double s = 2.0 * sh * ch, c = (ch - sh) * (ch + sh);
-  const int a = (k + 1) % 3, b = (k + 2) % 3;
+  constexpr int a = (K + 1) % 3, b = (K + 2) % 3;
   const double pa = pi[a], pb = pi[b];
   pi[a] = c * pa + s * pb;
   pi[b] = c * pb - s * pa;
-  Quat r{ch, 0.0, 0.0, 0.0};
-  (k == 0 ? r.x : (k == 1 ? r.y : r.z)) = sh;
-  q = q * r;
+  const double w = qw, x = qx, y = qy, z = qz;
+  if constexpr (K == 0) {  // q (ch, sh i): q i = (−x, w, z, −y)
+    qw = w * ch - x * sh, qx = w * sh + x * ch, qy = y * ch + z * sh, qz = z * ch - y * sh;
+  } else if constexpr (K == 1) {  // q j = (−y, −z, w, x)
+    qw = w * ch - y * sh, qx = x * ch - z * sh, qy = w * sh + y * ch, qz = x * sh + z * ch;
+  } else {  // q k = (−z, y, −x, w)
+    qw = w * ch - z * sh, qx = x * ch + y * sh, qy = y * ch - x * sh, qz = w * sh + z * ch;
+  }
 }
 }  // namespace detail
 
 /// Free rotation over dt (no torque): updates orientation and body angular momentum.
+#if defined(__GNUC__) && !defined(__clang__)
+__attribute__((optimize("no-tree-slp-vectorize")))  // see place_spheres (engine/simulation.cpp)
+#endif
 inline void rotate_free(Quat& q, Vec3& pi, const Vec3& inv_inertia, double dt) {
-  detail::rotate_about_axis(0, 0.5 * dt, q, pi, inv_inertia);
-  detail::rotate_about_axis(1, 0.5 * dt, q, pi, inv_inertia);
-  detail::rotate_about_axis(2, dt, q, pi, inv_inertia);
-  detail::rotate_about_axis(1, 0.5 * dt, q, pi, inv_inertia);
-  detail::rotate_about_axis(0, 0.5 * dt, q, pi, inv_inertia);
+  double qw = q.w, qx = q.x, qy = q.y, qz = q.z;
+  double p[3] = {pi.x, pi.y, pi.z};
+  const double ii[3] = {inv_inertia.x, inv_inertia.y, inv_inertia.z};
+  detail::rotate_about_axis<0>(0.5 * dt, qw, qx, qy, qz, p, ii);
+  detail::rotate_about_axis<1>(0.5 * dt, qw, qx, qy, qz, p, ii);
+  detail::rotate_about_axis<2>(dt, qw, qx, qy, qz, p, ii);
+  detail::rotate_about_axis<1>(0.5 * dt, qw, qx, qy, qz, p, ii);
+  detail::rotate_about_axis<0>(0.5 * dt, qw, qx, qy, qz, p, ii);
   // Back onto the unit sphere: one Newton step for 1/|q| (|q|² − 1 is round-off, ~1e-16, so
   // this is exact to round-off) without a square root or a division.
-  const double k = 0.5 * (3.0 - norm2(q));
-  q = {q.w * k, q.x * k, q.y * k, q.z * k};
+  const double k = 0.5 * (3.0 - (qw * qw + qx * qx + qy * qy + qz * qz));
+  q = {qw * k, qx * k, qy * k, qz * k};
+  pi = {p[0], p[1], p[2]};
 }
 
 }  // namespace talus
