@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO=sudo
-# `talus` alone needs only the compiler and four header libraries: the first command on a fresh
+# `talus` alone needs only the compiler, CMake and four libraries: the first command on a fresh
 # machine does not wait for the test, benchmark and VTK packages.
 pkgs="build-essential cmake libtomlplusplus-dev libcli11-dev libfmt-dev libeigen3-dev"
 config=(-DTALUS_BUILD_TESTS=OFF -DTALUS_BUILD_BENCH=OFF)
