@@ -9,16 +9,24 @@
 
 using namespace talus;
 
-TEST(NeighborList, MatchesBruteForce) {
+namespace {
+// n spheres at uniform random positions in [0, box), radii uniform in [rmin, rmax).
+Particles random_spheres(int n, std::uint64_t seed, const Vec3& box, double rmin, double rmax) {
   Particles p;
-  Rng rng(7);
-  for (int k = 0; k < 2000; ++k) {
+  Rng rng(seed);
+  for (int k = 0; k < n; ++k) {
     ParticleInit q;
-    q.position_m = {rng.uniform(0, 0.5), rng.uniform(0, 0.3), rng.uniform(0, 0.2)};
-    q.radius_m = rng.uniform(0.004, 0.012);
+    q.position_m = {rng.uniform(0, box.x), rng.uniform(0, box.y), rng.uniform(0, box.z)};
+    q.radius_m = rng.uniform(rmin, rmax);
     q.density_kgpm3 = 2700;
     p.add(q);
   }
+  return p;
+}
+}  // namespace
+
+TEST(NeighborList, MatchesBruteForce) {
+  Particles p = random_spheres(2000, 7, {0.5, 0.3, 0.2}, 0.004, 0.012);
   const double skin = 0.003;
   NeighborList nl(skin);
   nl.save_history(p);
@@ -145,15 +153,7 @@ TEST(NeighborList, ClumpsMatchBruteForceAndStayContiguous) {
 // skin the current lists were built with (a larger one applied early would let pairs be
 // missed), and the next build must find exactly the pairs within the new skin.
 TEST(NeighborList, NextSkinAppliesAtTheNextBuild) {
-  Particles p;
-  Rng rng(5);
-  for (int k = 0; k < 400; ++k) {
-    ParticleInit q;
-    q.position_m = {rng.uniform(0, 0.2), rng.uniform(0, 0.2), rng.uniform(0, 0.2)};
-    q.radius_m = rng.uniform(0.004, 0.008);
-    q.density_kgpm3 = 2700;
-    p.add(q);
-  }
+  Particles p = random_spheres(400, 5, {0.2, 0.2, 0.2}, 0.004, 0.008);
   NeighborList nl(0.001);
   nl.save_history(p);
   nl.build(p, {}, MeshSet{});
