@@ -9,7 +9,13 @@
 //   both = small,large; all = every case
 //
 //   talus_bench [--size LIST] [--threads 1,2] [--settle S] [--run S] [--set KEY=VALUE]...
-//               [--alternate-skin A,B]
+//               [--alternate-skin A,B] [--interleave N]
+//
+// --interleave N builds every listed case for a thread count and steps them in turn, N steps
+// each, timing each case's steps: the cases share the machine's state minute by minute, so
+// the '#' lines' ratios of time per sphere-step against the first case (mesh against planes,
+// clumps against spheres) hold where separate runs drift by 20-30 %. Peak RSS is then the
+// process's, all cases together.
 //
 // --alternate-skin compares two neighbour skins inside one run (separate runs on these VMs
 // drift by 20-30 %): the skin switches between A and B at every neighbour rebuild, steps are
@@ -56,6 +62,7 @@ int main(int argc, char** argv) {
   double settle = 1.0, run = 1.0;
   std::vector<std::string> extra_sets;
   std::vector<double> alt_skin;
+  std::uint64_t interleave = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--size")) size = argv[i + 1];
     else if (!std::strcmp(argv[i], "--set")) extra_sets.emplace_back(argv[i + 1]);
@@ -71,6 +78,7 @@ int main(int argc, char** argv) {
         return 2;
       }
     }
+    else if (!std::strcmp(argv[i], "--interleave")) interleave = std::strtoull(argv[i + 1], nullptr, 10);
     else if (!std::strcmp(argv[i], "--threads")) threads = parse_list(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--settle")) settle = std::atof(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--run")) run = std::atof(argv[i + 1]);
@@ -106,24 +114,88 @@ int main(int argc, char** argv) {
                       "walls[6].edge1_m=[0.565685, 0.0, 0.565685]",
                       "insert[0].edges_m=[0.421436, 0.0, -0.421436, 0.0, 0.396, 0.0, 0.562857, 0.0, 0.562857]"}});
 
+  if (interleave > 0 && !alt_skin.empty()) {
+    std::fprintf(stderr, "talus_bench: --interleave and --alternate-skin do not combine\n");
+    return 2;
+  }
   std::printf("scene,threads,phase,spheres,clumps,steps,wall_s,sphere_steps_per_s,per_thread,contacts,"
               "neighbor_builds,candidates,engine_bytes_per_sphere,peak_rss_mib,state_hash\n");
+  auto build = [&](const Size& sz) {
+    std::vector<std::string> sets = sz.sets;
+    sets.insert(sets.end(), extra_sets.begin(), extra_sets.end());
+    sets.push_back(fmt::format("{}={}", sz.gate, settle));
+    Scenario sc = load_scenario_file(sz.scene, sets);
+    return build_simulation(sc);
+  };
+  struct Tally {
+    std::size_t n0 = 0;
+    std::uint64_t builds0 = 0, nsteps = 0;
+    double wall_s = 0.0;
+  };
+  auto begin_phase = [&](const Simulation& sim, double seconds) {
+    Tally t;
+    t.nsteps = static_cast<std::uint64_t>(seconds / sim.config().dt_s + 0.5);
+    t.n0 = sim.particles().size();
+    t.builds0 = sim.neighbors().builds;
+    return t;
+  };
+  auto print_row = [&](const Size& sz, int nt, const char* phase, const Simulation& sim, const Tally& t) {
+    const double n_avg = 0.5 * static_cast<double>(t.n0 + sim.particles().size());
+    const double sps = n_avg * static_cast<double>(t.nsteps) / t.wall_s;
+    std::printf("%s,%d,%s,%zu,%zu,%llu,%.3f,%.4g,%.4g,%zu,%llu,%llu,%.0f,%.1f,%016llx\n", sz.name, nt, phase,
+                sim.particles().size(), sim.bodies().size(), static_cast<unsigned long long>(t.nsteps), t.wall_s, sps,
+                sps / nt, sim.touching_contacts(), static_cast<unsigned long long>(sim.neighbors().builds - t.builds0),
+                static_cast<unsigned long long>(sim.neighbors().pairs.size() + sim.neighbors().wall_contacts.size()),
+                static_cast<double>(sim.memory_bytes()) / static_cast<double>(sim.particles().size()), peak_rss_mib(),
+                static_cast<unsigned long long>(sim.state_hash()));
+    std::fflush(stdout);
+  };
+  const std::pair<const char*, double> phases[] = {{"settle", settle}, {"avalanche", run}};
+
+  if (interleave > 0) {
+    // Every case of one thread count built up front and stepped in turn, `interleave` steps
+    // each: all cases see the same machine, so their ratio is not swamped by its drift.
+    for (int nt : threads) {
+      omp_set_num_threads(nt);
+      std::vector<BuiltRun> runs;
+      for (const Size& sz : sizes) runs.push_back(build(sz));
+      for (auto [phase, seconds] : phases) {
+        std::vector<Tally> tally;
+        for (const BuiltRun& r : runs) tally.push_back(begin_phase(*r.sim, seconds));
+        std::vector<std::uint64_t> done(runs.size(), 0);
+        for (bool more = true; more;) {
+          more = false;
+          for (std::size_t c = 0; c < runs.size(); ++c) {
+            const std::uint64_t k = std::min<std::uint64_t>(interleave, tally[c].nsteps - done[c]);
+            if (k == 0) continue;
+            const auto s0 = std::chrono::steady_clock::now();
+            runs[c].sim->step(k);
+            tally[c].wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
+            done[c] += k;
+            more = more || done[c] < tally[c].nsteps;
+          }
+        }
+        for (std::size_t c = 0; c < runs.size(); ++c) print_row(sizes[c], nt, phase, *runs[c].sim, tally[c]);
+        for (std::size_t c = 1; c < runs.size(); ++c)
+          std::printf("# %s/%s,%d,%s interleaved: time per sphere-step ratio %.4f\n", sizes[c].name, sizes[0].name,
+                      nt, phase,
+                      (tally[c].wall_s / (static_cast<double>(tally[c].nsteps) * runs[c].sim->particles().size())) /
+                          (tally[0].wall_s / (static_cast<double>(tally[0].nsteps) * runs[0].sim->particles().size())));
+      }
+    }
+    return 0;
+  }
+
   for (const Size& sz : sizes) {
     for (int nt : threads) {
       omp_set_num_threads(nt);
-      std::vector<std::string> sets = sz.sets;
-      sets.insert(sets.end(), extra_sets.begin(), extra_sets.end());
-      sets.push_back(fmt::format("{}={}", sz.gate, settle));
-      Scenario sc = load_scenario_file(sz.scene, sets);
-      BuiltRun b = build_simulation(sc);
+      BuiltRun b = build(sz);
       Simulation& sim = *b.sim;
-      const double dt = sim.config().dt_s;
       int skin_now = 0, skin_next = 0;  // alternation: skin of the current lists, of the next build
       if (!alt_skin.empty()) sim.set_next_skin_m(alt_skin[0]);
-      for (auto [phase, seconds] : {std::pair{"settle", settle}, std::pair{"avalanche", run}}) {
-        const auto nsteps = static_cast<std::uint64_t>(seconds / dt + 0.5);
-        const std::size_t n0 = sim.particles().size();
-        const auto builds0 = sim.neighbors().builds;
+      for (auto [phase, seconds] : phases) {
+        Tally tally = begin_phase(sim, seconds);
+        const std::uint64_t nsteps = tally.nsteps;
         const auto t0 = std::chrono::steady_clock::now();
         if (alt_skin.empty()) {
           sim.step(nsteps);
@@ -152,16 +224,8 @@ int main(int argc, char** argv) {
                       static_cast<unsigned long long>(builds[0]), alt_skin[1], 1e3 * b,
                       static_cast<unsigned long long>(steps[1]), static_cast<unsigned long long>(builds[1]), b / a);
         }
-        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        const double n_avg = 0.5 * static_cast<double>(n0 + sim.particles().size());
-        const double sps = n_avg * static_cast<double>(nsteps) / wall;
-        std::printf("%s,%d,%s,%zu,%zu,%llu,%.3f,%.4g,%.4g,%zu,%llu,%llu,%.0f,%.1f,%016llx\n", sz.name, nt, phase,
-                    sim.particles().size(), sim.bodies().size(), static_cast<unsigned long long>(nsteps), wall, sps, sps / nt,
-                    sim.touching_contacts(), static_cast<unsigned long long>(sim.neighbors().builds - builds0),
-                    static_cast<unsigned long long>(sim.neighbors().pairs.size() + sim.neighbors().wall_contacts.size()),
-                    static_cast<double>(sim.memory_bytes()) / static_cast<double>(sim.particles().size()),
-                    peak_rss_mib(), static_cast<unsigned long long>(sim.state_hash()));
-        std::fflush(stdout);
+        tally.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        print_row(sz, nt, phase, sim, tally);
       }
     }
   }
