@@ -14,6 +14,7 @@ add_executable(talus_tests
   unit/test_clump_insert.cpp
   unit/test_stl_flume.cpp
   unit/test_deposit.cpp
+  unit/test_triangle.cpp
   physics/test_meshes.cpp
   test_main.cpp
 )

@@ -278,6 +278,8 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
   const Vec3* __restrict tb = meshes_.b.data();
   const Vec3* __restrict tc = meshes_.c.data();
   const Vec3* __restrict tn = meshes_.normal.data();
+  const TriangleFrame* __restrict tf = meshes_.frame.data();
+  const std::uint8_t* __restrict flat = meshes_.flat_interior.data();
   const std::uint16_t* __restrict mesh_of = meshes_.mesh_of.data();
   const std::uint8_t* mesh_active = mesh_active_.data();
   const std::uint16_t* mesh_mat = mesh_material_.data();
@@ -371,18 +373,13 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
       std::uint8_t take[NeighborList::kMaxTrianglesPerParticle];
       std::uint8_t order[NeighborList::kMaxTrianglesPerParticle];
       std::uint32_t ntouch = 0;
-      const double r2 = ri * ri;
       for (std::uint32_t k = 0; k < nt; ++k) {
         const std::uint32_t t = wwall[c + k] - nwall;
         take[k] = 0;
         if (!mesh_active[mesh_of[t]]) continue;
-        // Farther from the triangle's plane than the radius: cannot touch (one dot product
-        // instead of the closest-point search for most candidates).
-        if (std::fabs(dot(xi - ta[t], tn[t])) >= ri) continue;
-        const TriPoint q = closest_point_triangle(xi, ta[t], tb[t], tc[t]);
+        TriPoint q;
+        if (!closest_point_triangle_within(xi, ri, tf[t], ta[t], tb[t], tc[t], q, d2[k], flat[t])) continue;
         tp[k] = {q.point.x, q.point.y, q.point.z, q.feature};
-        d2[k] = norm2(xi - q.point);
-        if (d2[k] >= r2) continue;
         std::uint32_t pos = ntouch++;  // insertion sort by depth, ties by list order
         while (pos > 0 && d2[order[pos - 1]] > d2[k]) {
           order[pos] = order[pos - 1];

@@ -53,6 +53,37 @@ std::vector<std::string> mesh_problems(const TriangleMesh& m) {
   return out;
 }
 
+std::vector<std::uint8_t> flat_interior_triangles(const TriangleMesh& m) {
+  const std::size_t nv = m.vertices.size(), nt = m.triangles.size();
+  std::vector<Vec3> n(nt);
+  for (std::size_t t = 0; t < nt; ++t) {
+    const auto& tri = m.triangles[t];
+    n[t] = normalized(cross(m.vertices[tri[1]] - m.vertices[tri[0]], m.vertices[tri[2]] - m.vertices[tri[0]]));
+  }
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
+  for (const auto& tri : m.triangles)
+    for (int e = 0; e < 3; ++e) ++edges[std::minmax(tri[e], tri[(e + 1) % 3])];
+  // A vertex is flat while every triangle at it is coplanar with the first one seen and every
+  // edge at it is shared by two triangles.
+  std::vector<std::uint8_t> flat(nv, 1);
+  std::vector<std::uint32_t> first(nv, std::numeric_limits<std::uint32_t>::max());
+  for (std::size_t t = 0; t < nt; ++t) {
+    const auto& tri = m.triangles[t];
+    for (int e = 0; e < 3; ++e) {
+      const std::uint32_t v = tri[e];
+      if (first[v] == std::numeric_limits<std::uint32_t>::max()) first[v] = static_cast<std::uint32_t>(t);
+      if (!(dot(n[t], n[first[v]]) >= 1.0 - 1e-12)) flat[v] = 0;
+      if (edges[std::minmax(v, tri[(e + 1) % 3])] != 2 || edges[std::minmax(v, tri[(e + 2) % 3])] != 2) flat[v] = 0;
+    }
+  }
+  std::vector<std::uint8_t> out(nt);
+  for (std::size_t t = 0; t < nt; ++t) {
+    const auto& tri = m.triangles[t];
+    out[t] = flat[tri[0]] && flat[tri[1]] && flat[tri[2]];
+  }
+  return out;
+}
+
 void append_rectangle(TriangleMesh& m, const Vec3& o, const Vec3& e1, const Vec3& e2, double h) {
   const int n1 = std::max(1, static_cast<int>(std::ceil(norm(e1) / h - 1e-9)));
   const int n2 = std::max(1, static_cast<int>(std::ceil(norm(e2) / h - 1e-9)));
@@ -113,7 +144,8 @@ double MeshMotion::angular_rate_at(double t) const {
 }
 
 void MeshSet::init() {
-  a.clear(), b.clear(), c.clear(), normal.clear(), mesh_of.clear(), first.clear();
+  a.clear(), b.clear(), c.clear(), normal.clear(), frame.clear(), flat_interior.clear(), mesh_of.clear(),
+      first.clear();
   const std::size_t nm = meshes.size();
   velocity.assign(nm, {});
   omega.assign(nm, {});
@@ -125,11 +157,14 @@ void MeshSet::init() {
   for (std::size_t m = 0; m < nm; ++m) {
     first.push_back(static_cast<std::uint32_t>(a.size()));
     const MeshWall& w = meshes[m];
+    const std::vector<std::uint8_t> flat = flat_interior_triangles(w.mesh);
+    flat_interior.insert(flat_interior.end(), flat.begin(), flat.end());
     for (const auto& t : w.mesh.triangles) {
       a.push_back(w.mesh.vertices[t[0]]);
       b.push_back(w.mesh.vertices[t[1]]);
       c.push_back(w.mesh.vertices[t[2]]);
-      normal.push_back(normalized(cross(b.back() - a.back(), c.back() - a.back())));
+      frame.push_back(TriangleFrame::of(a.back(), b.back(), c.back()));
+      normal.push_back(frame.back().normal);
       mesh_of.push_back(static_cast<std::uint16_t>(m));
     }
     pivot[m] = w.motion.axis_point_m;
@@ -167,7 +202,8 @@ bool MeshSet::update(double t) {
       a[k] = place(w.mesh.vertices[tri[0]]);
       b[k] = place(w.mesh.vertices[tri[1]]);
       c[k] = place(w.mesh.vertices[tri[2]]);
-      normal[k] = normalized(cross(b[k] - a[k], c[k] - a[k]));
+      frame[k] = TriangleFrame::of(a[k], b[k], c[k]);
+      normal[k] = frame[k].normal;
       ++k;
     }
   }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/vec3.hpp"
+#include "geometry/triangle.hpp"
 
 namespace talus {
 
@@ -33,6 +34,12 @@ void append_rectangle(TriangleMesh& m, const Vec3& origin, const Vec3& e1, const
 /// bilinear grid of triangles, fine enough that no grid edge is longer than max_edge_m.
 void append_quad(TriangleMesh& m, const Vec3& p00, const Vec3& p10, const Vec3& p11,
                  const Vec3& p01, double max_edge_m);
+
+/// Per triangle of m: 1 when all three of its vertices are flat interior vertices, i.e. every
+/// triangle sharing the vertex lies in one plane (unit normals within 1e-12) and every edge at
+/// the vertex belongs to exactly two triangles. Vertices must be shared (welded), as the STL
+/// reader and the flume generator make them; an unwelded mesh has no flat interior triangles.
+std::vector<std::uint8_t> flat_interior_triangles(const TriangleMesh& m);
 
 /// Rotation of v by angle about a unit axis (Rodrigues).
 Vec3 rotate_about(const Vec3& v, const Vec3& axis, double angle_rad);
@@ -60,6 +67,12 @@ struct MeshWall {
 struct MeshSet {
   std::vector<MeshWall> meshes;
   std::vector<Vec3> a, b, c, normal;      // per triangle, current
+  std::vector<TriangleFrame> frame;       // per triangle, current (the contact's quick tests)
+  // Per triangle: 1 when every vertex is inside a flat region of its mesh (all triangles
+  // round it coplanar, every edge at it shared by two). A sphere near such a triangle but not
+  // above its face lies above a coplanar neighbour, whose face contact stands for the patch:
+  // only the face can contribute (see flat_interior_triangles).
+  std::vector<std::uint8_t> flat_interior;
   std::vector<std::uint16_t> mesh_of;     // per triangle
   std::vector<std::uint32_t> first;       // per mesh: its triangles [first[m], first[m+1])
   // Per mesh, current motion state.

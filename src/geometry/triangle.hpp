@@ -38,4 +38,56 @@ inline TriPoint closest_point_triangle(const Vec3& p, const Vec3& a, const Vec3&
   return {a + ab * (vb * denom) + ac * (vc * denom), TriFeature::Face};
 }
 
+/// A triangle's plane and the lines of its three edges, as offsets a point is tested against
+/// with one dot product each: h = dot(p, normal) − plane_offset is the signed distance from the
+/// plane, s_e = dot(p, edge_normal[e]) − edge_offset[e] how far p lies beyond edge e (the
+/// in-plane outward normal; edges a→b, b→c, c→a). 128 bytes, two cache lines.
+struct TriangleFrame {
+  Vec3 normal;
+  double plane_offset = 0.0;
+  Vec3 edge_normal[3];
+  double edge_offset[3] = {0.0, 0.0, 0.0};
+
+  static TriangleFrame of(const Vec3& a, const Vec3& b, const Vec3& c) {
+    TriangleFrame f;
+    f.normal = normalized(cross(b - a, c - a));
+    f.plane_offset = dot(a, f.normal);
+    const Vec3 from[3] = {a, b, c}, to[3] = {b, c, a};
+    for (int e = 0; e < 3; ++e) {
+      f.edge_normal[e] = normalized(cross(to[e] - from[e], f.normal));
+      f.edge_offset[e] = dot(from[e], f.edge_normal[e]);
+    }
+    return f;
+  }
+};
+
+/// Whether triangle (a, b, c), with its frame f, comes closer than r to p; if so, the closest
+/// point and its feature in q and the squared distance in d2. The common cases cost three dot
+/// products after the plane's: a point above the face (the closest point is its projection),
+/// and a point beyond one edge's line by sqrt(r² − h²) or more (the distance to the triangle is
+/// at least that to the half-plane, so no contact). Only a point near an edge or vertex goes
+/// through the Voronoi-region search. face_only: only a face point counts (a flat interior
+/// triangle, whose edge and vertex points a coplanar neighbour's face point stands for).
+inline bool closest_point_triangle_within(const Vec3& p, double r, const TriangleFrame& f, const Vec3& a,
+                                          const Vec3& b, const Vec3& c, TriPoint& q, double& d2,
+                                          bool face_only = false) {
+  const double h = dot(p, f.normal) - f.plane_offset;
+  const double r2 = r * r;
+  const double rho2 = r2 - h * h;  // room left in the plane
+  if (rho2 <= 0.0) return false;
+  const double s0 = dot(p, f.edge_normal[0]) - f.edge_offset[0];
+  const double s1 = dot(p, f.edge_normal[1]) - f.edge_offset[1];
+  const double s2 = dot(p, f.edge_normal[2]) - f.edge_offset[2];
+  const double s = std::fmax(s0, std::fmax(s1, s2));
+  if (s <= 0.0) {
+    q = {p - f.normal * h, TriFeature::Face};
+    d2 = h * h;
+    return true;
+  }
+  if (face_only || s * s >= rho2) return false;
+  q = closest_point_triangle(p, a, b, c);
+  d2 = norm2(p - q.point);
+  return d2 < r2;
+}
+
 }  // namespace talus

@@ -293,6 +293,8 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
     moving_bins_.build(meshes, moving, cell, reach);
   }
   const auto nwall = static_cast<std::uint32_t>(walls.size());
+  // Half the skin, the most a particle moves between builds, with room for round-off.
+  const double flat_reach_factor = 0.5 * (1.0 + 1e-9);
   WallContacts& wc = wall_contacts;
   std::size_t too_many = 0;
   collect_by_row(n, wall_bufs_, wc.begin, wc.wall, [&](std::size_t k, std::vector<std::uint32_t>& out) {
@@ -306,10 +308,24 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
     const double cut = p.radius[k] + skin_m_;
     std::size_t here = 0;
     auto test = [&](std::uint32_t t) {
-      if (!meshes.meshes[meshes.mesh_of[t]].active) return;
-      if (std::fabs(dot(xk - meshes.a[t], meshes.normal[t])) >= cut) return;
-      const TriPoint tp = closest_point_triangle(xk, meshes.a[t], meshes.b[t], meshes.c[t]);
-      if (norm2(tp.point - xk) < cut * cut) {
+      const MeshWall& mw = meshes.meshes[meshes.mesh_of[t]];
+      if (!mw.active) return;
+      const TriangleFrame& f = meshes.frame[t];
+      if (meshes.flat_interior[t] && !mw.motion.moves()) {
+        // Only its face can touch (contact_forces), and the particle moves at most half the
+        // skin before the next build: beyond that of the plane or of an edge's line, skip.
+        const double h = dot(xk, f.normal) - f.plane_offset;
+        const double reach_s = flat_reach_factor * skin_m_;
+        if (std::fabs(h) >= p.radius[k] + reach_s) return;
+        for (int e = 0; e < 3; ++e)
+          if (dot(xk, f.edge_normal[e]) - f.edge_offset[e] > reach_s) return;
+        out.push_back(nwall + t);
+        ++here;
+        return;
+      }
+      TriPoint tp;
+      double d2;
+      if (closest_point_triangle_within(xk, cut, f, meshes.a[t], meshes.b[t], meshes.c[t], tp, d2)) {
         out.push_back(nwall + t);
         ++here;
       }
