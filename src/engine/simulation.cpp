@@ -277,7 +277,6 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
   const Vec3* __restrict ta = meshes_.a.data();
   const Vec3* __restrict tb = meshes_.b.data();
   const Vec3* __restrict tc = meshes_.c.data();
-  const Vec3* __restrict tn = meshes_.normal.data();
   const TriangleFrame* __restrict tf = meshes_.frame.data();
   const std::uint8_t* __restrict flat = meshes_.flat_interior.data();
   const std::uint16_t* __restrict mesh_of = meshes_.mesh_of.data();
@@ -398,7 +397,7 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
           if (norm2(pk - pq) < eps2) keep = false;
           else if (tp[k].feature != TriFeature::Face) {
             const std::uint32_t tj = wwall[c + j] - nwall;
-            if (std::fabs(dot(pk - ta[tj], tn[tj])) < eps) keep = false;
+            if (std::fabs(dot(pk - ta[tj], tf[tj].normal)) < eps) keep = false;
           }
         }
         take[k] = keep;
@@ -415,7 +414,7 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
           if (take[j] || !w_touch[c + j]) continue;
           const std::uint32_t tj = wwall[c + j] - nwall;
           if (mesh_of[tj] != mesh_of[t]) continue;
-          const double al = std::fabs(dot(tn[tj], tn[t]));
+          const double al = std::fabs(dot(tf[tj].normal, tf[t].normal));
           if (al > best) best = al, donor = j;
         }
         if (donor == nt) continue;

@@ -144,8 +144,7 @@ double MeshMotion::angular_rate_at(double t) const {
 }
 
 void MeshSet::init() {
-  a.clear(), b.clear(), c.clear(), normal.clear(), frame.clear(), flat_interior.clear(), mesh_of.clear(),
-      first.clear();
+  a.clear(), b.clear(), c.clear(), frame.clear(), flat_interior.clear(), mesh_of.clear(), first.clear();
   const std::size_t nm = meshes.size();
   velocity.assign(nm, {});
   omega.assign(nm, {});
@@ -164,7 +163,6 @@ void MeshSet::init() {
       b.push_back(w.mesh.vertices[t[1]]);
       c.push_back(w.mesh.vertices[t[2]]);
       frame.push_back(TriangleFrame::of(a.back(), b.back(), c.back()));
-      normal.push_back(frame.back().normal);
       mesh_of.push_back(static_cast<std::uint16_t>(m));
     }
     pivot[m] = w.motion.axis_point_m;
@@ -203,7 +201,6 @@ bool MeshSet::update(double t) {
       b[k] = place(w.mesh.vertices[tri[1]]);
       c[k] = place(w.mesh.vertices[tri[2]]);
       frame[k] = TriangleFrame::of(a[k], b[k], c[k]);
-      normal[k] = frame[k].normal;
       ++k;
     }
   }

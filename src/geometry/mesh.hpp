@@ -66,8 +66,8 @@ struct MeshWall {
 /// All mesh triangles, flattened, at their current positions.
 struct MeshSet {
   std::vector<MeshWall> meshes;
-  std::vector<Vec3> a, b, c, normal;      // per triangle, current
-  std::vector<TriangleFrame> frame;       // per triangle, current (the contact's quick tests)
+  std::vector<Vec3> a, b, c;              // per triangle, current
+  std::vector<TriangleFrame> frame;       // per triangle, current: unit normal, plane, edge lines
   // Per triangle: 1 when every vertex is inside a flat region of its mesh (all triangles
   // round it coplanar, every edge at it shared by two). A sphere near such a triangle but not
   // above its face lies above a coplanar neighbour, whose face contact stands for the patch:
