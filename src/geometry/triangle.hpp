@@ -48,6 +48,16 @@ struct TriangleFrame {
   Vec3 edge_normal[3];
   double edge_offset[3] = {0.0, 0.0, 0.0};
 
+  /// Signed distance of p from the plane (positive on the normal's side).
+  double height(const Vec3& p) const { return dot(p, normal) - plane_offset; }
+  /// How far p lies beyond the farthest of the three edge lines (≤ 0: above the face).
+  double beyond_edges(const Vec3& p) const {
+    const double s0 = dot(p, edge_normal[0]) - edge_offset[0];
+    const double s1 = dot(p, edge_normal[1]) - edge_offset[1];
+    const double s2 = dot(p, edge_normal[2]) - edge_offset[2];
+    return std::fmax(s0, std::fmax(s1, s2));
+  }
+
   static TriangleFrame of(const Vec3& a, const Vec3& b, const Vec3& c) {
     TriangleFrame f;
     f.normal = normalized(cross(b - a, c - a));
@@ -71,14 +81,11 @@ struct TriangleFrame {
 inline bool closest_point_triangle_within(const Vec3& p, double r, const TriangleFrame& f, const Vec3& a,
                                           const Vec3& b, const Vec3& c, TriPoint& q, double& d2,
                                           bool face_only = false) {
-  const double h = dot(p, f.normal) - f.plane_offset;
+  const double h = f.height(p);
   const double r2 = r * r;
   const double rho2 = r2 - h * h;  // room left in the plane
   if (rho2 <= 0.0) return false;
-  const double s0 = dot(p, f.edge_normal[0]) - f.edge_offset[0];
-  const double s1 = dot(p, f.edge_normal[1]) - f.edge_offset[1];
-  const double s2 = dot(p, f.edge_normal[2]) - f.edge_offset[2];
-  const double s = std::fmax(s0, std::fmax(s1, s2));
+  const double s = f.beyond_edges(p);
   if (s <= 0.0) {
     q = {p - f.normal * h, TriFeature::Face};
     d2 = h * h;

@@ -314,11 +314,8 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
       if (meshes.flat_interior[t] && !mw.motion.moves()) {
         // Only its face can touch (contact_forces), and the particle moves at most half the
         // skin before the next build: beyond that of the plane or of an edge's line, skip.
-        const double h = dot(xk, f.normal) - f.plane_offset;
         const double reach_s = flat_reach_factor * skin_m_;
-        if (std::fabs(h) >= p.radius[k] + reach_s) return;
-        for (int e = 0; e < 3; ++e)
-          if (dot(xk, f.edge_normal[e]) - f.edge_offset[e] > reach_s) return;
+        if (std::fabs(f.height(xk)) >= p.radius[k] + reach_s || f.beyond_edges(xk) > reach_s) return;
         out.push_back(nwall + t);
         ++here;
         return;
