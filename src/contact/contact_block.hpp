@@ -1,0 +1,31 @@
+#pragma once
+// A block of touching sphere-sphere contacts in structure-of-arrays form, for a law that
+// evaluates many contacts in one vectorisable loop (HertzMindlin::evaluate_block) instead of
+// one at a time. Not used by the contact pass yet: bench/law_bench.cpp measures what it would
+// gain, and tests/unit/test_contact_block.cpp checks that it gives the scalar law's results
+// bit for bit, so that switching the kernel to blocks keeps every state hash.
+//
+// Inputs per contact k: d = x_i − x_j, the radii, R* and m*, v_i − v_j, ω_i, ω_j, the pair's
+// constants (law-specific, as Pair members) and the history spring (also an output). Outputs:
+// the force on i, the torque on i about its centre (lever arm −a_i n, the rolling part
+// included), the torque on j, and the overlap.
+namespace talus {
+
+struct ContactBlock {
+  static constexpr int kSize = 64;
+  // in
+  double dx[kSize], dy[kSize], dz[kSize];
+  double ri[kSize], rj[kSize], r_eff[kSize], m_eff[kSize];
+  double vx[kSize], vy[kSize], vz[kSize];  // v_i − v_j
+  double wix[kSize], wiy[kSize], wiz[kSize], wjx[kSize], wjy[kSize], wjz[kSize];
+  // pair constants of HertzMindlin (the only law with a block form so far)
+  double e_eff[kSize], g_eff[kSize], damping[kSize], friction[kSize], tdr[kSize];
+  // in and out
+  double hx[kSize], hy[kSize], hz[kSize];
+  // out
+  double fx[kSize], fy[kSize], fz[kSize];
+  double tix[kSize], tiy[kSize], tiz[kSize], tjx[kSize], tjy[kSize], tjz[kSize];
+  double overlap[kSize];
+};
+
+}  // namespace talus

@@ -1,0 +1,88 @@
+// The block form of Hertz-Mindlin (structure of arrays, one vectorised loop) against the
+// contact pass's scalar path: the same bits for every output, over sticking, sliding, fresh
+// and turning contacts, so that the kernel can switch to blocks without changing any result.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+
+#include "contact/hertz_mindlin.hpp"
+
+using namespace talus;
+
+namespace {
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+TEST(ContactBlock, HertzMindlinBlockGivesTheScalarBits) {
+  std::mt19937_64 g(1215);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), u01(0.0, 1.0);
+  const HertzMindlin law;
+  const double dt = 1e-5;
+  int sliding = 0, sticking = 0, fresh = 0, compared = 0;
+  for (int round = 0; round < 200; ++round) {
+    ContactBlock b;
+    HertzMindlin::Pair pair[ContactBlock::kSize];
+    const int n = 1 + round % ContactBlock::kSize;
+    for (int k = 0; k < n; ++k) {
+      MaterialPair mp;
+      mp.e_eff_pa = 1e7 + 1e8 * u01(g);
+      mp.g_eff_pa = 0.4 * mp.e_eff_pa;
+      mp.damping_factor = 0.9 * u01(g);
+      mp.friction = (k % 7 == 0) ? 0.0 : 0.6 * u01(g);
+      pair[k] = HertzMindlin::make_pair(mp);
+      b.e_eff[k] = pair[k].e_eff_pa, b.g_eff[k] = pair[k].g_eff_pa, b.damping[k] = pair[k].damping_factor;
+      b.friction[k] = pair[k].friction, b.tdr[k] = pair[k].tangential_damping_ratio;
+      const double ri = 0.005 + 0.02 * u01(g), rj = 0.005 + 0.02 * u01(g);
+      const Vec3 nn = normalized(Vec3{u(g), u(g), u(g)});
+      const double dist = (ri + rj) * (1.0 - 0.01 * u01(g));
+      b.dx[k] = nn.x * dist, b.dy[k] = nn.y * dist, b.dz[k] = nn.z * dist;
+      b.ri[k] = ri, b.rj[k] = rj, b.r_eff[k] = ri * rj / (ri + rj), b.m_eff[k] = 0.05 * u01(g) + 1e-4;
+      b.vx[k] = u(g), b.vy[k] = u(g), b.vz[k] = u(g);
+      b.wix[k] = 50 * u(g), b.wiy[k] = 50 * u(g), b.wiz[k] = 50 * u(g);
+      b.wjx[k] = 50 * u(g), b.wjy[k] = 50 * u(g), b.wjz[k] = 50 * u(g);
+      // History: none (a new contact), small in the tangent plane, tilted, or along the normal.
+      Vec3 h{};
+      switch (k % 4) {
+        case 0: break;
+        case 1: h = Vec3{u(g), u(g), u(g)} * 1e-6; h -= dot(h, nn) * nn; break;
+        case 2: h = Vec3{u(g), u(g), u(g)} * 1e-4; break;
+        case 3: h = nn * 1e-5; break;
+      }
+      b.hx[k] = h.x, b.hy[k] = h.y, b.hz[k] = h.z;
+    }
+    ContactBlock in = b;
+    evaluate_block(law, b, n, dt);
+    for (int k = 0; k < n; ++k) {
+      // The contact pass's scalar path (Simulation::contact_forces), term by term.
+      const Vec3 d{in.dx[k], in.dy[k], in.dz[k]};
+      const double dist = std::sqrt(norm2(d));
+      const Vec3 nrm = d * (1.0 / dist);
+      const double rsum = in.ri[k] + in.rj[k];
+      const double delta = rsum - dist;
+      const double ai = in.ri[k] - 0.5 * delta, aj = in.rj[k] - 0.5 * delta;
+      const Vec3 wi{in.wix[k], in.wiy[k], in.wiz[k]}, wj{in.wjx[k], in.wjy[k], in.wjz[k]};
+      const ContactGeometry geo{nrm, delta, in.r_eff[k], in.m_eff[k]};
+      const ContactKinematics kin{Vec3{in.vx[k], in.vy[k], in.vz[k]} - cross(ai * wi + aj * wj, nrm), wi - wj};
+      TangentialHistory h{in.hx[k], in.hy[k], in.hz[k]};
+      fresh += norm2(h) == 0.0;
+      const ContactResult r = law.evaluate(geo, kin, pair[k], h, dt);
+      const Vec3 nxf = cross(nrm, r.force);
+      const Vec3 tj = -r.torque - aj * nxf, ti = r.torque - ai * nxf;
+      const double limit = pair[k].friction * std::fabs(dot(r.force, nrm));
+      (norm2(r.force - dot(r.force, nrm) * nrm) >= limit * limit * (1 - 1e-9) ? sliding : sticking)++;
+      const double got[] = {b.fx[k], b.fy[k], b.fz[k], b.tix[k], b.tiy[k], b.tiz[k], b.tjx[k], b.tjy[k],
+                            b.tjz[k], b.hx[k], b.hy[k], b.hz[k], b.overlap[k]};
+      const double want[] = {r.force.x, r.force.y, r.force.z, ti.x, ti.y, ti.z, tj.x, tj.y, tj.z, h.x, h.y, h.z, delta};
+      for (int q = 0; q < 13; ++q) ASSERT_TRUE(same_bits(got[q], want[q])) << "round " << round << " contact " << k
+                                                                         << " output " << q << ": " << got[q] << " vs " << want[q];
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 5000);
+  EXPECT_GT(sliding, 500);
+  EXPECT_GT(sticking, 500);
+  EXPECT_GT(fresh, 500);
+}
+
+}  // namespace
