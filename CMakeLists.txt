@@ -36,6 +36,7 @@ configure_file(src/scenario/base_case.hpp.in ${CMAKE_BINARY_DIR}/generated/talus
 
 add_library(talus_lib STATIC
   src/core/error.cpp
+  src/contact/hertz_mindlin.cpp
   src/contact/material.cpp
   src/particles/particles.cpp
   src/particles/bodies.cpp

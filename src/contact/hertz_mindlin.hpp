@@ -54,65 +54,13 @@ struct HertzMindlin {
 /// The sphere-sphere contact pass's geometry and `evaluate` for contacts [0, n) of a block,
 /// as one loop the compiler vectorises (ContactBlock). Every operation is the scalar path's,
 /// in the same order, with its branches as selects, so the results are the same bits; rolling
-/// resistance is not included (pairs with μ_r > 0 take the scalar path).
-inline void evaluate_block(const HertzMindlin&, ContactBlock& b, int n, double dt) {
-#pragma omp simd
-  for (int k = 0; k < n; ++k) {
-    const double dx = b.dx[k], dy = b.dy[k], dz = b.dz[k];
-    const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
-    const double inv = 1.0 / dist;
-    const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
-    const double ri = b.ri[k], rj = b.rj[k];
-    const double delta = (ri + rj) - dist;
-    const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
-    // v_rel = (v_i − v_j) − (a_i ω_i + a_j ω_j) × n
-    const double lx = ai * b.wix[k] + aj * b.wjx[k], ly = ai * b.wiy[k] + aj * b.wjy[k],
-                 lz = ai * b.wiz[k] + aj * b.wjz[k];
-    const double vx = b.vx[k] - (ly * nz - lz * ny), vy = b.vy[k] - (lz * nx - lx * nz),
-                 vz = b.vz[k] - (lx * ny - ly * nx);
-    const double sqrt_rd = std::sqrt(b.r_eff[k] * delta);
-    const double s_n = 2.0 * b.e_eff[k] * sqrt_rd;
-    const double s_t = 8.0 * b.g_eff[k] * sqrt_rd;
-    const double k_n = (2.0 / 3.0) * s_n;
-    const double gamma_n = b.damping[k] * std::sqrt(s_n * b.m_eff[k]);
-    const double gamma_t = gamma_n * b.tdr[k];
-    const double vn = vx * nx + vy * ny + vz * nz;
-    const double fn = k_n * delta - gamma_n * vn;
-    const double vtx = vx - vn * nx, vty = vy - vn * ny, vtz = vz - vn * nz;
-    // advance_tangential_history
-    double hx = b.hx[k], hy = b.hy[k], hz = b.hz[k];
-    const double hn = hx * nx + hy * ny + hz * nz;
-    const double old2 = hx * hx + hy * hy + hz * hz;
-    const double px = hx - hn * nx, py = hy - hn * ny, pz = hz - hn * nz;
-    const double new2 = px * px + py * py + pz * pz;
-    const double scale = new2 > 0.0 ? std::sqrt(old2 / (new2 > 0.0 ? new2 : 1.0)) : 1.0;
-    const bool turned = hn != 0.0;
-    hx = turned ? (new2 > 0.0 ? px * scale : px) : hx;
-    hy = turned ? (new2 > 0.0 ? py * scale : py) : hy;
-    hz = turned ? (new2 > 0.0 ? pz * scale : pz) : hz;
-    hx = hx + vtx * dt, hy = hy + vty * dt, hz = hz + vtz * dt;
-    // cap_at_coulomb_limit
-    double ftx = hx * (-s_t), fty = hy * (-s_t), ftz = hz * (-s_t);
-    const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
-    const double limit = b.friction[k] * std::fabs(fn);
-    const bool slides = !(ft2 <= limit * limit);
-    const double ratio = limit / std::sqrt(slides ? ft2 : 1.0);
-    ftx = slides ? ftx * ratio : ftx - gamma_t * vtx;
-    fty = slides ? fty * ratio : fty - gamma_t * vty;
-    ftz = slides ? ftz * ratio : ftz - gamma_t * vtz;
-    b.hx[k] = slides ? hx * ratio : hx;
-    b.hy[k] = slides ? hy * ratio : hy;
-    b.hz[k] = slides ? hz * ratio : hz;
-    const double fx = fn * nx + ftx, fy = fn * ny + fty, fz = fn * nz + ftz;
-    b.fx[k] = fx, b.fy[k] = fy, b.fz[k] = fz;
-    // Lever arms −a_i n and +a_j n; the law's own torque (rolling) is zero here: −0 and +0
-    // as the scalar path's −r.torque and r.torque.
-    const double cx = ny * fz - nz * fy, cy = nz * fx - nx * fz, cz = nx * fy - ny * fx;
-    b.tjx[k] = -0.0 - aj * cx, b.tjy[k] = -0.0 - aj * cy, b.tjz[k] = -0.0 - aj * cz;
-    b.tix[k] = 0.0 - ai * cx, b.tiy[k] = 0.0 - ai * cy, b.tiz[k] = 0.0 - ai * cz;
-    b.overlap[k] = delta;
-  }
-}
+/// resistance is not included (pairs with μ_r > 0 take the scalar path). Built twice, for
+/// x86-64-v4 (AVX-512) and the baseline, and chosen at load time (hertz_mindlin.cpp).
+void evaluate_block(const HertzMindlin& law, ContactBlock& b, int n, double dt);
+
+/// Whether this CPU runs evaluate_block vectorised (AVX-512): only then are blocks faster than
+/// one contact at a time (bench/law_bench: 0.17 of the time per contact with, 0.98 without).
+bool block_kernel_pays();
 
 static_assert(ContactLaw<HertzMindlin>);
 

@@ -240,9 +240,16 @@ void Simulation::rebuild() {
   index_body_spheres();
 }
 
+// Laws with a block form (evaluate_block); it is used where the CPU runs it vectorised.
+template <class Law>
+constexpr bool kBlockKernel = std::is_same_v<Law, HertzMindlin>;
+
 template <class Law>
 bool Simulation::contact_forces(const LawState<Law>& s) {
   const Law& law = s.law;
+  // Rolling resistance is not in the block form.
+  bool use_blocks = kBlockKernel<Law> && block_kernel_pays();
+  for (const auto& pp : s.pairs) use_blocks = use_blocks && !(pp.rolling_friction > 0.0);
   const auto* table = s.pairs.data();
   const std::size_t nmat = materials_.size();
   const double dt = cfg_.dt_s;
@@ -295,11 +302,10 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
 #pragma omp parallel reduction(|| : too_deep) if (n >= kMinParallelItems)
   {
   const auto [i_begin, i_end] = balanced_block(n, work_before);
-  for (std::size_t i = i_begin; i < i_end; ++i) {
+  // i's pairs (owned, j > i) and then its walls, each summed into fi, ti in list order.
+  auto pairs_of = [&](std::size_t i, Vec3& fi, Vec3& ti) __attribute__((always_inline)) {
     const Vec3 xi = x[i], vi = v[i], wi = w[i];
     const double ri = rad[i];
-    Vec3 fi{};  // gravity is added by the gather (free spheres) or the body
-    Vec3 ti{};
     for (std::uint32_t c = ib[i], e = ib[i + 1]; c < e; ++c) {
       const std::uint32_t j = pj[c];
       const Vec3 d = xi - x[j];
@@ -330,6 +336,10 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
       ti += r.torque - ai * nxf;
       too_deep = too_deep || delta > limit * std::min(ri, rj);
     }
+  };
+  auto walls_of = [&](std::size_t i, Vec3& fi, Vec3& ti) __attribute__((always_inline)) {
+    const Vec3 xi = x[i], vi = v[i], wi = w[i];
+    const double ri = rad[i];
     const std::uint32_t wend = wb[i + 1];
     std::uint32_t c = wb[i];
     for (; c < wend && wwall[c] < nwall; ++c) {
@@ -446,9 +456,83 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
         too_deep = too_deep || delta > limit * ri;
       }
     }
-    fo[i] = fi;
-    to[i] = ti;
+  };
+  bool blocked = false;
+  if constexpr (kBlockKernel<Law>) {
+    if (use_blocks) {
+      // The touching pairs of a run of particles gathered into blocks of 64 and evaluated as
+      // one vectorised loop (evaluate_block: the scalar path's operations, the same bits);
+      // each particle's pair sums build up in fo, to in list order, then its walls follow.
+      ContactBlock blk;  // per thread, about 17 KB, uninitialised: only filled entries are read
+      std::uint32_t blk_pair[ContactBlock::kSize], blk_owner[ContactBlock::kSize];
+      std::uint32_t nb = 0;
+      auto flush = [&] {
+        evaluate_block(law, blk, static_cast<int>(nb), dt);
+        for (std::uint32_t q = 0; q < nb; ++q) {
+          const std::uint32_t c = blk_pair[q], o = blk_owner[q];
+          const Vec3 f{blk.fx[q], blk.fy[q], blk.fz[q]};
+          p_touch[c] = 1;
+          p_hist[c] = {blk.hx[q], blk.hy[q], blk.hz[q]};
+          p_force[c] = f;
+          p_torque_j[c] = {blk.tjx[q], blk.tjy[q], blk.tjz[q]};
+          fo[o] += f;
+          to[o] += Vec3{blk.tix[q], blk.tiy[q], blk.tiz[q]};
+          too_deep = too_deep || blk.overlap[q] > limit * std::min(blk.ri[q], blk.rj[q]);
+        }
+        nb = 0;
+      };
+      for (std::size_t i = i_begin; i < i_end; ++i) {
+        fo[i] = {};
+        to[i] = {};
+        const Vec3 xi = x[i], vi = v[i], wi = w[i];
+        const double ri = rad[i];
+        for (std::uint32_t c = ib[i], e = ib[i + 1]; c < e; ++c) {
+          const std::uint32_t j = pj[c];
+          const Vec3 d = xi - x[j];
+          const double rj = rad[j];
+          const double rsum = ri + rj;
+          if (norm2(d) >= rsum * rsum) {
+            if (p_touch[c]) {
+              p_touch[c] = 0;
+              p_hist[c] = {};
+            }
+            continue;
+          }
+          const Vec3 dv = vi - v[j], wj = w[j];
+          const auto& pp = table[mat[i] * nmat + mat[j]];
+          const TangentialHistory h = p_hist[c];
+          blk.dx[nb] = d.x, blk.dy[nb] = d.y, blk.dz[nb] = d.z;
+          blk.ri[nb] = ri, blk.rj[nb] = rj, blk.r_eff[nb] = r_eff[c], blk.m_eff[nb] = m_eff[c];
+          blk.vx[nb] = dv.x, blk.vy[nb] = dv.y, blk.vz[nb] = dv.z;
+          blk.wix[nb] = wi.x, blk.wiy[nb] = wi.y, blk.wiz[nb] = wi.z;
+          blk.wjx[nb] = wj.x, blk.wjy[nb] = wj.y, blk.wjz[nb] = wj.z;
+          blk.e_eff[nb] = pp.e_eff_pa, blk.g_eff[nb] = pp.g_eff_pa, blk.damping[nb] = pp.damping_factor;
+          blk.friction[nb] = pp.friction, blk.tdr[nb] = pp.tangential_damping_ratio;
+          blk.hx[nb] = h.x, blk.hy[nb] = h.y, blk.hz[nb] = h.z;
+          blk_pair[nb] = c;
+          blk_owner[nb++] = static_cast<std::uint32_t>(i);
+          if (nb == ContactBlock::kSize) flush();
+        }
+      }
+      if (nb) flush();
+      for (std::size_t i = i_begin; i < i_end; ++i) {
+        Vec3 fi = fo[i], ti = to[i];
+        walls_of(i, fi, ti);
+        fo[i] = fi;
+        to[i] = ti;
+      }
+      blocked = true;
+    }
   }
+  if (!blocked)
+    for (std::size_t i = i_begin; i < i_end; ++i) {
+      Vec3 fi{};  // gravity is added by the gather (free spheres) or the body
+      Vec3 ti{};
+      pairs_of(i, fi, ti);
+      walls_of(i, fi, ti);
+      fo[i] = fi;
+      to[i] = ti;
+    }
   }  // omp parallel
   return too_deep;
 }
