@@ -1,9 +1,10 @@
 #pragma once
 // A block of touching sphere-sphere contacts in structure-of-arrays form, for a law that
-// evaluates many contacts in one vectorisable loop (HertzMindlin::evaluate_block) instead of
-// one at a time. Not used by the contact pass yet: bench/law_bench.cpp measures what it would
-// gain, and tests/unit/test_contact_block.cpp checks that it gives the scalar law's results
-// bit for bit, so that switching the kernel to blocks keeps every state hash.
+// evaluates many contacts in one vectorisable loop (evaluate_block) instead of one at a time.
+// The contact pass uses it for sphere pairs where the CPU runs it vectorised
+// (Simulation::contact_forces); bench/law_bench.cpp measures the gain per contact, and
+// tests/unit/test_contact_block.cpp checks that it gives the scalar law's results bit for bit,
+// so that the block and scalar passes give the same state hashes.
 //
 // Inputs per contact k: d = x_i − x_j, the radii, R* and m*, v_i − v_j, ω_i, ω_j, the pair's
 // constants (law-specific, as Pair members) and the history spring (also an output). Outputs:
