@@ -9,13 +9,15 @@
 //   both = small,large; all = every case
 //
 //   talus_bench [--size LIST] [--threads 1,2] [--settle S] [--run S] [--set KEY=VALUE]...
-//               [--alternate-skin A,B] [--interleave N]
+//               [--alternate-skin A,B] [--interleave N [--twin scalar]]
 //
 // --interleave N builds every listed case for a thread count and steps them in turn, N steps
 // each, timing each case's steps: the cases share the machine's state minute by minute, so
 // the '#' lines' ratios of time per sphere-step against the first case (mesh against planes,
 // clumps against spheres) hold where separate runs drift by 20-30 %. Peak RSS is then the
-// process's, all cases together.
+// process's, all cases together. With --twin scalar every case runs a second time beside
+// itself with the block contact pass off (NAME_scalar), and the '#' lines give twin / case:
+// what the block pass saves, case by case, in one run.
 //
 // --alternate-skin compares two neighbour skins inside one run (separate runs on these VMs
 // drift by 20-30 %): the skin switches between A and B at every neighbour rebuild, steps are
@@ -63,6 +65,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> extra_sets;
   std::vector<double> alt_skin;
   std::uint64_t interleave = 0;
+  bool twin_scalar = false;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--size")) size = argv[i + 1];
     else if (!std::strcmp(argv[i], "--set")) extra_sets.emplace_back(argv[i + 1]);
@@ -79,6 +82,13 @@ int main(int argc, char** argv) {
       }
     }
     else if (!std::strcmp(argv[i], "--interleave")) interleave = std::strtoull(argv[i + 1], nullptr, 10);
+    else if (!std::strcmp(argv[i], "--twin")) {
+      if (std::strcmp(argv[i + 1], "scalar")) {
+        std::fprintf(stderr, "talus_bench: --twin takes 'scalar' (the block contact pass off)\n");
+        return 2;
+      }
+      twin_scalar = true;
+    }
     else if (!std::strcmp(argv[i], "--threads")) threads = parse_list(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--settle")) settle = std::atof(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--run")) run = std::atof(argv[i + 1]);
@@ -114,6 +124,21 @@ int main(int argc, char** argv) {
                       "walls[6].edge1_m=[0.565685, 0.0, 0.565685]",
                       "insert[0].edges_m=[0.421436, 0.0, -0.421436, 0.0, 0.396, 0.0, 0.562857, 0.0, 0.562857]"}});
 
+  if (twin_scalar && interleave == 0) {
+    std::fprintf(stderr, "talus_bench: --twin scalar needs --interleave N\n");
+    return 2;
+  }
+  std::vector<std::string> twin_names;
+  if (twin_scalar) {
+    const std::size_t n = sizes.size();
+    twin_names.reserve(n);
+    for (std::size_t c = 0; c < n; ++c) twin_names.push_back(std::string(sizes[c].name) + "_scalar");
+    for (std::size_t c = 0; c < n; ++c) {
+      Size t = sizes[c];
+      t.name = twin_names[c].c_str();
+      sizes.push_back(t);
+    }
+  }
   if (interleave > 0 && !alt_skin.empty()) {
     std::fprintf(stderr, "talus_bench: --interleave and --alternate-skin do not combine\n");
     return 2;
@@ -159,6 +184,8 @@ int main(int argc, char** argv) {
       omp_set_num_threads(nt);
       std::vector<BuiltRun> runs;
       for (const Size& sz : sizes) runs.push_back(build(sz));
+      const std::size_t ncase = twin_scalar ? sizes.size() / 2 : sizes.size();
+      for (std::size_t c = ncase; c < runs.size(); ++c) runs[c].sim->set_block_contacts(false);
       for (auto [phase, seconds] : phases) {
         std::vector<Tally> tally;
         for (const BuiltRun& r : runs) tally.push_back(begin_phase(*r.sim, seconds));
@@ -176,11 +203,16 @@ int main(int argc, char** argv) {
           }
         }
         for (std::size_t c = 0; c < runs.size(); ++c) print_row(sizes[c], nt, phase, *runs[c].sim, tally[c]);
-        for (std::size_t c = 1; c < runs.size(); ++c)
+        auto per_sphere_step = [&](std::size_t c) {
+          return tally[c].wall_s / (static_cast<double>(tally[c].nsteps) * runs[c].sim->particles().size());
+        };
+        for (std::size_t c = 1; c < ncase; ++c)
           std::printf("# %s/%s,%d,%s interleaved: time per sphere-step ratio %.4f\n", sizes[c].name, sizes[0].name,
-                      nt, phase,
-                      (tally[c].wall_s / (static_cast<double>(tally[c].nsteps) * runs[c].sim->particles().size())) /
-                          (tally[0].wall_s / (static_cast<double>(tally[0].nsteps) * runs[0].sim->particles().size())));
+                      nt, phase, per_sphere_step(c) / per_sphere_step(0));
+        for (std::size_t c = ncase; c < runs.size(); ++c)
+          std::printf("# %s/%s,%d,%s interleaved: time per sphere-step ratio %.4f%s\n", sizes[c].name,
+                      sizes[c - ncase].name, nt, phase, per_sphere_step(c) / per_sphere_step(c - ncase),
+                      runs[c].sim->state_hash() == runs[c - ncase].sim->state_hash() ? "" : " (state hashes differ!)");
       }
     }
     return 0;

@@ -248,7 +248,7 @@ template <class Law>
 bool Simulation::contact_forces(const LawState<Law>& s) {
   const Law& law = s.law;
   // Rolling resistance is not in the block form.
-  bool use_blocks = kBlockKernel<Law> && block_kernel_pays();
+  bool use_blocks = kBlockKernel<Law> && block_contacts_ && block_kernel_pays();
   for (const auto& pp : s.pairs) use_blocks = use_blocks && !(pp.rolling_friction > 0.0);
   const auto* table = s.pairs.data();
   const std::size_t nmat = materials_.size();

@@ -64,6 +64,9 @@ class Simulation {
   const NeighborList& neighbors() const { return nl_; }
   /// Changes the neighbour skin from the next rebuild on (the benchmark's skin alternation).
   void set_next_skin_m(double skin_m) { nl_.set_next_skin_m(skin_m); }
+  /// Off: contacts one at a time even where the block pass would run (the benchmark's
+  /// scalar twin). Both give the same bits; only the time differs.
+  void set_block_contacts(bool on) { block_contacts_ = on; }
 
   EnergyReport kinetic_energy() const;
   Vec3 linear_momentum() const;
@@ -142,6 +145,7 @@ class Simulation {
   double schedule_origin_s_ = 0.0;
   std::uint64_t steps_ = 0;
   bool forces_valid_ = false;
+  bool block_contacts_ = true;
   double lost_mass_kg_ = 0.0;
   std::uint64_t lost_count_ = 0;
   std::vector<Loss> losses_;
