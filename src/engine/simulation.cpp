@@ -516,6 +516,7 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
       }
       if (nb) flush();
       for (std::size_t i = i_begin; i < i_end; ++i) {
+        if (wb[i] == wb[i + 1]) continue;  // most particles touch no wall
         Vec3 fi = fo[i], ti = to[i];
         walls_of(i, fi, ti);
         fo[i] = fi;
