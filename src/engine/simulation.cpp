@@ -236,6 +236,9 @@ void Simulation::rebuild() {
   if (any) p_.remove_flagged(out);
   nl_.build(p_, walls_, meshes_);
   meshes_.mark_build();
+  single_material_ = p_.size() ? p_.material[0] : -1;
+  for (const std::uint16_t m : p_.material)
+    if (m != single_material_) single_material_ = -1;
   if (!b_.size() && clump_spheres_ == 0) return;
   index_body_spheres();
 }
@@ -466,6 +469,16 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
       ContactBlock blk;  // per thread, about 17 KB, uninitialised: only filled entries are read
       std::uint32_t blk_pair[ContactBlock::kSize], blk_owner[ContactBlock::kSize];
       std::uint32_t nb = 0;
+      // Particles of one material (the usual case) share one pair's constants: set in every
+      // lane once, not copied per contact.
+      const bool one_pair = single_material_ >= 0;
+      if (one_pair) {
+        const auto& pp = table[static_cast<std::size_t>(single_material_) * (nmat + 1)];
+        for (int q = 0; q < ContactBlock::kSize; ++q) {
+          blk.e_eff[q] = pp.e_eff_pa, blk.g_eff[q] = pp.g_eff_pa, blk.damping[q] = pp.damping_factor;
+          blk.friction[q] = pp.friction, blk.tdr[q] = pp.tangential_damping_ratio;
+        }
+      }
       auto flush = [&] {
         evaluate_block(law, blk, static_cast<int>(nb), dt);
         for (std::uint32_t q = 0; q < nb; ++q) {
@@ -499,15 +512,17 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
             continue;
           }
           const Vec3 dv = vi - v[j], wj = w[j];
-          const auto& pp = table[mat[i] * nmat + mat[j]];
           const TangentialHistory h = p_hist[c];
           blk.dx[nb] = d.x, blk.dy[nb] = d.y, blk.dz[nb] = d.z;
           blk.ri[nb] = ri, blk.rj[nb] = rj, blk.r_eff[nb] = r_eff[c], blk.m_eff[nb] = m_eff[c];
           blk.vx[nb] = dv.x, blk.vy[nb] = dv.y, blk.vz[nb] = dv.z;
           blk.wix[nb] = wi.x, blk.wiy[nb] = wi.y, blk.wiz[nb] = wi.z;
           blk.wjx[nb] = wj.x, blk.wjy[nb] = wj.y, blk.wjz[nb] = wj.z;
-          blk.e_eff[nb] = pp.e_eff_pa, blk.g_eff[nb] = pp.g_eff_pa, blk.damping[nb] = pp.damping_factor;
-          blk.friction[nb] = pp.friction, blk.tdr[nb] = pp.tangential_damping_ratio;
+          if (!one_pair) {
+            const auto& pp = table[mat[i] * nmat + mat[j]];
+            blk.e_eff[nb] = pp.e_eff_pa, blk.g_eff[nb] = pp.g_eff_pa, blk.damping[nb] = pp.damping_factor;
+            blk.friction[nb] = pp.friction, blk.tdr[nb] = pp.tangential_damping_ratio;
+          }
           blk.hx[nb] = h.x, blk.hy[nb] = h.y, blk.hz[nb] = h.z;
           blk_pair[nb] = c;
           blk_owner[nb++] = static_cast<std::uint32_t>(i);

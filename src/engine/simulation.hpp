@@ -138,6 +138,7 @@ class Simulation {
   MeshSet meshes_;
   std::vector<std::uint8_t> mesh_active_;
   std::vector<std::uint16_t> mesh_material_;
+  int single_material_ = -1;  // every particle's material, if they share one (set at rebuilds)
   std::vector<Vec3> body_f_, body_t_;  // per body, world frame, for the unfused kick
   std::size_t clump_spheres_ = 0;
   NeighborList nl_;
