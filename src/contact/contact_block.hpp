@@ -9,7 +9,7 @@
 // Inputs per contact k: d = x_i − x_j, the radii, R* and m*, v_i − v_j, ω_i, ω_j, the pair's
 // constants (law-specific, as Pair members) and the history spring (also an output). Outputs:
 // the force on i, the torque on i about its centre (lever arm −a_i n, the rolling part
-// included), the torque on j, and the overlap.
+// included), the torque on j, and the overlap. WallBlock is the same for sphere-wall contacts.
 namespace talus {
 
 struct ContactBlock {
@@ -27,6 +27,24 @@ struct ContactBlock {
   double fx[kSize], fy[kSize], fz[kSize];
   double tix[kSize], tiy[kSize], tiz[kSize], tjx[kSize], tjy[kSize], tjz[kSize];
   double overlap[kSize];
+};
+
+/// A block of touching sphere-wall contacts (planes, rectangles, mesh triangles): the wall
+/// pass's geometry comes in (unit normal towards the centre, overlap, lever arm from the
+/// centre to the contact point, the wall's velocity there), the law's force and the torque
+/// on the sphere go out.
+struct WallBlock {
+  static constexpr int kSize = 64;
+  // in
+  double nx[kSize], ny[kSize], nz[kSize], overlap[kSize], arm[kSize];
+  double ri[kSize], mass[kSize];  // R* and m* of a sphere-wall contact
+  double vx[kSize], vy[kSize], vz[kSize], wx[kSize], wy[kSize], wz[kSize];
+  double vwx[kSize], vwy[kSize], vwz[kSize];
+  double e_eff[kSize], g_eff[kSize], damping[kSize], friction[kSize], tdr[kSize];
+  // in and out
+  double hx[kSize], hy[kSize], hz[kSize];
+  // out
+  double fx[kSize], fy[kSize], fz[kSize], tix[kSize], tiy[kSize], tiz[kSize];
 };
 
 }  // namespace talus

@@ -57,6 +57,8 @@ struct HertzMindlin {
 /// resistance is not included (pairs with μ_r > 0 take the scalar path). Built twice, for
 /// x86-64-v4 (AVX-512) and the baseline, and chosen at load time (hertz_mindlin.cpp).
 void evaluate_block(const HertzMindlin& law, ContactBlock& b, int n, double dt);
+/// The same for sphere-wall contacts [0, n): the wall pass's `evaluate` and lever-arm torque.
+void evaluate_wall_block(const HertzMindlin& law, WallBlock& b, int n, double dt);
 
 /// Whether this CPU runs evaluate_block vectorised (AVX-512): only then are blocks faster than
 /// one contact at a time (bench/law_bench: 0.17 of the time per contact with, 0.98 without).

@@ -340,8 +340,10 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
       too_deep = too_deep || delta > limit * std::min(ri, rj);
     }
   };
-  auto walls_of = [&](std::size_t i, Vec3& fi, Vec3& ti) __attribute__((always_inline)) {
-    const Vec3 xi = x[i], vi = v[i], wi = w[i];
+  // i's touching wall contacts in list order, each handed to emit(i, c, normal, overlap, lever
+  // arm, wall velocity at the contact point, pair-table index): evaluated on the spot or queued.
+  auto walls_of = [&](std::size_t i, auto&& emit) __attribute__((always_inline)) {
+    const Vec3 xi = x[i];
     const double ri = rad[i];
     const std::uint32_t wend = wb[i + 1];
     std::uint32_t c = wb[i];
@@ -356,16 +358,8 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
         }
         continue;
       }
-      const Vec3& nrm = q.normal;
-      const double a = q.distance;  // lever arm to the contact point on the wall surface
-      const ContactGeometry geo{nrm, delta, ri, mass[i]};
-      const ContactKinematics kin{vi - cross(a * wi, nrm) - wall.velocity_mps, wi};
-      const ContactResult r =
-          law.evaluate(geo, kin, table[mat[i] * nmat + wall.material], w_hist[c], dt);
-      w_touch[c] = 1;
-      fi += r.force;
-      ti += r.torque - a * cross(nrm, r.force);
-      too_deep = too_deep || delta > limit * ri;
+      // The lever arm is the distance to the contact point on the wall surface.
+      emit(i, c, q.normal, delta, q.distance, wall.velocity_mps, mat[i] * nmat + wall.material);
     }
     if (c < wend) {
       // Mesh triangles [c, wend): one contact per smooth surface patch. Touching triangles
@@ -449,16 +443,24 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
         const Vec3 nrm = (xi - point) * (1.0 / dist);
         const double delta = ri - dist;
         const std::uint16_t m = mesh_of[t];
-        const ContactGeometry geo{nrm, delta, ri, mass[i]};
-        const ContactKinematics kin{vi - cross(dist * wi, nrm) - meshes_.velocity_at(m, point), wi};
-        const ContactResult r =
-            law.evaluate(geo, kin, table[mat[i] * nmat + mesh_mat[m]], w_hist[c + k], dt);
-        w_touch[c + k] = 1;
-        fi += r.force;
-        ti += r.torque - dist * cross(nrm, r.force);
-        too_deep = too_deep || delta > limit * ri;
+        emit(i, c + k, nrm, delta, dist, meshes_.velocity_at(m, point), mat[i] * nmat + mesh_mat[m]);
       }
     }
+  };
+  // A wall contact evaluated on the spot, its force and torque summed into fi, ti.
+  auto evaluate_wall = [&](Vec3& fi, Vec3& ti) {
+    return [&](std::size_t i, std::uint32_t c, const Vec3& nrm, double delta, double a, const Vec3& v_wall,
+               std::size_t pair) __attribute__((always_inline)) {
+      const double ri = rad[i];
+      const Vec3 wi = w[i];
+      const ContactGeometry geo{nrm, delta, ri, mass[i]};
+      const ContactKinematics kin{v[i] - cross(a * wi, nrm) - v_wall, wi};
+      const ContactResult r = law.evaluate(geo, kin, table[pair], w_hist[c], dt);
+      w_touch[c] = 1;
+      fi += r.force;
+      ti += r.torque - a * cross(nrm, r.force);
+      too_deep = too_deep || delta > limit * ri;
+    };
   };
   bool blocked = false;
   if constexpr (kBlockKernel<Law>) {
@@ -530,13 +532,40 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
         }
       }
       if (nb) flush();
-      for (std::size_t i = i_begin; i < i_end; ++i) {
-        if (wb[i] == wb[i + 1]) continue;  // most particles touch no wall
-        Vec3 fi = fo[i], ti = to[i];
-        walls_of(i, fi, ti);
-        fo[i] = fi;
-        to[i] = ti;
-      }
+      // Then the walls, in blocks of their own, added to each particle's sum in list order.
+      WallBlock wblk;  // per thread, about 14 KB, uninitialised as blk
+      auto flush_walls = [&] {
+        evaluate_wall_block(law, wblk, static_cast<int>(nb), dt);
+        for (std::uint32_t q = 0; q < nb; ++q) {
+          const std::uint32_t c = blk_pair[q], o = blk_owner[q];
+          w_hist[c] = {wblk.hx[q], wblk.hy[q], wblk.hz[q]};
+          fo[o] += Vec3{wblk.fx[q], wblk.fy[q], wblk.fz[q]};
+          to[o] += Vec3{wblk.tix[q], wblk.tiy[q], wblk.tiz[q]};
+          too_deep = too_deep || wblk.overlap[q] > limit * wblk.ri[q];
+        }
+        nb = 0;
+      };
+      auto queue_wall = [&](std::size_t i, std::uint32_t c, const Vec3& nrm, double delta, double a,
+                            const Vec3& v_wall, std::size_t pair) __attribute__((always_inline)) {
+        const Vec3 vi = v[i], wi = w[i];
+        const auto& pp = table[pair];
+        const TangentialHistory h = w_hist[c];
+        wblk.nx[nb] = nrm.x, wblk.ny[nb] = nrm.y, wblk.nz[nb] = nrm.z, wblk.overlap[nb] = delta, wblk.arm[nb] = a;
+        wblk.ri[nb] = rad[i], wblk.mass[nb] = mass[i];
+        wblk.vx[nb] = vi.x, wblk.vy[nb] = vi.y, wblk.vz[nb] = vi.z, wblk.wx[nb] = wi.x, wblk.wy[nb] = wi.y,
+        wblk.wz[nb] = wi.z;
+        wblk.vwx[nb] = v_wall.x, wblk.vwy[nb] = v_wall.y, wblk.vwz[nb] = v_wall.z;
+        wblk.e_eff[nb] = pp.e_eff_pa, wblk.g_eff[nb] = pp.g_eff_pa, wblk.damping[nb] = pp.damping_factor;
+        wblk.friction[nb] = pp.friction, wblk.tdr[nb] = pp.tangential_damping_ratio;
+        wblk.hx[nb] = h.x, wblk.hy[nb] = h.y, wblk.hz[nb] = h.z;
+        w_touch[c] = 1;
+        blk_pair[nb] = c;
+        blk_owner[nb++] = static_cast<std::uint32_t>(i);
+        if (nb == WallBlock::kSize) flush_walls();
+      };
+      for (std::size_t i = i_begin; i < i_end; ++i)
+        if (wb[i] != wb[i + 1]) walls_of(i, queue_wall);  // most particles touch no wall
+      if (nb) flush_walls();
       blocked = true;
     }
   }
@@ -545,7 +574,7 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
       Vec3 fi{};  // gravity is added by the gather (free spheres) or the body
       Vec3 ti{};
       pairs_of(i, fi, ti);
-      walls_of(i, fi, ti);
+      walls_of(i, evaluate_wall(fi, ti));
       fo[i] = fi;
       to[i] = ti;
     }

@@ -1,6 +1,7 @@
-// The block form of Hertz-Mindlin (structure of arrays, one vectorised loop) against the
-// contact pass's scalar path: the same bits for every output, over sticking, sliding, fresh
-// and turning contacts, so that the kernel can switch to blocks without changing any result.
+// The block forms of Hertz-Mindlin (structure of arrays, one vectorised loop; sphere pairs and
+// sphere-wall contacts) against the contact pass's scalar paths: the same bits for every
+// output, over sticking, sliding, fresh and turning contacts, so that the kernel can switch
+// to blocks without changing any result.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -83,6 +84,76 @@ TEST(ContactBlock, HertzMindlinBlockGivesTheScalarBits) {
   EXPECT_GT(sliding, 500);
   EXPECT_GT(sticking, 500);
   EXPECT_GT(fresh, 500);
+}
+
+TEST(ContactBlock, HertzMindlinWallBlockGivesTheScalarBits) {
+  std::mt19937_64 g(1216);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), u01(0.0, 1.0);
+  const HertzMindlin law;
+  const double dt = 1e-5;
+  int sliding = 0, sticking = 0, fresh = 0, moving = 0, compared = 0;
+  for (int round = 0; round < 200; ++round) {
+    WallBlock b;
+    HertzMindlin::Pair pair[WallBlock::kSize];
+    const int n = 1 + round % WallBlock::kSize;
+    for (int k = 0; k < n; ++k) {
+      MaterialPair mp;
+      mp.e_eff_pa = 1e7 + 1e8 * u01(g);
+      mp.g_eff_pa = 0.4 * mp.e_eff_pa;
+      mp.damping_factor = 0.9 * u01(g);
+      mp.friction = (k % 7 == 0) ? 0.0 : 0.6 * u01(g);
+      pair[k] = HertzMindlin::make_pair(mp);
+      b.e_eff[k] = pair[k].e_eff_pa, b.g_eff[k] = pair[k].g_eff_pa, b.damping[k] = pair[k].damping_factor;
+      b.friction[k] = pair[k].friction, b.tdr[k] = pair[k].tangential_damping_ratio;
+      const double ri = 0.005 + 0.02 * u01(g);
+      const Vec3 nn = normalized(Vec3{u(g), u(g), u(g)});
+      const double dist = ri * (1.0 - 0.01 * u01(g));
+      b.nx[k] = nn.x, b.ny[k] = nn.y, b.nz[k] = nn.z, b.overlap[k] = ri - dist, b.arm[k] = dist;
+      b.ri[k] = ri, b.mass[k] = 0.05 * u01(g) + 1e-4;
+      b.vx[k] = u(g), b.vy[k] = u(g), b.vz[k] = u(g);
+      b.wx[k] = 50 * u(g), b.wy[k] = 50 * u(g), b.wz[k] = 50 * u(g);
+      // Walls at rest (planes, static meshes) and moving (a swinging gate).
+      const bool still = k % 3 != 0;
+      moving += !still;
+      b.vwx[k] = still ? 0.0 : u(g), b.vwy[k] = still ? 0.0 : u(g), b.vwz[k] = still ? 0.0 : u(g);
+      Vec3 h{};
+      switch (k % 4) {
+        case 0: break;
+        case 1: h = Vec3{u(g), u(g), u(g)} * 1e-6; h -= dot(h, nn) * nn; break;
+        case 2: h = Vec3{u(g), u(g), u(g)} * 1e-4; break;
+        case 3: h = nn * 1e-5; break;
+      }
+      b.hx[k] = h.x, b.hy[k] = h.y, b.hz[k] = h.z;
+    }
+    WallBlock in = b;
+    evaluate_wall_block(law, b, n, dt);
+    for (int k = 0; k < n; ++k) {
+      // The contact pass's scalar wall path (Simulation::contact_forces, evaluate_wall).
+      const Vec3 nrm{in.nx[k], in.ny[k], in.nz[k]};
+      const double a = in.arm[k];
+      const Vec3 wi{in.wx[k], in.wy[k], in.wz[k]};
+      const ContactGeometry geo{nrm, in.overlap[k], in.ri[k], in.mass[k]};
+      const ContactKinematics kin{Vec3{in.vx[k], in.vy[k], in.vz[k]} - cross(a * wi, nrm) -
+                                      Vec3{in.vwx[k], in.vwy[k], in.vwz[k]},
+                                  wi};
+      TangentialHistory h{in.hx[k], in.hy[k], in.hz[k]};
+      fresh += norm2(h) == 0.0;
+      const ContactResult r = law.evaluate(geo, kin, pair[k], h, dt);
+      const Vec3 ti = r.torque - a * cross(nrm, r.force);
+      const double limit = pair[k].friction * std::fabs(dot(r.force, nrm));
+      (norm2(r.force - dot(r.force, nrm) * nrm) >= limit * limit * (1 - 1e-9) ? sliding : sticking)++;
+      const double got[] = {b.fx[k], b.fy[k], b.fz[k], b.tix[k], b.tiy[k], b.tiz[k], b.hx[k], b.hy[k], b.hz[k]};
+      const double want[] = {r.force.x, r.force.y, r.force.z, ti.x, ti.y, ti.z, h.x, h.y, h.z};
+      for (int q = 0; q < 9; ++q) ASSERT_TRUE(same_bits(got[q], want[q])) << "round " << round << " contact " << k
+                                                                        << " output " << q << ": " << got[q] << " vs " << want[q];
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 5000);
+  EXPECT_GT(sliding, 500);
+  EXPECT_GT(sticking, 500);
+  EXPECT_GT(fresh, 500);
+  EXPECT_GT(moving, 1000);
 }
 
 }  // namespace
