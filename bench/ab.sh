@@ -15,15 +15,22 @@ if [[ ${#bins[@]} -lt 2 ]]; then
 fi
 rows=$(mktemp)
 trap 'rm -f "$rows"' EXIT
+# The order is reversed every other round: on these VMs the second of two back-to-back runs
+# was seen 15-25 % faster whichever binary it was, so a fixed order biases the medians.
+order_fwd=("${!bins[@]}")
+order_rev=()
+for ((k = ${#bins[@]} - 1; k >= 0; k--)); do order_rev+=("$k"); done
 for r in $(seq "${ROUNDS:-3}"); do
-  for k in "${!bins[@]}"; do
+  if ((r % 2)); then order=("${order_fwd[@]}"); else order=("${order_rev[@]}"); fi
+  for k in "${order[@]}"; do
     # CSV: scene,threads,phase,...,wall_s (7th),...,state_hash (last)
     "${bins[$k]}" "$@" | tail -n +2 |
       awk -F, -v b="$k" -v r="$r" '{printf "%s %s %s/%s/%s %.3f %s\n", b, r, $1, $3, $2, $7, $NF}' | tee -a "$rows"
   done
 done
-echo "# median wall time (s) per binary and phase/threads; binaries: ${bins[*]}"
+# The VM has a slow mode (runs 30-40 % slower, at random): the minimum is the other estimate.
+echo "# median and minimum wall time (s) per binary and phase/threads; binaries: ${bins[*]}"
 sort -k1,1 -k3,3 -k4,4n "$rows" | awk '
   { key = $1 " " $3; v[key, ++n[key]] = $4; h[key] = $5 }
   END { for (k in n) { m = n[k]; med = (m % 2) ? v[k, (m + 1) / 2] : 0.5 * (v[k, m / 2] + v[k, m / 2 + 1]);
-        printf "%s median %.3f hash %s\n", k, med, h[k] } }' | sort
+        printf "%s median %.3f min %.3f hash %s\n", k, med, v[k, 1], h[k] } }' | sort
