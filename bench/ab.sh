@@ -16,7 +16,7 @@ fi
 rows=$(mktemp)
 trap 'rm -f "$rows"' EXIT
 # The order is reversed every other round: on these VMs the second of two back-to-back runs
-# was seen 15-25 % faster whichever binary it was, so a fixed order biases the medians.
+# drifts within a round, and a fixed order would hand the drift to one binary.
 order_fwd=("${!bins[@]}")
 order_rev=()
 for ((k = ${#bins[@]} - 1; k >= 0; k--)); do order_rev+=("$k"); done
