@@ -15,8 +15,8 @@ if [[ ${#bins[@]} -lt 2 ]]; then
 fi
 rows=$(mktemp)
 trap 'rm -f "$rows"' EXIT
-# The order is reversed every other round: on these VMs the second of two back-to-back runs
-# drifts within a round, and a fixed order would hand the drift to one binary.
+# The order is reversed every other round: the VM drifts within a round too, and a fixed order
+# would hand that drift to one binary.
 order_fwd=("${!bins[@]}")
 order_rev=()
 for ((k = ${#bins[@]} - 1; k >= 0; k--)); do order_rev+=("$k"); done
