@@ -38,6 +38,7 @@ add_library(talus_lib STATIC
   src/core/error.cpp
   src/contact/hertz_mindlin.cpp
   src/contact/material.cpp
+  src/integrate/rigid_body.cpp
   src/particles/particles.cpp
   src/particles/bodies.cpp
   src/particles/sphere_union.cpp

@@ -16,6 +16,7 @@ add_executable(talus_tests
   unit/test_deposit.cpp
   unit/test_triangle.cpp
   unit/test_contact_block.cpp
+  unit/test_rigid_block.cpp
   physics/test_meshes.cpp
   test_main.cpp
 )

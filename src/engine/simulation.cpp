@@ -90,6 +90,9 @@ void place_spheres(const Bodies& bd, std::size_t b, Particles& p, const Vec3& lo
   left = left || out;
 }
 
+// Bodies per call of rotate_free_many in the body passes: a few of its vector blocks.
+constexpr std::size_t kRotateChunk = 64;
+
 // Half kick of one body: v += h F / M, π += h Rᵀ T.
 inline void kick_body(Bodies& bd, std::size_t b, const Vec3& F, const Vec3& T, double h) {
   bd.v[b] += F * (h * bd.inv_mass[b]);
@@ -653,9 +656,9 @@ DriftReport Simulation::body_forces(double kick_dt, bool drift_next, bool& bad) 
   const SecondPartnerSlots slots(nl_.pairs);
   double disp2 = 0.0;
   bool left = false, nonfinite = false;
-  // One thread team, three passes (static schedule, the same blocks each time). Rotation and
-  // placement in their own passes: a short loop body lets the CPU overlap the long dependency
-  // chain of one body's rotation with the next body's.
+  // One thread team, three passes (static schedule): forces and kicks, the free rotations in
+  // vectorised blocks of bodies, then the placement of the spheres in its own pass (a short
+  // loop body lets the CPU overlap one body's work with the next body's).
 #pragma omp parallel reduction(|| : nonfinite) if (clump_spheres_ >= kMinParallelItems)
   {
 #pragma omp for schedule(static)
@@ -688,7 +691,15 @@ DriftReport Simulation::body_forces(double kick_dt, bool drift_next, bool& bad) 
       b_.v[b] += F * (half * im);
       b_.pi[b] += Tb * half;
       b_.x[b] += b_.v[b] * dt;
-      rotate_free(b_.q[b], b_.pi[b], b_.inv_inertia[b], dt);
+    }
+    if (kick_dt != 0.0 && drift_next) {
+      // The free rotations in blocks of bodies (rotate_free_many: vectorised, the same bits).
+      const std::size_t nchunk = (nb + kRotateChunk - 1) / kRotateChunk;
+#pragma omp for schedule(static)
+      for (std::size_t c = 0; c < nchunk; ++c) {
+        const std::size_t b = c * kRotateChunk;
+        rotate_free_many(&b_.q[b], &b_.pi[b], &b_.inv_inertia[b], std::min(kRotateChunk, nb - b), dt);
+      }
     }
     // Drifted: new positions. Not drifted (the end of a step() call): the spheres take the
     // body's full-step velocity, like free spheres; positions are unchanged.
@@ -714,7 +725,12 @@ DriftReport Simulation::body_kick_drift(double half_dt) {
     for (std::size_t b = 0; b < nb; ++b) {
       kick_body(b_, b, body_f_[b], body_t_[b], half_dt);
       b_.x[b] += b_.v[b] * dt;
-      rotate_free(b_.q[b], b_.pi[b], b_.inv_inertia[b], dt);
+    }
+    const std::size_t nchunk = (nb + kRotateChunk - 1) / kRotateChunk;
+#pragma omp for schedule(static)
+    for (std::size_t c = 0; c < nchunk; ++c) {
+      const std::size_t b = c * kRotateChunk;
+      rotate_free_many(&b_.q[b], &b_.pi[b], &b_.inv_inertia[b], std::min(kRotateChunk, nb - b), dt);
     }
 #pragma omp for schedule(static) reduction(max : disp2) reduction(|| : left)
     for (std::size_t b = 0; b < nb; ++b)

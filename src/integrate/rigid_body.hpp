@@ -6,7 +6,9 @@
 // stays bounded (no drift), the quaternion stays unit, and an asymmetric top tumbles right
 // (including the flip about the intermediate axis). Torques enter as kicks of the angular
 // momentum, exactly like forces in velocity Verlet.
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 
 #include "core/quat.hpp"
 
@@ -83,5 +85,10 @@ inline void rotate_free(Quat& q, Vec3& pi, const Vec3& inv_inertia, double dt) {
   q = {qw * k, qx * k, qy * k, qz * k};
   pi = {p[0], p[1], p[2]};
 }
+
+/// rotate_free for bodies [0, n) of the arrays, the same bits, in vectorised blocks of 16 (the
+/// five rotations of one body are a long dependency chain; across bodies they are independent).
+/// A body spinning fast enough to need the library's sin and cos takes the scalar path.
+void rotate_free_many(Quat* q, Vec3* pi, const Vec3* inv_inertia, std::size_t n, double dt);
 
 }  // namespace talus

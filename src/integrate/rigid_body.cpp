@@ -1,0 +1,114 @@
+#include "integrate/rigid_body.hpp"
+
+#include <bit>
+#include <cstdint>
+
+namespace talus {
+
+namespace {
+
+constexpr int kLanes = 16;
+
+// m ? a : b on the bits: both sides are computed, so GCC neither sinks either into a branch
+// nor has to if-convert floating-point work (which it will not do under trapping math).
+[[gnu::always_inline]] inline double pick(bool m, double a, double b) {
+  const std::uint64_t mask = std::uint64_t{0} - static_cast<std::uint64_t>(m);
+  return std::bit_cast<double>((std::bit_cast<std::uint64_t>(a) & mask) | (std::bit_cast<std::uint64_t>(b) & ~mask));
+}
+
+// rotate_about_axis for one lane of a block: the same operations in the same order, its
+// branches as bit selects (both Taylor series computed, the angle zero kept as no rotation); an
+// angle that would need the library's sin and cos sets `big`, and that lane is redone by the
+// scalar function.
+template <int K>
+[[gnu::always_inline]] inline void rotate_lane(double h, double& qw, double& qx, double& qy, double& qz,
+                                               double (&pi)[3], const double (&ii)[3], std::uint64_t& big) {
+  const double phi = h * pi[K] * ii[K];
+  const double x = 0.5 * phi;
+  const double p2 = x * x;
+  constexpr double i6 = 1.0 / 6, i20 = 1.0 / 20, i12 = 1.0 / 12, i30 = 1.0 / 30;
+  const double s1 = x * (1.0 - p2 * i6 * (1.0 - p2 * i20));
+  const double c1 = 1.0 - p2 * 0.5 * (1.0 - p2 * i12 * (1.0 - p2 * i30));
+  constexpr double j6 = 1.0 / 6, j20 = 1.0 / 20, j42 = 1.0 / 42, j72 = 1.0 / 72;
+  constexpr double j2 = 0.5, j12 = 1.0 / 12, j30 = 1.0 / 30, j56 = 1.0 / 56;
+  const double s2 = x * (1.0 - p2 * j6 * (1.0 - p2 * j20 * (1.0 - p2 * j42 * (1.0 - p2 * j72))));
+  const double c2 = 1.0 - p2 * j2 * (1.0 - p2 * j12 * (1.0 - p2 * j30 * (1.0 - p2 * j56)));
+  const bool short_series = p2 < 1e-6;
+  big = big | static_cast<std::uint64_t>(!(short_series | (std::fabs(x) < 1e-2)));
+  const double sh = pick(short_series, s1, s2), ch = pick(short_series, c1, c2);
+  const double s = 2.0 * sh * ch, c = (ch - sh) * (ch + sh);
+  constexpr int a = (K + 1) % 3, b = (K + 2) % 3;
+  const double pa = pi[a], pb = pi[b];
+  const bool turn = phi != 0.0;
+  pi[a] = pick(turn, c * pa + s * pb, pa);
+  pi[b] = pick(turn, c * pb - s * pa, pb);
+  const double w = qw, vx = qx, vy = qy, vz = qz;
+  double nw, nx, ny, nz;
+  if constexpr (K == 0) {
+    nw = w * ch - vx * sh, nx = w * sh + vx * ch, ny = vy * ch + vz * sh, nz = vz * ch - vy * sh;
+  } else if constexpr (K == 1) {
+    nw = w * ch - vy * sh, nx = vx * ch - vz * sh, ny = w * sh + vy * ch, nz = vx * sh + vz * ch;
+  } else {
+    nw = w * ch - vz * sh, nx = vx * ch + vy * sh, ny = vy * ch - vx * sh, nz = w * sh + vz * ch;
+  }
+  qw = pick(turn, nw, w), qx = pick(turn, nx, vx), qy = pick(turn, ny, vy), qz = pick(turn, nz, vz);
+}
+
+// A block of bodies in structure-of-arrays form (a struct, as ContactBlock: GCC 12 did not
+// vectorise the AVX-512 clone when the arrays came as separate reference parameters).
+struct RotationLanes {
+  double qw[kLanes], qx[kLanes], qy[kLanes], qz[kLanes], p0[kLanes], p1[kLanes], p2[kLanes];
+  double i0[kLanes], i1[kLanes], i2[kLanes];
+  std::uint64_t big[kLanes];  // 64-bit like the lanes' doubles (a byte here kept AVX-512 from vectorising)
+};
+
+#if defined(__GNUC__) && defined(__x86_64__)
+__attribute__((target_clones("arch=x86-64-v4", "default")))
+#endif
+void rotate_lanes(RotationLanes& r, int n, double dt) {
+#pragma omp simd
+  for (int k = 0; k < n; ++k) {
+    double w = r.qw[k], x = r.qx[k], y = r.qy[k], z = r.qz[k];
+    double p[3] = {r.p0[k], r.p1[k], r.p2[k]};
+    const double ii[3] = {r.i0[k], r.i1[k], r.i2[k]};
+    std::uint64_t b = 0;
+    rotate_lane<0>(0.5 * dt, w, x, y, z, p, ii, b);
+    rotate_lane<1>(0.5 * dt, w, x, y, z, p, ii, b);
+    rotate_lane<2>(dt, w, x, y, z, p, ii, b);
+    rotate_lane<1>(0.5 * dt, w, x, y, z, p, ii, b);
+    rotate_lane<0>(0.5 * dt, w, x, y, z, p, ii, b);
+    const double kq = 0.5 * (3.0 - (w * w + x * x + y * y + z * z));
+    r.qw[k] = w * kq, r.qx[k] = x * kq, r.qy[k] = y * kq, r.qz[k] = z * kq;
+    r.p0[k] = p[0], r.p1[k] = p[1], r.p2[k] = p[2];
+    r.big[k] = b;
+  }
+}
+
+}  // namespace
+
+void rotate_free_many(Quat* q, Vec3* pi, const Vec3* inv_inertia, std::size_t n, double dt) {
+  RotationLanes r;
+  for (std::size_t first = 0; first < n; first += kLanes) {
+    const int m = static_cast<int>(std::min<std::size_t>(kLanes, n - first));
+    for (int k = 0; k < m; ++k) {
+      const Quat& a = q[first + k];
+      const Vec3& b = pi[first + k];
+      const Vec3& c = inv_inertia[first + k];
+      r.qw[k] = a.w, r.qx[k] = a.x, r.qy[k] = a.y, r.qz[k] = a.z;
+      r.p0[k] = b.x, r.p1[k] = b.y, r.p2[k] = b.z;
+      r.i0[k] = c.x, r.i1[k] = c.y, r.i2[k] = c.z;
+    }
+    rotate_lanes(r, m, dt);
+    for (int k = 0; k < m; ++k) {
+      const std::size_t b = first + k;
+      if (r.big[k]) {  // a fast spin: the library's sin and cos, from the unchanged state
+        rotate_free(q[b], pi[b], inv_inertia[b], dt);
+        continue;
+      }
+      q[b] = {r.qw[k], r.qx[k], r.qy[k], r.qz[k]};
+      pi[b] = {r.p0[k], r.p1[k], r.p2[k]};
+    }
+  }
+}
+
+}  // namespace talus

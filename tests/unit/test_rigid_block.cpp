@@ -1,0 +1,58 @@
+// The vectorised free rotation of many bodies (rotate_free_many) against rotate_free one body
+// at a time: the same bits for orientation and angular momentum, over slow and fast spins
+// (both Taylor series and the library's sin and cos), axes at rest and block remainders, so
+// that clump runs keep their state hashes whichever is used.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "integrate/rigid_body.hpp"
+
+using namespace talus;
+
+namespace {
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+TEST(RigidBlock, RotateFreeManyGivesTheScalarBits) {
+  std::mt19937_64 g(1217);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), u01(0.0, 1.0);
+  const double dt = 1e-5;
+  int zero_axis = 0, fast = 0, compared = 0;
+  for (int round = 0; round < 100; ++round) {
+    const std::size_t n = 1 + static_cast<std::size_t>(round) * 7 % 53;  // remainders of 16
+    std::vector<Quat> q(n);
+    std::vector<Vec3> pi(n), ii(n);
+    for (std::size_t b = 0; b < n; ++b) {
+      Quat a{u(g), u(g), u(g), u(g)};
+      const double s = 1.0 / std::sqrt(a.w * a.w + a.x * a.x + a.y * a.y + a.z * a.z);
+      q[b] = {a.w * s, a.x * s, a.y * s, a.z * s};
+      ii[b] = Vec3{1.0 + u01(g), 1.0 + u01(g), 1.0 + u01(g)} * 1e5;  // 1/kg m², a 20 mm rock
+      // Half angles per sub-step from 1e-9 (short series) through 1e-3..1e-2 (long series) to
+      // above 1e-2 (the library), and an axis with no spin (no rotation about it).
+      const double scale = std::pow(10.0, -9.0 + 8.5 * u01(g)) / (0.5 * dt * 1e5);
+      pi[b] = Vec3{u(g), u(g), u(g)} * scale;
+      if (b % 5 == 0) pi[b].y = 0.0, ++zero_axis;
+      fast += std::fabs(0.25 * dt * pi[b].x * ii[b].x) >= 1e-2;
+    }
+    std::vector<Quat> q1 = q;
+    std::vector<Vec3> pi1 = pi;
+    for (std::size_t b = 0; b < n; ++b) rotate_free(q1[b], pi1[b], ii[b], dt);
+    rotate_free_many(q.data(), pi.data(), ii.data(), n, dt);
+    for (std::size_t b = 0; b < n; ++b) {
+      const double got[] = {q[b].w, q[b].x, q[b].y, q[b].z, pi[b].x, pi[b].y, pi[b].z};
+      const double want[] = {q1[b].w, q1[b].x, q1[b].y, q1[b].z, pi1[b].x, pi1[b].y, pi1[b].z};
+      for (int k = 0; k < 7; ++k)
+        ASSERT_TRUE(same_bits(got[k], want[k])) << "round " << round << " body " << b << " output " << k << ": "
+                                                << got[k] << " vs " << want[k];
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 2000);
+  EXPECT_GT(zero_axis, 300);
+  EXPECT_GT(fast, 50);
+}
+
+}  // namespace
