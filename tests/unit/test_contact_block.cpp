@@ -15,6 +15,36 @@ namespace {
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
+// A random material pair (every seventh frictionless), its constants set in lane k.
+template <class Block>
+HertzMindlin::Pair random_pair(std::mt19937_64& g, Block& b, int k) {
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  MaterialPair mp;
+  mp.e_eff_pa = 1e7 + 1e8 * u01(g);
+  mp.g_eff_pa = 0.4 * mp.e_eff_pa;
+  mp.damping_factor = 0.9 * u01(g);
+  mp.friction = (k % 7 == 0) ? 0.0 : 0.6 * u01(g);
+  const HertzMindlin::Pair p = HertzMindlin::make_pair(mp);
+  b.e_eff[k] = p.e_eff_pa, b.g_eff[k] = p.g_eff_pa, b.damping[k] = p.damping_factor;
+  b.friction[k] = p.friction, b.tdr[k] = p.tangential_damping_ratio;
+  return p;
+}
+
+// History spring in lane k: none (a new contact), small in the tangent plane, tilted, or along
+// the normal nn.
+template <class Block>
+void random_history(std::mt19937_64& g, Block& b, int k, const Vec3& nn) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Vec3 h{};
+  switch (k % 4) {
+    case 0: break;
+    case 1: h = Vec3{u(g), u(g), u(g)} * 1e-6; h -= dot(h, nn) * nn; break;
+    case 2: h = Vec3{u(g), u(g), u(g)} * 1e-4; break;
+    case 3: h = nn * 1e-5; break;
+  }
+  b.hx[k] = h.x, b.hy[k] = h.y, b.hz[k] = h.z;
+}
+
 TEST(ContactBlock, HertzMindlinBlockGivesTheScalarBits) {
   std::mt19937_64 g(1215);
   std::uniform_real_distribution<double> u(-1.0, 1.0), u01(0.0, 1.0);
@@ -26,14 +56,7 @@ TEST(ContactBlock, HertzMindlinBlockGivesTheScalarBits) {
     HertzMindlin::Pair pair[ContactBlock::kSize];
     const int n = 1 + round % ContactBlock::kSize;
     for (int k = 0; k < n; ++k) {
-      MaterialPair mp;
-      mp.e_eff_pa = 1e7 + 1e8 * u01(g);
-      mp.g_eff_pa = 0.4 * mp.e_eff_pa;
-      mp.damping_factor = 0.9 * u01(g);
-      mp.friction = (k % 7 == 0) ? 0.0 : 0.6 * u01(g);
-      pair[k] = HertzMindlin::make_pair(mp);
-      b.e_eff[k] = pair[k].e_eff_pa, b.g_eff[k] = pair[k].g_eff_pa, b.damping[k] = pair[k].damping_factor;
-      b.friction[k] = pair[k].friction, b.tdr[k] = pair[k].tangential_damping_ratio;
+      pair[k] = random_pair(g, b, k);
       const double ri = 0.005 + 0.02 * u01(g), rj = 0.005 + 0.02 * u01(g);
       const Vec3 nn = normalized(Vec3{u(g), u(g), u(g)});
       const double dist = (ri + rj) * (1.0 - 0.01 * u01(g));
@@ -42,15 +65,7 @@ TEST(ContactBlock, HertzMindlinBlockGivesTheScalarBits) {
       b.vx[k] = u(g), b.vy[k] = u(g), b.vz[k] = u(g);
       b.wix[k] = 50 * u(g), b.wiy[k] = 50 * u(g), b.wiz[k] = 50 * u(g);
       b.wjx[k] = 50 * u(g), b.wjy[k] = 50 * u(g), b.wjz[k] = 50 * u(g);
-      // History: none (a new contact), small in the tangent plane, tilted, or along the normal.
-      Vec3 h{};
-      switch (k % 4) {
-        case 0: break;
-        case 1: h = Vec3{u(g), u(g), u(g)} * 1e-6; h -= dot(h, nn) * nn; break;
-        case 2: h = Vec3{u(g), u(g), u(g)} * 1e-4; break;
-        case 3: h = nn * 1e-5; break;
-      }
-      b.hx[k] = h.x, b.hy[k] = h.y, b.hz[k] = h.z;
+      random_history(g, b, k, nn);
     }
     ContactBlock in = b;
     evaluate_block(law, b, n, dt);
@@ -97,14 +112,7 @@ TEST(ContactBlock, HertzMindlinWallBlockGivesTheScalarBits) {
     HertzMindlin::Pair pair[WallBlock::kSize];
     const int n = 1 + round % WallBlock::kSize;
     for (int k = 0; k < n; ++k) {
-      MaterialPair mp;
-      mp.e_eff_pa = 1e7 + 1e8 * u01(g);
-      mp.g_eff_pa = 0.4 * mp.e_eff_pa;
-      mp.damping_factor = 0.9 * u01(g);
-      mp.friction = (k % 7 == 0) ? 0.0 : 0.6 * u01(g);
-      pair[k] = HertzMindlin::make_pair(mp);
-      b.e_eff[k] = pair[k].e_eff_pa, b.g_eff[k] = pair[k].g_eff_pa, b.damping[k] = pair[k].damping_factor;
-      b.friction[k] = pair[k].friction, b.tdr[k] = pair[k].tangential_damping_ratio;
+      pair[k] = random_pair(g, b, k);
       const double ri = 0.005 + 0.02 * u01(g);
       const Vec3 nn = normalized(Vec3{u(g), u(g), u(g)});
       const double dist = ri * (1.0 - 0.01 * u01(g));
@@ -116,14 +124,7 @@ TEST(ContactBlock, HertzMindlinWallBlockGivesTheScalarBits) {
       const bool still = k % 3 != 0;
       moving += !still;
       b.vwx[k] = still ? 0.0 : u(g), b.vwy[k] = still ? 0.0 : u(g), b.vwz[k] = still ? 0.0 : u(g);
-      Vec3 h{};
-      switch (k % 4) {
-        case 0: break;
-        case 1: h = Vec3{u(g), u(g), u(g)} * 1e-6; h -= dot(h, nn) * nn; break;
-        case 2: h = Vec3{u(g), u(g), u(g)} * 1e-4; break;
-        case 3: h = nn * 1e-5; break;
-      }
-      b.hx[k] = h.x, b.hy[k] = h.y, b.hz[k] = h.z;
+      random_history(g, b, k, nn);
     }
     WallBlock in = b;
     evaluate_wall_block(law, b, n, dt);
