@@ -1,5 +1,7 @@
 #include "contact/hertz_mindlin.hpp"
 
+#include "core/simd.hpp"
+
 namespace talus {
 
 namespace {
@@ -104,15 +106,6 @@ void evaluate_wall_block(const HertzMindlin&, WallBlock& b, int n, double dt) {
   }
 }
 
-bool block_kernel_pays() {
-#if defined(__GNUC__) && defined(__x86_64__)
-  static const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-                             __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw") &&
-                             __builtin_cpu_supports("avx512cd");
-  return avx512;
-#else
-  return false;
-#endif
-}
+bool block_kernel_pays() { return cpu_has_avx512(); }
 
 }  // namespace talus

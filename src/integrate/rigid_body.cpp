@@ -3,6 +3,8 @@
 #include <bit>
 #include <cstdint>
 
+#include "core/simd.hpp"
+
 namespace talus {
 
 namespace {
@@ -87,6 +89,10 @@ void rotate_lanes(RotationLanes& r, int n, double dt) {
 }  // namespace
 
 void rotate_free_many(Quat* q, Vec3* pi, const Vec3* inv_inertia, std::size_t n, double dt) {
+  if (!cpu_has_avx512()) {  // the baseline clone took 1.9 times the scalar loop's time
+    for (std::size_t b = 0; b < n; ++b) rotate_free(q[b], pi[b], inv_inertia[b], dt);
+    return;
+  }
   RotationLanes r;
   for (std::size_t first = 0; first < n; first += kLanes) {
     const int m = static_cast<int>(std::min<std::size_t>(kLanes, n - first));

@@ -88,7 +88,8 @@ inline void rotate_free(Quat& q, Vec3& pi, const Vec3& inv_inertia, double dt) {
 
 /// rotate_free for bodies [0, n) of the arrays, the same bits, in vectorised blocks of 16 (the
 /// five rotations of one body are a long dependency chain; across bodies they are independent).
-/// A body spinning fast enough to need the library's sin and cos takes the scalar path.
+/// A body spinning fast enough to need the library's sin and cos takes the scalar path, and so
+/// do all bodies on a CPU without AVX-512 (the baseline build of the block is slower).
 void rotate_free_many(Quat* q, Vec3* pi, const Vec3* inv_inertia, std::size_t n, double dt);
 
 }  // namespace talus
