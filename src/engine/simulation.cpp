@@ -90,8 +90,17 @@ void place_spheres(const Bodies& bd, std::size_t b, Particles& p, const Vec3& lo
   left = left || out;
 }
 
-// Bodies per call of rotate_free_many in the body passes: a few of its vector blocks.
-constexpr std::size_t kRotateChunk = 64;
+// Every body's free rotation over dt, as a worksharing loop of the calling thread team (or
+// serially outside one): rotate_free_many on runs of 64 bodies, a few of its vector blocks.
+void rotate_bodies(Bodies& bd, double dt) {
+  constexpr std::size_t kRun = 64;
+  const std::size_t nb = bd.size(), nrun = (nb + kRun - 1) / kRun;
+#pragma omp for schedule(static)
+  for (std::size_t r = 0; r < nrun; ++r) {
+    const std::size_t b = r * kRun;
+    rotate_free_many(&bd.q[b], &bd.pi[b], &bd.inv_inertia[b], std::min(kRun, nb - b), dt);
+  }
+}
 
 // Half kick of one body: v += h F / M, π += h Rᵀ T.
 inline void kick_body(Bodies& bd, std::size_t b, const Vec3& F, const Vec3& T, double h) {
@@ -692,15 +701,7 @@ DriftReport Simulation::body_forces(double kick_dt, bool drift_next, bool& bad) 
       b_.pi[b] += Tb * half;
       b_.x[b] += b_.v[b] * dt;
     }
-    if (kick_dt != 0.0 && drift_next) {
-      // The free rotations in blocks of bodies (rotate_free_many: vectorised, the same bits).
-      const std::size_t nchunk = (nb + kRotateChunk - 1) / kRotateChunk;
-#pragma omp for schedule(static)
-      for (std::size_t c = 0; c < nchunk; ++c) {
-        const std::size_t b = c * kRotateChunk;
-        rotate_free_many(&b_.q[b], &b_.pi[b], &b_.inv_inertia[b], std::min(kRotateChunk, nb - b), dt);
-      }
-    }
+    if (kick_dt != 0.0 && drift_next) rotate_bodies(b_, dt);  // vectorised, the same bits
     // Drifted: new positions. Not drifted (the end of a step() call): the spheres take the
     // body's full-step velocity, like free spheres; positions are unchanged.
     if (kick_dt != 0.0) {
@@ -726,12 +727,7 @@ DriftReport Simulation::body_kick_drift(double half_dt) {
       kick_body(b_, b, body_f_[b], body_t_[b], half_dt);
       b_.x[b] += b_.v[b] * dt;
     }
-    const std::size_t nchunk = (nb + kRotateChunk - 1) / kRotateChunk;
-#pragma omp for schedule(static)
-    for (std::size_t c = 0; c < nchunk; ++c) {
-      const std::size_t b = c * kRotateChunk;
-      rotate_free_many(&b_.q[b], &b_.pi[b], &b_.inv_inertia[b], std::min(kRotateChunk, nb - b), dt);
-    }
+    rotate_bodies(b_, dt);
 #pragma omp for schedule(static) reduction(max : disp2) reduction(|| : left)
     for (std::size_t b = 0; b < nb; ++b)
       place_spheres(b_, b, p_, cfg_.domain_min_m, cfg_.domain_max_m, disp2, left);

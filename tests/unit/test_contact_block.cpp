@@ -15,6 +15,15 @@ namespace {
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
+// Every output of a block lane against the scalar path's, bit for bit.
+template <std::size_t N>
+::testing::AssertionResult same_outputs(const double (&got)[N], const double (&want)[N]) {
+  for (std::size_t q = 0; q < N; ++q)
+    if (!same_bits(got[q], want[q]))
+      return ::testing::AssertionFailure() << "output " << q << ": " << got[q] << " vs " << want[q];
+  return ::testing::AssertionSuccess();
+}
+
 // A random material pair (every seventh frictionless), its constants set in lane k.
 template <class Block>
 HertzMindlin::Pair random_pair(std::mt19937_64& g, Block& b, int k) {
@@ -90,8 +99,7 @@ TEST(ContactBlock, HertzMindlinBlockGivesTheScalarBits) {
       const double got[] = {b.fx[k], b.fy[k], b.fz[k], b.tix[k], b.tiy[k], b.tiz[k], b.tjx[k], b.tjy[k],
                             b.tjz[k], b.hx[k], b.hy[k], b.hz[k], b.overlap[k]};
       const double want[] = {r.force.x, r.force.y, r.force.z, ti.x, ti.y, ti.z, tj.x, tj.y, tj.z, h.x, h.y, h.z, delta};
-      for (int q = 0; q < 13; ++q) ASSERT_TRUE(same_bits(got[q], want[q])) << "round " << round << " contact " << k
-                                                                         << " output " << q << ": " << got[q] << " vs " << want[q];
+      ASSERT_TRUE(same_outputs(got, want)) << "round " << round << " contact " << k;
       ++compared;
     }
   }
@@ -145,8 +153,7 @@ TEST(ContactBlock, HertzMindlinWallBlockGivesTheScalarBits) {
       (norm2(r.force - dot(r.force, nrm) * nrm) >= limit * limit * (1 - 1e-9) ? sliding : sticking)++;
       const double got[] = {b.fx[k], b.fy[k], b.fz[k], b.tix[k], b.tiy[k], b.tiz[k], b.hx[k], b.hy[k], b.hz[k]};
       const double want[] = {r.force.x, r.force.y, r.force.z, ti.x, ti.y, ti.z, h.x, h.y, h.z};
-      for (int q = 0; q < 9; ++q) ASSERT_TRUE(same_bits(got[q], want[q])) << "round " << round << " contact " << k
-                                                                        << " output " << q << ": " << got[q] << " vs " << want[q];
+      ASSERT_TRUE(same_outputs(got, want)) << "round " << round << " contact " << k;
       ++compared;
     }
   }
