@@ -28,14 +28,10 @@ template <int K>
   const double phi = h * pi[K] * ii[K];
   const double x = 0.5 * phi;
   const double p2 = x * x;
-  constexpr double i6 = 1.0 / 6, i20 = 1.0 / 20, i12 = 1.0 / 12, i30 = 1.0 / 30;
-  const double s1 = x * (1.0 - p2 * i6 * (1.0 - p2 * i20));
-  const double c1 = 1.0 - p2 * 0.5 * (1.0 - p2 * i12 * (1.0 - p2 * i30));
-  constexpr double j6 = 1.0 / 6, j20 = 1.0 / 20, j42 = 1.0 / 42, j72 = 1.0 / 72;
-  constexpr double j2 = 0.5, j12 = 1.0 / 12, j30 = 1.0 / 30, j56 = 1.0 / 56;
-  const double s2 = x * (1.0 - p2 * j6 * (1.0 - p2 * j20 * (1.0 - p2 * j42 * (1.0 - p2 * j72))));
-  const double c2 = 1.0 - p2 * j2 * (1.0 - p2 * j12 * (1.0 - p2 * j30 * (1.0 - p2 * j56)));
-  const bool short_series = p2 < 1e-6;
+  double s1, c1, s2, c2;
+  detail::sin_cos_short(x, p2, s1, c1);
+  detail::sin_cos_long(x, p2, s2, c2);
+  const bool short_series = p2 < 1e-6;  // detail::sin_cos's choice, without its branches
   big = big | static_cast<std::uint64_t>(!(short_series | (std::fabs(x) < 1e-2)));
   const double sh = pick(short_series, s1, s2), ch = pick(short_series, c1, c2);
   const double s = 2.0 * sh * ch, c = (ch - sh) * (ch + sh);

@@ -15,23 +15,29 @@
 namespace talus {
 
 namespace detail {
-// sin and cos of the small angles of one step to full double precision without a libm call
-// (|φ| < 0.01: the next Taylor term is below 1e-22); larger angles use the library.
+// sin and cos of the small angles of one step to full double precision without a libm call,
+// by two Taylor series (p2 = φ²): the short one for |φ| < 1e-3 (any DEM step: the dropped
+// terms are below 1e-24 relative), the long one for |φ| < 1e-2 (the next term below 1e-22).
+// Multiplications by the reciprocals: a division by a constant is not turned into one without
+// fast-math, and ten dependent divisions per call dominated the body update. Shared with the
+// vectorised rotation (rigid_body.cpp), which needs the same bits.
+[[gnu::always_inline]] inline void sin_cos_short(double phi, double p2, double& s, double& c) {
+  constexpr double i6 = 1.0 / 6, i20 = 1.0 / 20, i12 = 1.0 / 12, i30 = 1.0 / 30;
+  s = phi * (1.0 - p2 * i6 * (1.0 - p2 * i20));
+  c = 1.0 - p2 * 0.5 * (1.0 - p2 * i12 * (1.0 - p2 * i30));
+}
+[[gnu::always_inline]] inline void sin_cos_long(double phi, double p2, double& s, double& c) {
+  constexpr double i6 = 1.0 / 6, i20 = 1.0 / 20, i42 = 1.0 / 42, i72 = 1.0 / 72;
+  constexpr double i2 = 0.5, i12 = 1.0 / 12, i30 = 1.0 / 30, i56 = 1.0 / 56;
+  s = phi * (1.0 - p2 * i6 * (1.0 - p2 * i20 * (1.0 - p2 * i42 * (1.0 - p2 * i72))));
+  c = 1.0 - p2 * i2 * (1.0 - p2 * i12 * (1.0 - p2 * i30 * (1.0 - p2 * i56)));
+}
 inline void sin_cos(double phi, double& s, double& c) {
   const double p2 = phi * phi;
-  if (p2 < 1e-6) {  // |φ| < 1e-3 (any DEM step): the dropped terms are below 1e-24 relative
-    constexpr double i6 = 1.0 / 6, i20 = 1.0 / 20, i12 = 1.0 / 12, i30 = 1.0 / 30;
-    s = phi * (1.0 - p2 * i6 * (1.0 - p2 * i20));
-    c = 1.0 - p2 * 0.5 * (1.0 - p2 * i12 * (1.0 - p2 * i30));
-    return;
-  }
-  if (std::fabs(phi) < 1e-2) {
-    // Multiplications by the reciprocals: a division by a constant is not turned into one
-    // without fast-math, and ten dependent divisions per call dominated the body update.
-    constexpr double i6 = 1.0 / 6, i20 = 1.0 / 20, i42 = 1.0 / 42, i72 = 1.0 / 72;
-    constexpr double i2 = 0.5, i12 = 1.0 / 12, i30 = 1.0 / 30, i56 = 1.0 / 56;
-    s = phi * (1.0 - p2 * i6 * (1.0 - p2 * i20 * (1.0 - p2 * i42 * (1.0 - p2 * i72))));
-    c = 1.0 - p2 * i2 * (1.0 - p2 * i12 * (1.0 - p2 * i30 * (1.0 - p2 * i56)));
+  if (p2 < 1e-6) {
+    sin_cos_short(phi, p2, s, c);
+  } else if (std::fabs(phi) < 1e-2) {
+    sin_cos_long(phi, p2, s, c);
   } else {
     s = std::sin(phi);
     c = std::cos(phi);
