@@ -34,7 +34,9 @@ TEST(RigidBlock, RotateFreeManyGivesTheScalarBits) {
       // above 1e-2 (the library), and an axis with no spin (no rotation about it).
       const double scale = std::pow(10.0, -9.0 + 8.5 * u01(g)) / (0.5 * dt * 1e5);
       pi[b] = Vec3{u(g), u(g), u(g)} * scale;
-      if (b % 5 == 0) pi[b].y = 0.0, ++zero_axis;
+      // No spin about y, as +0 or −0: a rotation by zero must leave the sign of a zero alone.
+      if (b % 5 == 0) pi[b].y = (b % 10 == 0) ? -0.0 : 0.0, ++zero_axis;
+      if (b % 15 == 0) pi[b].z = -0.0;  // then the x rotation turns (−0, −0): no change either
       fast += std::fabs(0.25 * dt * pi[b].x * ii[b].x) >= 1e-2;
     }
     std::vector<Quat> q1 = q;
