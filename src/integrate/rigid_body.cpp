@@ -34,22 +34,11 @@ template <int K>
   const bool short_series = p2 < 1e-6;  // detail::sin_cos's choice, without its branches
   big = big | static_cast<std::uint64_t>(!(short_series | (std::fabs(x) < 1e-2)));
   const double sh = pick(short_series, s1, s2), ch = pick(short_series, c1, c2);
-  const double s = 2.0 * sh * ch, c = (ch - sh) * (ch + sh);
-  constexpr int a = (K + 1) % 3, b = (K + 2) % 3;
-  const double pa = pi[a], pb = pi[b];
-  const bool turn = phi != 0.0;
-  pi[a] = pick(turn, c * pa + s * pb, pa);
-  pi[b] = pick(turn, c * pb - s * pa, pb);
-  const double w = qw, vx = qx, vy = qy, vz = qz;
-  double nw, nx, ny, nz;
-  if constexpr (K == 0) {
-    nw = w * ch - vx * sh, nx = w * sh + vx * ch, ny = vy * ch + vz * sh, nz = vz * ch - vy * sh;
-  } else if constexpr (K == 1) {
-    nw = w * ch - vy * sh, nx = vx * ch - vz * sh, ny = w * sh + vy * ch, nz = vx * sh + vz * ch;
-  } else {
-    nw = w * ch - vz * sh, nx = vx * ch + vy * sh, ny = vy * ch - vx * sh, nz = w * sh + vz * ch;
-  }
-  qw = pick(turn, nw, w), qx = pick(turn, nx, vx), qy = pick(turn, ny, vy), qz = pick(turn, nz, vz);
+  double nw = qw, nx = qx, ny = qy, nz = qz, np[3] = {pi[0], pi[1], pi[2]};
+  detail::turn_about_axis<K>(sh, ch, nw, nx, ny, nz, np);
+  const bool turn = phi != 0.0;  // a zero angle is no rotation (the scalar path returns)
+  qw = pick(turn, nw, qw), qx = pick(turn, nx, qx), qy = pick(turn, ny, qy), qz = pick(turn, nz, qz);
+  for (int k = 0; k < 3; ++k) pi[k] = pick(turn, np[k], pi[k]);
 }
 
 // A block of bodies in structure-of-arrays form (a struct, as ContactBlock: GCC 12 did not

@@ -44,19 +44,15 @@ inline void sin_cos(double phi, double& s, double& c) {
   }
 }
 
-/// Exact rotation about principal axis K for time h: π turns by −φ about K, q by +φ. In
-/// scalars: q r with r = (cos φ/2, sin φ/2 e_K) has two non-zero parts, and the general
+/// The rotation by φ about principal axis K, from sh and ch (sin and cos of φ/2): π turns by
+/// −φ about K, q by +φ. Shared with the vectorised rotation (rigid_body.cpp). In scalars: q r with r = (cos φ/2, sin φ/2 e_K) has two non-zero parts, and the general
 /// product (sixteen multiplications, half of them by zero, which IEEE arithmetic may not drop)
 /// gave the same values the eight below do (each component is one sum of two products, and
 /// the added ±0 change nothing), bitwise.
 template <int K>
-inline void rotate_about_axis(double h, double& qw, double& qx, double& qy, double& qz, double (&pi)[3],
-                              const double (&inv_inertia)[3]) {
-  const double phi = h * pi[K] * inv_inertia[K];
-  if (phi == 0.0) return;
-  double sh, ch;  // of φ/2; the full angle's follow by the double-angle formulas
-  sin_cos(0.5 * phi, sh, ch);
-  const double s = 2.0 * sh * ch, c = (ch - sh) * (ch + sh);
+[[gnu::always_inline]] inline void turn_about_axis(double sh, double ch, double& qw, double& qx, double& qy,
+                                                   double& qz, double (&pi)[3]) {
+  const double s = 2.0 * sh * ch, c = (ch - sh) * (ch + sh);  // the full angle's, by double angles
   constexpr int a = (K + 1) % 3, b = (K + 2) % 3;
   const double pa = pi[a], pb = pi[b];
   pi[a] = c * pa + s * pb;
@@ -69,6 +65,17 @@ inline void rotate_about_axis(double h, double& qw, double& qx, double& qy, doub
   } else {  // q k = (−z, y, −x, w)
     qw = w * ch - z * sh, qx = x * ch + y * sh, qy = y * ch - x * sh, qz = w * sh + z * ch;
   }
+}
+
+/// Exact rotation about principal axis K for time h, by φ = h π_K / I_K (none when φ is 0).
+template <int K>
+inline void rotate_about_axis(double h, double& qw, double& qx, double& qy, double& qz, double (&pi)[3],
+                              const double (&inv_inertia)[3]) {
+  const double phi = h * pi[K] * inv_inertia[K];
+  if (phi == 0.0) return;
+  double sh, ch;  // of φ/2
+  sin_cos(0.5 * phi, sh, ch);
+  turn_about_axis<K>(sh, ch, qw, qx, qy, qz, pi);
 }
 }  // namespace detail
 
