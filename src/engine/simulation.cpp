@@ -15,6 +15,10 @@
 #include "neighbor/bucket_sort.hpp"
 #include "integrate/verlet.hpp"
 
+// The 4-lane vector type of place_spheres, inside this file only: no ABI to keep (GCC warns
+// for every function that passes one, and again where the clones are resolved).
+#pragma GCC diagnostic ignored "-Wpsabi"
+
 namespace talus {
 
 namespace {
@@ -39,25 +43,35 @@ std::pair<std::size_t, std::size_t> balanced_block(std::size_t n, const Work& wo
 }
 
 // Sets a body's spheres from its state: x = X + R r, v = V + ω × R r, ω; and what the
-// neighbour check needs. Written in scalars on purpose: with Vec3 temporaries GCC packed pairs
-// of components into vector registers, spilled them as two 8-byte stores and reloaded them as
-// one 16-byte load, which stalls store forwarding (perf showed half the function's samples
-// there); this form computes the same operations in the same order (same hash), 5 % less time
-// per step on the 80 kg pile. SLP vectorisation is off here for the same reason.
-#if defined(__GNUC__) && !defined(__clang__)
-__attribute__((optimize("no-tree-slp-vectorize")))
+// neighbour check needs. One sphere's x, y and z are one vector (GCC's vector extensions: 4
+// lanes, the fourth zero), each lane doing the scalar formula's operations in its order, so
+// the results are the scalar ones bit for bit (no contraction into fused multiply-adds:
+// -ffp-contract=off), in about half the instructions of the scalar form, which was the body
+// pass's second largest part. The AVX2 clone does a lane set in one instruction; the baseline
+// one in two SSE2 halves.
+using Lanes4 = double __attribute__((vector_size(32)));
+using Lanes4i = std::int64_t __attribute__((vector_size(32)));
+[[gnu::always_inline]] inline Lanes4 load3(const double* p) { return Lanes4{p[0], p[1], p[2], 0.0}; }
+[[gnu::always_inline]] inline void store3(double* p, Lanes4 v) {
+  p[0] = v[0];
+  p[1] = v[1];
+  p[2] = v[2];
+}
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))
 #endif
 void place_spheres(const Bodies& bd, std::size_t b, Particles& p, const Vec3& lo, const Vec3& hi,
                    double& disp2, bool& left) {
   const Mat3 R = rotation_matrix(bd.q[b]);
-  const double r00 = R.r0.x, r01 = R.r0.y, r02 = R.r0.z, r10 = R.r1.x, r11 = R.r1.y, r12 = R.r1.z,
-               r20 = R.r2.x, r21 = R.r2.y, r22 = R.r2.z;
+  // The columns of R: the scalar row-times-vector sums r_k0 a_x + r_k1 a_y + r_k2 a_z, lane k.
+  const Lanes4 c0{R.r0.x, R.r1.x, R.r2.x, 0.0}, c1{R.r0.y, R.r1.y, R.r2.y, 0.0},
+      c2{R.r0.z, R.r1.z, R.r2.z, 0.0};
   const Vec3 pi = bd.pi[b], ii = bd.inv_inertia[b];
   const double bx = pi.x * ii.x, by = pi.y * ii.y, bz = pi.z * ii.z;  // ω in the body frame
-  const double ox = r00 * bx + r01 * by + r02 * bz, oy = r10 * bx + r11 * by + r12 * bz,
-               oz = r20 * bx + r21 * by + r22 * bz;
-  const double Xx = bd.x[b].x, Xy = bd.x[b].y, Xz = bd.x[b].z;
-  const double Vx = bd.v[b].x, Vy = bd.v[b].y, Vz = bd.v[b].z;
+  const Lanes4 om = (c0 * bx + c1 * by) + c2 * bz;
+  const Lanes4 om_yzx{om[1], om[2], om[0], 0.0}, om_zxy{om[2], om[0], om[1], 0.0};
+  const Lanes4 X = load3(&bd.x[b].x), V = load3(&bd.v[b].x);
+  const Lanes4 lo4{lo.x, lo.y, lo.z, 0.0}, hi4{hi.x, hi.y, hi.z, 0.0};
   static_assert(sizeof(Vec3) == 3 * sizeof(double));
   double* __restrict x = &p.x.data()->x;
   double* __restrict v = &p.v.data()->x;
@@ -65,29 +79,24 @@ void place_spheres(const Bodies& bd, std::size_t b, Particles& p, const Vec3& lo
   const double* __restrict off = &p.offset.data()->x;
   const double* __restrict xb = &p.x_build.data()->x;
   double d2 = 0.0;  // locals: through the references they would be stored every sphere
-  bool out = false;
+  Lanes4i inside{-1, -1, -1, -1};
   for (std::uint32_t q = bd.sphere_begin[b], e = bd.sphere_begin[b + 1]; q < e; ++q) {
     const std::size_t s = 3 * std::size_t{bd.sphere_index[q]};
-    const double ax = off[s], ay = off[s + 1], az = off[s + 2];
-    const double rx = r00 * ax + r01 * ay + r02 * az;
-    const double ry = r10 * ax + r11 * ay + r12 * az;
-    const double rz = r20 * ax + r21 * ay + r22 * az;
-    const double px = Xx + rx, py = Xy + ry, pz = Xz + rz;
-    x[s] = px;
-    x[s + 1] = py;
-    x[s + 2] = pz;
-    v[s] = Vx + (oy * rz - oz * ry);
-    v[s + 1] = Vy + (oz * rx - ox * rz);
-    v[s + 2] = Vz + (ox * ry - oy * rx);
-    w[s] = ox;
-    w[s + 1] = oy;
-    w[s + 2] = oz;
-    const double dx = px - xb[s], dy = py - xb[s + 1], dz = pz - xb[s + 2];
-    d2 = std::max(d2, dx * dx + dy * dy + dz * dz);
-    out = out || !inside_box(Vec3{px, py, pz}, lo, hi);
+    const Lanes4 a = load3(off + s);
+    const Lanes4 r = (c0 * a[0] + c1 * a[1]) + c2 * a[2];
+    const Lanes4 px = X + r;
+    store3(x + s, px);
+    const Lanes4 r_zxy = __builtin_shuffle(r, Lanes4i{2, 0, 1, 3});
+    const Lanes4 r_yzx = __builtin_shuffle(r, Lanes4i{1, 2, 0, 3});
+    store3(v + s, V + (om_yzx * r_zxy - om_zxy * r_yzx));
+    store3(w + s, om);
+    const Lanes4 d = px - load3(xb + s);
+    const Lanes4 dd = d * d;
+    d2 = std::max(d2, (dd[0] + dd[1]) + dd[2]);
+    inside &= (px >= lo4) & (px <= hi4);  // NaN compares false: a blown-up sphere is outside
   }
   disp2 = std::max(disp2, d2);
-  left = left || out;
+  left = left || !(inside[0] && inside[1] && inside[2]);
 }
 
 // Every body's free rotation over dt, as a worksharing loop of the calling thread team (or

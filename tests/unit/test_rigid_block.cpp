@@ -1,14 +1,18 @@
 // The vectorised free rotation of many bodies (rotate_free_many) against rotate_free one body
 // at a time: the same bits for orientation and angular momentum, over slow and fast spins
 // (both Taylor series and the library's sin and cos), axes at rest and block remainders, so
-// that clump runs keep their state hashes whichever is used.
+// that clump runs keep their state hashes whichever is used. And the vectorised placement of a
+// body's spheres (x = X + R a, v = V + ω × R a, ω) against the scalar formulas, bit for bit.
 #include <gtest/gtest.h>
 
 #include <cstring>
 #include <random>
 #include <vector>
 
+#include "engine/simulation.hpp"
+#include "helpers.hpp"
 #include "integrate/rigid_body.hpp"
+#include "particles/clump_template.hpp"
 
 using namespace talus;
 
@@ -55,6 +59,48 @@ TEST(RigidBlock, RotateFreeManyGivesTheScalarBits) {
   EXPECT_GT(compared, 2000);
   EXPECT_GT(zero_axis, 300);
   EXPECT_GT(fast, 50);
+}
+
+TEST(RigidBlock, PlacedSpheresGiveTheScalarBits) {
+  std::mt19937_64 g(4099);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const ClumpTemplate rock = generate_ellipsoid_clump("rock", {1.0, 0.75, 0.55}, 6);
+  Particles p;
+  Bodies bd;
+  for (int k = 0; k < 40; ++k) {  // far apart: free flight, no contacts
+    ClumpPlacement c;
+    c.position_m = Vec3{static_cast<double>(k), u(g), u(g)} * 0.5;
+    c.velocity_mps = Vec3{u(g), u(g), u(g)} * 3.0;
+    c.angular_velocity_radps = Vec3{u(g), u(g), u(g)} * 40.0;
+    c.orientation = normalized(Quat{u(g), u(g), u(g), u(g)});
+    c.scale = 0.02;
+    c.mass_kg = 0.1;
+    add_clump(rock, c, p, bd);
+  }
+  Simulation sim(test::config(1e-5, {0, 0, -9.81}), test::one_material({}, 0.5, 0.3), HertzMindlin{}, {},
+                 std::move(p), std::move(bd));
+  int compared = 0;
+  for (int round = 0; round < 3; ++round) {
+    if (round) sim.step(57);  // the spheres are placed again after each step's rotation
+    const Particles& q = sim.particles();
+    const Bodies& b = sim.bodies();
+    for (std::size_t k = 0; k < q.size(); ++k) {
+      const std::uint32_t i = q.body[k];
+      const Mat3 R = rotation_matrix(b.q[i]);
+      const Vec3 om = R * Vec3{b.pi[i].x * b.inv_inertia[i].x, b.pi[i].y * b.inv_inertia[i].y,
+                               b.pi[i].z * b.inv_inertia[i].z};
+      const Vec3 r = R * q.offset[k];
+      const Vec3 want[] = {b.x[i] + r, b.v[i] + cross(om, r), om};
+      const Vec3 got[] = {q.x[k], q.v[k], q.w[k]};
+      for (int a = 0; a < 3; ++a)
+        for (int c = 0; c < 3; ++c)
+          ASSERT_TRUE(same_bits(got[a][c], want[a][c]))
+              << "round " << round << " sphere " << k << " output " << a << "." << c << ": " << got[a][c]
+              << " vs " << want[a][c];
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 3 * 40 * 6);
 }
 
 }  // namespace
