@@ -520,37 +520,40 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
       for (std::size_t i = i_begin; i < i_end; ++i) {
         fo[i] = {};
         to[i] = {};
-        const Vec3 xi = x[i], vi = v[i], wi = w[i];
-        const double ri = rad[i];
-        for (std::uint32_t c = ib[i], e = ib[i + 1]; c < e; ++c) {
-          const std::uint32_t j = pj[c];
-          const Vec3 d = xi - x[j];
-          const double rj = rad[j];
-          const double rsum = ri + rj;
-          if (norm2(d) >= rsum * rsum) {
-            if (p_touch[c]) {
-              p_touch[c] = 0;
-              p_hist[c] = {};
-            }
-            continue;
+      }
+      // One flat loop over the block's candidates, not one loop per particle: a particle's
+      // candidate count varies at random (0 to 3 for a clump sphere), so the end of each
+      // per-particle loop was a mispredicted branch, about one per particle; the owner comes
+      // from the pair's own index. The same pairs in the same order: the same bits.
+      const std::uint32_t* __restrict p_i = pc.i.data();
+      for (std::uint32_t c = ib[i_begin], e = ib[i_end]; c < e; ++c) {
+        const std::uint32_t i = p_i[c], j = pj[c];
+        const double ri = rad[i], rj = rad[j];
+        const Vec3 d = x[i] - x[j];
+        const double rsum = ri + rj;
+        if (norm2(d) >= rsum * rsum) {
+          if (p_touch[c]) {
+            p_touch[c] = 0;
+            p_hist[c] = {};
           }
-          const Vec3 dv = vi - v[j], wj = w[j];
-          const TangentialHistory h = p_hist[c];
-          blk.dx[nb] = d.x, blk.dy[nb] = d.y, blk.dz[nb] = d.z;
-          blk.ri[nb] = ri, blk.rj[nb] = rj, blk.r_eff[nb] = r_eff[c], blk.m_eff[nb] = m_eff[c];
-          blk.vx[nb] = dv.x, blk.vy[nb] = dv.y, blk.vz[nb] = dv.z;
-          blk.wix[nb] = wi.x, blk.wiy[nb] = wi.y, blk.wiz[nb] = wi.z;
-          blk.wjx[nb] = wj.x, blk.wjy[nb] = wj.y, blk.wjz[nb] = wj.z;
-          if (!one_pair) {
-            const auto& pp = table[mat[i] * nmat + mat[j]];
-            blk.e_eff[nb] = pp.e_eff_pa, blk.g_eff[nb] = pp.g_eff_pa, blk.damping[nb] = pp.damping_factor;
-            blk.friction[nb] = pp.friction, blk.tdr[nb] = pp.tangential_damping_ratio;
-          }
-          blk.hx[nb] = h.x, blk.hy[nb] = h.y, blk.hz[nb] = h.z;
-          blk_pair[nb] = c;
-          blk_owner[nb++] = static_cast<std::uint32_t>(i);
-          if (nb == ContactBlock::kSize) flush();
+          continue;
         }
+        const Vec3 wi = w[i], dv = v[i] - v[j], wj = w[j];
+        const TangentialHistory h = p_hist[c];
+        blk.dx[nb] = d.x, blk.dy[nb] = d.y, blk.dz[nb] = d.z;
+        blk.ri[nb] = ri, blk.rj[nb] = rj, blk.r_eff[nb] = r_eff[c], blk.m_eff[nb] = m_eff[c];
+        blk.vx[nb] = dv.x, blk.vy[nb] = dv.y, blk.vz[nb] = dv.z;
+        blk.wix[nb] = wi.x, blk.wiy[nb] = wi.y, blk.wiz[nb] = wi.z;
+        blk.wjx[nb] = wj.x, blk.wjy[nb] = wj.y, blk.wjz[nb] = wj.z;
+        if (!one_pair) {
+          const auto& pp = table[mat[i] * nmat + mat[j]];
+          blk.e_eff[nb] = pp.e_eff_pa, blk.g_eff[nb] = pp.g_eff_pa, blk.damping[nb] = pp.damping_factor;
+          blk.friction[nb] = pp.friction, blk.tdr[nb] = pp.tangential_damping_ratio;
+        }
+        blk.hx[nb] = h.x, blk.hy[nb] = h.y, blk.hz[nb] = h.z;
+        blk_pair[nb] = c;
+        blk_owner[nb++] = i;
+        if (nb == ContactBlock::kSize) flush();
       }
       if (nb) flush();
       // Then the walls, in blocks of their own, added to each particle's sum in list order.
