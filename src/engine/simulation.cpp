@@ -117,25 +117,31 @@ inline void kick_body(Bodies& bd, std::size_t b, const Vec3& F, const Vec3& T, d
   bd.pi[b] += rotation_matrix(bd.q[b]).transpose_times(T) * h;
 }
 
-// What a particle gets as second partner of its pairs: the force (negated) and torque slots
-// the contact kernel left, touching pairs only, in CSR order (a fixed summation order). Only
-// touching slots are read: the flags (one byte per candidate) stay in cache, the 48-byte slots
-// of the ~90 % of candidates that do not touch would not, and skipping a zero changes no sum.
+// What particles get as second partner of their pairs: the force (negated) and torque slots
+// the contact kernel left, touching pairs only, added to the sums in f and t in CSR order (a
+// fixed summation order). Only touching slots are read: the flags (one byte per candidate)
+// stay in cache, the 48-byte slots of the ~90 % of candidates that do not touch would not,
+// and skipping a zero changes no sum. One flat loop over the CSR entries of particles
+// [lo, hi), not a loop per particle: a particle's entry count varies at random, and the end
+// of each short loop was a mispredicted branch. Each particle's sequence of additions is the
+// per-particle loop's, so the sums have the same bits.
 struct SecondPartnerSlots {
   const std::uint32_t* __restrict begin;
   const std::uint32_t* __restrict pairs;
+  const std::uint32_t* __restrict second;  // j of each pair: the particle an entry belongs to
   const std::uint8_t* __restrict touching;
   const Vec3* __restrict force;
   const Vec3* __restrict torque_j;
   explicit SecondPartnerSlots(const PairContacts& pc)
-      : begin(pc.j_begin.data()), pairs(pc.j_pairs.data()), touching(pc.touching.data()),
+      : begin(pc.j_begin.data()), pairs(pc.j_pairs.data()), second(pc.j.data()), touching(pc.touching.data()),
         force(pc.force.data()), torque_j(pc.torque_j.data()) {}
-  void add_to(std::size_t k, Vec3& f, Vec3& t) const {
-    for (std::uint32_t q = begin[k], e = begin[k + 1]; q < e; ++q) {
+  void add_range(std::size_t lo, std::size_t hi, Vec3* __restrict f, Vec3* __restrict t) const {
+    for (std::uint32_t q = begin[lo], e = begin[hi]; q < e; ++q) {
       const std::uint32_t c = pairs[q];
       if (!touching[c]) continue;
-      f -= force[c];
-      t += torque_j[c];
+      const std::uint32_t k = second[c];
+      f[k] -= force[c];
+      t[k] += torque_j[c];
     }
   }
 };
@@ -363,110 +369,115 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
   };
   // i's touching wall contacts in list order, each handed to emit(i, c, normal, overlap, lever
   // arm, wall velocity at the contact point, pair-table index): evaluated on the spot or queued.
-  auto walls_of = [&](std::size_t i, auto&& emit) __attribute__((always_inline)) {
+  // Candidate c of particle i against a primitive wall.
+  auto wall_entry = [&](std::size_t i, std::uint32_t c, auto&& emit) __attribute__((always_inline)) {
+    const double ri = rad[i];
+    const Wall& wall = walls[wwall[c]];
+    const WallPoint q = wall.active ? closest_point(wall, x[i]) : WallPoint{{}, ri};
+    const double delta = ri - q.distance;
+    if (delta <= 0.0) {
+      if (w_touch[c]) {
+        w_touch[c] = 0;
+        w_hist[c] = {};
+      }
+      return;
+    }
+    // The lever arm is the distance to the contact point on the wall surface.
+    emit(i, c, q.normal, delta, q.distance, wall.velocity_mps, mat[i] * nmat + wall.material);
+  };
+  // Particle i's mesh triangle candidates [c, wend), which follow its primitive walls.
+  auto mesh_entries = [&](std::size_t i, std::uint32_t c, std::uint32_t wend, auto&& emit) {
     const Vec3 xi = x[i];
     const double ri = rad[i];
-    const std::uint32_t wend = wb[i + 1];
-    std::uint32_t c = wb[i];
-    for (; c < wend && wwall[c] < nwall; ++c) {
-      const Wall& wall = walls[wwall[c]];
-      const WallPoint q = wall.active ? closest_point(wall, xi) : WallPoint{{}, ri};
-      const double delta = ri - q.distance;
-      if (delta <= 0.0) {
-        if (w_touch[c]) {
-          w_touch[c] = 0;
-          w_hist[c] = {};
+    // Mesh triangles [c, wend): one contact per smooth surface patch. Touching triangles
+    // are taken deepest first; a later one is dropped when its closest point is one already
+    // taken (two triangles sharing the edge or vertex the sphere touches), or when it is an
+    // edge or vertex point lying in the plane of a taken triangle (the neighbours of the
+    // triangle under the sphere on a flat patch, which would add a second, tilted force).
+    const std::uint32_t nt = wend - c;
+    // Scratch without initialisation (TriPoint's members have default initialisers, and
+    // zeroing 64 of them per particle cost more than the contacts).
+    struct RawPoint {
+      double x, y, z;
+      TriFeature feature;
+    };
+    RawPoint tp[NeighborList::kMaxTrianglesPerParticle];
+    double d2[NeighborList::kMaxTrianglesPerParticle];
+    std::uint8_t take[NeighborList::kMaxTrianglesPerParticle];
+    std::uint8_t order[NeighborList::kMaxTrianglesPerParticle];
+    std::uint32_t ntouch = 0;
+    for (std::uint32_t k = 0; k < nt; ++k) {
+      const std::uint32_t t = wwall[c + k] - nwall;
+      take[k] = 0;
+      if (!mesh_active[mesh_of[t]]) continue;
+      TriPoint q;
+      if (!closest_point_triangle_within(xi, ri, tf[t], ta[t], tb[t], tc[t], q, d2[k], flat[t])) continue;
+      tp[k] = {q.point.x, q.point.y, q.point.z, q.feature};
+      std::uint32_t pos = ntouch++;  // insertion sort by depth, ties by list order
+      while (pos > 0 && d2[order[pos - 1]] > d2[k]) {
+        order[pos] = order[pos - 1];
+        --pos;
+      }
+      order[pos] = static_cast<std::uint8_t>(k);
+    }
+    const double eps = 1e-9 * ri, eps2 = eps * eps;
+    for (std::uint32_t q = 0; q < ntouch; ++q) {
+      const std::uint32_t k = order[q];
+      bool keep = true;
+      for (std::uint32_t u = 0; u < q && keep; ++u) {
+        const std::uint32_t j = order[u];
+        if (!take[j]) continue;
+        const Vec3 pk{tp[k].x, tp[k].y, tp[k].z}, pq{tp[j].x, tp[j].y, tp[j].z};
+        if (norm2(pk - pq) < eps2) keep = false;
+        else if (tp[k].feature != TriFeature::Face) {
+          const std::uint32_t tj = wwall[c + j] - nwall;
+          if (std::fabs(dot(pk - ta[tj], tf[tj].normal)) < eps) keep = false;
+        }
+      }
+      take[k] = keep;
+    }
+    // A contact that starts on this step inherits the history of one that ended on a
+    // triangle of the same mesh (the closest point moved across an edge): the one whose
+    // triangle faces most nearly the same way.
+    for (std::uint32_t k = 0; k < nt; ++k) {
+      if (!take[k] || w_touch[c + k]) continue;
+      const std::uint32_t t = wwall[c + k] - nwall;
+      std::uint32_t donor = nt;
+      double best = -1.0;
+      for (std::uint32_t j = 0; j < nt; ++j) {
+        if (take[j] || !w_touch[c + j]) continue;
+        const std::uint32_t tj = wwall[c + j] - nwall;
+        if (mesh_of[tj] != mesh_of[t]) continue;
+        const double al = std::fabs(dot(tf[tj].normal, tf[t].normal));
+        if (al > best) best = al, donor = j;
+      }
+      if (donor == nt) continue;
+      w_hist[c + k] = w_hist[c + donor];
+      w_hist[c + donor] = {};
+      w_touch[c + donor] = 0;
+    }
+    for (std::uint32_t k = 0; k < nt; ++k) {
+      if (!take[k]) {
+        if (w_touch[c + k]) {
+          w_touch[c + k] = 0;
+          w_hist[c + k] = {};
         }
         continue;
       }
-      // The lever arm is the distance to the contact point on the wall surface.
-      emit(i, c, q.normal, delta, q.distance, wall.velocity_mps, mat[i] * nmat + wall.material);
+      const std::uint32_t t = wwall[c + k] - nwall;
+      const double dist = std::sqrt(d2[k]);
+      const Vec3 point{tp[k].x, tp[k].y, tp[k].z};
+      const Vec3 nrm = (xi - point) * (1.0 / dist);
+      const double delta = ri - dist;
+      const std::uint16_t m = mesh_of[t];
+      emit(i, c + k, nrm, delta, dist, meshes_.velocity_at(m, point), mat[i] * nmat + mesh_mat[m]);
     }
-    if (c < wend) {
-      // Mesh triangles [c, wend): one contact per smooth surface patch. Touching triangles
-      // are taken deepest first; a later one is dropped when its closest point is one already
-      // taken (two triangles sharing the edge or vertex the sphere touches), or when it is an
-      // edge or vertex point lying in the plane of a taken triangle (the neighbours of the
-      // triangle under the sphere on a flat patch, which would add a second, tilted force).
-      const std::uint32_t nt = wend - c;
-      // Scratch without initialisation (TriPoint's members have default initialisers, and
-      // zeroing 64 of them per particle cost more than the contacts).
-      struct RawPoint {
-        double x, y, z;
-        TriFeature feature;
-      };
-      RawPoint tp[NeighborList::kMaxTrianglesPerParticle];
-      double d2[NeighborList::kMaxTrianglesPerParticle];
-      std::uint8_t take[NeighborList::kMaxTrianglesPerParticle];
-      std::uint8_t order[NeighborList::kMaxTrianglesPerParticle];
-      std::uint32_t ntouch = 0;
-      for (std::uint32_t k = 0; k < nt; ++k) {
-        const std::uint32_t t = wwall[c + k] - nwall;
-        take[k] = 0;
-        if (!mesh_active[mesh_of[t]]) continue;
-        TriPoint q;
-        if (!closest_point_triangle_within(xi, ri, tf[t], ta[t], tb[t], tc[t], q, d2[k], flat[t])) continue;
-        tp[k] = {q.point.x, q.point.y, q.point.z, q.feature};
-        std::uint32_t pos = ntouch++;  // insertion sort by depth, ties by list order
-        while (pos > 0 && d2[order[pos - 1]] > d2[k]) {
-          order[pos] = order[pos - 1];
-          --pos;
-        }
-        order[pos] = static_cast<std::uint8_t>(k);
-      }
-      const double eps = 1e-9 * ri, eps2 = eps * eps;
-      for (std::uint32_t q = 0; q < ntouch; ++q) {
-        const std::uint32_t k = order[q];
-        bool keep = true;
-        for (std::uint32_t u = 0; u < q && keep; ++u) {
-          const std::uint32_t j = order[u];
-          if (!take[j]) continue;
-          const Vec3 pk{tp[k].x, tp[k].y, tp[k].z}, pq{tp[j].x, tp[j].y, tp[j].z};
-          if (norm2(pk - pq) < eps2) keep = false;
-          else if (tp[k].feature != TriFeature::Face) {
-            const std::uint32_t tj = wwall[c + j] - nwall;
-            if (std::fabs(dot(pk - ta[tj], tf[tj].normal)) < eps) keep = false;
-          }
-        }
-        take[k] = keep;
-      }
-      // A contact that starts on this step inherits the history of one that ended on a
-      // triangle of the same mesh (the closest point moved across an edge): the one whose
-      // triangle faces most nearly the same way.
-      for (std::uint32_t k = 0; k < nt; ++k) {
-        if (!take[k] || w_touch[c + k]) continue;
-        const std::uint32_t t = wwall[c + k] - nwall;
-        std::uint32_t donor = nt;
-        double best = -1.0;
-        for (std::uint32_t j = 0; j < nt; ++j) {
-          if (take[j] || !w_touch[c + j]) continue;
-          const std::uint32_t tj = wwall[c + j] - nwall;
-          if (mesh_of[tj] != mesh_of[t]) continue;
-          const double al = std::fabs(dot(tf[tj].normal, tf[t].normal));
-          if (al > best) best = al, donor = j;
-        }
-        if (donor == nt) continue;
-        w_hist[c + k] = w_hist[c + donor];
-        w_hist[c + donor] = {};
-        w_touch[c + donor] = 0;
-      }
-      for (std::uint32_t k = 0; k < nt; ++k) {
-        if (!take[k]) {
-          if (w_touch[c + k]) {
-            w_touch[c + k] = 0;
-            w_hist[c + k] = {};
-          }
-          continue;
-        }
-        const std::uint32_t t = wwall[c + k] - nwall;
-        const double dist = std::sqrt(d2[k]);
-        const Vec3 point{tp[k].x, tp[k].y, tp[k].z};
-        const Vec3 nrm = (xi - point) * (1.0 / dist);
-        const double delta = ri - dist;
-        const std::uint16_t m = mesh_of[t];
-        emit(i, c + k, nrm, delta, dist, meshes_.velocity_at(m, point), mat[i] * nmat + mesh_mat[m]);
-      }
-    }
+  };
+  auto walls_of = [&](std::size_t i, auto&& emit) __attribute__((always_inline)) {
+    const std::uint32_t wend = wb[i + 1];
+    std::uint32_t c = wb[i];
+    for (; c < wend && wwall[c] < nwall; ++c) wall_entry(i, c, emit);
+    if (c < wend) mesh_entries(i, c, wend, emit);
   };
   // A wall contact evaluated on the spot, its force and torque summed into fi, ti.
   auto evaluate_wall = [&](Vec3& fi, Vec3& ti) {
@@ -587,8 +598,19 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
         blk_owner[nb++] = static_cast<std::uint32_t>(i);
         if (nb == WallBlock::kSize) flush_walls();
       };
-      for (std::size_t i = i_begin; i < i_end; ++i)
-        if (wb[i] != wb[i + 1]) walls_of(i, queue_wall);  // most particles touch no wall
+      // Flat over the block's wall candidates, as the pairs (most particles have none, the rest
+      // one to three walls); a particle's triangles as one range, after its primitive walls.
+      const std::uint32_t* __restrict w_part = wc.particle.data();
+      for (std::uint32_t c = wb[i_begin], e = wb[i_end]; c < e;) {
+        const std::uint32_t i = w_part[c];
+        if (wwall[c] < nwall) {
+          wall_entry(i, c, queue_wall);
+          ++c;
+        } else {
+          mesh_entries(i, c, wb[i + 1], queue_wall);
+          c = wb[i + 1];
+        }
+      }
       if (nb) flush_walls();
       blocked = true;
     }
@@ -607,8 +629,8 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
 }
 
 DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
-  // Adds what each free sphere gets as second partner to the partial sums contact_forces left
-  // in f and t, then kicks.
+  // Adds what each sphere gets as second partner to the partial sums contact_forces left in f
+  // and t, then kicks the free spheres.
   const SecondPartnerSlots slots(nl_.pairs);
   const std::uint32_t* __restrict jb = nl_.pairs.j_begin.data();
   const double* __restrict inv_mass = p_.inv_mass.data();
@@ -629,18 +651,18 @@ DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
   double disp2 = 0.0, finite_check = 0.0;
   bool left = false;
   auto work_before = [&](std::size_t k) { return std::uint64_t{jb[k]} + k; };
-  // A clump's spheres are gathered by their body's pass (body_forces), in the same order; with
-  // clumps only there is nothing left to do here.
+  // A clump's spheres are summed by their body's pass (body_forces); with clumps only, that
+  // pass adds the second-partner slots too, and there is nothing left to do here.
   const bool free_spheres = clump_spheres_ < n;
 #pragma omp parallel reduction(|| : left) reduction(max : disp2) reduction(+ : finite_check) \
     if (free_spheres && n >= kMinParallelItems)
   {
   const auto [k_begin, k_end] = free_spheres ? balanced_block(n, work_before) : std::pair<std::size_t, std::size_t>{0, 0};
+  slots.add_range(k_begin, k_end, fo, to);
   for (std::size_t k = k_begin; k < k_end; ++k) {
     if (body[k] != kNoBody) continue;
     Vec3 f = fo[k];
     Vec3 t = to[k];
-    slots.add_to(k, f, t);
     // Finiteness summed, not tested per sphere (six compares and branches each, 7 % of this
     // pass): a NaN or an infinity in any component makes the sum non-finite (inf − inf is
     // NaN); a false alarm would need forces near 1e308 N.
@@ -659,7 +681,7 @@ DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
   }  // omp parallel
   bad = !std::isfinite(finite_check);
   if (b_.size()) {
-    const DriftReport db = body_forces(kick_dt, drift_next, bad);
+    const DriftReport db = body_forces(kick_dt, drift_next, bad, free_spheres);
     disp2 = std::max(disp2, db.max_displacement2_m2);
     left = left || db.left_domain;
   }
@@ -667,7 +689,7 @@ DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
   return {disp2, left};
 }
 
-DriftReport Simulation::body_forces(double kick_dt, bool drift_next, bool& bad) {
+DriftReport Simulation::body_forces(double kick_dt, bool drift_next, bool& bad, bool slots_added) {
   const std::size_t nb = b_.size();
   const Vec3 g = cfg_.gravity_mps2;
   const double half = 0.5 * cfg_.dt_s, dt = cfg_.dt_s;
@@ -677,24 +699,28 @@ DriftReport Simulation::body_forces(double kick_dt, bool drift_next, bool& bad) 
   const SecondPartnerSlots slots(nl_.pairs);
   double disp2 = 0.0;
   bool left = false, nonfinite = false;
-  // One thread team, three passes (static schedule): forces and kicks, the free rotations in
-  // vectorised blocks of bodies, then the placement of the spheres in its own pass (a short
-  // loop body lets the CPU overlap one body's work with the next body's).
+  const std::uint32_t* __restrict jb = nl_.pairs.j_begin.data();
+  const std::size_t n = p_.size();
+  // One thread team, four passes (static schedule): unless the gather did it, the spheres'
+  // second-partner slots (blocks of equal work, as in the gather); forces and kicks; the free
+  // rotations in vectorised blocks of bodies; the placement of the spheres in its own pass (a
+  // short loop body lets the CPU overlap one body's work with the next body's).
 #pragma omp parallel reduction(|| : nonfinite) if (clump_spheres_ >= kMinParallelItems)
   {
+    if (!slots_added) {
+      const auto [k_begin, k_end] = balanced_block(n, [&](std::size_t k) { return std::uint64_t{jb[k]} + k; });
+      slots.add_range(k_begin, k_end, fs, ts);  // now each sphere's total, kept for output
+#pragma omp barrier
+    }
 #pragma omp for schedule(static)
     for (std::size_t b = 0; b < nb; ++b) {
       const Vec3 X = b_.x[b];
       Vec3 F = g * b_.mass[b], T{};
       for (std::uint32_t q = b_.sphere_begin[b], e = b_.sphere_begin[b + 1]; q < e; ++q) {
         const std::uint32_t s = b_.sphere_index[q];
-        // The sphere's gather (its share as second partner, in CSR order), then the body sum.
-        Vec3 f = fs[s], t = ts[s];
-        slots.add_to(s, f, t);
-        fs[s] = f;  // the sphere's total, for diagnostics and output
-        ts[s] = t;
+        const Vec3 f = fs[s];
         F += f;
-        T += t + cross(x[s] - X, f);
+        T += ts[s] + cross(x[s] - X, f);
       }
       body_f_[b] = F;
       body_t_[b] = T;

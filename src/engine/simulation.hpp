@@ -114,9 +114,10 @@ class Simulation {
   template <class Law>
   bool contact_forces(const LawState<Law>& s);  // true: an overlap beyond the limit
   DriftReport gather_forces(double kick_dt, bool drift_next);
-  /// Gathers clump spheres' forces (as gather_forces does free spheres') and sums them into
-  /// their bodies, then kicks (and drifts) the bodies; sets `bad` on a non-finite force.
-  DriftReport body_forces(double kick_dt, bool drift_next, bool& bad);
+  /// Gathers clump spheres' forces (as gather_forces does free spheres'; already done where
+  /// slots_added) and sums them into their bodies, then kicks (and drifts) the bodies; sets
+  /// `bad` on a non-finite force.
+  DriftReport body_forces(double kick_dt, bool drift_next, bool& bad, bool slots_added);
   /// Opening half kick and drift of every body (the unfused path), from the stored F and T.
   DriftReport body_kick_drift(double half_dt);
   void index_body_spheres();
