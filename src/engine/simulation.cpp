@@ -701,10 +701,8 @@ DriftReport Simulation::body_forces(double kick_dt, bool drift_next, bool& bad, 
   bool left = false, nonfinite = false;
   const std::uint32_t* __restrict jb = nl_.pairs.j_begin.data();
   const std::size_t n = p_.size();
-  // One thread team, four passes (static schedule): unless the gather did it, the spheres'
-  // second-partner slots (blocks of equal work, as in the gather); forces and kicks; the free
-  // rotations in vectorised blocks of bodies; the placement of the spheres in its own pass (a
-  // short loop body lets the CPU overlap one body's work with the next body's).
+  // One thread team: unless the gather did it, the spheres' second-partner slots (blocks of
+  // equal work, as in the gather), then the bodies in runs (static schedule).
 #pragma omp parallel reduction(|| : nonfinite) if (clump_spheres_ >= kMinParallelItems)
   {
     if (!slots_added) {
@@ -712,39 +710,45 @@ DriftReport Simulation::body_forces(double kick_dt, bool drift_next, bool& bad, 
       slots.add_range(k_begin, k_end, fs, ts);  // now each sphere's total, kept for output
 #pragma omp barrier
     }
-#pragma omp for schedule(static)
-    for (std::size_t b = 0; b < nb; ++b) {
-      const Vec3 X = b_.x[b];
-      Vec3 F = g * b_.mass[b], T{};
-      for (std::uint32_t q = b_.sphere_begin[b], e = b_.sphere_begin[b + 1]; q < e; ++q) {
-        const std::uint32_t s = b_.sphere_index[q];
-        const Vec3 f = fs[s];
-        F += f;
-        T += ts[s] + cross(x[s] - X, f);
-      }
-      body_f_[b] = F;
-      body_t_[b] = T;
-      if (!(is_finite(F) && is_finite(T))) {
-        nonfinite = true;
-        continue;
+    // Runs of 64 bodies, each through three short loops while its bodies are in cache: forces
+    // and kicks, the free rotations (vectorised, the same bits as one body at a time), the
+    // placement of the spheres (a short loop body lets the CPU overlap one body's work with
+    // the next body's). Drifted: new positions. Not drifted (the end of a step() call): the
+    // spheres take the body's full-step velocity, like free spheres; positions are unchanged.
+    constexpr std::size_t kRun = 64;
+    const std::size_t nrun = (nb + kRun - 1) / kRun;
+#pragma omp for schedule(static) reduction(max : disp2) reduction(|| : left)
+    for (std::size_t r = 0; r < nrun; ++r) {
+      const std::size_t b0 = r * kRun, b1 = std::min(nb, b0 + kRun);
+      for (std::size_t b = b0; b < b1; ++b) {
+        const Vec3 X = b_.x[b];
+        Vec3 F = g * b_.mass[b], T{};
+        for (std::uint32_t q = b_.sphere_begin[b], e = b_.sphere_begin[b + 1]; q < e; ++q) {
+          const std::uint32_t s = b_.sphere_index[q];
+          const Vec3 f = fs[s];
+          F += f;
+          T += ts[s] + cross(x[s] - X, f);
+        }
+        body_f_[b] = F;
+        body_t_[b] = T;
+        if (!(is_finite(F) && is_finite(T))) {
+          nonfinite = true;
+          continue;
+        }
+        if (kick_dt == 0.0) continue;
+        // The torque in the body frame once for both kicks (q does not change between them).
+        const Vec3 Tb = rotation_matrix(b_.q[b]).transpose_times(T);
+        const double im = b_.inv_mass[b];
+        b_.v[b] += F * (kick_dt * im);
+        b_.pi[b] += Tb * kick_dt;
+        if (!drift_next) continue;
+        b_.v[b] += F * (half * im);
+        b_.pi[b] += Tb * half;
+        b_.x[b] += b_.v[b] * dt;
       }
       if (kick_dt == 0.0) continue;
-      // The torque in the body frame once for both kicks (q does not change between them).
-      const Vec3 Tb = rotation_matrix(b_.q[b]).transpose_times(T);
-      const double im = b_.inv_mass[b];
-      b_.v[b] += F * (kick_dt * im);
-      b_.pi[b] += Tb * kick_dt;
-      if (!drift_next) continue;
-      b_.v[b] += F * (half * im);
-      b_.pi[b] += Tb * half;
-      b_.x[b] += b_.v[b] * dt;
-    }
-    if (kick_dt != 0.0 && drift_next) rotate_bodies(b_, dt);  // vectorised, the same bits
-    // Drifted: new positions. Not drifted (the end of a step() call): the spheres take the
-    // body's full-step velocity, like free spheres; positions are unchanged.
-    if (kick_dt != 0.0) {
-#pragma omp for schedule(static) reduction(max : disp2) reduction(|| : left)
-      for (std::size_t b = 0; b < nb; ++b)
+      if (drift_next) rotate_free_many(&b_.q[b0], &b_.pi[b0], &b_.inv_inertia[b0], b1 - b0, dt);
+      for (std::size_t b = b0; b < b1; ++b)
         place_spheres(b_, b, p_, cfg_.domain_min_m, cfg_.domain_max_m, disp2, left);
     }
   }
