@@ -23,14 +23,26 @@ namespace talus {
 
 namespace {
 // This thread's contiguous block [begin, end) of 0..n-1 such that every thread of the team gets
-// an equal share of work_before(n); work_before(k) is the (monotone) work of items 0..k-1.
+// a share of work_before(n) in proportion to its speed (equal shares without speeds);
+// work_before(k) is the (monotone) work of items 0..k-1. Every thread computes every boundary
+// from the same speeds, so the blocks tile 0..n-1.
 template <class Work>
-std::pair<std::size_t, std::size_t> balanced_block(std::size_t n, const Work& work_before) {
+std::pair<std::size_t, std::size_t> balanced_block(std::size_t n, const Work& work_before,
+                                                   const std::vector<double>* speed = nullptr) {
   const auto nt = static_cast<std::uint64_t>(omp_get_num_threads());
   const auto t = static_cast<std::uint64_t>(omp_get_thread_num());
   const std::uint64_t total = work_before(n);
+  const bool weighted = speed && speed->size() >= nt && nt > 1;
+  double all = 0.0;
+  if (weighted)
+    for (std::uint64_t u = 0; u < nt; ++u) all += (*speed)[u];
   auto start = [&](std::uint64_t part) {
-    const std::uint64_t target = total * part / nt;
+    std::uint64_t target = total * part / nt;
+    if (weighted) {
+      double before = 0.0;
+      for (std::uint64_t u = 0; u < part; ++u) before += (*speed)[u];
+      target = static_cast<std::uint64_t>(static_cast<double>(total) * (before / all));
+    }
     std::size_t lo = 0, hi = n;  // first k with work_before(k) >= target
     while (lo < hi) {
       const std::size_t mid = (lo + hi) / 2;
@@ -39,7 +51,27 @@ std::pair<std::size_t, std::size_t> balanced_block(std::size_t n, const Work& wo
     }
     return lo;
   };
-  return {start(t), t + 1 == nt ? n : start(t + 1)};
+  return {t == 0 ? 0 : start(t), t + 1 == nt ? n : start(t + 1)};
+}
+
+// Thread blocks sized by measured speed: the two vCPUs of the machines we run on are at times
+// 1.4x apart, and a static split of the work makes every step wait for the slower one. Each
+// thread's cost per unit of work in a pass is smoothed over steps (record_cost, inside the
+// pass); before the pass the speeds are taken from it (relative to the fastest, at least a
+// third), the same for every thread. Blocks never change results: a particle's sums have a
+// fixed order whichever thread does them.
+void update_speeds(const std::vector<double>& cost, std::vector<double>& speed) {
+  double lo = 1e300;
+  for (double c : cost) lo = std::min(lo, c);
+  speed.assign(cost.size(), 1.0);
+  if (!(lo > 0.0)) return;  // not measured yet: equal shares
+  for (std::size_t u = 0; u < cost.size(); ++u) speed[u] = std::clamp(lo / cost[u], 1.0 / 3.0, 1.0);
+}
+void record_cost(std::vector<double>& cost, double seconds, std::uint64_t work) {
+  const auto t = static_cast<std::size_t>(omp_get_thread_num());
+  if (t >= cost.size() || work == 0 || omp_get_num_threads() < 2) return;
+  const double sample = seconds / static_cast<double>(work);
+  cost[t] = cost[t] > 0.0 ? 0.9 * cost[t] + 0.1 * sample : sample;
 }
 
 // Sets a body's spheres from its state: x = X + R r, v = V + ω × R r, ω; and what the
@@ -329,9 +361,12 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
   // equal particle count: the owned half-list is much longer in the dense part of the pile.
   const std::uint32_t* __restrict wwork = wc.work_begin.data();
   auto work_before = [&](std::size_t k) { return std::uint64_t{ib[k]} + wwork[k] + k; };
+  contact_cost_.resize(static_cast<std::size_t>(omp_get_max_threads()), 0.0);
+  update_speeds(contact_cost_, contact_speed_);
 #pragma omp parallel reduction(|| : too_deep) if (n >= kMinParallelItems)
   {
-  const auto [i_begin, i_end] = balanced_block(n, work_before);
+  const double t_start = omp_get_wtime();
+  const auto [i_begin, i_end] = balanced_block(n, work_before, &contact_speed_);
   // i's pairs (owned, j > i) and then its walls, each summed into fi, ti in list order.
   auto pairs_of = [&](std::size_t i, Vec3& fi, Vec3& ti) __attribute__((always_inline)) {
     const Vec3 xi = x[i], vi = v[i], wi = w[i];
@@ -624,6 +659,7 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
       fo[i] = fi;
       to[i] = ti;
     }
+  record_cost(contact_cost_, omp_get_wtime() - t_start, work_before(i_end) - work_before(i_begin));
   }  // omp parallel
   return too_deep;
 }
@@ -654,10 +690,14 @@ DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
   // A clump's spheres are summed by their body's pass (body_forces); with clumps only, that
   // pass adds the second-partner slots too, and there is nothing left to do here.
   const bool free_spheres = clump_spheres_ < n;
+  gather_cost_.resize(static_cast<std::size_t>(omp_get_max_threads()), 0.0);
+  update_speeds(gather_cost_, gather_speed_);
 #pragma omp parallel reduction(|| : left) reduction(max : disp2) reduction(+ : finite_check) \
     if (free_spheres && n >= kMinParallelItems)
   {
-  const auto [k_begin, k_end] = free_spheres ? balanced_block(n, work_before) : std::pair<std::size_t, std::size_t>{0, 0};
+  const double t_start = omp_get_wtime();
+  const auto [k_begin, k_end] =
+      free_spheres ? balanced_block(n, work_before, &gather_speed_) : std::pair<std::size_t, std::size_t>{0, 0};
   slots.add_range(k_begin, k_end, fo, to);
   for (std::size_t k = k_begin; k < k_end; ++k) {
     if (body[k] != kNoBody) continue;
@@ -678,6 +718,7 @@ DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
     kick_drift_one(x[k], v[k], w[k], f, t, inv_mass[k], inv_inertia[k], xb[k], kick_dt, dt, lo, hi,
                    disp2, left);
   }
+  record_cost(gather_cost_, omp_get_wtime() - t_start, work_before(k_end) - work_before(k_begin));
   }  // omp parallel
   bad = !std::isfinite(finite_check);
   if (b_.size()) {

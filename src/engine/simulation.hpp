@@ -140,6 +140,9 @@ class Simulation {
   std::vector<std::uint8_t> mesh_active_;
   std::vector<std::uint16_t> mesh_material_;
   int single_material_ = -1;  // every particle's material, if they share one (set at rebuilds)
+  // Per thread: smoothed seconds per unit of work of the contact pass and of the gather, and
+  // the speeds their thread blocks are sized with (simulation.cpp, update_speeds).
+  std::vector<double> contact_cost_, contact_speed_, gather_cost_, gather_speed_;
   std::vector<Vec3> body_f_, body_t_;  // per body, world frame, for the unfused kick
   std::size_t clump_spheres_ = 0;
   NeighborList nl_;
