@@ -84,7 +84,7 @@ void record_cost(std::vector<double>& cost, double seconds, std::uint64_t work) 
 using Lanes4 = double __attribute__((vector_size(32)));
 using Lanes4i = std::int64_t __attribute__((vector_size(32)));
 [[gnu::always_inline]] inline Lanes4 load3(const double* p) { return Lanes4{p[0], p[1], p[2], 0.0}; }
-[[gnu::always_inline]] inline void store3(double* p, Lanes4 v) {
+[[gnu::always_inline]] inline void store3(double* p, const Lanes4& v) {
   p[0] = v[0];
   p[1] = v[1];
   p[2] = v[2];
