@@ -357,8 +357,9 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
   // summed on the spot (gravity first, then pairs, then walls, always in list order), and only
   // what partner j needs, the force and j's torque, goes into the pair's slot for the gather.
   // Each slot and each particle is written by one thread whatever the schedule.
-  // Threads get contiguous blocks of equal work (owned candidates + 1 per particle), not of
-  // equal particle count: the owned half-list is much longer in the dense part of the pile.
+  // Threads get contiguous blocks of work (owned candidates + 1 per particle) in proportion to
+  // their measured speed, not of equal particle count: the owned half-list is much longer in
+  // the dense part of the pile.
   const std::uint32_t* __restrict wwork = wc.work_begin.data();
   auto work_before = [&](std::size_t k) { return std::uint64_t{ib[k]} + wwork[k] + k; };
   contact_cost_.resize(static_cast<std::size_t>(omp_get_max_threads()), 0.0);
@@ -402,9 +403,9 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
       too_deep = too_deep || delta > limit * std::min(ri, rj);
     }
   };
-  // i's touching wall contacts in list order, each handed to emit(i, c, normal, overlap, lever
-  // arm, wall velocity at the contact point, pair-table index): evaluated on the spot or queued.
-  // Candidate c of particle i against a primitive wall.
+  // Wall candidates: a touching contact is handed to emit(i, c, normal, overlap, lever arm,
+  // wall velocity at the contact point, pair-table index), which evaluates it on the spot or
+  // queues it. Candidate c of particle i against a primitive wall:
   auto wall_entry = [&](std::size_t i, std::uint32_t c, auto&& emit) __attribute__((always_inline)) {
     const double ri = rad[i];
     const Wall& wall = walls[wwall[c]];
@@ -508,6 +509,8 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
       emit(i, c + k, nrm, delta, dist, meshes_.velocity_at(m, point), mat[i] * nmat + mesh_mat[m]);
     }
   };
+  // All of particle i's wall candidates, in list order (the scalar path; the block path walks
+  // a thread's candidates in one flat loop).
   auto walls_of = [&](std::size_t i, auto&& emit) __attribute__((always_inline)) {
     const std::uint32_t wend = wb[i + 1];
     std::uint32_t c = wb[i];
