@@ -9,7 +9,7 @@
 //   both = small,large; all = every case
 //
 //   talus_bench [--size LIST] [--threads 1,2] [--settle S] [--run S] [--set KEY=VALUE]...
-//               [--alternate-skin A,B] [--interleave N [--twin scalar]]
+//               [--alternate-skin A,B] [--interleave N [--twin scalar|split]]
 //
 // --interleave N builds every listed case for a thread count and steps them in turn, N steps
 // each, timing each case's steps: the cases share the machine's state minute by minute, so
@@ -17,7 +17,8 @@
 // clumps against spheres) hold where separate runs drift by 20-30 %. Peak RSS is then the
 // process's, all cases together. With --twin scalar every case runs a second time beside
 // itself with the block contact pass off (NAME_scalar), and the '#' lines give twin / case:
-// what the block pass saves, case by case, in one run.
+// what the block pass saves, case by case, in one run. --twin split does the same with every
+// step in two thread teams (NAME_split), not many steps in one (Simulation::set_team_steps).
 //
 // --alternate-skin compares two neighbour skins inside one run (separate runs on these VMs
 // drift by 20-30 %): the skin switches between A and B at every neighbour rebuild, steps are
@@ -65,7 +66,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> extra_sets;
   std::vector<double> alt_skin;
   std::uint64_t interleave = 0;
-  bool twin_scalar = false;
+  bool twin_scalar = false;  // a twin of every case: block pass off, or (twin_split) two teams per step
+  bool twin_split = false;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--size")) size = argv[i + 1];
     else if (!std::strcmp(argv[i], "--set")) extra_sets.emplace_back(argv[i + 1]);
@@ -83,8 +85,10 @@ int main(int argc, char** argv) {
     }
     else if (!std::strcmp(argv[i], "--interleave")) interleave = std::strtoull(argv[i + 1], nullptr, 10);
     else if (!std::strcmp(argv[i], "--twin")) {
-      if (std::strcmp(argv[i + 1], "scalar")) {
-        std::fprintf(stderr, "talus_bench: --twin takes 'scalar' (the block contact pass off)\n");
+      twin_split = !std::strcmp(argv[i + 1], "split");
+      if (std::strcmp(argv[i + 1], "scalar") && !twin_split) {
+        std::fprintf(stderr, "talus_bench: --twin takes 'scalar' (the block contact pass off) or 'split' "
+                             "(two thread teams per step)\n");
         return 2;
       }
       twin_scalar = true;
@@ -125,14 +129,15 @@ int main(int argc, char** argv) {
                       "insert[0].edges_m=[0.421436, 0.0, -0.421436, 0.0, 0.396, 0.0, 0.562857, 0.0, 0.562857]"}});
 
   if (twin_scalar && interleave == 0) {
-    std::fprintf(stderr, "talus_bench: --twin scalar needs --interleave N\n");
+    std::fprintf(stderr, "talus_bench: --twin needs --interleave N\n");
     return 2;
   }
   std::vector<std::string> twin_names;
   if (twin_scalar) {
     const std::size_t n = sizes.size();
     twin_names.reserve(n);
-    for (std::size_t c = 0; c < n; ++c) twin_names.push_back(std::string(sizes[c].name) + "_scalar");
+    for (std::size_t c = 0; c < n; ++c)
+      twin_names.push_back(std::string(sizes[c].name) + (twin_split ? "_split" : "_scalar"));
     for (std::size_t c = 0; c < n; ++c) {
       Size t = sizes[c];
       t.name = twin_names[c].c_str();
@@ -185,7 +190,10 @@ int main(int argc, char** argv) {
       std::vector<BuiltRun> runs;
       for (const Size& sz : sizes) runs.push_back(build(sz));
       const std::size_t ncase = twin_scalar ? sizes.size() / 2 : sizes.size();
-      for (std::size_t c = ncase; c < runs.size(); ++c) runs[c].sim->set_block_contacts(false);
+      for (std::size_t c = ncase; c < runs.size(); ++c) {
+        if (twin_split) runs[c].sim->set_team_steps(false);
+        else runs[c].sim->set_block_contacts(false);
+      }
       for (auto [phase, seconds] : phases) {
         std::vector<Tally> tally;
         for (const BuiltRun& r : runs) tally.push_back(begin_phase(*r.sim, seconds));

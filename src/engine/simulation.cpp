@@ -178,6 +178,22 @@ struct SecondPartnerSlots {
   }
 };
 
+// The work of particles 0..k-1 in the contact pass (owned pair and wall candidates, and one per
+// particle) and in the gather (second-partner entries, one per particle): the thread blocks
+// are contiguous ranges of equal work (balanced_block), not of equal particle count, since
+// the owned half-list is much longer in the dense part of the pile.
+struct ContactWork {
+  const std::uint32_t* ib;
+  const std::uint32_t* wall_work;
+  explicit ContactWork(const NeighborList& nl) : ib(nl.pairs.i_begin.data()), wall_work(nl.wall_contacts.work_begin.data()) {}
+  std::uint64_t operator()(std::size_t k) const { return std::uint64_t{ib[k]} + wall_work[k] + k; }
+};
+struct GatherWork {
+  const std::uint32_t* jb;
+  explicit GatherWork(const NeighborList& nl) : jb(nl.pairs.j_begin.data()) {}
+  std::uint64_t operator()(std::size_t k) const { return std::uint64_t{jb[k]} + k; }
+};
+
 template <class Law>
 std::vector<typename Law::Pair> pair_table(const MaterialTable& m) {
   std::vector<typename Law::Pair> t;
@@ -308,6 +324,23 @@ constexpr bool kBlockKernel = std::is_same_v<Law, HertzMindlin>;
 
 template <class Law>
 bool Simulation::contact_forces(const LawState<Law>& s) {
+  const std::size_t n = p_.size();
+  const ContactWork work(nl_);
+  contact_cost_.resize(static_cast<std::size_t>(omp_get_max_threads()), 0.0);
+  update_speeds(contact_cost_, contact_speed_);
+  bool too_deep = false;
+#pragma omp parallel reduction(|| : too_deep) if (n >= kMinParallelItems)
+  {
+    const double t_start = omp_get_wtime();
+    const auto [i_begin, i_end] = balanced_block(n, work, &contact_speed_);
+    too_deep = contact_pass(s, i_begin, i_end);
+    record_cost(contact_cost_, omp_get_wtime() - t_start, work(i_end) - work(i_begin));
+  }
+  return too_deep;
+}
+
+template <class Law>
+bool Simulation::contact_pass(const LawState<Law>& s, std::size_t i_begin, std::size_t i_end) {
   const Law& law = s.law;
   // Rolling resistance is not in the block form.
   bool use_blocks = kBlockKernel<Law> && block_contacts_ && block_kernel_pays();
@@ -351,23 +384,12 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
   const std::uint16_t* __restrict mesh_of = meshes_.mesh_of.data();
   const std::uint8_t* mesh_active = mesh_active_.data();
   const std::uint16_t* mesh_mat = mesh_material_.data();
-  const std::size_t n = p_.size();
 
-  // One pass per particle i over the pairs it owns (j > i) and its wall contacts: i's share is
-  // summed on the spot (gravity first, then pairs, then walls, always in list order), and only
-  // what partner j needs, the force and j's torque, goes into the pair's slot for the gather.
-  // Each slot and each particle is written by one thread whatever the schedule.
-  // Threads get contiguous blocks of work (owned candidates + 1 per particle) in proportion to
-  // their measured speed, not of equal particle count: the owned half-list is much longer in
-  // the dense part of the pile.
-  const std::uint32_t* __restrict wwork = wc.work_begin.data();
-  auto work_before = [&](std::size_t k) { return std::uint64_t{ib[k]} + wwork[k] + k; };
-  contact_cost_.resize(static_cast<std::size_t>(omp_get_max_threads()), 0.0);
-  update_speeds(contact_cost_, contact_speed_);
-#pragma omp parallel reduction(|| : too_deep) if (n >= kMinParallelItems)
-  {
-  const double t_start = omp_get_wtime();
-  const auto [i_begin, i_end] = balanced_block(n, work_before, &contact_speed_);
+  // Particles [i_begin, i_end), this thread's block: each particle i over the pairs it owns
+  // (j > i) and its wall contacts: i's share is summed on the spot (pairs, then walls, always in
+  // list order), and only what partner j needs, the force and j's torque, goes into the pair's
+  // slot for the gather. Each slot and each particle is written by one thread whatever the
+  // blocks.
   // i's pairs (owned, j > i) and then its walls, each summed into fi, ti in list order.
   auto pairs_of = [&](std::size_t i, Vec3& fi, Vec3& ti) __attribute__((always_inline)) {
     const Vec3 xi = x[i], vi = v[i], wi = w[i];
@@ -662,16 +684,43 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
       fo[i] = fi;
       to[i] = ti;
     }
-  record_cost(contact_cost_, omp_get_wtime() - t_start, work_before(i_end) - work_before(i_begin));
-  }  // omp parallel
   return too_deep;
 }
 
 DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
   // Adds what each sphere gets as second partner to the partial sums contact_forces left in f
-  // and t, then kicks the free spheres.
+  // and t, then kicks the free spheres. A clump's spheres are summed by their body's pass
+  // (body_forces); with clumps only, that pass adds the second-partner slots too, and there is
+  // nothing left to do here.
+  const std::size_t n = p_.size();
+  const bool free_spheres = clump_spheres_ < n;
+  const GatherWork work(nl_);
+  gather_cost_.resize(static_cast<std::size_t>(omp_get_max_threads()), 0.0);
+  update_speeds(gather_cost_, gather_speed_);
+  double disp2 = 0.0, finite_check = 0.0;
+  bool left = false;
+#pragma omp parallel reduction(|| : left) reduction(max : disp2) reduction(+ : finite_check) \
+    if (free_spheres && n >= kMinParallelItems)
+  {
+    const double t_start = omp_get_wtime();
+    const auto [k_begin, k_end] =
+        free_spheres ? balanced_block(n, work, &gather_speed_) : std::pair<std::size_t, std::size_t>{0, 0};
+    gather_pass(k_begin, k_end, kick_dt, drift_next, disp2, left, finite_check);
+    record_cost(gather_cost_, omp_get_wtime() - t_start, work(k_end) - work(k_begin));
+  }
+  bool bad = !std::isfinite(finite_check);
+  if (b_.size()) {
+    const DriftReport db = body_forces(kick_dt, drift_next, bad, free_spheres);
+    disp2 = std::max(disp2, db.max_displacement2_m2);
+    left = left || db.left_domain;
+  }
+  if (bad) fault_nonfinite();
+  return {disp2, left};
+}
+
+void Simulation::gather_pass(std::size_t k_begin, std::size_t k_end, double kick_dt, bool drift_next,
+                             double& disp2, bool& left, double& finite_check) {
   const SecondPartnerSlots slots(nl_.pairs);
-  const std::uint32_t* __restrict jb = nl_.pairs.j_begin.data();
   const double* __restrict inv_mass = p_.inv_mass.data();
   const double* __restrict inv_inertia = p_.inv_inertia.data();
   const double* __restrict mass = p_.mass.data();
@@ -685,22 +734,9 @@ DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
   const Vec3* __restrict xb = p_.x_build.data();
   const Vec3 lo = cfg_.domain_min_m, hi = cfg_.domain_max_m;
   const double dt = cfg_.dt_s;
-  const std::size_t n = p_.size();
-  bool bad = false;
-  double disp2 = 0.0, finite_check = 0.0;
-  bool left = false;
-  auto work_before = [&](std::size_t k) { return std::uint64_t{jb[k]} + k; };
-  // A clump's spheres are summed by their body's pass (body_forces); with clumps only, that
-  // pass adds the second-partner slots too, and there is nothing left to do here.
-  const bool free_spheres = clump_spheres_ < n;
-  gather_cost_.resize(static_cast<std::size_t>(omp_get_max_threads()), 0.0);
-  update_speeds(gather_cost_, gather_speed_);
-#pragma omp parallel reduction(|| : left) reduction(max : disp2) reduction(+ : finite_check) \
-    if (free_spheres && n >= kMinParallelItems)
-  {
-  const double t_start = omp_get_wtime();
-  const auto [k_begin, k_end] =
-      free_spheres ? balanced_block(n, work_before, &gather_speed_) : std::pair<std::size_t, std::size_t>{0, 0};
+  // Locals: through the references they would be stored every sphere.
+  double d2 = disp2, check = finite_check;
+  bool out = left;
   slots.add_range(k_begin, k_end, fo, to);
   for (std::size_t k = k_begin; k < k_end; ++k) {
     if (body[k] != kNoBody) continue;
@@ -709,7 +745,7 @@ DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
     // Finiteness summed, not tested per sphere (six compares and branches each, 7 % of this
     // pass): a NaN or an infinity in any component makes the sum non-finite (inf − inf is
     // NaN); a false alarm would need forces near 1e308 N.
-    finite_check += (f.x + f.y + f.z) + (t.x + t.y + t.z);
+    check += (f.x + f.y + f.z) + (t.x + t.y + t.z);
     f += g * mass[k];
     fo[k] = f;
     to[k] = t;
@@ -718,19 +754,11 @@ DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
     if (!drift_next) continue;
     // The next step's opening half kick and drift, fused here: one pass and one thread team
     // fewer per step.
-    kick_drift_one(x[k], v[k], w[k], f, t, inv_mass[k], inv_inertia[k], xb[k], kick_dt, dt, lo, hi,
-                   disp2, left);
+    kick_drift_one(x[k], v[k], w[k], f, t, inv_mass[k], inv_inertia[k], xb[k], kick_dt, dt, lo, hi, d2, out);
   }
-  record_cost(gather_cost_, omp_get_wtime() - t_start, work_before(k_end) - work_before(k_begin));
-  }  // omp parallel
-  bad = !std::isfinite(finite_check);
-  if (b_.size()) {
-    const DriftReport db = body_forces(kick_dt, drift_next, bad, free_spheres);
-    disp2 = std::max(disp2, db.max_displacement2_m2);
-    left = left || db.left_domain;
-  }
-  if (bad) fault_nonfinite();
-  return {disp2, left};
+  disp2 = d2;
+  left = out;
+  finite_check = check;
 }
 
 DriftReport Simulation::body_forces(double kick_dt, bool drift_next, bool& bad, bool slots_added) {
@@ -898,6 +926,119 @@ void Simulation::fault_nonfinite() const {
   throw PhysicsFault(fmt::format("step {}: non-finite force", steps_));
 }
 
+bool Simulation::begin_step() {
+  ++steps_;
+  time_s_ = static_cast<double>(steps_) * cfg_.dt_s;  // no accumulated round-off in the clock
+  bool walls_changed = false;
+  const double ts = time_s_ - schedule_origin_s_;  // schedule time (−inf while held)
+  for (Wall& w : walls_)
+    if (w.active && ts >= w.remove_at_s) {
+      w.active = false;
+      walls_changed = true;
+    }
+  double mesh_disp = 0.0;
+  if (!meshes_.meshes.empty()) {
+    for (std::size_t m = 0; m < meshes_.meshes.size(); ++m)
+      if (mesh_active_[m] && ts >= meshes_.meshes[m].remove_at_s) {
+        mesh_active_[m] = 0;
+        meshes_.meshes[m].active = false;
+        walls_changed = true;
+      }
+    if (meshes_.update(ts)) mesh_disp = meshes_.max_displacement_since_build();
+  }
+  // A particle and a mesh may each move half the skin before a pair can be missed.
+  return walls_changed || mesh_disp > 0.5 * nl_.skin_m();
+}
+
+bool Simulation::needs_rebuild(const DriftReport& d, bool schedule_changed) const {
+  return schedule_changed || d.left_domain || 4.0 * d.max_displacement2_m2 > nl_.skin_m() * nl_.skin_m();
+}
+
+template <class Law>
+Simulation::TeamRun Simulation::team_steps(const LawState<Law>& st, std::uint64_t first, std::uint64_t nsteps) {
+  const std::size_t n = p_.size();
+  const auto nt_max = static_cast<std::size_t>(omp_get_max_threads());
+  contact_cost_.resize(nt_max, 0.0);
+  gather_cost_.resize(nt_max, 0.0);
+  update_speeds(contact_cost_, contact_speed_);
+  update_speeds(gather_cost_, gather_speed_);
+  // What each thread hands the others at the two barriers of a step, a cache line each.
+  struct alignas(64) Lane {
+    double disp2, finite_check, contact_s, gather_s, contact_work, gather_work;
+    bool too_deep, left;
+  };
+  std::vector<Lane> lanes(nt_max);
+  const double half = 0.5 * cfg_.dt_s;
+  const ContactWork cwork(nl_);
+  const GatherWork gwork(nl_);
+  bool schedule_changed = false;
+  TeamRun run{};
+  std::uint64_t done = 0;
+#pragma omp parallel if (n >= kMinParallelItems)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+    const auto [cb, ce] = balanced_block(n, cwork, &contact_speed_);
+    const auto [gb, ge] = balanced_block(n, gwork, &gather_speed_);
+    Lane& me = lanes[t];
+    me.contact_work = static_cast<double>(cwork(ce) - cwork(cb));
+    me.gather_work = static_cast<double>(gwork(ge) - gwork(gb));
+    double contact_s = 0.0, gather_s = 0.0;
+    for (std::uint64_t s = first;; ++s) {
+      const double t0 = omp_get_wtime();
+      me.too_deep = contact_pass(st, cb, ce);
+      const double t1 = omp_get_wtime();
+      contact_s += t1 - t0;
+#pragma omp barrier
+      bool deep = false;
+      for (std::size_t u = 0; u < nt; ++u) deep = deep || lanes[u].too_deep;
+      if (deep) {
+        if (t == 0) run = {s, false, TeamRun::kOverlap};
+        break;
+      }
+      const bool drift_next = s + 1 < nsteps;
+      double d2 = 0.0, check = 0.0;
+      bool left = false;
+      gather_pass(gb, ge, half, drift_next, d2, left, check);
+      me.disp2 = d2, me.left = left, me.finite_check = check;
+      gather_s += omp_get_wtime() - t1;
+      // The next step's clock and wall schedules, while the other threads gather: nothing in
+      // the gather reads them, and the next contact pass comes after the barrier.
+      if (t == 0 && drift_next) schedule_changed = begin_step();
+#pragma omp barrier
+      DriftReport d;
+      check = 0.0;
+      for (std::size_t u = 0; u < nt; ++u) {
+        d.max_displacement2_m2 = std::max(d.max_displacement2_m2, lanes[u].disp2);
+        d.left_domain = d.left_domain || lanes[u].left;
+        check += lanes[u].finite_check;
+      }
+      const std::uint64_t steps_done = s + 1 - first;
+      if (!std::isfinite(check)) {
+        if (t == 0) run = {s, false, TeamRun::kNonFinite}, done = steps_done;
+        break;
+      }
+      const bool rebuild = drift_next && needs_rebuild(d, schedule_changed);
+      if (!drift_next || rebuild || steps_done >= kTeamSteps) {
+        if (t == 0) run = {s + 1, rebuild, TeamRun::kNone}, done = steps_done;
+        break;
+      }
+    }
+    me.contact_s = contact_s, me.gather_s = gather_s;
+  }
+  forces_valid_ = true;
+  // Each thread's cost per unit of work over the run, as record_cost smooths it step by step.
+  if (lanes.size() > 1 && done > 0 && n >= kMinParallelItems) {
+    const auto steps = static_cast<double>(done);
+    for (std::size_t u = 0; u < lanes.size(); ++u) {
+      auto smooth = [](double& cost, double sample) { cost = cost > 0.0 ? 0.5 * cost + 0.5 * sample : sample; };
+      if (lanes[u].contact_work) smooth(contact_cost_[u], lanes[u].contact_s / (steps * lanes[u].contact_work));
+      if (lanes[u].gather_work) smooth(gather_cost_[u], lanes[u].gather_s / (steps * lanes[u].gather_work));
+    }
+  }
+  return run;
+}
+
 void Simulation::step(std::uint64_t nsteps) {
   const double dt = cfg_.dt_s;
   const double half = 0.5 * dt;
@@ -907,7 +1048,9 @@ void Simulation::step(std::uint64_t nsteps) {
   }
   DriftReport d;
   bool drifted = false;  // the previous step's gather already did this step's kick and drift
-  for (std::uint64_t s = 0; s < nsteps; ++s) {
+  bool begun = false;    // step s's clock and schedules already ran, in a thread team's run
+  bool rebuild_next = false;
+  for (std::uint64_t s = 0; s < nsteps;) {
     if (!drifted) {
       d = kick_drift(p_, half, dt, cfg_.domain_min_m, cfg_.domain_max_m, kMinParallelItems);
       if (b_.size()) {
@@ -916,34 +1059,22 @@ void Simulation::step(std::uint64_t nsteps) {
         d.left_domain = d.left_domain || db.left_domain;
       }
     }
-    ++steps_;
-    time_s_ = static_cast<double>(steps_) * dt;  // no accumulated round-off in the clock
-
-    bool walls_changed = false;
-    const double ts = time_s_ - schedule_origin_s_;  // schedule time (−inf while held)
-    for (Wall& w : walls_)
-      if (w.active && ts >= w.remove_at_s) {
-        w.active = false;
-        walls_changed = true;
-      }
-    double mesh_disp = 0.0;
-    if (!meshes_.meshes.empty()) {
-      for (std::size_t m = 0; m < meshes_.meshes.size(); ++m)
-        if (mesh_active_[m] && ts >= meshes_.meshes[m].remove_at_s) {
-          mesh_active_[m] = 0;
-          meshes_.meshes[m].active = false;
-          walls_changed = true;
-        }
-      if (meshes_.update(ts)) mesh_disp = meshes_.max_displacement_since_build();
+    if (!begun) rebuild_next = needs_rebuild(d, begin_step());
+    if (rebuild_next) rebuild();
+    if (team_steps_ && b_.size() == 0) {
+      // Free spheres: steps in one thread team until a rebuild, a fault or the end.
+      const TeamRun r = std::visit([&](const auto& st) { return team_steps(st, s, nsteps); }, law_);
+      if (r.fault == TeamRun::kOverlap) fault_overlap();
+      if (r.fault == TeamRun::kNonFinite) fault_nonfinite();
+      s = r.next;
+      drifted = begun = true;
+      rebuild_next = r.rebuild;
+      continue;
     }
-    // A particle and a mesh may each move half the skin before a pair can be missed.
-    const double half_skin = 0.5 * nl_.skin_m();
-    if (walls_changed || d.left_domain || 4.0 * d.max_displacement2_m2 > nl_.skin_m() * nl_.skin_m() ||
-        mesh_disp > half_skin)
-      rebuild();
-
     drifted = s + 1 < nsteps;
     d = compute_forces(half, drifted);
+    begun = false;
+    ++s;
   }
 }
 

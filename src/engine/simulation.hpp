@@ -67,6 +67,9 @@ class Simulation {
   /// Off: contacts one at a time even where the block pass would run (the benchmark's
   /// scalar twin). Both give the same bits; only the time differs.
   void set_block_contacts(bool on) { block_contacts_ = on; }
+  /// Off: every step through two thread teams (contact pass, gather) as with clumps, not
+  /// one team for many steps (the benchmark's split twin). The same bits either way.
+  void set_team_steps(bool on) { team_steps_ = on; }
 
   EnergyReport kinetic_energy() const;
   Vec3 linear_momentum() const;
@@ -108,12 +111,38 @@ class Simulation {
   using LawVariant = std::variant<LawState<HertzMindlin>, LawState<LinearSpringDashpot>>;
 
   void rebuild();
+  /// The clock and the wall and mesh schedules of the next step; true when they change the
+  /// contact geometry enough to need a neighbour rebuild.
+  bool begin_step();
+  bool needs_rebuild(const DriftReport& d, bool schedule_changed) const;
+  /// How a run of steps in one thread team (team_steps) ended: `next` is the first step not
+  /// done (its clock and schedules already ran), `rebuild` whether it needs a rebuild first.
+  struct TeamRun {
+    enum Fault { kNone, kOverlap, kNonFinite };
+    std::uint64_t next = 0;
+    bool rebuild = false;
+    Fault fault = kNone;
+  };
+  /// Steps first.. of step()'s nsteps for free spheres (no clumps) in one thread team, each
+  /// step's contact pass and gather separated by barriers instead of two fork/joins; until a
+  /// rebuild is due, a fault, the end, or kTeamSteps steps (then the blocks are re-sized).
+  template <class Law>
+  TeamRun team_steps(const LawState<Law>& st, std::uint64_t first, std::uint64_t nsteps);
+  static constexpr std::uint64_t kTeamSteps = 200;
   /// Forces into f, t; then, if kick_dt != 0, the closing half kick in the same pass, and if
   /// drift_next, the next step's opening kick and drift too (returning what kick_drift would).
   DriftReport compute_forces(double kick_dt, bool drift_next);
   template <class Law>
   bool contact_forces(const LawState<Law>& s);  // true: an overlap beyond the limit
+  /// contact_forces' work for particles [i_begin, i_end), one thread's block.
+  template <class Law>
+  bool contact_pass(const LawState<Law>& s, std::size_t i_begin, std::size_t i_end);
   DriftReport gather_forces(double kick_dt, bool drift_next);
+  /// gather_forces' work for the free spheres of [k_begin, k_end), one thread's block;
+  /// accumulates the largest squared displacement, whether a sphere left the domain, and the
+  /// sum of force and torque components (non-finite when one is).
+  void gather_pass(std::size_t k_begin, std::size_t k_end, double kick_dt, bool drift_next, double& disp2,
+                   bool& left, double& finite_check);
   /// Gathers clump spheres' forces (as gather_forces does free spheres'; already done where
   /// slots_added) and sums them into their bodies, then kicks (and drifts) the bodies; sets
   /// `bad` on a non-finite force.
@@ -151,6 +180,7 @@ class Simulation {
   std::uint64_t steps_ = 0;
   bool forces_valid_ = false;
   bool block_contacts_ = true;
+  bool team_steps_ = true;
   double lost_mass_kg_ = 0.0;
   std::uint64_t lost_count_ = 0;
   std::vector<Loss> losses_;
