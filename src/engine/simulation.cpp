@@ -54,6 +54,14 @@ std::pair<std::size_t, std::size_t> balanced_block(std::size_t n, const Work& wo
   return {t == 0 ? 0 : start(t), t + 1 == nt ? n : start(t + 1)};
 }
 
+// libgomp's barrier makes a system call (a futex wake) every time: 1.3 µs on these VMs even
+// in a team of one, where nothing needs waiting for. (A barrier of flags spinning in their own
+// cache lines took 0.2 µs against 1.5 µs in a loop of barriers alone, but was no faster within
+// a step, where the wait is the threads' imbalance.)
+inline void team_barrier() {
+#pragma omp barrier
+}
+
 // Thread blocks sized by measured speed: the two vCPUs of the machines we run on are at times
 // 1.4x apart, and a static split of the work makes every step wait for the slower one. Each
 // thread's cost per unit of work in a pass is smoothed over steps (record_cost, inside the
@@ -989,7 +997,7 @@ Simulation::TeamRun Simulation::team_steps(const LawState<Law>& st, std::uint64_
       me.too_deep = contact_pass(st, cb, ce);
       const double t1 = omp_get_wtime();
       contact_s += t1 - t0;
-#pragma omp barrier
+      if (nt > 1) team_barrier();
       bool deep = false;
       for (std::size_t u = 0; u < nt; ++u) deep = deep || lanes[u].too_deep;
       if (deep) {
@@ -1005,7 +1013,7 @@ Simulation::TeamRun Simulation::team_steps(const LawState<Law>& st, std::uint64_
       // The next step's clock and wall schedules, while the other threads gather: nothing in
       // the gather reads them, and the next contact pass comes after the barrier.
       if (t == 0 && drift_next) schedule_changed = begin_step();
-#pragma omp barrier
+      if (nt > 1) team_barrier();
       DriftReport d;
       check = 0.0;
       for (std::size_t u = 0; u < nt; ++u) {
