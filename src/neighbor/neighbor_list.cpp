@@ -117,12 +117,30 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
   // placement) then stream through the sphere arrays instead of jumping to eight scattered
   // entries per body. Free spheres sort by their own cell, as before.
   cell_of_.resize(n);
-  auto cell_index = [&](const Vec3& x) {
-    return static_cast<std::uint32_t>((cell_coord(x, 2) * ny + cell_coord(x, 1)) * nx + cell_coord(x, 0));
-  };
   std::uint32_t nbody = 0;
   for (std::size_t k = 0; k < n; ++k)
     if (p.body[k] != kNoBody) nbody = std::max(nbody, p.body[k] + 1);
+  // The cell order's axes, slowest first: z, y, x, except that free spheres put the axis they
+  // spread most along (standard deviation) first. The threads take contiguous blocks of this
+  // order, i.e. slabs across its slowest axis, and every pair between two slabs moves data
+  // between cores at each step (a cache line takes 0.23 µs to cross on the 2-vCPU VMs): slabs
+  // across the long axis of a flow have the smallest faces. (Clumps keep z, y, x.)
+  std::array<int, 3> axis{2, 1, 0};
+  if (nbody == 0 && n > 1) {
+    Vec3 mean{}, var{};
+    for (std::size_t k = 0; k < n; ++k) mean += p.x[k];
+    mean *= 1.0 / static_cast<double>(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const Vec3 d = p.x[k] - mean;
+      var += Vec3{d.x * d.x, d.y * d.y, d.z * d.z};
+    }
+    std::stable_sort(axis.begin(), axis.end(), [&](int a, int b) { return var[a] > var[b]; });
+  }
+  const std::int64_t n_mid = dims[static_cast<std::size_t>(axis[1])], n_fast = dims[static_cast<std::size_t>(axis[2])];
+  auto cell_index = [&](const Vec3& x) {
+    return static_cast<std::uint32_t>((cell_coord(x, axis[0]) * n_mid + cell_coord(x, axis[1])) * n_fast +
+                                      cell_coord(x, axis[2]));
+  };
   if (nbody == 0) {
     for (std::size_t k = 0; k < n; ++k) cell_of_[k] = cell_index(p.x[k]);
     bucket_sort(cell_of_, ncell, cell_start_, perm_);
@@ -147,17 +165,18 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
   // 4. Pair candidates j > i within r_i + r_j + skin, each row in increasing j.
   std::vector<std::uint32_t>& ib = pairs.i_begin;
   if (nbody == 0) {
-    // Spheres only: cells x0..x1 of one grid row are contiguous in the sorted order, so a
-    // particle scans nine index ranges from i + 1 on, and they come in increasing order
-    // because the sort key is (z, y, x).
+    // Spheres only: cells f0..f1 of one grid row (along the fastest axis) are contiguous in
+    // the sorted order, so a particle scans nine index ranges from i + 1 on, and they come in
+    // increasing order because the sort key is (slow, mid, fast).
+    const std::int64_t n_slow = dims[static_cast<std::size_t>(axis[0])];
     auto for_candidates = [&](std::size_t i, auto&& emit) {
       const Vec3 xi = p.x[i];
       const double ri = p.radius[i];
-      const std::int64_t cx = cell_coord(xi, 0), cy = cell_coord(xi, 1), cz = cell_coord(xi, 2);
-      for (std::int64_t z = std::max<std::int64_t>(cz - 1, 0); z <= std::min(cz + 1, nz - 1); ++z)
-        for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0); y <= std::min(cy + 1, ny - 1); ++y) {
-          const std::int64_t row = (z * ny + y) * nx;
-          const std::int64_t x0 = std::max<std::int64_t>(cx - 1, 0), x1 = std::min(cx + 1, nx - 1);
+      const std::int64_t cs = cell_coord(xi, axis[0]), cm = cell_coord(xi, axis[1]), cf = cell_coord(xi, axis[2]);
+      for (std::int64_t z = std::max<std::int64_t>(cs - 1, 0); z <= std::min(cs + 1, n_slow - 1); ++z)
+        for (std::int64_t y = std::max<std::int64_t>(cm - 1, 0); y <= std::min(cm + 1, n_mid - 1); ++y) {
+          const std::int64_t row = (z * n_mid + y) * n_fast;
+          const std::int64_t x0 = std::max<std::int64_t>(cf - 1, 0), x1 = std::min(cf + 1, n_fast - 1);
           std::uint32_t b = cell_start_[row + x0], e = cell_start_[row + x1 + 1];
           if (b <= i) b = static_cast<std::uint32_t>(i + 1);
           for (std::uint32_t j = b; j < e; ++j) {

@@ -25,33 +25,42 @@ Particles random_spheres(int n, std::uint64_t seed, const Vec3& box, double rmin
 }
 }  // namespace
 
+// Free spheres sort with the axis of largest spread slowest (thread blocks are slabs across
+// it): the search must be exact for every axis order, and the order slabs along that axis.
 TEST(NeighborList, MatchesBruteForce) {
-  Particles p = random_spheres(2000, 7, {0.5, 0.3, 0.2}, 0.004, 0.012);
-  const double skin = 0.003;
-  NeighborList nl(skin);
-  nl.save_history(p);
-  nl.build(p, {}, MeshSet{});
-  std::set<std::pair<std::uint32_t, std::uint32_t>> found, expect;
-  for (std::size_t c = 0; c < nl.pairs.size(); ++c) {
-    const auto a = p.tag[nl.pairs.i[c]], b = p.tag[nl.pairs.j[c]];
-    EXPECT_LT(nl.pairs.i[c], nl.pairs.j[c]);
-    EXPECT_TRUE(found.insert({std::min(a, b), std::max(a, b)}).second) << "duplicate pair";
+  for (int long_axis = 0; long_axis < 3; ++long_axis) {
+    Vec3 box{0.2, 0.3, 0.25};
+    box[long_axis] = 0.5;
+    Particles p = random_spheres(2000, 7 + long_axis, box, 0.004, 0.012);
+    const double skin = 0.003;
+    NeighborList nl(skin);
+    nl.save_history(p);
+    nl.build(p, {}, MeshSet{});
+    // Slabs: along the storage order the long coordinate never drops by more than a cell.
+    const double cell = 2 * 0.012 + skin;
+    for (std::size_t k = 1; k < p.size(); ++k) ASSERT_GT(p.x[k][long_axis], p.x[k - 1][long_axis] - cell) << k;
+    std::set<std::pair<std::uint32_t, std::uint32_t>> found, expect;
+    for (std::size_t c = 0; c < nl.pairs.size(); ++c) {
+      const auto a = p.tag[nl.pairs.i[c]], b = p.tag[nl.pairs.j[c]];
+      EXPECT_LT(nl.pairs.i[c], nl.pairs.j[c]);
+      EXPECT_TRUE(found.insert({std::min(a, b), std::max(a, b)}).second) << "duplicate pair";
+    }
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (std::size_t j = i + 1; j < p.size(); ++j) {
+        const double cut = p.radius[i] + p.radius[j] + skin;
+        if (norm2(p.x[i] - p.x[j]) < cut * cut)
+          expect.insert({std::min(p.tag[i], p.tag[j]), std::max(p.tag[i], p.tag[j])});
+      }
+    EXPECT_EQ(found, expect);
+    // CSR by second particle lists every pair exactly once.
+    std::size_t total = 0;
+    for (std::size_t k = 0; k < p.size(); ++k)
+      for (auto e = nl.pairs.j_begin[k]; e < nl.pairs.j_begin[k + 1]; ++e) {
+        EXPECT_EQ(nl.pairs.j[nl.pairs.j_pairs[e]], k);
+        ++total;
+      }
+    EXPECT_EQ(total, nl.pairs.size());
   }
-  for (std::size_t i = 0; i < p.size(); ++i)
-    for (std::size_t j = i + 1; j < p.size(); ++j) {
-      const double cut = p.radius[i] + p.radius[j] + skin;
-      if (norm2(p.x[i] - p.x[j]) < cut * cut)
-        expect.insert({std::min(p.tag[i], p.tag[j]), std::max(p.tag[i], p.tag[j])});
-    }
-  EXPECT_EQ(found, expect);
-  // CSR by second particle lists every pair exactly once.
-  std::size_t total = 0;
-  for (std::size_t k = 0; k < p.size(); ++k)
-    for (auto e = nl.pairs.j_begin[k]; e < nl.pairs.j_begin[k + 1]; ++e) {
-      EXPECT_EQ(nl.pairs.j[nl.pairs.j_pairs[e]], k);
-      ++total;
-    }
-  EXPECT_EQ(total, nl.pairs.size());
 }
 
 TEST(NeighborList, SortIsSpatialAndHistorySurvivesRebuild) {
