@@ -1,7 +1,9 @@
 #!/bin/bash
 # Rounds of the LIGGGHTS peer and talus on the same flume, one after the other, and the ratio
 # of their throughput per core in each round: on these VMs the speed drifts by 20-30 % within
-# minutes, so a ratio from adjacent runs, repeated, says more than one pair of runs.
+# minutes, so a ratio from adjacent runs, repeated, says more than one pair of runs. Each
+# round runs talus just before and just after the peer and takes the mean of the two, so that
+# a drift during the round does not fall on one side only.
 #
 #   bench/vs_liggghts.sh CASE THREADS ROUNDS [SETTLE_S RUN_S]
 #     CASE     spheres (the peer's sphere run, talus --size small) or
@@ -35,13 +37,17 @@ results=$root/ratios.txt
 echo "round,phase,peer_per_core,talus_per_core,ratio"
 for r in $(seq 1 "$rounds"); do
   name=${case_}_np${nt}_r$r
+  "$bench" --size "$size" --threads "$nt" --settle "$settle" --run "$run" > "$root/talus_${name}_before.csv"
   RUNROOT=$root "$peer/run_case.sh" "$name" "$nt" "${pvars[@]}" "${grid[@]}" \
     -var tsettle "$settle" -var trun1 "$run" > /dev/null
   # Loop-time rows of the settle and first run phases: sphere-steps/s per core, last column.
   mapfile -t prow < <(/usr/bin/python3 "$peer/parse_log.py" "$root/$name/screen.txt" |
                       awk '$1=="settle" || $1=="run1" {print $NF}')
-  "$bench" --size "$size" --threads "$nt" --settle "$settle" --run "$run" > "$root/talus_$name.csv"
-  mapfile -t trow < <(awk -F, 'NR>1 {print $9}' "$root/talus_$name.csv")
+  "$bench" --size "$size" --threads "$nt" --settle "$settle" --run "$run" > "$root/talus_${name}_after.csv"
+  # Per-core throughput of each phase, the mean of the runs before and after the peer.
+  mapfile -t trow < <(paste -d, <(awk -F, 'NR>1 {print $9}' "$root/talus_${name}_before.csv") \
+                                <(awk -F, 'NR>1 {print $9}' "$root/talus_${name}_after.csv") |
+                      awk -F, '{printf "%.4g\n", ($1 + $2) / 2}')
   for k in 0 1; do
     phase=$([ $k = 0 ] && echo settle || echo avalanche)
     ratio=$(awk -v a="${trow[$k]}" -v b="${prow[$k]}" 'BEGIN {printf "%.3f", a / b}')

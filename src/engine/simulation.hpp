@@ -70,6 +70,9 @@ class Simulation {
   /// Off: every step through two thread teams (contact pass, gather) as with clumps, not
   /// one team for many steps (the benchmark's split twin). The same bits either way.
   void set_team_steps(bool on) { team_steps_ = on; }
+  /// Off: the free spheres' kicks and drift one component at a time, not as 4-lane vectors
+  /// (the tests' reference). The same bits either way.
+  void set_vector_kicks(bool on) { vector_kicks_ = on; }
 
   EnergyReport kinetic_energy() const;
   Vec3 linear_momentum() const;
@@ -181,6 +184,7 @@ class Simulation {
   bool forces_valid_ = false;
   bool block_contacts_ = true;
   bool team_steps_ = true;
+  bool vector_kicks_ = true;
   double lost_mass_kg_ = 0.0;
   std::uint64_t lost_count_ = 0;
   std::vector<Loss> losses_;

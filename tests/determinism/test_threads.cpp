@@ -104,7 +104,7 @@ TEST(Determinism, HashSeesASingleBitOfChange) {
 // split path, two teams per step, is what clumps use. Both must give the same bits, through
 // neighbour rebuilds, a wall removed mid-run, and step() calls of any length (the first step
 // of each call drifts outside the team), with the block pass (no rolling resistance, where
-// the CPU has AVX-512) and the scalar one.
+// the CPU has AVX-512) and the scalar one; and the vectorised kicks must give the scalar ones'.
 TEST(Determinism, TeamStepsGiveTheSplitStepsBits) {
   for (const char* rolling : {"0.02", "0.0"}) {
     std::string t = kPile;
@@ -112,17 +112,18 @@ TEST(Determinism, TeamStepsGiveTheSplitStepsBits) {
     t.replace(t.find(rr), rr.size(), std::string("rolling_friction = ") + rolling);
     const std::string board = "edge2_m = [0, 0.2, 0]";
     t.replace(t.find(board), board.size(), "edge2_m = [0, 0.2, 0]\nremove_at_s = 0.012");
-    auto run = [&](bool team, int threads) {
+    auto run = [&](bool team, int threads, bool vector_kicks = true) {
       omp_set_num_threads(threads);
       Scenario s = load_scenario_string(t, "pile.toml");
       BuiltRun b = build_simulation(s);
       b.sim->set_team_steps(team);
+      b.sim->set_vector_kicks(vector_kicks);
       for (std::uint64_t n : {1u, 7u, 1u, 2000u, 333u}) b.sim->step(n);
       EXPECT_FALSE(b.sim->walls()[1].active);
       EXPECT_GT(b.sim->neighbors().builds, 2u);
       return b.sim->state_hash();
     };
-    const std::uint64_t split = run(false, 2);
+    const std::uint64_t split = run(false, 2, false);  // and the kicks one component at a time
     EXPECT_EQ(run(true, 2), split) << "rolling_friction " << rolling;
     EXPECT_EQ(run(true, 3), split) << "rolling_friction " << rolling;
     EXPECT_EQ(run(true, 1), split) << "rolling_friction " << rolling;
