@@ -1092,7 +1092,14 @@ Simulation::TeamRun Simulation::team_steps(const LawState<Law>& st, std::uint64_
     me.contact_s = contact_s, me.gather_s = gather_s;
   }
   forces_valid_ = true;
-  // Each thread's cost per unit of work over the run, as record_cost smooths it step by step.
+  // A non-finite step stops the run as step s, as in the split path: thread 0 had already
+  // moved the clock to s + 1 (the schedules it ran no longer matter).
+  if (run.fault == TeamRun::kNonFinite && run.next + 1 < nsteps) {
+    --steps_;
+    time_s_ = static_cast<double>(steps_) * cfg_.dt_s;
+  }
+  // Each thread's cost per unit of work over the run, smoothed over runs (half the last value,
+  // half this run's) as record_cost smooths it over steps in the split path.
   if (lanes.size() > 1 && done > 0 && n >= kMinParallelItems) {
     const auto steps = static_cast<double>(done);
     for (std::size_t u = 0; u < lanes.size(); ++u) {

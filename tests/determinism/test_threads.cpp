@@ -1,8 +1,13 @@
 // Bitwise determinism: the same scenario gives the same state hash run to run and for any
 // thread count (per-contact slots + fixed-order per-particle sums, see STYLE.md).
+#include <fenv.h>
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <limits>
+#include <string>
+
+#include "core/error.hpp"
 #include "scenario/build.hpp"
 
 using namespace talus;
@@ -128,4 +133,34 @@ TEST(Determinism, TeamStepsGiveTheSplitStepsBits) {
     EXPECT_EQ(run(true, 3), split) << "rolling_friction " << rolling;
     EXPECT_EQ(run(true, 1), split) << "rolling_friction " << rolling;
   }
+}
+
+// A force that turns non-finite (here from a NaN spin on the sphere that reaches the floor
+// first) stops the run with the same message, step and time in one thread team as in two per
+// step: the team's thread 0 has already started the next step's clock when the gather finds it.
+TEST(Determinism, TeamStepsStopANonFiniteRunAtTheSplitStepsStep) {
+  struct NoTraps {  // the test runner traps invalid operations; here NaN is the point
+    int old = fedisableexcept(FE_ALL_EXCEPT);
+    ~NoTraps() { feenableexcept(old); }
+  } no_traps;
+  auto run = [&](bool team) {
+    omp_set_num_threads(2);
+    Scenario s = load_scenario_string(kPile, "pile.toml");
+    BuiltRun b = build_simulation(s);
+    b.sim->set_team_steps(team);
+    Particles& p = b.sim->particles();
+    std::size_t low = 0;
+    for (std::size_t k = 0; k < p.size(); ++k)
+      if (p.x[k].z - p.radius[k] < p.x[low].z - p.radius[low]) low = k;
+    p.w[low].x = std::numeric_limits<double>::quiet_NaN();
+    std::string what;
+    try {
+      for (int call = 0; call < 40 && what.empty(); ++call) b.sim->step(250);
+    } catch (const PhysicsFault& e) {
+      what = e.what();
+    }
+    EXPECT_NE(what.find("non-finite"), std::string::npos) << what;
+    return what + " / steps " + std::to_string(b.sim->steps());
+  };
+  EXPECT_EQ(run(true), run(false));
 }
