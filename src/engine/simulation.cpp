@@ -794,15 +794,17 @@ void Simulation::gather_pass(std::size_t k_begin, std::size_t k_end, double kick
   const Vec3* __restrict xb = p_.x_build.data();
   const Vec3 lo = cfg_.domain_min_m, hi = cfg_.domain_max_m;
   const double dt = cfg_.dt_s;
-  // Locals: through the references they would be stored every sphere.
-  double d2 = disp2, check = finite_check;
-  bool out = left;
   slots.add_range(k_begin, k_end, fo, to);
   if (kick_dt != 0.0 && drift_next && vector_kicks_) {
     kick_drift_spheres(k_begin, k_end, body, mass, inv_mass, inv_inertia, fo, to, v, w, x, xb, g, kick_dt, dt, lo, hi,
                        disp2, left, finite_check);
     return;
   }
+  // The scalar loop: the last step of a step() call (closing kick only), the first forces
+  // (no kick), and the tests' reference. Locals: through the references they would be stored
+  // every sphere.
+  double d2 = disp2, check = finite_check;
+  bool out = left;
   for (std::size_t k = k_begin; k < k_end; ++k) {
     if (body[k] != kNoBody) continue;
     Vec3 f = fo[k];
