@@ -173,11 +173,11 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
       const Vec3 xi = p.x[i];
       const double ri = p.radius[i];
       const std::int64_t cs = cell_coord(xi, axis[0]), cm = cell_coord(xi, axis[1]), cf = cell_coord(xi, axis[2]);
-      for (std::int64_t z = std::max<std::int64_t>(cs - 1, 0); z <= std::min(cs + 1, n_slow - 1); ++z)
-        for (std::int64_t y = std::max<std::int64_t>(cm - 1, 0); y <= std::min(cm + 1, n_mid - 1); ++y) {
-          const std::int64_t row = (z * n_mid + y) * n_fast;
-          const std::int64_t x0 = std::max<std::int64_t>(cf - 1, 0), x1 = std::min(cf + 1, n_fast - 1);
-          std::uint32_t b = cell_start_[row + x0], e = cell_start_[row + x1 + 1];
+      for (std::int64_t a = std::max<std::int64_t>(cs - 1, 0); a <= std::min(cs + 1, n_slow - 1); ++a)
+        for (std::int64_t m = std::max<std::int64_t>(cm - 1, 0); m <= std::min(cm + 1, n_mid - 1); ++m) {
+          const std::int64_t row = (a * n_mid + m) * n_fast;
+          const std::int64_t f0 = std::max<std::int64_t>(cf - 1, 0), f1 = std::min(cf + 1, n_fast - 1);
+          std::uint32_t b = cell_start_[row + f0], e = cell_start_[row + f1 + 1];
           if (b <= i) b = static_cast<std::uint32_t>(i + 1);
           for (std::uint32_t j = b; j < e; ++j) {
             const double cut = ri + p.radius[j] + skin_m_;
