@@ -45,7 +45,7 @@ add_library(talus_lib STATIC
   src/particles/clump_template.cpp
   src/neighbor/neighbor_list.cpp
   src/engine/simulation.cpp
-  src/engine/runner.cpp
+  src/run/runner.cpp
   src/scenario/schema.cpp
   src/scenario/scenario.cpp
   src/scenario/build.cpp

@@ -41,3 +41,5 @@ set_tests_properties(example_05_terrain_smoke PROPERTIES TIMEOUT 120)
 # docs/scenario.md is generated from the schema the validator uses; it must be up to date.
 add_test(NAME docs_scenario_md_current
          COMMAND sh -c "$<TARGET_FILE:talus> keys | diff -u ${CMAKE_SOURCE_DIR}/docs/scenario.md -")
+# Includes run one way, down the layers (ARCHITECTURE.md).
+add_test(NAME layers_include_graph COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_layers.py ${CMAKE_SOURCE_DIR}/src)

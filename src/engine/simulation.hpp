@@ -83,13 +83,7 @@ class Simulation {
   double lost_mass_kg() const { return lost_mass_kg_; }
   std::uint64_t lost_count() const { return lost_count_; }
   /// Every particle removed for leaving the domain, in the order they went.
-  struct Loss {
-    double time_s;
-    std::uint32_t tag;  ///< the clump's tag for a clump, else the sphere's
-    bool clump;
-    double mass_kg;
-    Vec3 x_m, v_mps;    ///< centre of mass and its velocity when removed
-  };
+  using Loss = ParticleLoss;
   const std::vector<Loss>& losses() const { return losses_; }
   /// Angular momentum of everything about the origin, kg m²/s (spheres' spin included).
   Vec3 angular_momentum() const;

@@ -27,7 +27,7 @@ std::vector<std::string> split(const std::string& line) {
 }
 }  // namespace
 
-std::vector<ParticleDef> read_particle_csv(const std::string& path) {
+std::vector<ParticleRow> read_particle_csv(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(fmt::format("error: {}: cannot open the particle CSV file (particles.csv)", path));
   std::string line;
@@ -44,7 +44,7 @@ std::vector<ParticleDef> read_particle_csv(const std::string& path) {
     if (!col.count(req))
       throw InputError(fmt::format("error: {}:{}: header lacks column '{}' (needs x,y,z,radius,"
                                    "material; optional vx,vy,vz,wx,wy,wz)", path, lineno, req));
-  std::vector<ParticleDef> out;
+  std::vector<ParticleRow> out;
   while (std::getline(in, line)) {
     ++lineno;
     if (line.empty() || line[0] == '#') continue;
@@ -65,7 +65,7 @@ std::vector<ParticleDef> read_particle_csv(const std::string& path) {
       }
       return v;
     };
-    ParticleDef p;
+    ParticleRow p;
     p.where = fmt::format("{}:{}", path, lineno);
     p.position_m = {num("x", 0), num("y", 0), num("z", 0)};
     p.velocity_mps = {num("vx", 0), num("vy", 0), num("vz", 0)};

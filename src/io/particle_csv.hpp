@@ -2,13 +2,20 @@
 #include <string>
 #include <vector>
 
-#include "scenario/scenario.hpp"
+#include "core/vec3.hpp"
 
 namespace talus {
+
+/// One particle as a CSV row gives it; `where` is "file:line" for messages.
+struct ParticleRow {
+  Vec3 position_m, velocity_mps, angular_velocity_radps;
+  double radius_m = 0;
+  std::string material, where;
+};
 
 /// Reads particles from CSV: a header line naming the columns
 /// x,y,z,vx,vy,vz,wx,wy,wz,radius,material (any order; v and w columns optional).
 /// Throws InputError naming file, line and column on bad rows.
-std::vector<ParticleDef> read_particle_csv(const std::string& path);
+std::vector<ParticleRow> read_particle_csv(const std::string& path);
 
 }  // namespace talus

@@ -69,15 +69,14 @@ std::string point_cloud(Appended& a, const std::vector<Vec3>& x, const std::stri
 
 }  // namespace
 
-std::string vtp_particles(const Simulation& sim) {
-  const Particles& p = sim.particles();
+std::string vtp_particles(const Particles& p, const Bodies& bodies,
+                          const std::vector<std::uint32_t>& counts) {
   const std::size_t n = p.size();
   Appended a;
   std::vector<std::int64_t> tag(n), clump(n);
   std::vector<std::int32_t> cc(n), mat(n);
-  const auto counts = sim.contact_counts();
   for (std::size_t k = 0; k < n; ++k) {
-    clump[k] = p.body[k] == kNoBody ? -1 : static_cast<std::int64_t>(sim.bodies().tag[p.body[k]]);
+    clump[k] = p.body[k] == kNoBody ? -1 : static_cast<std::int64_t>(bodies.tag[p.body[k]]);
     tag[k] = p.tag[k];
     cc[k] = static_cast<std::int32_t>(counts[k]);
     mat[k] = p.material[k];
@@ -92,8 +91,7 @@ std::string vtp_particles(const Simulation& sim) {
   return finish(point_cloud(a, p.x, "<PointData Scalars=\"radius\" Vectors=\"velocity\">", d), a);
 }
 
-std::string vtp_clumps(const Simulation& sim) {
-  const Bodies& bd = sim.bodies();
+std::string vtp_clumps(const Bodies& bd) {
   const std::size_t n = bd.size();
   Appended a;
   std::vector<std::int64_t> tag(n);
@@ -119,8 +117,7 @@ std::string vtp_clumps(const Simulation& sim) {
   return finish(point_cloud(a, bd.x, "<PointData Vectors=\"velocity\">", d), a);
 }
 
-std::string clumps_csv(const Simulation& sim) {
-  const Bodies& bd = sim.bodies();
+std::string clumps_csv(const Bodies& bd) {
   std::string s = "id,class,mass_kg,x_m,y_m,z_m,qw,qx,qy,qz,vx_mps,vy_mps,vz_mps,wx_radps,wy_radps,wz_radps\n";
   for (std::size_t k = 0; k < bd.size(); ++k) {
     const Vec3 w = bd.omega_world(k);
@@ -141,13 +138,12 @@ std::string exit_face(const Vec3& x, const Vec3& lo, const Vec3& hi) {
   return names[best];
 }
 
-std::string lost_csv(const Simulation& sim) {
-  const auto& cfg = sim.config();
+std::string lost_csv(const std::vector<ParticleLoss>& losses, const Vec3& lo, const Vec3& hi) {
   std::string s = "time_s,kind,id,mass_kg,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,face\n";
-  for (const Simulation::Loss& l : sim.losses())
+  for (const ParticleLoss& l : losses)
     s += fmt::format("{:.9g},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{}\n", l.time_s,
                      l.clump ? "clump" : "sphere", l.tag, l.mass_kg, l.x_m.x, l.x_m.y, l.x_m.z, l.v_mps.x,
-                     l.v_mps.y, l.v_mps.z, exit_face(l.x_m, cfg.domain_min_m, cfg.domain_max_m));
+                     l.v_mps.y, l.v_mps.z, exit_face(l.x_m, lo, hi));
   return s;
 }
 

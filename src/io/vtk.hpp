@@ -4,20 +4,25 @@
 #include <string>
 #include <vector>
 
-#include "engine/simulation.hpp"
+#include "geometry/mesh.hpp"
+#include "geometry/wall.hpp"
+#include "particles/bodies.hpp"
+#include "particles/particles.hpp"
 
 namespace talus {
 
-/// Particles as points with velocity, angular_velocity, radius, id (tag), contact_count and
-/// material arrays. Returns the file content.
-std::string vtp_particles(const Simulation& sim);
+/// Particles as points with velocity, angular_velocity, radius, id (tag), contact_count (by
+/// current index) and material arrays. Returns the file content.
+std::string vtp_particles(const Particles& p, const Bodies& bodies,
+                          const std::vector<std::uint32_t>& contact_counts);
 /// Clumps as points at their centres of mass: velocity, angular_velocity, orientation_wxyz
 /// (body → world quaternion), mass, id, class, sphere_count. The spheres' file carries clump_id.
-std::string vtp_clumps(const Simulation& sim);
+std::string vtp_clumps(const Bodies& bodies);
 /// One line per clump, the same fields (the state at the end of a run).
-std::string clumps_csv(const Simulation& sim);
+std::string clumps_csv(const Bodies& bodies);
 /// Every particle that left the domain: when, where, how fast, and through which face.
-std::string lost_csv(const Simulation& sim);
+std::string lost_csv(const std::vector<ParticleLoss>& losses, const Vec3& domain_min_m,
+                     const Vec3& domain_max_m);
 /// The domain face a removed particle went through ("x+", "z-", ...): the one it is farthest past.
 std::string exit_face(const Vec3& x, const Vec3& lo, const Vec3& hi);
 /// Rectangle walls as quads (planes are infinite and left out) and mesh triangles at their

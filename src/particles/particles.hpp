@@ -52,4 +52,13 @@ struct Particles {
   void remove_flagged(const std::vector<char>& remove);
 };
 
+/// A particle removed for leaving the domain (Simulation::losses, lost.csv).
+struct ParticleLoss {
+  double time_s;
+  std::uint32_t tag;  ///< the clump's tag for a clump, else the sphere's
+  bool clump;
+  double mass_kg;
+  Vec3 x_m, v_mps;    ///< centre of mass and its velocity when removed
+};
+
 }  // namespace talus

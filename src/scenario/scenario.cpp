@@ -572,7 +572,10 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
     if (auto csv = (*parts)["csv"].value<std::string>()) {
       const std::string cp = relative_to_source(parts->get("csv"), file, *csv);
       try {
-        for (ParticleDef& p : read_particle_csv(cp)) {
+        for (const ParticleRow& r : read_particle_csv(cp)) {
+          ParticleDef p;
+          p.position_m = r.position_m, p.velocity_mps = r.velocity_mps, p.angular_velocity_radps = r.angular_velocity_radps;
+          p.radius_m = r.radius_m, p.material = r.material, p.where = r.where;
           if (!has_material(p.material))
             errors.push_back(fmt::format("error: {}: material \"{}\" is not defined in {}", p.where,
                                          p.material, file));

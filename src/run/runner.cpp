@@ -1,4 +1,4 @@
-#include "engine/runner.hpp"
+#include "run/runner.hpp"
 
 #include <fmt/format.h>
 #include <omp.h>
@@ -225,7 +225,7 @@ int run_scenario(const RunOptions& opt) {
     if (!sc.write_vtk || last_frame_step == sim.steps()) return;
     last_frame_step = sim.steps();
     const std::string name = fmt::format("particles_{:06d}.vtp", frames.size());
-    write_file_atomic((out / name).string(), vtp_particles(sim));
+    write_file_atomic((out / name).string(), vtp_particles(sim.particles(), sim.bodies(), sim.contact_counts()));
     frames.push_back({sim.time_s(), name});
     write_file_atomic((out / "particles.pvd").string(), pvd(frames));
     const std::string wname = fmt::format("walls_{:06d}.vtp", wall_frames.size());
@@ -234,7 +234,7 @@ int run_scenario(const RunOptions& opt) {
     write_file_atomic((out / "walls.pvd").string(), pvd(wall_frames));
     if (sim.bodies().size() == 0 && clump_frames.empty()) return;
     const std::string cname = fmt::format("clumps_{:06d}.vtp", clump_frames.size());
-    write_file_atomic((out / cname).string(), vtp_clumps(sim));
+    write_file_atomic((out / cname).string(), vtp_clumps(sim.bodies()));
     clump_frames.push_back({sim.time_s(), cname});
     write_file_atomic((out / "clumps.pvd").string(), pvd(clump_frames));
   };
@@ -329,10 +329,10 @@ int run_scenario(const RunOptions& opt) {
   const std::size_t n = sim.particles().size();
   const auto ke = sim.kinetic_energy();
   if (sim.bodies().size() || !built.templates.empty())
-    write_file_atomic((out / "clumps.csv").string(), clumps_csv(sim));
+    write_file_atomic((out / "clumps.csv").string(), clumps_csv(sim.bodies()));
   if (!sim.losses().empty()) {
     // Say where mass went, so that a leak in the geometry is seen, not averaged away.
-    write_file_atomic((out / "lost.csv").string(), lost_csv(sim));
+    write_file_atomic((out / "lost.csv").string(), lost_csv(sim.losses(), sim.config().domain_min_m, sim.config().domain_max_m));
     std::map<std::string, std::pair<std::size_t, double>> by_face;
     double first = sim.losses().front().time_s, last = first;
     for (const Simulation::Loss& l : sim.losses()) {
