@@ -36,15 +36,23 @@ configure_file(src/scenario/base_case.hpp.in ${CMAKE_BINARY_DIR}/generated/talus
 
 add_library(talus_lib STATIC
   src/core/error.cpp
+  src/contact/contact_block.cpp
   src/contact/hertz_mindlin.cpp
+  src/contact/linear_spring_dashpot.cpp
   src/contact/material.cpp
   src/integrate/rigid_body.cpp
+  src/integrate/body_pass.cpp
+  src/integrate/verlet.cpp
   src/particles/particles.cpp
   src/particles/bodies.cpp
   src/particles/sphere_union.cpp
   src/particles/clump_template.cpp
   src/neighbor/neighbor_list.cpp
   src/engine/simulation.cpp
+  src/engine/forces.cpp
+  src/engine/team_steps.cpp
+  src/engine/faults.cpp
+  src/engine/observables.cpp
   src/run/runner.cpp
   src/scenario/schema.cpp
   src/scenario/scenario.cpp

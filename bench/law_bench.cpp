@@ -18,14 +18,14 @@ using namespace talus;
 
 namespace {
 
-// The scalar path one contact at a time, as Simulation::contact_forces does it. Kept from
+// The scalar path one contact at a time, as the contact pass does it. Kept from
 // vectorising: here it runs over plain arrays, which the kernel's indexed partners and
 // per-contact slots do not allow, so a vectorised copy would not measure the kernel's way.
 #if defined(__GNUC__) && !defined(__clang__)
 __attribute__((optimize("no-tree-vectorize")))
 #endif
-void scalar_block(const HertzMindlin& law, const HertzMindlin::Pair& pair, ContactBlock& b, double dt) {
-  for (int k = 0; k < ContactBlock::kSize; ++k) {
+void scalar_block(const HertzMindlin& law, const HertzMindlin::Pair& pair, ContactBlock<HertzMindlin>& b, double dt) {
+  for (int k = 0; k < kBlockSize; ++k) {
     const Vec3 d{b.dx[k], b.dy[k], b.dz[k]};
     const double dist = std::sqrt(norm2(d));
     const Vec3 nrm = d * (1.0 / dist);
@@ -48,7 +48,7 @@ void scalar_block(const HertzMindlin& law, const HertzMindlin::Pair& pair, Conta
 }  // namespace
 
 int main() {
-  constexpr int kBlocks = 64, kN = ContactBlock::kSize;
+  constexpr int kBlocks = 64, kN = kBlockSize;
   std::mt19937_64 g(42);
   std::uniform_real_distribution<double> u(-1.0, 1.0), u01(0.0, 1.0);
   MaterialPair mp;
@@ -56,8 +56,8 @@ int main() {
   const HertzMindlin law;
   const HertzMindlin::Pair pair = HertzMindlin::make_pair(mp);
   const double dt = 1e-5;
-  std::vector<ContactBlock> in(kBlocks);
-  for (ContactBlock& b : in)
+  std::vector<ContactBlock<HertzMindlin>> in(kBlocks);
+  for (ContactBlock<HertzMindlin>& b : in)
     for (int k = 0; k < kN; ++k) {
       const double ri = 0.0095 + 0.009 * u01(g), rj = 0.0095 + 0.009 * u01(g);
       const Vec3 n = normalized(Vec3{u(g), u(g), u(g)});
@@ -67,29 +67,28 @@ int main() {
       b.vx[k] = 0.1 * u(g), b.vy[k] = 0.1 * u(g), b.vz[k] = 0.1 * u(g);
       b.wix[k] = 10 * u(g), b.wiy[k] = 10 * u(g), b.wiz[k] = 10 * u(g);
       b.wjx[k] = 10 * u(g), b.wjy[k] = 10 * u(g), b.wjz[k] = 10 * u(g);
-      b.e_eff[k] = pair.e_eff_pa, b.g_eff[k] = pair.g_eff_pa, b.damping[k] = pair.damping_factor;
-      b.friction[k] = pair.friction, b.tdr[k] = pair.tangential_damping_ratio;
+      b.pair.set(k, pair);
       Vec3 h = k % 5 == 0 ? Vec3{} : Vec3{u(g), u(g), u(g)} * 2e-6;
       h -= dot(h, n) * (0.999 * n);  // nearly in the tangent plane, as after a step
       b.hx[k] = h.x, b.hy[k] = h.y, b.hz[k] = h.z;
     }
-  std::vector<ContactBlock> s = in, v = in;
-  auto scalar = [&](ContactBlock& b) { scalar_block(law, pair, b, dt); };
+  std::vector<ContactBlock<HertzMindlin>> s = in, v = in;
+  auto scalar = [&](ContactBlock<HertzMindlin>& b) { scalar_block(law, pair, b, dt); };
   const int reps = 400;
   double t_scalar = 0.0, t_block = 0.0;
   for (int round = 0; round < 5; ++round) {
     auto t0 = std::chrono::steady_clock::now();
     for (int r = 0; r < reps; ++r)
-      for (ContactBlock& b : s) scalar(b);
+      for (ContactBlock<HertzMindlin>& b : s) scalar(b);
     auto t1 = std::chrono::steady_clock::now();
     for (int r = 0; r < reps; ++r)
-      for (ContactBlock& b : v) evaluate_block(law, b, kN, dt);
+      for (ContactBlock<HertzMindlin>& b : v) evaluate_block(law, b, kN, dt);
     auto t2 = std::chrono::steady_clock::now();
     t_scalar += std::chrono::duration<double>(t1 - t0).count();
     t_block += std::chrono::duration<double>(t2 - t1).count();
   }
   bool same = true;
-  for (int q = 0; q < kBlocks; ++q) same = same && std::memcmp(&s[q], &v[q], sizeof(ContactBlock)) == 0;
+  for (int q = 0; q < kBlocks; ++q) same = same && std::memcmp(&s[q], &v[q], sizeof(ContactBlock<HertzMindlin>)) == 0;
   const double per = 1e9 / (5.0 * reps * kBlocks * kN);
   std::printf("scalar %.2f ns per contact, block %.2f ns per contact, block/scalar %.3f, same bits: %s\n",
               t_scalar * per, t_block * per, t_block / t_scalar, same ? "yes" : "NO");

@@ -1,22 +1,26 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# One folder per library folder (src/), plus the physics verification and determinism suites.
 add_executable(talus_tests
-  unit/test_neighbor.cpp
-  unit/test_scenario_errors.cpp
+  analysis/test_deposit.cpp
+  contact/test_contact_block.cpp
+  core/test_thread_blocks.cpp
+  engine/test_contact_pass.cpp
+  geometry/test_stl_flume.cpp
+  geometry/test_triangle.cpp
+  integrate/test_rigid_block.cpp
+  neighbor/test_neighbor_list.cpp
+  particles/test_clump_shape.cpp
+  scenario/test_clump_insert.cpp
+  scenario/test_scenario_errors.cpp
+  scenario/test_schema_defaults.cpp
   determinism/test_threads.cpp
   physics/test_impact.cpp
   physics/test_incline.cpp
   physics/test_conservation.cpp
   physics/test_walls_domain.cpp
   physics/test_clumps.cpp
-  unit/test_clump_shape.cpp
-  unit/test_clump_insert.cpp
-  unit/test_stl_flume.cpp
-  unit/test_deposit.cpp
-  unit/test_triangle.cpp
-  unit/test_contact_block.cpp
-  unit/test_rigid_block.cpp
   physics/test_meshes.cpp
   test_main.cpp
 )
@@ -25,15 +29,16 @@ target_include_directories(talus_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(talus_tests PRIVATE TALUS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(talus_tests DISCOVERY_TIMEOUT 60)
 
-add_test(NAME cli_and_vtk COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:talus>)
+add_test(NAME cli_and_vtk COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/test_cli.sh $<TARGET_FILE:talus>)
 set_tests_properties(cli_and_vtk PROPERTIES TIMEOUT 120)
 add_test(NAME example_01_smoke COMMAND talus run ${CMAKE_SOURCE_DIR}/examples/01_plane_avalanche/scenario.toml
          --out ${CMAKE_BINARY_DIR}/example_01_smoke --quiet --set time.end_time_s=0.1)
 set_tests_properties(example_01_smoke PROPERTIES TIMEOUT 120)
-add_test(NAME flume_to_rest COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/flume_rest.sh $<TARGET_FILE:talus>)
+add_test(NAME flume_to_rest COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/flume_rest.sh $<TARGET_FILE:talus>)
 set_tests_properties(flume_to_rest PROPERTIES TIMEOUT 600)
+# `talus run` end to end (run/): the command, its files and VTK read back (io/), a flume to rest.
 # The eight paper cases extend the base case and mean what their names say.
-add_test(NAME paper_cases_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/paper_cases.sh $<TARGET_FILE:talus>)
+add_test(NAME paper_cases_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/paper_cases.sh $<TARGET_FILE:talus>)
 set_tests_properties(paper_cases_check PROPERTIES TIMEOUT 120)
 # An STL terrain with a flow line: the deposit analysis runs and writes its files.
 add_test(NAME example_05_terrain_smoke COMMAND sh -c "$<TARGET_FILE:talus> run ${CMAKE_SOURCE_DIR}/examples/05_terrain_stl/scenario.toml --out ${CMAKE_BINARY_DIR}/example_05_smoke --quiet --set time.end_time_s=0.05 && grep -q max_runout_m ${CMAKE_BINARY_DIR}/example_05_smoke/summary.json && test -s ${CMAKE_BINARY_DIR}/example_05_smoke/deposition_map.csv")

@@ -1,26 +1,38 @@
 #pragma once
-// A block of touching sphere-sphere contacts in structure-of-arrays form, for a law that
-// evaluates many contacts in one vectorisable loop (evaluate_block) instead of one at a time.
-// The contact pass uses it for sphere pairs where the CPU runs it vectorised
-// (Simulation::contact_forces); bench/law_bench.cpp measures the gain per contact, and
-// tests/unit/test_contact_block.cpp checks that it gives the scalar law's results bit for bit,
-// so that the block and scalar passes give the same state hashes.
+// A law's block form: touching contacts in structure-of-arrays blocks of 64, evaluated in one
+// vectorised loop instead of one at a time. The loop is built here, once for every law, from
+// the same definitions the scalar path calls (sphere_pair_geometry, pair_contact_velocity, the
+// law's contact_force in its select form, lever_torques), each lane doing the scalar
+// operations in their order with branches as selects, so a block gives the scalar path's bits (-ffp-contract=off;
+// tests/contact/test_contact_block.cpp checks every law that has one). A law opts in with one
+// line in its .cpp, TALUS_BLOCK_FORM(Law), which builds the loops for AVX-512 and the
+// baseline (chosen at load time); the contact pass (engine/contact_pass.hpp) uses them where
+// block_kernel_pays(). The gain per contact: bench/law_bench.cpp.
 //
-// Inputs per contact k: d = x_i − x_j, the radii, R* and m*, v_i − v_j, ω_i, ω_j, the pair's
-// constants (law-specific, as Pair members) and the history spring (also an output). Outputs:
-// the force on i, the torque on i about its centre (lever arm −a_i n, the rolling part
-// included), the torque on j, and the overlap. WallBlock is the same for sphere-wall contacts.
+// Inputs per pair contact k: d = x_i − x_j, the radii, R* and m*, v_i − v_j, ω_i, ω_j, the
+// pair's constants (the law's PairLanes) and the history spring (also an output). Outputs:
+// the force on i, the torque on i about its centre (lever arm −a_i n), the torque on j, and
+// the overlap. A wall block takes the wall pass's geometry instead (unit normal towards the
+// centre, overlap, lever arm, the wall's velocity at the contact point).
+#include <concepts>
+
+#include "contact/contact_law.hpp"
+#include "contact/kinematics.hpp"
+#include "geometry/sphere_pair.hpp"
+
 namespace talus {
 
+inline constexpr int kBlockSize = 64;
+
+template <class Law>
 struct ContactBlock {
-  static constexpr int kSize = 64;
+  static constexpr int kSize = kBlockSize;
   // in
   double dx[kSize], dy[kSize], dz[kSize];
   double ri[kSize], rj[kSize], r_eff[kSize], m_eff[kSize];
   double vx[kSize], vy[kSize], vz[kSize];  // v_i − v_j
   double wix[kSize], wiy[kSize], wiz[kSize], wjx[kSize], wjy[kSize], wjz[kSize];
-  // pair constants of HertzMindlin (the only law with a block form so far)
-  double e_eff[kSize], g_eff[kSize], damping[kSize], friction[kSize], tdr[kSize];
+  typename Law::PairLanes pair;
   // in and out
   double hx[kSize], hy[kSize], hz[kSize];
   // out
@@ -29,22 +41,100 @@ struct ContactBlock {
   double overlap[kSize];
 };
 
-/// A block of touching sphere-wall contacts (planes, rectangles, mesh triangles): the wall
-/// pass's geometry comes in (unit normal towards the centre, overlap, lever arm from the
-/// centre to the contact point, the wall's velocity there), the law's force and the torque
-/// on the sphere go out.
+template <class Law>
 struct WallBlock {
-  static constexpr int kSize = 64;
+  static constexpr int kSize = kBlockSize;
   // in
   double nx[kSize], ny[kSize], nz[kSize], overlap[kSize], arm[kSize];
   double ri[kSize], mass[kSize];  // R* and m* of a sphere-wall contact
   double vx[kSize], vy[kSize], vz[kSize], wx[kSize], wy[kSize], wz[kSize];
   double vwx[kSize], vwy[kSize], vwz[kSize];
-  double e_eff[kSize], g_eff[kSize], damping[kSize], friction[kSize], tdr[kSize];
+  typename Law::PairLanes pair;
   // in and out
   double hx[kSize], hy[kSize], hz[kSize];
   // out
   double fx[kSize], fy[kSize], fz[kSize], tix[kSize], tiy[kSize], tiz[kSize];
 };
 
+/// The pair block's loop: the scalar pair path (engine/contact_pass.hpp, pairs_of) lane by
+/// lane. The law's own torque (rolling resistance) is not in the block form: pairs with it
+/// take the scalar path (Law::block_form_applies).
+template <class Law>
+[[gnu::always_inline]] inline void evaluate_pair_lanes(const Law& law, ContactBlock<Law>& b, int n, double dt) {
+#pragma GCC ivdep
+  for (int k = 0; k < n; ++k) {
+    const Vec3 d{b.dx[k], b.dy[k], b.dz[k]};
+    const SpherePairGeometry s = sphere_pair_geometry(d, norm2(d), b.ri[k], b.rj[k]);
+    const Vec3 v = pair_contact_velocity({b.vx[k], b.vy[k], b.vz[k]}, {b.wix[k], b.wiy[k], b.wiz[k]},
+                                         {b.wjx[k], b.wjy[k], b.wjz[k]}, s.arm_i_m, s.arm_j_m, s.normal);
+    TangentialHistory h{b.hx[k], b.hy[k], b.hz[k]};
+    double fn_elastic;
+    const Vec3 f = law.template contact_force<true>(ContactGeometry{s.normal, s.overlap_m, b.r_eff[k], b.m_eff[k]}, v,
+                                     b.pair.get(k), h, dt, fn_elastic);
+    // The law's torque is +0 here: −0 and +0 in the two lever torques, as the scalar path's.
+    const LeverTorques lt = lever_torques(s.normal, f, Vec3{}, s.arm_i_m, s.arm_j_m);
+    b.hx[k] = h.x, b.hy[k] = h.y, b.hz[k] = h.z;
+    b.fx[k] = f.x, b.fy[k] = f.y, b.fz[k] = f.z;
+    b.tix[k] = lt.on_i.x, b.tiy[k] = lt.on_i.y, b.tiz[k] = lt.on_i.z;
+    b.tjx[k] = lt.on_j.x, b.tjy[k] = lt.on_j.y, b.tjz[k] = lt.on_j.z;
+    b.overlap[k] = s.overlap_m;
+  }
+}
+
+/// The wall block's loop: the scalar wall path lane by lane.
+template <class Law>
+[[gnu::always_inline]] inline void evaluate_wall_lanes(const Law& law, WallBlock<Law>& b, int n, double dt) {
+#pragma GCC ivdep
+  for (int k = 0; k < n; ++k) {
+    const Vec3 nrm{b.nx[k], b.ny[k], b.nz[k]};
+    const double a = b.arm[k];
+    const Vec3 v = wall_contact_velocity({b.vx[k], b.vy[k], b.vz[k]}, {b.wx[k], b.wy[k], b.wz[k]}, a, nrm,
+                                         {b.vwx[k], b.vwy[k], b.vwz[k]});
+    TangentialHistory h{b.hx[k], b.hy[k], b.hz[k]};
+    double fn_elastic;
+    const Vec3 f =
+        law.template contact_force<true>(ContactGeometry{nrm, b.overlap[k], b.ri[k], b.mass[k]}, v, b.pair.get(k), h, dt, fn_elastic);
+    const LeverTorques lt = lever_torques(nrm, f, Vec3{}, a, 0.0);
+    b.hx[k] = h.x, b.hy[k] = h.y, b.hz[k] = h.z;
+    b.fx[k] = f.x, b.fy[k] = f.y, b.fz[k] = f.z;
+    b.tix[k] = lt.on_i.x, b.tiy[k] = lt.on_i.y, b.tiz[k] = lt.on_i.z;
+  }
+}
+
+/// A law with a block form: TALUS_BLOCK_FORM(Law) in its .cpp.
+template <class Law>
+concept HasBlockForm = requires(const Law& law, ContactBlock<Law>& b, WallBlock<Law>& w, int n, double dt,
+                                const typename Law::Pair* table, std::size_t np) {
+  { evaluate_block(law, b, n, dt) } -> std::same_as<void>;
+  { evaluate_wall_block(law, w, n, dt) } -> std::same_as<void>;
+  { Law::block_form_applies(table, np) } -> std::same_as<bool>;
+};
+template <class Law>
+inline constexpr bool kHasBlockForm = HasBlockForm<Law>;
+
+/// Whether this CPU runs the block loops vectorised (AVX-512): only then are blocks faster
+/// than one contact at a time (bench/law_bench: 0.17 of the time per contact with, 0.98
+/// without).
+bool block_kernel_pays();
+
 }  // namespace talus
+
+// Builds Law's block form for x86-64-v4 (AVX-512) and the baseline, chosen at load time; the
+// arithmetic is IEEE-exact and never contracted, so both clones give the scalar path's bits.
+// The declarations go in the law's header (TALUS_DECLARE_BLOCK_FORM), so that the contact pass
+// sees them.
+#define TALUS_DECLARE_BLOCK_FORM(Law)                                                        \
+  void evaluate_block(const Law& law, ContactBlock<Law>& b, int n, double dt);               \
+  void evaluate_wall_block(const Law& law, WallBlock<Law>& b, int n, double dt)
+#if defined(__GNUC__) && defined(__x86_64__)
+#define TALUS_BLOCK_CLONES __attribute__((target_clones("arch=x86-64-v4", "default")))
+#else
+#define TALUS_BLOCK_CLONES
+#endif
+#define TALUS_BLOCK_FORM(Law)                                                                           \
+  TALUS_BLOCK_CLONES void evaluate_block(const Law& law, ContactBlock<Law>& b, int n, double dt) {      \
+    evaluate_pair_lanes(law, b, n, dt);                                                                 \
+  }                                                                                                     \
+  TALUS_BLOCK_CLONES void evaluate_wall_block(const Law& law, WallBlock<Law>& b, int n, double dt) {    \
+    evaluate_wall_lanes(law, b, n, dt);                                                                 \
+  }

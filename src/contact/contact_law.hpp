@@ -31,24 +31,44 @@ struct ContactResult {
 /// Trivially copyable so contact lists can be moved, sorted, checkpointed and sent to a GPU.
 using TangentialHistory = Vec3;
 
+/// A law: its settings (the struct's members), its per-material-pair parameters (Pair, made
+/// once per pair by make_pair), and one definition of the force, contact_force (normal and
+/// tangential; fn_elastic out, for rolling resistance), which evaluate wraps with the law's
+/// own torque. contact_force<true> is its select form for a block's lanes (the helpers'
+/// kLanes below); where a law branches itself, it does so the same way.
 template <class L>
 concept ContactLaw = requires(const L& law, const typename L::Pair& pair, const MaterialPair& mp,
                               const ContactGeometry& g, const ContactKinematics& k,
-                              TangentialHistory& h, double dt) {
+                              TangentialHistory& h, double dt, double& fn_elastic) {
   typename L::Pair;
   { L::make_pair(mp) } -> std::same_as<typename L::Pair>;
+  { law.template contact_force<true>(g, k.v_rel, pair, h, dt, fn_elastic) } -> std::same_as<Vec3>;
   { law.evaluate(g, k, pair, h, dt) } -> std::same_as<ContactResult>;
   { law.normal_energy(g, pair) } -> std::same_as<double>;
   { L::name() } -> std::convertible_to<const char*>;
 };
 
+// The helpers below come in two forms, side by side, chosen by kLanes: the branch form (the
+// reference, for one contact at a time) and the select form (every operation done, results
+// picked), which a block of contacts runs as one vectorised loop (contact/contact_block.hpp).
+// Each select picks what the branch would have computed, so both give the same bits
+// (tests/contact/test_contact_block.cpp, SelectFormsGiveTheBranchFormsBits). Selects in the
+// scalar path cost 9 % of its time per contact (bench/law_bench).
+
 /// LIGGGHTS' tangential spring update, shared by laws with a history spring: rotate the
 /// stored displacement into the current tangent plane keeping its length (the contact turned
 /// since the last step), then add this step's tangential slip.
-inline void advance_tangential_history(TangentialHistory& h, const Vec3& n, const Vec3& vt,
-                                       double dt) {
+template <bool kLanes = false>
+[[gnu::always_inline]] inline void advance_tangential_history(TangentialHistory& h, const Vec3& n, const Vec3& vt,
+                                                              double dt) {
   const double hn = dot(h, n);
-  if (hn != 0.0) {
+  if constexpr (kLanes) {
+    const double old2 = norm2(h);
+    const Vec3 in_plane = h - hn * n;
+    const double new2 = norm2(in_plane);
+    const double scale = new2 > 0.0 ? std::sqrt(old2 / (new2 > 0.0 ? new2 : 1.0)) : 1.0;
+    h = select(hn != 0.0, select(new2 > 0.0, in_plane * scale, in_plane), h);
+  } else if (hn != 0.0) {
     const double old2 = norm2(h);
     h -= hn * n;
     const double new2 = norm2(h);
@@ -59,14 +79,23 @@ inline void advance_tangential_history(TangentialHistory& h, const Vec3& n, cons
 
 /// Coulomb's limit on the tangential spring force ft = −k_t h: when |ft| exceeds μ |F_n| the
 /// contact slides, and force and spring are rescaled to the limit. Returns true when sliding.
-inline bool cap_at_coulomb_limit(Vec3& ft, TangentialHistory& h, double friction, double fn) {
+template <bool kLanes = false>
+[[gnu::always_inline]] inline bool cap_at_coulomb_limit(Vec3& ft, TangentialHistory& h, double friction, double fn) {
   const double ft2 = norm2(ft);
   const double limit = friction * std::fabs(fn);
-  if (ft2 <= limit * limit) return false;
-  const double ratio = limit / std::sqrt(ft2);
-  ft *= ratio;
-  h *= ratio;
-  return true;
+  if constexpr (kLanes) {
+    const bool slides = !(ft2 <= limit * limit);
+    const double ratio = limit / std::sqrt(slides ? ft2 : 1.0);
+    ft = select(slides, ft * ratio, ft);
+    h = select(slides, h * ratio, h);
+    return slides;
+  } else {
+    if (ft2 <= limit * limit) return false;
+    const double ratio = limit / std::sqrt(ft2);
+    ft *= ratio;
+    h *= ratio;
+    return true;
+  }
 }
 
 /// Constant directional torque ("cdt"): magnitude μ_r F_n,elastic R*, opposing the rolling part
@@ -79,5 +108,26 @@ inline Vec3 rolling_resistance_cdt(double mu_r, double fn_elastic, const Contact
   if (m <= 0.0) return {};
   return wr * (-mu_r * fn_elastic * g.r_eff_m / m);
 }
+
+/// What laws with rolling resistance share (derive from it: struct MyLaw :
+/// RollingResistanceLaw<MyLaw>): evaluate(), contact_force plus the constant directional
+/// rolling torque, and when the block form applies: where no pair has rolling resistance,
+/// which the block form leaves out.
+template <class Law>
+struct RollingResistanceLaw {
+  template <class Pair>
+  ContactResult evaluate(const ContactGeometry& g, const ContactKinematics& k, const Pair& p, TangentialHistory& h,
+                         double dt) const {
+    double fn_elastic;
+    const Vec3 f = static_cast<const Law&>(*this).contact_force(g, k.v_rel, p, h, dt, fn_elastic);
+    return {f, rolling_resistance_cdt(p.rolling_friction, fn_elastic, g, k.w_rel)};
+  }
+  template <class Pair>
+  static bool block_form_applies(const Pair* table, std::size_t n) {
+    for (std::size_t k = 0; k < n; ++k)
+      if (table[k].rolling_friction > 0.0) return false;
+    return true;
+  }
+};
 
 }  // namespace talus

@@ -3,8 +3,8 @@
 // Coulomb limit, exactly as LIGGGHTS' `pair gran model hertz tangential history` (see
 // shared/VERIFICATION.md). The total normal force is NOT clamped at zero (LIGGGHTS' default,
 // limitForce off): with that choice a binary collision rebounds with the input restitution at
-// every impact speed, which the tests check.
-#include <algorithm>
+// every impact speed, which the tests check. contact_force is the one definition; the block
+// form (hertz_mindlin.cpp) runs it lane by lane.
 #include <cmath>
 
 #include "contact/contact_block.hpp"
@@ -12,7 +12,7 @@
 
 namespace talus {
 
-struct HertzMindlin {
+struct HertzMindlin : RollingResistanceLaw<HertzMindlin> {
   struct Pair {
     double e_eff_pa, g_eff_pa, damping_factor, friction, rolling_friction;
     double tangential_damping_ratio;  ///< γ_t / γ_n = sqrt(S_t / S_n) = sqrt(4 G* / E*)
@@ -28,8 +28,10 @@ struct HertzMindlin {
     return (8.0 / 15.0) * p.e_eff_pa * std::sqrt(g.r_eff_m) * std::pow(g.overlap_m, 2.5);
   }
 
-  ContactResult evaluate(const ContactGeometry& g, const ContactKinematics& k, const Pair& p,
-                         TangentialHistory& h, double dt) const {
+  /// The force on i (normal and tangential), the history spring updated.
+  template <bool kLanes = false>
+  [[gnu::always_inline]] Vec3 contact_force(const ContactGeometry& g, const Vec3& v_rel, const Pair& p,
+                                            TangentialHistory& h, double dt, double& fn_elastic) const {
     const Vec3& n = g.normal;
     const double sqrt_rd = std::sqrt(g.r_eff_m * g.overlap_m);
     const double s_n = 2.0 * p.e_eff_pa * sqrt_rd;
@@ -38,32 +40,33 @@ struct HertzMindlin {
     const double gamma_n = p.damping_factor * std::sqrt(s_n * g.m_eff_kg);
     const double gamma_t = gamma_n * p.tangential_damping_ratio;  // saves a sqrt per contact
 
-    const double vn = dot(k.v_rel, n);  // > 0 separating
-    const double fn_elastic = k_n * g.overlap_m;
+    const double vn = dot(v_rel, n);  // > 0 separating
+    fn_elastic = k_n * g.overlap_m;
     const double fn = fn_elastic - gamma_n * vn;
-    const Vec3 vt = k.v_rel - vn * n;
+    const Vec3 vt = v_rel - vn * n;
 
-    advance_tangential_history(h, n, vt, dt);
+    advance_tangential_history<kLanes>(h, n, vt, dt);
     Vec3 ft = h * (-s_t);
     // Sliding: the spring is rescaled to the Coulomb limit and damping does no work.
-    if (!cap_at_coulomb_limit(ft, h, p.friction, fn)) ft -= gamma_t * vt;
-    return {fn * n + ft, rolling_resistance_cdt(p.rolling_friction, fn_elastic, g, k.w_rel)};
+    const bool slides = cap_at_coulomb_limit<kLanes>(ft, h, p.friction, fn);
+    if constexpr (kLanes) ft = select(slides, ft, ft - gamma_t * vt);
+    else if (!slides) ft -= gamma_t * vt;
+    return fn * n + ft;
   }
+
+  /// The block form's lanes of Pair (rolling resistance is not in the block form).
+  struct PairLanes {
+    double e_eff[kBlockSize], g_eff[kBlockSize], damping[kBlockSize], friction[kBlockSize], tdr[kBlockSize];
+    void set(int q, const Pair& p) {
+      e_eff[q] = p.e_eff_pa, g_eff[q] = p.g_eff_pa, damping[q] = p.damping_factor;
+      friction[q] = p.friction, tdr[q] = p.tangential_damping_ratio;
+    }
+    [[gnu::always_inline]] Pair get(int q) const { return {e_eff[q], g_eff[q], damping[q], friction[q], 0.0, tdr[q]}; }
+  };
 };
 
-/// The sphere-sphere contact pass's geometry and `evaluate` for contacts [0, n) of a block,
-/// as one loop the compiler vectorises (ContactBlock). Every operation is the scalar path's,
-/// in the same order, with its branches as selects, so the results are the same bits; rolling
-/// resistance is not included (pairs with μ_r > 0 take the scalar path). Built twice, for
-/// x86-64-v4 (AVX-512) and the baseline, and chosen at load time (hertz_mindlin.cpp).
-void evaluate_block(const HertzMindlin& law, ContactBlock& b, int n, double dt);
-/// The same for sphere-wall contacts [0, n): the wall pass's `evaluate` and lever-arm torque.
-void evaluate_wall_block(const HertzMindlin& law, WallBlock& b, int n, double dt);
+TALUS_DECLARE_BLOCK_FORM(HertzMindlin);
 
-/// Whether this CPU runs evaluate_block vectorised (AVX-512): only then are blocks faster than
-/// one contact at a time (bench/law_bench: 0.17 of the time per contact with, 0.98 without).
-bool block_kernel_pays();
-
-static_assert(ContactLaw<HertzMindlin>);
+static_assert(ContactLaw<HertzMindlin> && HasBlockForm<HertzMindlin>);
 
 }  // namespace talus

@@ -33,6 +33,10 @@ constexpr Vec3 cmin(const Vec3& a, const Vec3& b) {
 constexpr Vec3 cmax(const Vec3& a, const Vec3& b) {
   return {a.x > b.x ? a.x : b.x, a.y > b.y ? a.y : b.y, a.z > b.z ? a.z : b.z};
 }
+/// c ? a : b per component: a select the vectoriser keeps branch-free in lane loops.
+[[gnu::always_inline]] constexpr Vec3 select(bool c, Vec3 a, Vec3 b) {
+  return {c ? a.x : b.x, c ? a.y : b.y, c ? a.z : b.z};
+}
 /// lo <= x <= hi in every component (the domain box test, one definition for all callers).
 constexpr bool inside_box(const Vec3& x, const Vec3& lo, const Vec3& hi) {
   return x.x >= lo.x && x.y >= lo.y && x.z >= lo.z && x.x <= hi.x && x.y <= hi.y && x.z <= hi.z;

@@ -1,25 +1,29 @@
 #pragma once
 // The time-stepping engine: owns particles, walls, materials, the contact law and the contact
-// lists, and advances them. One step, in order (ARCHITECTURE.md): half kick + drift; wall
-// events; neighbour check (remove particles that left the domain, rebuild, re-sort); contact
-// forces into per-contact slots; per-particle gather in a fixed order (clump spheres in their
-// body's pass); half kick.
+// lists, and advances them. step() in simulation.cpp reads as the order of the passes; each
+// pass is a unit of its own: the contact pass (contact_pass.hpp), the gather and the body pass
+// (gather_pass.cpp, integrate/), many steps in one thread team (team_steps.cpp), the neighbour
+// build (neighbor/), observables (observables.cpp) and fault reports (faults.cpp).
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <variant>
 #include <vector>
 
-#include "contact/model.hpp"
+#include "contact/registry.hpp"
 #include "geometry/mesh.hpp"
 #include "geometry/triangle.hpp"
 #include "geometry/wall.hpp"
+#include "core/thread_blocks.hpp"
 #include "integrate/verlet.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "particles/bodies.hpp"
 #include "particles/particles.hpp"
 
 namespace talus {
+
+struct ContactScene;  // engine/contact_pass.hpp
+struct BodyStep;      // integrate/body_pass.hpp
 
 struct SimulationConfig {
   double dt_s = 1e-5;
@@ -62,17 +66,6 @@ class Simulation {
   const MeshSet& meshes() const { return meshes_; }
   const MaterialTable& materials() const { return materials_; }
   const NeighborList& neighbors() const { return nl_; }
-  /// Changes the neighbour skin from the next rebuild on (the benchmark's skin alternation).
-  void set_next_skin_m(double skin_m) { nl_.set_next_skin_m(skin_m); }
-  /// Off: contacts one at a time even where the block pass would run (the benchmark's
-  /// scalar twin). Both give the same bits; only the time differs.
-  void set_block_contacts(bool on) { block_contacts_ = on; }
-  /// Off: every step through two thread teams (contact pass, gather) as with clumps, not
-  /// one team for many steps (the benchmark's split twin). The same bits either way.
-  void set_team_steps(bool on) { team_steps_ = on; }
-  /// Off: the free spheres' kicks and drift one component at a time, not as 4-lane vectors
-  /// (the tests' reference). The same bits either way.
-  void set_vector_kicks(bool on) { vector_kicks_ = on; }
 
   EnergyReport kinetic_energy() const;
   Vec3 linear_momentum() const;
@@ -93,6 +86,8 @@ class Simulation {
   /// Hash of time and every particle's position, velocity and spin in tag order.
   std::uint64_t state_hash() const;
   std::string contact_model_name() const;
+  /// The wall-contact id's name for messages: a wall's, or a mesh's and the triangle's index.
+  std::string wall_name(std::uint32_t id) const;
   /// Bytes held by particle storage and contact lists (including history).
   std::size_t memory_bytes() const {
     return p_.memory_bytes() + b_.memory_bytes() + nl_.pairs.memory_bytes() +
@@ -100,14 +95,23 @@ class Simulation {
   }
 
  private:
+  friend struct EngineHooks;  // benchmark and test switches (engine_hooks.hpp)
   template <class Law>
   struct LawState {
     Law law;
     std::vector<typename Law::Pair> pairs;  // n_materials², row-major
   };
-  using LawVariant = std::variant<LawState<HertzMindlin>, LawState<LinearSpringDashpot>>;
+  template <class V>
+  struct LawStates;
+  template <class... L>
+  struct LawStates<std::variant<L...>> {
+    using type = std::variant<LawState<L>...>;
+  };
+  using LawVariant = typename LawStates<ContactModel>::type;
 
   void rebuild();
+  /// Step 1 on its own (the first step of a call): every free sphere and body.
+  DriftReport opening_kick_drift();
   /// The clock and the wall and mesh schedules of the next step; true when they change the
   /// contact geometry enough to need a neighbour rebuild.
   bool begin_step();
@@ -123,36 +127,37 @@ class Simulation {
   /// Steps first.. of step()'s nsteps for free spheres (no clumps) in one thread team, each
   /// step's contact pass and gather separated by barriers instead of two fork/joins; until a
   /// rebuild is due, a fault, the end, or kTeamSteps steps (then the blocks are re-sized).
+  TeamRun run_team_steps(std::uint64_t first, std::uint64_t nsteps);
   template <class Law>
   TeamRun team_steps(const LawState<Law>& st, std::uint64_t first, std::uint64_t nsteps);
   static constexpr std::uint64_t kTeamSteps = 200;
   /// Forces into f, t; then, if kick_dt != 0, the closing half kick in the same pass, and if
   /// drift_next, the next step's opening kick and drift too (returning what kick_drift would).
   DriftReport compute_forces(double kick_dt, bool drift_next);
+  /// The contact pass's view of the state (contact_pass.hpp).
+  ContactScene contact_scene();
+  /// The contact pass in a thread team of its own; true: an overlap beyond the limit.
   template <class Law>
-  bool contact_forces(const LawState<Law>& s);  // true: an overlap beyond the limit
-  /// contact_forces' work for particles [i_begin, i_end), one thread's block.
-  template <class Law>
-  bool contact_pass(const LawState<Law>& s, std::size_t i_begin, std::size_t i_end);
+  bool contact_forces(const LawState<Law>& s);
+  /// The gather (second-partner slots, gravity, kicks) of free spheres in a thread team of its
+  /// own, then the body pass of the clumps (gather_pass.cpp).
   DriftReport gather_forces(double kick_dt, bool drift_next);
   /// gather_forces' work for the free spheres of [k_begin, k_end), one thread's block;
   /// accumulates the largest squared displacement, whether a sphere left the domain, and the
   /// sum of force and torque components (non-finite when one is).
   void gather_pass(std::size_t k_begin, std::size_t k_end, double kick_dt, bool drift_next, double& disp2,
                    bool& left, double& finite_check);
-  /// Gathers clump spheres' forces (as gather_forces does free spheres'; already done where
-  /// slots_added) and sums them into their bodies, then kicks (and drifts) the bodies; sets
-  /// `bad` on a non-finite force.
+  /// Gathers clump spheres' forces (already done where slots_added) and runs the body pass
+  /// (integrate/body_pass.hpp); sets `bad` on a non-finite force.
   DriftReport body_forces(double kick_dt, bool drift_next, bool& bad, bool slots_added);
-  /// Opening half kick and drift of every body (the unfused path), from the stored F and T.
-  DriftReport body_kick_drift(double half_dt);
+  BodyStep body_step(double kick_dt, bool drift_next) const;
+  /// Particles outside the domain removed and counted (a clump as a whole), at a rebuild.
+  void remove_outside();
   void index_body_spheres();
-  void place_body_spheres(std::size_t b, double& disp2, bool& left);
   [[noreturn]] void fault_overlap() const;
   /// Centre-to-surface distance of particle i to wall-contact id (a wall or a mesh triangle);
   /// none when that wall is inactive.
   std::optional<double> wall_distance(std::uint32_t i, std::uint32_t id) const;
-  std::string wall_name(std::uint32_t id) const;
   std::uint16_t wall_material(std::uint32_t id) const;
   [[noreturn]] void fault_nonfinite() const;
 
@@ -166,9 +171,8 @@ class Simulation {
   std::vector<std::uint8_t> mesh_active_;
   std::vector<std::uint16_t> mesh_material_;
   int single_material_ = -1;  // every particle's material, if they share one (set at rebuilds)
-  // Per thread: smoothed seconds per unit of work of the contact pass and of the gather, and
-  // the speeds their thread blocks are sized with (simulation.cpp, update_speeds).
-  std::vector<double> contact_cost_, contact_speed_, gather_cost_, gather_speed_;
+  // Per thread: the contact pass's and the gather's measured speeds, for their blocks.
+  ThreadSpeeds contact_speeds_, gather_speeds_;
   std::vector<Vec3> body_f_, body_t_;  // per body, world frame, for the unfused kick
   std::size_t clump_spheres_ = 0;
   NeighborList nl_;

@@ -2,7 +2,8 @@
 // Velocity Verlet (kick-drift-kick) at fixed dt, for free spheres (clumps: rigid_body.hpp): second order, time-reversible,
 // and its energy error stays bounded for conservative forces (the gas test checks this).
 // The opening kick and the drift are one pass (kick_drift); the closing kick is fused into the
-// force gather (Simulation::gather_forces) to save a pass over the particles, using kick().
+// force gather (engine/gather_pass.cpp) to save a pass over the particles, and inside one
+// step() call so is the next step's opening kick and drift (kick_drift_spheres).
 #include <algorithm>
 
 #include "particles/particles.hpp"
@@ -22,7 +23,7 @@ struct DriftReport {
 };
 
 /// One particle's opening half kick and drift; accumulates what the neighbour check needs.
-/// Shared by kick_drift and the fused pass in Simulation::gather_forces.
+/// Shared by kick_drift and the gather's scalar loop (engine/gather_pass.cpp).
 inline void kick_drift_one(Vec3& x, Vec3& v, Vec3& w, const Vec3& f, const Vec3& t,
                            double inv_mass, double inv_inertia, const Vec3& x_build,
                            double half_dt, double dt, const Vec3& lo, const Vec3& hi,
@@ -56,5 +57,18 @@ inline DriftReport kick_drift(Particles& p, double half_dt, double dt, const Vec
                      disp2, left);
   return {disp2, left};
 }
+
+/// The gather's closing half kick and the next step's opening half kick and drift of the free
+/// spheres of [k_begin, k_end) (kick, then kick_drift_one), gravity m g added to f first: a
+/// sphere's x, y, z as one 4-lane vector (core/lanes.hpp), each lane the scalar formulas'
+/// operations in their order, so the same bits in about a third of the instructions (this
+/// loop was a fifth of a sphere step). Accumulates the largest squared displacement, whether
+/// a sphere left the domain, and finite_check, a sum that is non-finite when a force or torque
+/// component is (lane-wise here).
+void kick_drift_spheres(std::size_t k_begin, std::size_t k_end, const std::uint32_t* __restrict body,
+                        const double* __restrict mass, const double* __restrict inv_mass,
+                        const double* __restrict inv_inertia, Vec3* fo, Vec3* to, Vec3* v, Vec3* w, Vec3* x,
+                        const Vec3* xb, const Vec3& g, double half_dt, double dt, const Vec3& lo, const Vec3& hi,
+                        double& disp2, bool& left, double& finite_check);
 
 }  // namespace talus

@@ -55,4 +55,49 @@ struct WallContacts {
   }
 };
 
+/// What particles get as second partner of their pairs: the force (negated) and torque slots
+/// the contact pass left, touching pairs only, added to the sums in f and t in CSR order (a
+/// fixed summation order). Only touching slots are read: the flags (one byte per candidate)
+/// stay in cache, the 48-byte slots of the ~90 % of candidates that do not touch would not,
+/// and skipping a zero changes no sum. One flat loop over the CSR entries of particles
+/// [lo, hi), not a loop per particle: a particle's entry count varies at random, and the end
+/// of each short loop was a mispredicted branch. Each particle's sequence of additions is the
+/// per-particle loop's, so the sums have the same bits.
+struct SecondPartnerSlots {
+  const std::uint32_t* __restrict begin;
+  const std::uint32_t* __restrict pairs;
+  const std::uint32_t* __restrict second;  // j of each pair: the particle an entry belongs to
+  const std::uint8_t* __restrict touching;
+  const Vec3* __restrict force;
+  const Vec3* __restrict torque_j;
+  explicit SecondPartnerSlots(const PairContacts& pc)
+      : begin(pc.j_begin.data()), pairs(pc.j_pairs.data()), second(pc.j.data()), touching(pc.touching.data()),
+        force(pc.force.data()), torque_j(pc.torque_j.data()) {}
+  void add_range(std::size_t lo, std::size_t hi, Vec3* __restrict f, Vec3* __restrict t) const {
+    for (std::uint32_t q = begin[lo], e = begin[hi]; q < e; ++q) {
+      const std::uint32_t c = pairs[q];
+      if (!touching[c]) continue;
+      const std::uint32_t k = second[c];
+      f[k] -= force[c];
+      t[k] += torque_j[c];
+    }
+  }
+};
+
+/// The work of particles 0..k-1 in the contact pass (owned pair and wall candidates, and one
+/// per particle) and in the gather (second-partner entries, one per particle), for thread
+/// blocks of equal work (core/thread_blocks.hpp) rather than equal particle count: the owned
+/// half-list is much longer in the dense part of the pile.
+struct ContactWork {
+  const std::uint32_t* ib;
+  const std::uint32_t* wall_work;
+  ContactWork(const PairContacts& pc, const WallContacts& wc) : ib(pc.i_begin.data()), wall_work(wc.work_begin.data()) {}
+  std::uint64_t operator()(std::size_t k) const { return std::uint64_t{ib[k]} + wall_work[k] + k; }
+};
+struct GatherWork {
+  const std::uint32_t* jb;
+  explicit GatherWork(const PairContacts& pc) : jb(pc.j_begin.data()) {}
+  std::uint64_t operator()(std::size_t k) const { return std::uint64_t{jb[k]} + k; }
+};
+
 }  // namespace talus

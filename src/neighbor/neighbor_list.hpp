@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "geometry/mesh.hpp"
+#include "geometry/mesh_patch.hpp"
 #include "geometry/wall.hpp"
 #include "neighbor/contact_list.hpp"
 #include "neighbor/history_store.hpp"
@@ -34,7 +35,7 @@ class NeighborList {
   /// Sorts `p` spatially, rebuilds both contact lists and restores the saved history.
   void build(Particles& p, const std::vector<Wall>& walls, const MeshSet& meshes);
   /// Most triangles within reach of one particle (the kernel's fixed-size scratch).
-  static constexpr std::size_t kMaxTrianglesPerParticle = 64;
+  static constexpr std::size_t kMaxTrianglesPerParticle = kMaxPatchCandidates;
 
   PairContacts pairs;
   WallContacts wall_contacts;

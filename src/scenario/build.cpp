@@ -557,8 +557,9 @@ BuiltRun build_simulation(Scenario& s) {
   cfg.domain_max_m = s.domain_max_m;
   cfg.skin_m = skin;
   cfg.max_overlap_ratio = s.max_overlap_ratio;
-  ContactModel model = HertzMindlin{};
-  if (s.contact_model == "linear") model = LinearSpringDashpot{s.linear_stiffness_length_m};
+  ContactModel model;
+  contact_model_by_name(s.contact_model, model);  // the schema allows only the registry's names
+  if (auto* linear = std::get_if<LinearSpringDashpot>(&model)) linear->stiffness_length_m = s.linear_stiffness_length_m;
   out.sim = std::make_unique<Simulation>(cfg, std::move(mt), model, std::move(walls), std::move(p),
                                          std::move(bodies), std::move(meshes));
   return out;

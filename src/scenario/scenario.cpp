@@ -283,19 +283,19 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
                  const Checker& ck) {
   Scenario s;
   s.file = file;
-  s.title = get_or<std::string>(root, "title", "");
+  s.title = get_or(root, "title", default_string("title"));
   auto& time = sub(root, "time");
-  s.dt_s = get_or(time, "dt_s", 1e-5);
+  s.dt_s = get_or(time, "dt_s", default_number("time.dt_s"));
   {
     auto& r = sub(root, "run");
-    s.run.flume = get_or<std::string>(r, "mode", "fixed") == "flume";
+    s.run.flume = get_or(r, "mode", default_string("run.mode")) == "flume";
     if (s.run.flume) {
-      s.run.settle_ke_per_particle_j = get_or(r, "settle_ke_per_particle_j", 1e-6);
-      s.run.settle_max_s = get_or(r, "settle_max_s", 2.0);
-      s.run.rest_ke_per_particle_j = get_or(r, "rest_ke_per_particle_j", 1e-6);
-      s.run.rest_duration_s = get_or(r, "rest_duration_s", 0.2);
-      s.run.max_time_s = get_or(r, "max_time_s", 10.0);
-      s.run.check_interval_s = get_or(r, "check_interval_s", 0.01);
+      s.run.settle_ke_per_particle_j = get_or(r, "settle_ke_per_particle_j", default_number("run.settle_ke_per_particle_j"));
+      s.run.settle_max_s = get_or(r, "settle_max_s", default_number("run.settle_max_s"));
+      s.run.rest_ke_per_particle_j = get_or(r, "rest_ke_per_particle_j", default_number("run.rest_ke_per_particle_j"));
+      s.run.rest_duration_s = get_or(r, "rest_duration_s", default_number("run.rest_duration_s"));
+      s.run.max_time_s = get_or(r, "max_time_s", default_number("run.max_time_s"));
+      s.run.check_interval_s = get_or(r, "check_interval_s", default_number("run.check_interval_s"));
     }
   }
   s.end_time_s = time["end_time_s"].value_or(0.0);
@@ -305,10 +305,10 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
   s.output_interval_s = get_or(time, "output_interval_s", s.run.flume ? 0.05 : s.end_time_s / 20.0);
   if (auto v = time["expected_max_speed_mps"].value<double>()) s.expected_max_speed_mps = *v;
   auto& phys = sub(root, "physics");
-  s.gravity_mps2 = vec_or(phys, "gravity_mps2", {0, 0, -9.81});
-  s.contact_model = get_or<std::string>(phys, "contact_model", "hertz_mindlin");
+  s.gravity_mps2 = vec_or(phys, "gravity_mps2", default_vec3("physics.gravity_mps2"));
+  s.contact_model = get_or(phys, "contact_model", default_string("physics.contact_model"));
   if (s.contact_model == "linear")
-    s.linear_stiffness_length_m = get_or(phys, "linear_stiffness_length_m", 0.01);
+    s.linear_stiffness_length_m = get_or(phys, "linear_stiffness_length_m", default_number("physics.linear_stiffness_length_m"));
   if (auto* fl = root["flume"].as_table()) {
     FlumeSpec f;
     auto& t = *fl;
@@ -331,7 +331,7 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
     f.end_wall = get_or(t, "end_wall", f.end_wall);
     f.end_wall_height_m = get_or(t, "end_wall_height_m", f.end_wall_height_m);
     f.mesh_size_m = get_or(t, "mesh_size_m", f.mesh_size_m);
-    s.write_flume_geometry = get_or(t, "write_geometry", true);
+    s.write_flume_geometry = get_or(t, "write_geometry", default_bool("flume.write_geometry"));
     const double th = f.slope_angle_deg * 3.14159265358979323846 / 180.0;
     if (f.box_length_m > f.slope_length_m)
       errors.push_back(fmt::format("error: {}: flume.box_length_m = {:g} m is longer than the slope "
@@ -366,8 +366,8 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
                                  ck.where(*dom.get("max_m"))));
   auto& nb = sub(root, "neighbor");
   if (auto v = nb["skin_m"].value<double>()) s.skin_m = *v;
-  s.max_overlap_ratio = get_or(sub(root, "limits"), "max_overlap_ratio", 0.25);
-  s.write_vtk = get_or(sub(root, "output"), "vtk", true);
+  s.max_overlap_ratio = get_or(sub(root, "limits"), "max_overlap_ratio", default_number("limits.max_overlap_ratio"));
+  s.write_vtk = get_or(sub(root, "output"), "vtk", default_bool("output.vtk"));
 
   if (auto* mats = root["materials"].as_table())
     for (auto& [k, n] : *mats) {
@@ -413,7 +413,7 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
       }
       p.restitution = (*t)["restitution"].value_or(0.5);
       p.friction = (*t)["friction"].value_or(0.5);
-      p.rolling_friction = get_or(*t, "rolling_friction", 0.0);
+      p.rolling_friction = get_or(*t, "rolling_friction", default_number("pairs[].rolling_friction"));
       s.pairs.push_back(p);
     }
 
@@ -474,7 +474,7 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
       m.file = relative_to_source(t->get("file"), file, fp.string());
       m.material = (*t)["material"].value_or(std::string{});
       check_material(t->get("material"), path + ".material");
-      m.scale = get_or(*t, "scale", 1.0);
+      m.scale = get_or(*t, "scale", default_number("meshes[].scale"));
       m.rotate_deg = vec_or(*t, "rotate_deg", {});
       m.translate_m = vec_or(*t, "translate_m", {});
       m.velocity_mps = vec_or(*t, "velocity_mps", {});
@@ -491,7 +491,7 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
           errors.push_back(fmt::format("error: {}: {}.rotation_axis must not be zero", ck.where(*t->get("rotation_axis")), path));
         if (rate) {
           const double w = (*t)["angular_velocity_degps"].value_or(0.0);
-          const double t0 = get_or(*t, "rotation_start_s", 0.0);
+          const double t0 = get_or(*t, "rotation_start_s", default_number("meshes[].rotation_start_s"));
           const double t1 = (*t)["rotation_end_s"].value_or(1e9);
           if (!(t1 > t0))
             errors.push_back(fmt::format("error: {}: {}.rotation_end_s must be after rotation_start_s", m.where, path));
@@ -526,9 +526,9 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
   {
     auto& an = sub(root, "analysis");
     auto& a = s.analysis;
-    a.bin_m = get_or(an, "bin_m", 0.05);
-    a.layers_threshold = get_or(an, "layers_threshold", 1.5);
-    a.rest_speed_mps = get_or(an, "rest_speed_mps", 0.01);
+    a.bin_m = get_or(an, "bin_m", default_number("analysis.bin_m"));
+    a.layers_threshold = get_or(an, "layers_threshold", default_number("analysis.layers_threshold"));
+    a.rest_speed_mps = get_or(an, "rest_speed_mps", default_number("analysis.rest_speed_mps"));
     if (auto w = an["width_m"].value<double>()) a.width_m = *w;
     if (auto* fl = an["flow_line_m"].as_array()) {
       std::vector<double> v;
@@ -565,7 +565,7 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
         p.angular_velocity_radps = vec_or(*t, "angular_velocity_radps", {});
         p.radius_m = (*t)["radius_m"].value_or(0.0);
         p.material = (*t)["material"].value_or(std::string{});
-        p.rotation_locked = get_or(*t, "rotation_locked", false);
+        p.rotation_locked = get_or(*t, "rotation_locked", default_bool("particles.list[].rotation_locked"));
         check_material(t->get("material"), fmt::format("particles.list[{}].material", i));
         s.particles.push_back(p);
       }
@@ -592,11 +592,12 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
       auto* t = n.as_table();
       if (!t) continue;
       ClumpDef c;
+      c.axis_ratios = default_vec3("clumps.*.axis_ratios");
       c.name = std::string(k.str());
       const std::string path = "clumps." + c.name;
       c.where = ck.where(*t);
-      c.shape = get_or<std::string>(*t, "shape", "ellipsoid");
-      c.mass_by_union = get_or<std::string>(*t, "mass_rule", "ellipsoid") == "union";
+      c.shape = get_or(*t, "shape", default_string("clumps.*.shape"));
+      c.mass_by_union = get_or(*t, "mass_rule", default_string("clumps.*.mass_rule")) == "union";
       auto only_for = [&](const char* key, const char* shape) {
         if (t->contains(key) && c.shape != shape)
           errors.push_back(fmt::format("error: {}: {}.{} applies to shape = \"{}\" only (this "
@@ -618,7 +619,7 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
           else
             c.axis_ratios = {(*ar)[0].value_or(0.0), (*ar)[1].value_or(0.0), (*ar)[2].value_or(0.0)};
         }
-        c.sphere_count = static_cast<int>(get_or<std::int64_t>(*t, "sphere_count", 8));
+        c.sphere_count = static_cast<int>(get_or(*t, "sphere_count", static_cast<std::int64_t>(default_number("clumps.*.sphere_count"))));
         if (!t->contains("axis_ratios"))
           t->insert("axis_ratios", toml::array{c.axis_ratios.x, c.axis_ratios.y, c.axis_ratios.z});
         if (!t->contains("sphere_count")) t->insert("sphere_count", c.sphere_count);
@@ -741,7 +742,7 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
         const bool by_size = !d.class_sizes_m.empty();
         read_fractions(by_size ? d.class_sizes_m.size() : d.class_masses_kg.size(),
                        by_size ? "class_sizes_m" : "class_masses_kg");
-        d.random_orientation = get_or<std::string>(*t, "orientation", "random") == "random";
+        d.random_orientation = get_or(*t, "orientation", default_string("insert[].orientation")) == "random";
       } else if (t->contains("class_sizes_m") || t->contains("class_masses_kg") || t->contains("orientation")) {
         errors.push_back(fmt::format("error: {}: {}: class_sizes_m, class_masses_kg and orientation are for "
                                      "clumps; set 'clump' to a template name", d.where, path));
@@ -770,10 +771,10 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
           d.radius_max_m = *hi;
         }
       }
-      d.fractions_by_mass = get_or<std::string>(*t, "fraction_basis", "mass") == "mass";
+      d.fractions_by_mass = get_or(*t, "fraction_basis", default_string("insert[].fraction_basis")) == "mass";
       d.velocity_mps = vec_or(*t, "velocity_mps", {});
-      d.seed = static_cast<std::uint64_t>(get_or<std::int64_t>(*t, "seed", 1));
-      d.max_attempts = get_or<std::int64_t>(*t, "max_attempts", 10000);
+      d.seed = static_cast<std::uint64_t>(get_or(*t, "seed", static_cast<std::int64_t>(default_number("insert[].seed"))));
+      d.max_attempts = get_or(*t, "max_attempts", static_cast<std::int64_t>(default_number("insert[].max_attempts")));
       s.inserts.push_back(d);
     }
   return s;

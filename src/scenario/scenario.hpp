@@ -1,7 +1,9 @@
 #pragma once
 // A scenario as plain structs: parsed from TOML once, validated (every problem collected), then
 // turned into runtime objects by build.hpp. `resolved` is the TOML with --set overrides and
-// defaults applied: exactly what the run used, echoed into the output folder.
+// defaults applied: exactly what the run used, echoed into the output folder. Defaults are not
+// written here: extract() fills every field from the file or from the schema's declaration
+// (schema.hpp, default_number and friends).
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -22,7 +24,7 @@ struct MaterialDef {
 
 struct PairDef {
   std::string a, b;
-  double restitution = 0, friction = 0, rolling_friction = 0;
+  double restitution = 0, friction = 0, rolling_friction = 0;  // set by extract()
 };
 
 struct WallDef {
@@ -52,9 +54,9 @@ struct ParticleDef {
 };
 
 struct ClumpDef {
-  std::string name, shape = "ellipsoid";
-  Vec3 axis_ratios{1.0, 0.75, 0.55};
-  int sphere_count = 8;
+  std::string name, shape;
+  Vec3 axis_ratios;
+  int sphere_count = 0;
   std::string file;                  ///< resolved path (multisphere)
   std::vector<double> spheres;       ///< x y z r ... (spheres)
   bool mass_by_union = false;
@@ -66,48 +68,48 @@ struct InsertDef {
   bool release_box = false;          ///< region = "release_box" (filled in by build)
   std::string clump;                 ///< empty: spheres
   std::vector<double> class_sizes_m, class_masses_kg;
-  bool random_orientation = true;
+  bool random_orientation = false;
   Vec3 corner_m;
   Vec3 edges_m[3];
   std::optional<std::int64_t> count;
   std::optional<double> mass_kg;
   std::vector<double> radii_m;      ///< discrete classes (one entry for a fixed radius)
   std::vector<double> fractions;
-  bool fractions_by_mass = true;
+  bool fractions_by_mass = false;
   std::optional<double> radius_min_m, radius_max_m;  ///< uniform distribution instead
   Vec3 velocity_mps;
-  std::uint64_t seed = 1;
-  std::int64_t max_attempts = 10000;
+  std::uint64_t seed = 0;
+  std::int64_t max_attempts = 0;
   std::string where;
 };
 
 struct Scenario {
   std::string file;     ///< path as given
   std::string title;
-  double dt_s = 1e-5, end_time_s = 0, output_interval_s = 0;
+  double dt_s = 0, end_time_s = 0, output_interval_s = 0;
   struct Run {
     bool flume = false;  ///< run.mode = "flume"
-    double settle_ke_per_particle_j = 1e-6, settle_max_s = 2.0, rest_ke_per_particle_j = 1e-6,
-           rest_duration_s = 0.2, max_time_s = 10.0, check_interval_s = 0.01;
+    double settle_ke_per_particle_j = 0, settle_max_s = 0, rest_ke_per_particle_j = 0, rest_duration_s = 0,
+           max_time_s = 0, check_interval_s = 0;
   } run;
   std::optional<double> expected_max_speed_mps;
-  Vec3 gravity_mps2{0, 0, -9.81};
-  std::string contact_model = "hertz_mindlin";
-  double linear_stiffness_length_m = 0.01;
+  Vec3 gravity_mps2;
+  std::string contact_model;
+  double linear_stiffness_length_m = 0;
   Vec3 domain_min_m, domain_max_m;
   std::optional<double> skin_m;
-  double max_overlap_ratio = 0.25;
-  bool write_vtk = true;
+  double max_overlap_ratio = 0;
+  bool write_vtk = false;
   std::vector<MaterialDef> materials;
   std::vector<PairDef> pairs;
   std::vector<WallDef> walls;
   std::vector<MeshDef> meshes;
   std::optional<FlumeSpec> flume;
   std::string flume_material;
-  bool write_flume_geometry = true;
+  bool write_flume_geometry = false;
   struct Analysis {
     bool enabled = false;  ///< a [flume] or a flow line
-    double bin_m = 0.05, layers_threshold = 1.5, rest_speed_mps = 0.01;
+    double bin_m = 0, layers_threshold = 0, rest_speed_mps = 0;
     std::optional<double> width_m;
     std::vector<Vec3> flow_line_m;
     Vec3 toe_m;

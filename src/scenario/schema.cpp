@@ -1,8 +1,14 @@
 #include "scenario/schema.hpp"
 
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include <cmath>
+#include <stdexcept>
+
+#include "contact/registry.hpp"
+#include "engine/simulation.hpp"
+#include "geometry/flume.hpp"
 
 namespace talus {
 namespace {
@@ -26,15 +32,23 @@ KeyDecl I(std::string p, std::string def, double lo, double hi, std::string doc)
   return k;
 }
 
+// Defaults the engine and the flume generator own, printed into the declarations.
+std::string num(double v) { return fmt::format("{}", v); }
+std::string vec(const Vec3& v) { return fmt::format("[{}, {}, {}]", v.x, v.y, v.z); }
+std::string yes(bool b) { return b ? "true" : "false"; }
+std::string quoted(const std::string& s) { return "\"" + s + "\""; }
+
 std::vector<KeyDecl> make_schema() {
   using K = KeyType;
+  const SimulationConfig sim;
+  const FlumeSpec flume;
   return {
       T("title", K::String, "", "\"\"", "Free text describing the run."),
       T("extends", K::String, "", "", "A base scenario file, relative to this one: the run is the base "
         "with this file's keys over it (tables merge key by key, arrays of tables such as [[insert]] "
         "element by element, other values are replaced). The resolved scenario.toml has it all."),
       T("time", K::Table, "", "", "Time stepping.", true),
-      F("time.dt_s", "s", "1e-5", 0, kInf, true, false,
+      F("time.dt_s", "s", num(sim.dt_s), 0, kInf, true, false,
         "Fixed time step. Must not exceed the Rayleigh step of the smallest particle; a warning "
         "is printed above 20 % of it."),
       F("time.end_time_s", "s", "", 0, kInf, true, false, "Simulated time to run (run.mode = \"fixed\", "
@@ -57,11 +71,11 @@ std::vector<KeyDecl> make_schema() {
         0, kInf, true, false,
         "Highest impact speed expected, for the Hertz contact-time check."),
       T("physics", K::Table, "", "", "Body forces and the contact law."),
-      T("physics.gravity_mps2", K::Vec3, "m/s²", "[0, 0, -9.81]", "Gravitational acceleration."),
+      T("physics.gravity_mps2", K::Vec3, "m/s²", vec(sim.gravity_mps2), "Gravitational acceleration."),
       T("physics.contact_model", K::String, "", "\"hertz_mindlin\"",
         "Contact law: Hertz-Mindlin with history (LIGGGHTS `hertz tangential history`), or the "
         "linear spring-dashpot example law.",
-        false, {"hertz_mindlin", "linear"}),
+        false, Laws::names()),
       F("physics.linear_stiffness_length_m", "m", "0.01", 0, kInf, true, false,
         "Linear law only: k_n = E* × this length."),
       T("domain", K::Table, "", "the flume's box with [flume]", "Axis-aligned simulation box; "
@@ -74,7 +88,7 @@ std::vector<KeyDecl> make_schema() {
         "Verlet skin: pairs closer than r_i + r_j + skin are candidates; the list is rebuilt "
         "when a particle moved more than skin / 2."),
       T("limits", K::Table, "", "", "Run-time safety limits."),
-      F("limits.max_overlap_ratio", "", "0.25", 0, 1, true, false,
+      F("limits.max_overlap_ratio", "", num(sim.max_overlap_ratio), 0, 1, true, false,
         "Stop the run when an overlap exceeds this fraction of the smaller radius."),
       T("output", K::Table, "", "", "What is written to the output folder."),
       T("output.vtk", K::Bool, "", "true", "Write particle snapshots as VTK PolyData (.vtp + .pvd)."),
@@ -127,30 +141,30 @@ std::vector<KeyDecl> make_schema() {
         "downstream, z up, y across): slope, runout floor, side walls, end wall, release box and "
         "its gate."),
       T("flume.material", K::String, "", "", "Material of every board.", true),
-      F("flume.slope_angle_deg", "°", "45", 0, 90, true, true, "Slope angle θ."),
-      F("flume.slope_length_m", "m", "2.0", 0, kInf, true, false, "Length of the slope along it."),
-      F("flume.floor_length_m", "m", "3.0", 0, kInf, true, false, "Length of the runout floor from the toe."),
-      F("flume.width_m", "m", "0.4", 0, kInf, true, false, "Distance between the side walls."),
-      F("flume.side_wall_height_m", "m", "0.7", 0, kInf, true, false, "Side walls' height above the slope and floor."),
-      T("flume.slope_and_floor", K::Bool, "", "true", "Generate the slope and the floor (false: an STL "
+      F("flume.slope_angle_deg", "°", num(flume.slope_angle_deg), 0, 90, true, true, "Slope angle θ."),
+      F("flume.slope_length_m", "m", num(flume.slope_length_m), 0, kInf, true, false, "Length of the slope along it."),
+      F("flume.floor_length_m", "m", num(flume.floor_length_m), 0, kInf, true, false, "Length of the runout floor from the toe."),
+      F("flume.width_m", "m", num(flume.width_m), 0, kInf, true, false, "Distance between the side walls."),
+      F("flume.side_wall_height_m", "m", num(flume.side_wall_height_m), 0, kInf, true, false, "Side walls' height above the slope and floor."),
+      T("flume.slope_and_floor", K::Bool, "", yes(flume.slope_and_floor), "Generate the slope and the floor (false: an STL "
         "terrain in [[meshes]] replaces them)."),
-      F("flume.box_length_m", "m", "0.6", 0, kInf, true, false, "Release box length along the slope."),
-      F("flume.box_depth_m", "m", "0.4", 0, kInf, true, false, "Release box depth normal to the slope."),
+      F("flume.box_length_m", "m", num(flume.box_length_m), 0, kInf, true, false, "Release box length along the slope."),
+      F("flume.box_depth_m", "m", num(flume.box_depth_m), 0, kInf, true, false, "Release box depth normal to the slope."),
       F("flume.box_foot_height_m", "m", "flush with the top of the slope", 0, kInf, false, false,
         "H: height of the box's downstream foot (the bottom of the gate) above the floor."),
-      T("flume.box_lid", K::Bool, "", "true", "Close the release box with a lid parallel to the slope."),
-      T("flume.gate", K::String, "", "\"normal\"", "Gate normal to the slope (as the LIGGGHTS peer) or vertical.",
+      T("flume.box_lid", K::Bool, "", yes(flume.box_lid), "Close the release box with a lid parallel to the slope."),
+      T("flume.gate", K::String, "", quoted(flume.gate), "Gate normal to the slope (as the LIGGGHTS peer) or vertical.",
         false, {"normal", "vertical"}),
-      T("flume.gate_opening", K::String, "", "\"rotate\"", "Swing about the hinge at its top edge, or "
+      T("flume.gate_opening", K::String, "", quoted(flume.gate_opening), "Swing about the hinge at its top edge, or "
         "vanish at once.", false, {"rotate", "remove"}),
-      F("flume.gate_open_at_s", "s", "0", 0, kInf, false, false, "When the gate starts to open."),
-      F("flume.gate_open_duration_s", "s", "0.1", 0, kInf, true, false, "Time to swing through "
+      F("flume.gate_open_at_s", "s", num(flume.gate_open_at_s), 0, kInf, false, false, "When the gate starts to open."),
+      F("flume.gate_open_duration_s", "s", num(flume.gate_open_duration_s), 0, kInf, true, false, "Time to swing through "
         "gate_open_angle_deg at a constant rate (90° in 0.1 s: the gate's bottom moves at 6 m/s, "
         "faster than the rock can follow, so the release is effectively instantaneous)."),
-      F("flume.gate_open_angle_deg", "°", "90", 0, 180, true, false, "How far the gate swings."),
-      T("flume.end_wall", K::Bool, "", "true", "Close the floor's far end (a soil tank)."),
-      F("flume.end_wall_height_m", "m", "0.5", 0, kInf, true, false, "End wall height."),
-      F("flume.mesh_size_m", "m", "0.05", 0, kInf, true, false, "Longest triangle edge of the boards."),
+      F("flume.gate_open_angle_deg", "°", num(flume.gate_open_angle_deg), 0, 180, true, false, "How far the gate swings."),
+      T("flume.end_wall", K::Bool, "", yes(flume.end_wall), "Close the floor's far end (a soil tank)."),
+      F("flume.end_wall_height_m", "m", num(flume.end_wall_height_m), 0, kInf, true, false, "End wall height."),
+      F("flume.mesh_size_m", "m", num(flume.mesh_size_m), 0, kInf, true, false, "Longest triangle edge of the boards."),
       T("flume.write_geometry", K::Bool, "", "true", "Write the generated geometry as flume.stl into "
         "the output folder."),
       T("analysis", K::Table, "", "", "Runout and deposition at the end of a run with [flume] or a "
@@ -285,6 +299,44 @@ std::string schema_markdown() {
                      ranged ? allowed_text(k) : "", k.doc);
   }
   return s;
+}
+
+namespace {
+// The declared default of `path` as a TOML value.
+toml::node_view<const toml::node> parsed_default(const std::string& path, toml::table& holder) {
+  const KeyDecl* k = find_key(path);
+  if (!k) throw std::logic_error("no scenario key " + path);
+  try {
+    holder = toml::parse("v = " + k->default_text);
+  } catch (const toml::parse_error&) {
+    throw std::logic_error("scenario key " + path + " has no literal default: " + k->default_text);
+  }
+  return toml::node_view<const toml::node>(holder.get("v"));
+}
+}  // namespace
+
+double default_number(const std::string& path) {
+  toml::table t;
+  const auto v = parsed_default(path, t);
+  if (auto d = v.value<double>()) return *d;
+  throw std::logic_error("scenario key " + path + ": default is not a number");
+}
+bool default_bool(const std::string& path) {
+  toml::table t;
+  if (auto b = parsed_default(path, t).value<bool>()) return *b;
+  throw std::logic_error("scenario key " + path + ": default is not true or false");
+}
+std::string default_string(const std::string& path) {
+  toml::table t;
+  if (auto s = parsed_default(path, t).value<std::string>()) return *s;
+  throw std::logic_error("scenario key " + path + ": default is not a string");
+}
+Vec3 default_vec3(const std::string& path) {
+  toml::table t;
+  const auto v = parsed_default(path, t);
+  const auto* a = v.as_array();
+  if (!a || a->size() != 3) throw std::logic_error("scenario key " + path + ": default is not [x, y, z]");
+  return {(*a)[0].value<double>().value_or(0), (*a)[1].value<double>().value_or(0), (*a)[2].value<double>().value_or(0)};
 }
 
 }  // namespace talus

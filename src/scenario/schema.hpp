@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "core/vec3.hpp"
+
 namespace talus {
 
 enum class KeyType { Float, Int, Bool, String, Vec3, FloatArray, StringArray, Table, TableArray };
@@ -29,5 +31,15 @@ std::string key_type_name(KeyType t);
 std::string allowed_text(const KeyDecl& k);
 /// Markdown table of every key (docs/scenario.md).
 std::string schema_markdown();
+
+/// The default of a key whose declared default is a literal (a number, true or false,
+/// "text", [x, y, z]), parsed from the declaration: defaults are written once, there (or,
+/// for what the engine and the flume own, in SimulationConfig and FlumeSpec, which the
+/// declaration prints). Throws std::logic_error for a key without a literal default: a
+/// programming error, which tests/scenario checks cannot happen.
+double default_number(const std::string& path);
+bool default_bool(const std::string& path);
+std::string default_string(const std::string& path);
+Vec3 default_vec3(const std::string& path);
 
 }  // namespace talus

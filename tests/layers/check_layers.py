@@ -8,7 +8,8 @@ import sys
 
 LAYERS = [
     ["core"],
-    ["particles", "contact", "geometry"],
+    ["particles", "geometry"],
+    ["contact"],
     ["neighbor", "integrate", "io", "analysis"],
     ["engine"],
     ["scenario"],

@@ -1,13 +1,14 @@
-// The block forms of Hertz-Mindlin (structure of arrays, one vectorised loop; sphere pairs and
-// sphere-wall contacts) against the contact pass's scalar paths: the same bits for every
-// output, over sticking, sliding, fresh and turning contacts, so that the kernel can switch
-// to blocks without changing any result.
+// Every law's block form (structure of arrays, one vectorised loop; sphere pairs and
+// sphere-wall contacts) against the contact pass's scalar paths written out term by term: the
+// same bits for every output, over sticking, sliding, fresh and turning contacts, so that the
+// contact pass can switch to blocks without changing any result. And the select forms of the
+// tangential helpers against their branch forms.
 #include <gtest/gtest.h>
 
 #include <cstring>
 #include <random>
 
-#include "contact/hertz_mindlin.hpp"
+#include "contact/registry.hpp"
 
 using namespace talus;
 
@@ -25,17 +26,17 @@ template <std::size_t N>
 }
 
 // A random material pair (every seventh frictionless), its constants set in lane k.
-template <class Block>
-HertzMindlin::Pair random_pair(std::mt19937_64& g, Block& b, int k) {
+template <class Law, class Block>
+typename Law::Pair random_pair(std::mt19937_64& g, Block& b, int k) {
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   MaterialPair mp;
   mp.e_eff_pa = 1e7 + 1e8 * u01(g);
   mp.g_eff_pa = 0.4 * mp.e_eff_pa;
   mp.damping_factor = 0.9 * u01(g);
   mp.friction = (k % 7 == 0) ? 0.0 : 0.6 * u01(g);
-  const HertzMindlin::Pair p = HertzMindlin::make_pair(mp);
-  b.e_eff[k] = p.e_eff_pa, b.g_eff[k] = p.g_eff_pa, b.damping[k] = p.damping_factor;
-  b.friction[k] = p.friction, b.tdr[k] = p.tangential_damping_ratio;
+  mp.restitution = 0.05 + 0.9 * u01(g);
+  const typename Law::Pair p = Law::make_pair(mp);
+  b.pair.set(k, p);
   return p;
 }
 
@@ -54,18 +55,24 @@ void random_history(std::mt19937_64& g, Block& b, int k, const Vec3& nn) {
   b.hx[k] = h.x, b.hy[k] = h.y, b.hz[k] = h.z;
 }
 
-TEST(ContactBlock, HertzMindlinBlockGivesTheScalarBits) {
+template <class Law>
+class LawBlock : public ::testing::Test {};
+using BlockLaws = ::testing::Types<HertzMindlin, LinearSpringDashpot>;
+TYPED_TEST_SUITE(LawBlock, BlockLaws);
+
+TYPED_TEST(LawBlock, PairBlockGivesTheScalarBits) {
+  using Law = TypeParam;
   std::mt19937_64 g(1215);
   std::uniform_real_distribution<double> u(-1.0, 1.0), u01(0.0, 1.0);
-  const HertzMindlin law;
+  const Law law;
   const double dt = 1e-5;
   int sliding = 0, sticking = 0, fresh = 0, compared = 0;
   for (int round = 0; round < 200; ++round) {
-    ContactBlock b;
-    HertzMindlin::Pair pair[ContactBlock::kSize];
-    const int n = 1 + round % ContactBlock::kSize;
+    ContactBlock<Law> b;
+    typename Law::Pair pair[kBlockSize];
+    const int n = 1 + round % kBlockSize;
     for (int k = 0; k < n; ++k) {
-      pair[k] = random_pair(g, b, k);
+      pair[k] = random_pair<Law>(g, b, k);
       const double ri = 0.005 + 0.02 * u01(g), rj = 0.005 + 0.02 * u01(g);
       const Vec3 nn = normalized(Vec3{u(g), u(g), u(g)});
       const double dist = (ri + rj) * (1.0 - 0.01 * u01(g));
@@ -76,10 +83,10 @@ TEST(ContactBlock, HertzMindlinBlockGivesTheScalarBits) {
       b.wjx[k] = 50 * u(g), b.wjy[k] = 50 * u(g), b.wjz[k] = 50 * u(g);
       random_history(g, b, k, nn);
     }
-    ContactBlock in = b;
+    ContactBlock<Law> in = b;
     evaluate_block(law, b, n, dt);
     for (int k = 0; k < n; ++k) {
-      // The contact pass's scalar path (Simulation::contact_forces), term by term.
+      // The contact pass's scalar pair path, term by term.
       const Vec3 d{in.dx[k], in.dy[k], in.dz[k]};
       const double dist = std::sqrt(norm2(d));
       const Vec3 nrm = d * (1.0 / dist);
@@ -109,18 +116,19 @@ TEST(ContactBlock, HertzMindlinBlockGivesTheScalarBits) {
   EXPECT_GT(fresh, 500);
 }
 
-TEST(ContactBlock, HertzMindlinWallBlockGivesTheScalarBits) {
+TYPED_TEST(LawBlock, WallBlockGivesTheScalarBits) {
+  using Law = TypeParam;
   std::mt19937_64 g(1216);
   std::uniform_real_distribution<double> u(-1.0, 1.0), u01(0.0, 1.0);
-  const HertzMindlin law;
+  const Law law;
   const double dt = 1e-5;
   int sliding = 0, sticking = 0, fresh = 0, moving = 0, compared = 0;
   for (int round = 0; round < 200; ++round) {
-    WallBlock b;
-    HertzMindlin::Pair pair[WallBlock::kSize];
-    const int n = 1 + round % WallBlock::kSize;
+    WallBlock<Law> b;
+    typename Law::Pair pair[kBlockSize];
+    const int n = 1 + round % kBlockSize;
     for (int k = 0; k < n; ++k) {
-      pair[k] = random_pair(g, b, k);
+      pair[k] = random_pair<Law>(g, b, k);
       const double ri = 0.005 + 0.02 * u01(g);
       const Vec3 nn = normalized(Vec3{u(g), u(g), u(g)});
       const double dist = ri * (1.0 - 0.01 * u01(g));
@@ -134,10 +142,10 @@ TEST(ContactBlock, HertzMindlinWallBlockGivesTheScalarBits) {
       b.vwx[k] = still ? 0.0 : u(g), b.vwy[k] = still ? 0.0 : u(g), b.vwz[k] = still ? 0.0 : u(g);
       random_history(g, b, k, nn);
     }
-    WallBlock in = b;
+    WallBlock<Law> in = b;
     evaluate_wall_block(law, b, n, dt);
     for (int k = 0; k < n; ++k) {
-      // The contact pass's scalar wall path (Simulation::contact_forces, evaluate_wall).
+      // The contact pass's scalar wall path, term by term.
       const Vec3 nrm{in.nx[k], in.ny[k], in.nz[k]};
       const double a = in.arm[k];
       const Vec3 wi{in.wx[k], in.wy[k], in.wz[k]};
@@ -162,6 +170,33 @@ TEST(ContactBlock, HertzMindlinWallBlockGivesTheScalarBits) {
   EXPECT_GT(sticking, 500);
   EXPECT_GT(fresh, 500);
   EXPECT_GT(moving, 1000);
+}
+
+TEST(ContactLaw, SelectFormsGiveTheBranchFormsBits) {
+  std::mt19937_64 g(1217);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int turned = 0, slid = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const Vec3 n = normalized(Vec3{u(g), u(g), u(g)});
+    // none, in the plane, tilted, along the normal
+    Vec3 h = k % 4 == 0 ? Vec3{} : (k % 4 == 3 ? n * 1e-5 : Vec3{u(g), u(g), u(g)} * 1e-5);
+    if (k % 4 == 1) h -= dot(h, n) * n;
+    const Vec3 vt = Vec3{u(g), u(g), u(g)} * (k % 5 == 0 ? 0.0 : 0.1);
+    Vec3 a = h, b = h;
+    advance_tangential_history<true>(a, n, vt, 1e-5);
+    advance_tangential_history<false>(b, n, vt, 1e-5);
+    turned += dot(h, n) != 0.0;
+    for (int c = 0; c < 3; ++c) ASSERT_TRUE(same_bits(a[c], b[c])) << k;
+    Vec3 fa = a * -1e5, fb = fa, ha = a, hb = a;
+    const double fn = 0.5 * u(g), mu = k % 7 == 0 ? 0.0 : 0.5 * (u(g) + 1.0);
+    const bool sa = cap_at_coulomb_limit<true>(fa, ha, mu, fn), sb = cap_at_coulomb_limit<false>(fb, hb, mu, fn);
+    ASSERT_EQ(sa, sb) << k;
+    slid += sa;
+    for (int c = 0; c < 3; ++c) ASSERT_TRUE(same_bits(fa[c], fb[c]) && same_bits(ha[c], hb[c])) << k;
+  }
+  EXPECT_GT(turned, 10000);
+  EXPECT_GT(slid, 2000);
+  EXPECT_LT(slid, 18000);
 }
 
 }  // namespace

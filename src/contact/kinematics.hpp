@@ -1,0 +1,33 @@
+#pragma once
+// The relative velocity at a contact point and the torques of a contact force about the two
+// centres: one definition each, for every path (scalar and blocks, pairs and walls).
+#include "core/vec3.hpp"
+
+namespace talus {
+
+/// Velocity of sphere i relative to sphere j at their contact point, with lever arms −a_i n
+/// (from i) and +a_j n (from j): (v_i − v_j) − (a_i ω_i + a_j ω_j) × n. dv = v_i − v_j.
+[[gnu::always_inline]] inline Vec3 pair_contact_velocity(const Vec3& dv, const Vec3& wi, const Vec3& wj, double ai,
+                                                         double aj, const Vec3& n) {
+  return dv - cross(ai * wi + aj * wj, n);
+}
+
+/// Velocity of sphere i relative to a wall at the contact point a distance a from i's centre
+/// along −n, the wall moving there at v_wall: v_i − (a ω_i) × n − v_wall.
+[[gnu::always_inline]] inline Vec3 wall_contact_velocity(const Vec3& vi, const Vec3& wi, double a, const Vec3& n,
+                                                         const Vec3& v_wall) {
+  return vi - cross(a * wi, n) - v_wall;
+}
+
+/// Torques about the two centres of force F on i at the contact point (lever arms −a_i n and
+/// +a_j n), plus the law's own torque on i (rolling resistance; j gets its opposite).
+struct LeverTorques {
+  Vec3 on_i, on_j;
+};
+[[gnu::always_inline]] inline LeverTorques lever_torques(const Vec3& n, const Vec3& f, const Vec3& torque, double ai,
+                                                         double aj) {
+  const Vec3 nxf = cross(n, f);
+  return {torque - ai * nxf, -torque - aj * nxf};
+}
+
+}  // namespace talus

@@ -1,0 +1,125 @@
+// What a run reports and the tests check: energies, momenta, mass, contact counts and the
+// state hash. None of these is on the time step's path.
+#include <algorithm>
+#include <numeric>
+
+#include "core/hash.hpp"
+#include "engine/simulation.hpp"
+
+namespace talus {
+
+EnergyReport Simulation::kinetic_energy() const {
+  EnergyReport e;
+  for (std::size_t k = 0; k < p_.size(); ++k) {
+    if (p_.body[k] != kNoBody) continue;
+    e.translational_j += 0.5 * p_.mass[k] * norm2(p_.v[k]);
+    e.rotational_j += 0.5 * p_.inertia[k] * norm2(p_.w[k]);
+  }
+  for (std::size_t b = 0; b < b_.size(); ++b) {
+    e.translational_j += 0.5 * b_.mass[b] * norm2(b_.v[b]);
+    const Vec3 pi = b_.pi[b], ii = b_.inv_inertia[b];
+    e.rotational_j += 0.5 * (pi.x * pi.x * ii.x + pi.y * pi.y * ii.y + pi.z * pi.z * ii.z);
+  }
+  return e;
+}
+
+double Simulation::contact_elastic_energy_j() const {
+  return std::visit(
+      [&](const auto& s) {
+        const std::size_t nmat = materials_.size();
+        double e = 0.0;
+        const PairContacts& pc = nl_.pairs;
+        for (std::size_t c = 0; c < pc.size(); ++c) {
+          const std::uint32_t i = pc.i[c], j = pc.j[c];
+          const double ri = p_.radius[i], rj = p_.radius[j];
+          const double delta = ri + rj - norm(p_.x[i] - p_.x[j]);
+          if (delta <= 0) continue;
+          const ContactGeometry g{{}, delta, ri * rj / (ri + rj), 0.0};
+          e += s.law.normal_energy(g, s.pairs[p_.material[i] * nmat + p_.material[j]]);
+        }
+        const WallContacts& wc = nl_.wall_contacts;
+        for (std::size_t c = 0; c < wc.size(); ++c) {
+          const std::uint32_t i = wc.particle[c];
+          if (!wc.touching[c]) continue;  // a mesh triangle dropped as a duplicate is not touching
+          const auto d = wall_distance(i, wc.wall[c]);
+          if (!d || *d >= p_.radius[i]) continue;
+          const ContactGeometry g{{}, p_.radius[i] - *d, p_.radius[i], 0.0};
+          e += s.law.normal_energy(g, s.pairs[p_.material[i] * nmat + wall_material(wc.wall[c])]);
+        }
+        return e;
+      },
+      law_);
+}
+
+Vec3 Simulation::linear_momentum() const {
+  Vec3 m{};
+  for (std::size_t k = 0; k < p_.size(); ++k)
+    if (p_.body[k] == kNoBody) m += p_.v[k] * p_.mass[k];
+  for (std::size_t b = 0; b < b_.size(); ++b) m += b_.v[b] * b_.mass[b];
+  return m;
+}
+
+Vec3 Simulation::angular_momentum() const {
+  Vec3 l{};
+  for (std::size_t k = 0; k < p_.size(); ++k)
+    if (p_.body[k] == kNoBody) l += cross(p_.x[k], p_.v[k] * p_.mass[k]) + p_.w[k] * p_.inertia[k];
+  for (std::size_t b = 0; b < b_.size(); ++b)
+    l += cross(b_.x[b], b_.v[b] * b_.mass[b]) + rotate(b_.q[b], b_.pi[b]);
+  return l;
+}
+
+double Simulation::total_mass_kg() const {
+  double m = 0;
+  for (std::size_t k = 0; k < p_.size(); ++k)
+    if (p_.body[k] == kNoBody) m += p_.mass[k];
+  return std::accumulate(b_.mass.begin(), b_.mass.end(), m);
+}
+
+std::vector<std::uint32_t> Simulation::contact_counts() const {
+  std::vector<std::uint32_t> c(p_.size(), 0);
+  const PairContacts& pc = nl_.pairs;
+  for (std::size_t k = 0; k < pc.size(); ++k)
+    if (pc.touching[k]) {
+      ++c[pc.i[k]];
+      ++c[pc.j[k]];
+    }
+  const WallContacts& wc = nl_.wall_contacts;
+  for (std::size_t k = 0; k < wc.size(); ++k)
+    if (wc.touching[k]) ++c[wc.particle[k]];
+  return c;
+}
+
+std::size_t Simulation::touching_contacts() const {
+  std::size_t s = 0;
+  for (auto t : nl_.pairs.touching) s += t;
+  for (auto t : nl_.wall_contacts.touching) s += t;
+  return s;
+}
+
+std::uint64_t Simulation::state_hash() const {
+  std::vector<std::uint32_t> order(p_.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](auto a, auto b) { return p_.tag[a] < p_.tag[b]; });
+  StateHash h;
+  h.add(time_s_);
+  for (auto k : order) {
+    h.add(p_.tag[k]);
+    h.add(p_.x[k]);
+    h.add(p_.v[k]);
+    h.add(p_.w[k]);
+  }
+  std::vector<std::uint32_t> border(b_.size());
+  std::iota(border.begin(), border.end(), 0u);
+  std::sort(border.begin(), border.end(), [&](auto a, auto b) { return b_.tag[a] < b_.tag[b]; });
+  for (auto b : border) {
+    h.add(b_.tag[b]);
+    h.add(b_.x[b]);
+    h.add(b_.v[b]);
+    h.add(Vec3{b_.q[b].x, b_.q[b].y, b_.q[b].z});
+    h.add(b_.q[b].w);
+    h.add(b_.pi[b]);
+  }
+  return h.value();
+}
+
+}  // namespace talus
