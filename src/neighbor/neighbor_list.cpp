@@ -86,47 +86,48 @@ void NeighborList::save_history(Particles& p) {
   saved_walls_.finish(p.size());
 }
 
+// A build, in its steps: the cell grid over the particles (2), the storage order by cell (3),
+// the pair candidates (4: a cell search for free spheres, a unit search with clumps), their
+// constants and carried history, and the wall and triangle candidates (5).
 void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const MeshSet& meshes) {
   ++builds;
   skin_m_ = next_skin_m_;
-  const std::size_t n = p.size();
-  // 2. Cell grid over the particles' bounding box; cells at least one interaction range wide.
-  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-  double rmax = 0.0;
-  for (std::size_t k = 0; k < n; ++k) {
-    lo = cmin(lo, p.x[k]);
-    hi = cmax(hi, p.x[k]);
-    rmax = std::max(rmax, p.radius[k]);
-  }
-  if (n == 0) lo = hi = {};
-  double cell = 2.0 * rmax + skin_m_;
-  if (cell <= 0.0) cell = 1.0;
-  const Vec3 ext = hi - lo;
-  const auto dims = grid_dims(ext, cell, n);
-  const std::int64_t nx = dims[0], ny = dims[1], nz = dims[2];
-  const std::size_t ncell = static_cast<std::size_t>(nx * ny * nz);
-  const double inv_cell = 1.0 / cell;
-  auto cell_coord = [&](const Vec3& x, int a) {
-    const double o = a == 0 ? lo.x : (a == 1 ? lo.y : lo.z);
-    const std::int64_t m = a == 0 ? nx : (a == 1 ? ny : nz);
-    return std::clamp<std::int64_t>(static_cast<std::int64_t>((x[a] - o) * inv_cell), 0, m - 1);
-  };
+  const CellGrid grid = make_grid(p);
+  sort_by_cell(p, grid);
+  if (grid.nbody == 0) sphere_pair_candidates(p, grid);
+  else unit_pair_candidates(p, grid);
+  finish_pairs(p);
+  wall_candidates(p, walls, meshes, grid);
+  finish_walls(p, static_cast<std::uint32_t>(walls.size()));
+  saved_pairs_.clear();
+  saved_walls_.clear();
+}
 
-  // 3. Storage order: by cell (a stable counting sort, so deterministic), and the spheres of
-  // one clump together, in the cell of their mean centre: the body passes (gather, kick,
-  // placement) then stream through the sphere arrays instead of jumping to eight scattered
-  // entries per body. Free spheres sort by their own cell, as before.
-  cell_of_.resize(n);
-  std::uint32_t nbody = 0;
+// The cell grid over the particles' bounding box, cells at least one interaction range wide,
+// and the cell order's axes, slowest first: z, y, x, except that free spheres put the axis they
+// spread most along (standard deviation) first. The threads take contiguous blocks of this
+// order, i.e. slabs across its slowest axis, and every pair between two slabs moves data
+// between cores at each step (a cache line takes 0.23 µs to cross on the 2-vCPU VMs): slabs
+// across the long axis of a flow have the smallest faces. (Clumps keep z, y, x.)
+NeighborList::CellGrid NeighborList::make_grid(const Particles& p) const {
+  const std::size_t n = p.size();
+  CellGrid g;
+  Vec3 hi{-1e300, -1e300, -1e300};
+  g.lo = {1e300, 1e300, 1e300};
+  for (std::size_t k = 0; k < n; ++k) {
+    g.lo = cmin(g.lo, p.x[k]);
+    hi = cmax(hi, p.x[k]);
+    g.rmax = std::max(g.rmax, p.radius[k]);
+  }
+  if (n == 0) g.lo = hi = {};
+  g.cell = 2.0 * g.rmax + skin_m_;
+  if (g.cell <= 0.0) g.cell = 1.0;
+  g.ext = hi - g.lo;
+  g.dims = grid_dims(g.ext, g.cell, n);
+  g.inv_cell = 1.0 / g.cell;
   for (std::size_t k = 0; k < n; ++k)
-    if (p.body[k] != kNoBody) nbody = std::max(nbody, p.body[k] + 1);
-  // The cell order's axes, slowest first: z, y, x, except that free spheres put the axis they
-  // spread most along (standard deviation) first. The threads take contiguous blocks of this
-  // order, i.e. slabs across its slowest axis, and every pair between two slabs moves data
-  // between cores at each step (a cache line takes 0.23 µs to cross on the 2-vCPU VMs): slabs
-  // across the long axis of a flow have the smallest faces. (Clumps keep z, y, x.)
-  std::array<int, 3> axis{2, 1, 0};
-  if (nbody == 0 && n > 1) {
+    if (p.body[k] != kNoBody) g.nbody = std::max(g.nbody, p.body[k] + 1);
+  if (g.nbody == 0 && n > 1) {
     Vec3 mean{}, var{};
     for (std::size_t k = 0; k < n; ++k) mean += p.x[k];
     mean *= 1.0 / static_cast<double>(n);
@@ -134,16 +135,22 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
       const Vec3 d = p.x[k] - mean;
       var += Vec3{d.x * d.x, d.y * d.y, d.z * d.z};
     }
-    std::stable_sort(axis.begin(), axis.end(), [&](int a, int b) { return var[a] > var[b]; });
+    std::stable_sort(g.axis.begin(), g.axis.end(), [&](int a, int b) { return var[a] > var[b]; });
   }
-  const std::int64_t n_mid = dims[static_cast<std::size_t>(axis[1])], n_fast = dims[static_cast<std::size_t>(axis[2])];
-  auto cell_index = [&](const Vec3& x) {
-    return static_cast<std::uint32_t>((cell_coord(x, axis[0]) * n_mid + cell_coord(x, axis[1])) * n_fast +
-                                      cell_coord(x, axis[2]));
-  };
+  return g;
+}
+
+// Storage order: by cell (a stable counting sort, so deterministic), and the spheres of one
+// clump together, in the cell of their mean centre: the body passes (gather, kick, placement)
+// then stream through the sphere arrays instead of jumping to eight scattered entries per
+// body. Free spheres sort by their own cell.
+void NeighborList::sort_by_cell(Particles& p, const CellGrid& g) {
+  const std::size_t n = p.size();
+  const std::uint32_t nbody = g.nbody;
+  cell_of_.resize(n);
   if (nbody == 0) {
-    for (std::size_t k = 0; k < n; ++k) cell_of_[k] = cell_index(p.x[k]);
-    bucket_sort(cell_of_, ncell, cell_start_, perm_);
+    for (std::size_t k = 0; k < n; ++k) cell_of_[k] = g.index(p.x[k]);
+    bucket_sort(cell_of_, g.cells(), cell_start_, perm_);
   } else {
     std::vector<Vec3> sum(nbody);
     std::vector<std::uint32_t> count(nbody, 0), by_body;
@@ -155,112 +162,125 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
     bucket_sort(key, std::size_t{nbody} + 1, cell_start_, by_body);
     for (std::size_t k = 0; k < n; ++k) {
       const std::uint32_t o = by_body[k], b = p.body[o];
-      cell_of_[k] = cell_index(b == kNoBody ? p.x[o] : sum[b] * (1.0 / count[b]));
+      cell_of_[k] = g.index(b == kNoBody ? p.x[o] : sum[b] * (1.0 / count[b]));
     }
-    bucket_sort(cell_of_, ncell, cell_start_, perm_);
+    bucket_sort(cell_of_, g.cells(), cell_start_, perm_);
     for (std::uint32_t& o : perm_) o = by_body[o];
   }
   p.permute(perm_);
   for (std::size_t k = 0; k < n; ++k) p.x_build[k] = p.x[k];
-  // 4. Pair candidates j > i within r_i + r_j + skin, each row in increasing j.
-  std::vector<std::uint32_t>& ib = pairs.i_begin;
-  if (nbody == 0) {
-    // Spheres only: cells f0..f1 of one grid row (along the fastest axis) are contiguous in
-    // the sorted order, so a particle scans nine index ranges from i + 1 on, and they come in
-    // increasing order because the sort key is (slow, mid, fast).
-    const std::int64_t n_slow = dims[static_cast<std::size_t>(axis[0])];
-    auto for_candidates = [&](std::size_t i, auto&& emit) {
-      const Vec3 xi = p.x[i];
-      const double ri = p.radius[i];
-      const std::int64_t cs = cell_coord(xi, axis[0]), cm = cell_coord(xi, axis[1]), cf = cell_coord(xi, axis[2]);
-      for (std::int64_t a = std::max<std::int64_t>(cs - 1, 0); a <= std::min(cs + 1, n_slow - 1); ++a)
-        for (std::int64_t m = std::max<std::int64_t>(cm - 1, 0); m <= std::min(cm + 1, n_mid - 1); ++m) {
-          const std::int64_t row = (a * n_mid + m) * n_fast;
-          const std::int64_t f0 = std::max<std::int64_t>(cf - 1, 0), f1 = std::min(cf + 1, n_fast - 1);
-          std::uint32_t b = cell_start_[row + f0], e = cell_start_[row + f1 + 1];
-          if (b <= i) b = static_cast<std::uint32_t>(i + 1);
-          for (std::uint32_t j = b; j < e; ++j) {
-            const double cut = ri + p.radius[j] + skin_m_;
-            if (norm2(p.x[j] - xi) < cut * cut) emit(j);
-          }
-        }
-    };
-    collect_by_row(n, pair_bufs_, ib, pairs.j, [&](std::size_t i, std::vector<std::uint32_t>& out) {
-      for_candidates(i, [&](std::uint32_t j) { out.push_back(j); });
-    });
-  } else {
-    // With clumps the search runs on units, a clump or a free sphere, each a contiguous range
-    // of spheres now, with a bounding sphere: first unit pairs within R_A + R_B + skin (eight
-    // times fewer items than spheres), then sphere pairs only between the spheres of
-    // neighbouring units. Two spheres within r_i + r_j + skin always have their units within
-    // R_A + R_B + skin (triangle inequality), so nothing is missed; spheres of one clump are
-    // one unit and never pair. Units B > A only: a sphere of A owns pairs with higher indices.
-    unit_begin_.clear();
-    unit_of_.resize(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      if (k == 0 || p.body[k] == kNoBody || p.body[k] != p.body[k - 1])
-        unit_begin_.push_back(static_cast<std::uint32_t>(k));
-      unit_of_[k] = static_cast<std::uint32_t>(unit_begin_.size() - 1);
-    }
-    const std::size_t nu = unit_begin_.size();
-    unit_begin_.push_back(static_cast<std::uint32_t>(n));
-    unit_bound_.resize(nu);
-    double umax = 0.0;
-    for (std::size_t u = 0; u < nu; ++u) {
-      Vec3 c{};
-      for (std::uint32_t k = unit_begin_[u]; k < unit_begin_[u + 1]; ++k) c += p.x[k];
-      c *= 1.0 / static_cast<double>(unit_begin_[u + 1] - unit_begin_[u]);
-      double r = 0.0;
-      for (std::uint32_t k = unit_begin_[u]; k < unit_begin_[u + 1]; ++k)
-        r = std::max(r, norm(p.x[k] - c) + p.radius[k]);
-      unit_bound_[u] = {c, r * (1.0 + 1e-12)};  // round-off in the distances must not lose a pair
-      umax = std::max(umax, unit_bound_[u].r);
-    }
-    double ucell = 2.0 * umax + skin_m_;
-    const auto ud = grid_dims(ext, ucell, nu);
-    const double inv_ucell = 1.0 / ucell;
-    auto ucoord = [&](const Vec3& x, int a) {
-      const double o = a == 0 ? lo.x : (a == 1 ? lo.y : lo.z);
-      return std::clamp<std::int64_t>(static_cast<std::int64_t>((x[a] - o) * inv_ucell), 0, ud[a] - 1);
-    };
-    std::vector<std::uint32_t> ukey(nu);
-    for (std::size_t u = 0; u < nu; ++u)
-      ukey[u] = static_cast<std::uint32_t>((ucoord(unit_bound_[u].c, 2) * ud[1] + ucoord(unit_bound_[u].c, 1)) * ud[0] +
-                                           ucoord(unit_bound_[u].c, 0));
-    bucket_sort(ukey, static_cast<std::size_t>(ud[0] * ud[1] * ud[2]), unit_cell_start_, unit_list_);
-    unit_scan_.resize(nu);
-    for (std::size_t k = 0; k < nu; ++k) unit_scan_[k] = unit_bound_[unit_list_[k]];
-    collect_by_row(nu, unit_bufs_, unit_nb_begin_, unit_nb_, [&](std::size_t a, std::vector<std::uint32_t>& out) {
-      const std::size_t first = out.size();
-      const Vec3 ca = unit_bound_[a].c;
-      const double ra = unit_bound_[a].r + skin_m_;
-      const std::int64_t cx = ucoord(ca, 0), cy = ucoord(ca, 1), cz = ucoord(ca, 2);
-      for (std::int64_t z = std::max<std::int64_t>(cz - 1, 0); z <= std::min(cz + 1, ud[2] - 1); ++z)
-        for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0); y <= std::min(cy + 1, ud[1] - 1); ++y) {
-          const std::int64_t row = (z * ud[1] + y) * ud[0];
-          const std::int64_t x0 = std::max<std::int64_t>(cx - 1, 0), x1 = std::min(cx + 1, ud[0] - 1);
-          for (std::uint32_t k = unit_cell_start_[row + x0], e = unit_cell_start_[row + x1 + 1]; k < e; ++k) {
-            if (unit_list_[k] <= a) continue;
-            const double cut = ra + unit_scan_[k].r;
-            if (norm2(unit_scan_[k].c - ca) < cut * cut) out.push_back(unit_list_[k]);
-          }
-        }
-      std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
-    });
-    // Units in increasing order and each a contiguous range: the row comes out in increasing j.
-    collect_by_row(n, pair_bufs_, ib, pairs.j, [&](std::size_t i, std::vector<std::uint32_t>& out) {
-      const Vec3 xi = p.x[i];
-      const double ri = p.radius[i] + skin_m_;
-      const std::uint32_t a = unit_of_[i];
-      for (std::uint32_t q = unit_nb_begin_[a]; q < unit_nb_begin_[a + 1]; ++q) {
-        const std::uint32_t u = unit_nb_[q];
-        for (std::uint32_t j = unit_begin_[u]; j < unit_begin_[u + 1]; ++j) {
-          const double cut = ri + p.radius[j];
-          if (norm2(p.x[j] - xi) < cut * cut) out.push_back(j);
+}
+
+// Spheres only: pair candidates j > i within r_i + r_j + skin, each row in increasing j. Cells
+// f0..f1 of one grid row (along the fastest axis) are contiguous in the sorted order, so a
+// particle scans nine index ranges from i + 1 on, and they come in increasing order because
+// the sort key is (slow, mid, fast).
+void NeighborList::sphere_pair_candidates(const Particles& p, const CellGrid& g) {
+  const std::size_t n = p.size();
+  const std::int64_t n_slow = g.dim(0), n_mid = g.dim(1), n_fast = g.dim(2);
+  auto for_candidates = [&](std::size_t i, auto&& emit) {
+    const Vec3 xi = p.x[i];
+    const double ri = p.radius[i];
+    const std::int64_t cs = g.coord(xi, g.axis[0]), cm = g.coord(xi, g.axis[1]), cf = g.coord(xi, g.axis[2]);
+    for (std::int64_t a = std::max<std::int64_t>(cs - 1, 0); a <= std::min(cs + 1, n_slow - 1); ++a)
+      for (std::int64_t m = std::max<std::int64_t>(cm - 1, 0); m <= std::min(cm + 1, n_mid - 1); ++m) {
+        const std::int64_t row = (a * n_mid + m) * n_fast;
+        const std::int64_t f0 = std::max<std::int64_t>(cf - 1, 0), f1 = std::min(cf + 1, n_fast - 1);
+        std::uint32_t b = cell_start_[row + f0], e = cell_start_[row + f1 + 1];
+        if (b <= i) b = static_cast<std::uint32_t>(i + 1);
+        for (std::uint32_t j = b; j < e; ++j) {
+          const double cut = ri + p.radius[j] + skin_m_;
+          if (norm2(p.x[j] - xi) < cut * cut) emit(j);
         }
       }
-    });
+  };
+  collect_by_row(n, pair_bufs_, pairs.i_begin, pairs.j, [&](std::size_t i, std::vector<std::uint32_t>& out) {
+    for_candidates(i, [&](std::uint32_t j) { out.push_back(j); });
+  });
+}
+
+// With clumps the search runs on units, a clump or a free sphere, each a contiguous range of
+// spheres now, with a bounding sphere: first unit pairs within R_A + R_B + skin (eight times
+// fewer items than spheres), then sphere pairs only between the spheres of neighbouring units.
+// Two spheres within r_i + r_j + skin always have their units within R_A + R_B + skin
+// (triangle inequality), so nothing is missed; spheres of one clump are one unit and never
+// pair. Units B > A only: a sphere of A owns pairs with higher indices.
+void NeighborList::unit_pair_candidates(const Particles& p, const CellGrid& g) {
+  const std::size_t n = p.size();
+  const Vec3 lo = g.lo;
+  unit_begin_.clear();
+  unit_of_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (k == 0 || p.body[k] == kNoBody || p.body[k] != p.body[k - 1])
+      unit_begin_.push_back(static_cast<std::uint32_t>(k));
+    unit_of_[k] = static_cast<std::uint32_t>(unit_begin_.size() - 1);
   }
+  const std::size_t nu = unit_begin_.size();
+  unit_begin_.push_back(static_cast<std::uint32_t>(n));
+  unit_bound_.resize(nu);
+  double umax = 0.0;
+  for (std::size_t u = 0; u < nu; ++u) {
+    Vec3 c{};
+    for (std::uint32_t k = unit_begin_[u]; k < unit_begin_[u + 1]; ++k) c += p.x[k];
+    c *= 1.0 / static_cast<double>(unit_begin_[u + 1] - unit_begin_[u]);
+    double r = 0.0;
+    for (std::uint32_t k = unit_begin_[u]; k < unit_begin_[u + 1]; ++k)
+      r = std::max(r, norm(p.x[k] - c) + p.radius[k]);
+    unit_bound_[u] = {c, r * (1.0 + 1e-12)};  // round-off in the distances must not lose a pair
+    umax = std::max(umax, unit_bound_[u].r);
+  }
+  double ucell = 2.0 * umax + skin_m_;
+  const auto ud = grid_dims(g.ext, ucell, nu);
+  const double inv_ucell = 1.0 / ucell;
+  auto ucoord = [&](const Vec3& x, int a) {
+    const double o = a == 0 ? lo.x : (a == 1 ? lo.y : lo.z);
+    return std::clamp<std::int64_t>(static_cast<std::int64_t>((x[a] - o) * inv_ucell), 0, ud[a] - 1);
+  };
+  std::vector<std::uint32_t> ukey(nu);
+  for (std::size_t u = 0; u < nu; ++u)
+    ukey[u] = static_cast<std::uint32_t>((ucoord(unit_bound_[u].c, 2) * ud[1] + ucoord(unit_bound_[u].c, 1)) * ud[0] +
+                                         ucoord(unit_bound_[u].c, 0));
+  bucket_sort(ukey, static_cast<std::size_t>(ud[0] * ud[1] * ud[2]), unit_cell_start_, unit_list_);
+  unit_scan_.resize(nu);
+  for (std::size_t k = 0; k < nu; ++k) unit_scan_[k] = unit_bound_[unit_list_[k]];
+  collect_by_row(nu, unit_bufs_, unit_nb_begin_, unit_nb_, [&](std::size_t a, std::vector<std::uint32_t>& out) {
+    const std::size_t first = out.size();
+    const Vec3 ca = unit_bound_[a].c;
+    const double ra = unit_bound_[a].r + skin_m_;
+    const std::int64_t cx = ucoord(ca, 0), cy = ucoord(ca, 1), cz = ucoord(ca, 2);
+    for (std::int64_t z = std::max<std::int64_t>(cz - 1, 0); z <= std::min(cz + 1, ud[2] - 1); ++z)
+      for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0); y <= std::min(cy + 1, ud[1] - 1); ++y) {
+        const std::int64_t row = (z * ud[1] + y) * ud[0];
+        const std::int64_t x0 = std::max<std::int64_t>(cx - 1, 0), x1 = std::min(cx + 1, ud[0] - 1);
+        for (std::uint32_t k = unit_cell_start_[row + x0], e = unit_cell_start_[row + x1 + 1]; k < e; ++k) {
+          if (unit_list_[k] <= a) continue;
+          const double cut = ra + unit_scan_[k].r;
+          if (norm2(unit_scan_[k].c - ca) < cut * cut) out.push_back(unit_list_[k]);
+        }
+      }
+    std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
+  });
+  // Units in increasing order and each a contiguous range: the row comes out in increasing j.
+  collect_by_row(n, pair_bufs_, pairs.i_begin, pairs.j, [&](std::size_t i, std::vector<std::uint32_t>& out) {
+    const Vec3 xi = p.x[i];
+    const double ri = p.radius[i] + skin_m_;
+    const std::uint32_t a = unit_of_[i];
+    for (std::uint32_t q = unit_nb_begin_[a]; q < unit_nb_begin_[a + 1]; ++q) {
+      const std::uint32_t u = unit_nb_[q];
+      for (std::uint32_t j = unit_begin_[u]; j < unit_begin_[u + 1]; ++j) {
+        const double cut = ri + p.radius[j];
+        if (norm2(p.x[j] - xi) < cut * cut) out.push_back(j);
+      }
+    }
+  });
+}
+
+// Per pair candidate: its first particle, R*, m* (two divisions per touching contact per step
+// saved by computing them once per build), and the history carried over from the last lists;
+// then the CSR of pairs by second particle, in increasing pair order.
+void NeighborList::finish_pairs(const Particles& p) {
+  const std::size_t n = p.size();
+  const std::vector<std::uint32_t>& ib = pairs.i_begin;
   const std::size_t np = pairs.j.size();
   pairs.i.resize(np);
   pairs.r_eff.resize(np);
@@ -278,7 +298,6 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
       pairs.i[c] = static_cast<std::uint32_t>(i);
       pairs.history[c] = {};
       pairs.touching[c] = 0;
-      // Two divisions per touching contact per step saved by computing these once per build.
       const std::uint32_t j = pairs.j[c];
       pairs.r_eff[c] = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
       pairs.m_eff[c] = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
@@ -293,10 +312,15 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
   }
   // CSR of pairs by second particle, in increasing pair order.
   bucket_sort(pairs.j, n, pairs.j_begin, pairs.j_pairs);
+}
 
-  // 5. Wall candidates: primitive walls are few, so every particle tests every active one.
-  // Mesh triangles come from TriangleBins: static meshes binned once per run, moving ones at
-  // every build; a particle tests the triangles of the cell it lies in.
+// Wall candidates: primitive walls are few, so every particle tests every active one. Mesh
+// triangles come from TriangleBins: static meshes binned once per run, moving ones at every
+// build; a particle tests the triangles of the cell it lies in.
+void NeighborList::wall_candidates(const Particles& p, const std::vector<Wall>& walls, const MeshSet& meshes,
+                                   const CellGrid& g) {
+  const std::size_t n = p.size();
+  const double rmax = g.rmax, cell = g.cell;
   const std::size_t ntri = meshes.size();
   if (ntri) {
     const double reach = rmax + skin_m_;
@@ -357,6 +381,13 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
     throw PhysicsFault(
         "a particle is within reach of more than 64 mesh triangles: the mesh is too fine for the "
         "particle size and skin; coarsen the mesh (flume.mesh_size_m or the STL)");
+}
+
+// The thread blocks' work measure of the wall candidates (a triangle counts as kTriangleWork
+// pair candidates), each candidate's particle, and the history carried over.
+void NeighborList::finish_walls(const Particles& p, std::uint32_t nwall) {
+  const std::size_t n = p.size();
+  WallContacts& wc = wall_contacts;
   wc.work_begin.assign(n + 1, 0);
   for (std::size_t k = 0; k < n; ++k) {
     std::uint32_t w = 0;
@@ -380,8 +411,6 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
       }
     }
   }
-  saved_pairs_.clear();
-  saved_walls_.clear();
 }
 
 }  // namespace talus

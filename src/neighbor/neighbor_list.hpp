@@ -3,6 +3,8 @@
 // moved more than half the skin since the last build; at each build the particles are
 // re-sorted by cell so neighbours sit close in memory, and the tangential history of every
 // touching contact is carried over to the new lists.
+#include <algorithm>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -42,6 +44,32 @@ class NeighborList {
   std::uint64_t builds = 0;
 
  private:
+  /// The cell grid of a build: cells at least 2 r_max + skin wide over the particles' box, and
+  /// the cell order's axes, slowest first.
+  struct CellGrid {
+    Vec3 lo, ext;
+    double rmax = 0.0, cell = 0.0, inv_cell = 0.0;
+    std::array<std::int64_t, 3> dims{};
+    std::array<int, 3> axis{2, 1, 0};
+    std::uint32_t nbody = 0;  ///< bodies (0: free spheres only)
+    std::int64_t dim(int order) const { return dims[static_cast<std::size_t>(axis[static_cast<std::size_t>(order)])]; }
+    std::size_t cells() const { return static_cast<std::size_t>(dims[0] * dims[1] * dims[2]); }
+    std::int64_t coord(const Vec3& x, int a) const {
+      const double o = a == 0 ? lo.x : (a == 1 ? lo.y : lo.z);
+      return std::clamp<std::int64_t>(static_cast<std::int64_t>((x[a] - o) * inv_cell), 0, dims[static_cast<std::size_t>(a)] - 1);
+    }
+    std::uint32_t index(const Vec3& x) const {
+      return static_cast<std::uint32_t>((coord(x, axis[0]) * dim(1) + coord(x, axis[1])) * dim(2) + coord(x, axis[2]));
+    }
+  };
+  CellGrid make_grid(const Particles& p) const;
+  void sort_by_cell(Particles& p, const CellGrid& g);
+  void sphere_pair_candidates(const Particles& p, const CellGrid& g);
+  void unit_pair_candidates(const Particles& p, const CellGrid& g);
+  void finish_pairs(const Particles& p);
+  void wall_candidates(const Particles& p, const std::vector<Wall>& walls, const MeshSet& meshes, const CellGrid& g);
+  void finish_walls(const Particles& p, std::uint32_t nwall);
+
   double skin_m_, next_skin_m_;
   HistoryStore saved_pairs_, saved_walls_;
   std::vector<std::uint32_t> cell_of_, cell_start_, perm_;
