@@ -54,6 +54,9 @@ add_library(talus_lib STATIC
   src/engine/faults.cpp
   src/engine/observables.cpp
   src/run/runner.cpp
+  src/run/protocol.cpp
+  src/run/frames.cpp
+  src/run/report.cpp
   src/scenario/schema.cpp
   src/scenario/scenario.cpp
   src/scenario/build.cpp

@@ -1,0 +1,33 @@
+#include "run/frames.hpp"
+
+#include <fmt/format.h>
+
+#include "io/atomic_file.hpp"
+
+namespace talus {
+
+void FrameWriter::series(const char* name, const std::vector<PvdEntry>& entries) const {
+  std::vector<PvdEntry> shifted = entries;
+  for (PvdEntry& x : shifted) x.time_s -= origin_s_;
+  write_file_atomic((out_ / name).string(), pvd_collection(shifted));
+}
+
+void FrameWriter::write(const Simulation& sim) {
+  if (!enabled_ || last_step_ == sim.steps()) return;
+  last_step_ = sim.steps();
+  const std::string name = fmt::format("particles_{:06d}.vtp", particles_.size());
+  write_file_atomic((out_ / name).string(), vtp_particles(sim.particles(), sim.bodies(), sim.contact_counts()));
+  particles_.push_back({sim.time_s(), name});
+  series("particles.pvd", particles_);
+  const std::string wname = fmt::format("walls_{:06d}.vtp", walls_.size());
+  write_file_atomic((out_ / wname).string(), vtp_walls(sim.walls(), sim.meshes()));
+  walls_.push_back({sim.time_s(), wname});
+  series("walls.pvd", walls_);
+  if (sim.bodies().size() == 0 && clumps_.empty()) return;
+  const std::string cname = fmt::format("clumps_{:06d}.vtp", clumps_.size());
+  write_file_atomic((out_ / cname).string(), vtp_clumps(sim.bodies()));
+  clumps_.push_back({sim.time_s(), cname});
+  series("clumps.pvd", clumps_);
+}
+
+}  // namespace talus

@@ -1,0 +1,32 @@
+#pragma once
+// The run's snapshots: per frame a particles, a walls and (with clumps) a clumps .vtp file,
+// and the .pvd time series that ParaView opens, every file written atomically. Times in the
+// .pvd files count from the time origin (a flume's release: negative while settling).
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+#include "engine/simulation.hpp"
+#include "io/vtk.hpp"
+
+namespace talus {
+
+class FrameWriter {
+ public:
+  FrameWriter(std::filesystem::path out, bool enabled) : out_(std::move(out)), enabled_(enabled) {}
+  /// A frame of the current state, unless one was written at this step already.
+  void write(const Simulation& sim);
+  /// From now on the .pvd times count from t_s.
+  void set_time_origin(double t_s) { origin_s_ = t_s; }
+
+ private:
+  void series(const char* name, const std::vector<PvdEntry>& entries) const;
+
+  std::filesystem::path out_;
+  bool enabled_;
+  double origin_s_ = 0.0;
+  std::uint64_t last_step_ = ~std::uint64_t{0};
+  std::vector<PvdEntry> particles_, walls_, clumps_;
+};
+
+}  // namespace talus

@@ -1,0 +1,53 @@
+#pragma once
+// How a run proceeds and ends. fixed: until time.end_time_s. flume (the paper's experiment):
+// settle with every wall and mesh schedule held (the gate shut) until the translational
+// kinetic energy per particle is below run.settle_ke_per_particle_j or run.settle_max_s has
+// come, release (schedule time 0: the gate opens), then run until that energy has stayed below
+// run.rest_ke_per_particle_j for run.rest_duration_s, or run.max_time_s after the release.
+#include <cstdint>
+#include <limits>
+#include <string>
+
+#include "engine/simulation.hpp"
+#include "scenario/scenario.hpp"
+
+namespace talus {
+
+class RunProtocol {
+ public:
+  static constexpr std::uint64_t kNever = std::numeric_limits<std::uint64_t>::max();
+
+  explicit RunProtocol(const Scenario& sc);
+  /// Before the first step: a flume's schedules are held until the release.
+  void start(Simulation& sim) const;
+  /// Steps of the whole run (kNever in flume mode: it ends at rest or max_time_s).
+  std::uint64_t total_steps() const { return total_steps_; }
+  /// Steps between energy checks (kNever in fixed mode).
+  std::uint64_t check_steps() const { return check_steps_; }
+
+  enum class Event { kNone, kReleased, kEnded };
+  /// At a check step: the release or the end, if either has come (end_reason() then says why).
+  Event check(Simulation& sim);
+
+  bool flume() const { return flume_; }
+  bool released() const { return released_; }
+  double release_time_s() const { return release_time_s_; }
+  /// Why settling ended: "settled" or "settle_max_s".
+  const std::string& settle_end() const { return settle_end_; }
+  /// "at_rest" or "max_time" once check() returned kEnded.
+  const std::string& end_reason() const { return end_reason_; }
+  /// Translational only: a sphere spinning in place about the contact normal (twist is not
+  /// resisted) is at rest for the deposit; so is the LIGGGHTS peer's criterion.
+  static double ke_per_particle_j(const Simulation& sim);
+
+ private:
+  Scenario::Run run_;
+  double dt_s_;
+  bool flume_;
+  std::uint64_t total_steps_ = kNever, check_steps_ = kNever;
+  bool released_;
+  double release_time_s_ = 0.0, rest_since_s_ = -1.0;
+  std::string settle_end_, end_reason_;
+};
+
+}  // namespace talus

@@ -1,0 +1,50 @@
+#pragma once
+// What a run leaves behind besides its frames: run.log (Log), lost.csv and its summary by
+// exit face, the deposit analysis and its CSVs, clumps.csv, and summary.json, all written
+// atomically, also after a physics fault or an interrupt.
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "analysis/deposit.hpp"
+#include "run/protocol.hpp"
+#include "scenario/build.hpp"
+
+namespace talus {
+
+/// run.log's lines, echoed to stderr unless quiet.
+class Log {
+ public:
+  explicit Log(bool echo) : echo_(echo) {}
+  void line(const std::string& s) {
+    text_ += s + "\n";
+    if (echo_) std::fprintf(stderr, "%s\n", s.c_str());
+  }
+  const std::string& text() const { return text_; }
+
+ private:
+  bool echo_;
+  std::string text_;
+};
+
+/// The run's header in the log: what was built (counts, flume, clump shapes, the time step).
+void log_run_header(Log& log, const Scenario& sc, const BuiltRun& built);
+
+/// lost.csv (when anything left the domain) and a line per exit face in the log.
+void report_losses(const Simulation& sim, const RunProtocol& protocol, const std::filesystem::path& out, Log& log);
+
+/// With a [flume] or a flow line: runout and deposition (docs/analysis.md) and their CSVs.
+std::optional<DepositResult> analyse_deposit_of(const Scenario& sc, const Simulation& sim,
+                                                const std::filesystem::path& out);
+
+struct RunEnd {
+  std::string scenario, end_reason;
+  double wall_s = 0.0, initial_mass_kg = 0.0;
+  int threads = 1;
+};
+/// summary.json, and the final lines of the log (the runout last: the answer a user waits for).
+void write_summary(const RunEnd& end, const Scenario& sc, const BuiltRun& built, const RunProtocol& protocol,
+                   const std::optional<DepositResult>& deposit, const std::filesystem::path& out, Log& log);
+
+}  // namespace talus
