@@ -275,294 +275,344 @@ ClumpTemplate make_template(const ClumpDef& d) {
   return make_clump_template(d.name, std::move(sp));
 }
 
-BuiltRun build_simulation(Scenario& s) {
+// build_simulation(): the scenario's structs into runtime objects, step by step; each step
+// collects every problem it finds and stops the build with all of them (InputError).
+class Builder {
+ public:
+  explicit Builder(Scenario& scenario) : s(scenario) {}
+
+  BuiltRun build() {
+    material_table();
+    boards();
+    clump_classes();
+    size_range();
+    explicit_particles();
+    random_insertion();
+    return finish();
+  }
+
+ private:
+  std::uint16_t mat_index(const std::string& n) const { return static_cast<std::uint16_t>(mt.find(n)); }
+  void stop_on_errors() const {
+    if (!errors.empty()) throw InputError(errors);
+  }
+
+  // Materials and pair coefficients; every pair of materials that can touch needs coefficients,
+  // and particles' materials a density.
+  void material_table() {
+    for (const MaterialDef& m : s.materials)
+      mt.add_material({m.name, m.youngs_modulus_pa, m.poisson_ratio, m.density_kgpm3.value_or(0.0)});
+    for (const PairDef& pd : s.pairs)
+      mt.set_pair(mat_index(pd.a), mat_index(pd.b), {pd.restitution, pd.friction, pd.rolling_friction});
+
+    // Which materials particles use, and which partners they can meet.
+    std::vector<char> particle_mat(mt.size(), 0), wall_mat(mt.size(), 0);
+    for (const ParticleDef& d : s.particles) particle_mat[mat_index(d.material)] = 1;
+    for (const InsertDef& d : s.inserts) particle_mat[mat_index(d.material)] = 1;
+    for (const WallDef& w : s.walls) wall_mat[mat_index(w.material)] = 1;
+    for (const MeshDef& m : s.meshes) wall_mat[mat_index(m.material)] = 1;
+    if (s.flume) wall_mat[mat_index(s.flume_material)] = 1;
+    for (std::uint16_t a = 0; a < mt.size(); ++a) {
+      if (!particle_mat[a]) continue;
+      if (!s.materials[a].density_kgpm3)
+        errors.push_back(fmt::format("error: {}: materials.{}.density_kgpm3 is required: particles use this material",
+                                     s.file, mt.material(a).name));
+      for (std::uint16_t b = a; b < mt.size(); ++b)
+        if ((particle_mat[b] || wall_mat[b]) && !mt.has_pair(a, b))
+          errors.push_back(fmt::format("error: {}: no [[pairs]] entry for materials \"{}\" and \"{}\", which can "
+                                       "touch; add one with restitution and friction",
+                                       s.file, mt.material(a).name, mt.material(b).name));
+    }
+    stop_on_errors();
+    mt.finalize();
+  }
+
+  // Walls, the flume's meshes and STL meshes placed as given; the flume's release box for the
+  // insertions that name it.
+  void boards() {
+    for (const WallDef& d : s.walls) walls.push_back(make_wall(d, mat_index(d.material)));
+
+    if (s.flume) {
+      FlumeSpec f = *s.flume;
+      f.material = mat_index(s.flume_material);
+      flume = make_flume(f);
+      for (MeshWall& w : flume->walls) meshes.meshes.push_back(std::move(w));
+      flume->walls.clear();
+    }
+    for (const MeshDef& d : s.meshes) {
+      MeshWall w;
+      w.name = d.name;
+      w.material = mat_index(d.material);
+      try {
+        w.mesh = read_stl(d.file);
+      } catch (const InputError& e) {
+        for (const auto& m : e.messages()) errors.push_back(fmt::format("{} (meshes[].file, {})", m, d.where));
+        continue;
+      }
+      const auto problems = mesh_problems(w.mesh);
+      for (const auto& pr : problems)
+        errors.push_back(fmt::format("error: {}: {} ({}): {}", d.file, "the STL surface looks broken", d.where, pr));
+      constexpr double deg = 3.14159265358979323846 / 180.0;
+      for (Vec3& v : w.mesh.vertices) {
+        v = v * d.scale;
+        v = rotate_about(v, {1, 0, 0}, d.rotate_deg.x * deg);
+        v = rotate_about(v, {0, 1, 0}, d.rotate_deg.y * deg);
+        v = rotate_about(v, {0, 0, 1}, d.rotate_deg.z * deg);
+        v += d.translate_m;
+      }
+      w.motion.velocity_mps = d.velocity_mps;
+      if (!d.table_t_s.empty()) {
+        w.motion.axis_point_m = d.axis_point_m;
+        w.motion.axis_direction = normalized(d.axis);
+        w.motion.time_s = d.table_t_s;
+        for (double a : d.table_angle_deg) w.motion.angle_rad.push_back(a * deg);
+      }
+      if (d.remove_at_s) w.remove_at_s = *d.remove_at_s;
+      meshes.meshes.push_back(std::move(w));
+    }
+    stop_on_errors();
+    meshes.init();
+    for (InsertDef& d : s.inserts)
+      if (d.release_box && flume) {
+        d.corner_m = flume->box_corner_m;
+        for (int k = 0; k < 3; ++k) d.edges_m[k] = flume->box_edges_m[k];
+      }
+    out.box_foot_height_m = flume ? flume->box_foot_height_m : 0.0;
+  }
+
+  // Clump templates and, per clump insertion, its classes: scale and mass of one clump of each.
+  void clump_classes() {
+    for (const ClumpDef& c : s.clumps) {
+      try {
+        out.templates.push_back(make_template(c));
+      } catch (const InputError& e) {
+        for (const auto& m : e.messages()) errors.push_back(fmt::format("{} (clumps.{}, {})", m, c.name, c.where));
+        out.templates.emplace_back();
+      }
+    }
+    stop_on_errors();
+    auto template_of = [&](const std::string& name) {
+      for (std::size_t k = 0; k < s.clumps.size(); ++k)
+        if (s.clumps[k].name == name) return k;
+      return std::size_t{0};
+    };
+    // Each clump insertion's classes: scale and mass of one clump of each.
+    insert_classes.assign(s.inserts.size(), {});
+    for (std::size_t ii = 0; ii < s.inserts.size(); ++ii) {
+      const InsertDef& d = s.inserts[ii];
+      if (d.clump.empty()) continue;
+      const std::size_t ti = template_of(d.clump);
+      const ClumpTemplate& t = out.templates[ti];
+      const MassRule rule = s.clumps[ti].mass_by_union ? MassRule::Union : MassRule::Ellipsoid;
+      const double rho = mt.material(mat_index(d.material)).density_kgpm3;
+      const std::size_t nclass = d.class_sizes_m.empty() ? d.class_masses_kg.size() : d.class_sizes_m.size();
+      for (std::size_t k = 0; k < nclass; ++k) {
+        double scale;
+        if (!d.class_sizes_m.empty()) {
+          scale = d.class_sizes_m[k] / (2.0 * t.ellipsoid_semi_axes_m.y);
+        } else {
+          scale = std::cbrt(d.class_masses_kg[k] / clump_mass_kg(t, 1.0, rho, rule));
+        }
+        insert_classes[ii].push_back(out.classes.size());
+        out.classes.push_back({ti, scale, clump_mass_kg(t, scale, rho, rule)});
+      }
+    }
+  }
+
+  // The smallest and largest sphere radius (for the skin and the placement grids).
+  void size_range() {
+    for (const BuiltRun::ClumpClass& c : out.classes)
+      for (const SphereShape& q : out.templates[c.template_index].spheres) {
+        rmin = std::min(rmin, q.radius_m * c.scale);
+        rmax = std::max(rmax, q.radius_m * c.scale);
+      }
+    for (const ParticleDef& d : s.particles) {
+      rmin = std::min(rmin, d.radius_m);
+      rmax = std::max(rmax, d.radius_m);
+    }
+    for (const InsertDef& d : s.inserts) {
+      for (double r : d.radii_m) rmin = std::min(rmin, r), rmax = std::max(rmax, r);
+      if (d.radius_min_m) rmin = std::min(rmin, *d.radius_min_m), rmax = std::max(rmax, *d.radius_max_m);
+    }
+    grid.emplace(std::max(2.0 * rmax, 1e-6));
+    tri_grid.emplace(meshes, std::max(2.0 * rmax, 0.02));
+  }
+
+  // Particles listed one by one: inside the domain, clear of walls, meshes and each other.
+  void explicit_particles() {
+    for (const ParticleDef& d : s.particles) {
+      const std::uint16_t m = mat_index(d.material);
+      double depth = 0;
+      if (!inside_box(d.position_m, s.domain_min_m, s.domain_max_m)) {
+        errors.push_back(fmt::format("error: {}: particle at ({:g}, {:g}, {:g}) m lies outside the domain "
+                                     "(domain.min_m, domain.max_m)", d.where, d.position_m.x, d.position_m.y, d.position_m.z));
+        continue;
+      }
+      if (const Wall* w = first_overlapping_wall(walls, d.position_m, d.radius_m, &depth)) {
+        errors.push_back(fmt::format("error: {}: particle at ({:g}, {:g}, {:g}) m with radius_m = {:g} overlaps "
+                                     "wall '{}' by {:.3g} m; move it clear of the wall",
+                                     d.where, d.position_m.x, d.position_m.y, d.position_m.z, d.radius_m, w->name, depth));
+        continue;
+      }
+      std::size_t mesh_hit = 0;
+      if (const double o = tri_grid->overlap(d.position_m, d.radius_m, &mesh_hit); o > 0) {
+        errors.push_back(fmt::format("error: {}: particle at ({:g}, {:g}, {:g}) m with radius_m = {:g} overlaps "
+                                     "mesh '{}' by {:.3g} m; move it clear of the mesh",
+                                     d.where, d.position_m.x, d.position_m.y, d.position_m.z, d.radius_m,
+                                     meshes.meshes[mesh_hit].name, o));
+        continue;
+      }
+      if (grid->overlaps(p, d.position_m, d.radius_m)) {
+        errors.push_back(fmt::format("error: {}: particle at ({:g}, {:g}, {:g}) m overlaps an earlier particle",
+                                     d.where, d.position_m.x, d.position_m.y, d.position_m.z));
+        continue;
+      }
+      ParticleInit q{d.position_m, d.velocity_mps, d.angular_velocity_radps, d.radius_m, m,
+                     mt.material(m).density_kgpm3, d.rotation_locked};
+      grid->insert(d.position_m, p.add(q));
+    }
+    stop_on_errors();
+  }
+
+  // Random insertion, insertion by insertion, each with its own seed: spheres here, clump
+  // classes in insert_clumps.
+  void random_insertion() {
+    for (std::size_t ii = 0; ii < s.inserts.size(); ++ii) {
+      const InsertDef& d = s.inserts[ii];
+      const std::uint16_t m = mat_index(d.material);
+      const double rho = mt.material(m).density_kgpm3;
+      Rng rng(d.seed);
+      if (!d.clump.empty()) {
+        insert_clumps(s, d, ii, m, out, insert_classes[ii], walls, *tri_grid, *grid, p, bodies, rng, errors);
+        continue;
+      }
+      std::vector<double> cdf;
+      if (!d.radii_m.empty()) {
+        std::vector<double> masses;
+        for (double r : d.radii_m) masses.push_back(sphere_mass(r, rho));
+        cdf = class_cdf(d, ii, masses, errors);
+        if (cdf.empty()) break;
+      }
+      const std::array<double, 3> lens = region_lengths(s, d, ii, errors);
+      double mass_done = 0;
+      std::int64_t placed = 0;
+      const double vol = lens[0] * lens[1] * lens[2];
+      while (d.count ? placed < *d.count : mass_done < *d.mass_kg) {
+        double r;
+        if (!d.radii_m.empty()) {
+          const double u = rng.uniform();
+          std::size_t k = 0;
+          while (k + 1 < cdf.size() && u >= cdf[k]) ++k;
+          r = d.radii_m[k];
+        } else {
+          r = rng.uniform(*d.radius_min_m, *d.radius_max_m);
+        }
+        bool ok = false;
+        Vec3 x;
+        for (std::int64_t attempt = 0; attempt < d.max_attempts && !ok; ++attempt) {
+          x = d.corner_m;
+          bool fits = true;
+          for (int k = 0; k < 3; ++k) {
+            const double margin = r / lens[k];
+            if (margin >= 0.5) fits = false;
+            x += d.edges_m[k] * rng.uniform(margin, 1.0 - margin);
+          }
+          if (!fits) break;
+          double depth;
+          if (first_overlapping_wall(walls, x, r, &depth)) continue;
+          std::size_t mh;
+          if (tri_grid->overlap(x, r, &mh) > 0) continue;
+          if (grid->overlaps(p, x, r)) continue;
+          ok = true;
+        }
+        if (!ok) {
+          errors.push_back(fmt::format(
+              "error: {}: insert[{}]: could not place particle {} (radius {:.4g} m) after max_attempts = {} "
+              "tries; the region already holds {:.4g} kg at a solid fraction of {:.2f}. Enlarge the region "
+              "or lower {}.{}",
+              d.where, ii, placed + 1, r, d.max_attempts, mass_done,
+              (mass_done / rho) / vol, d.count ? "count" : "mass_kg", size_advice(s, d, mass_done, vol)));
+          break;
+        }
+        ParticleInit q{x, d.velocity_mps, {}, r, m, rho, false};
+        grid->insert(x, p.add(q));
+        mass_done += sphere_mass(r, rho);
+        ++placed;
+      }
+    }
+    stop_on_errors();
+  }
+
+  // Computed defaults (the skin, the expected speed), the time-step check, the Simulation.
+  BuiltRun finish() {
+    // Computed defaults, recorded so the echoed scenario says what ran.
+    // Half the smallest radius for spheres, a quarter with clumps: a clump's spheres overlap, so
+    // a skin shell around one holds many partners that never touch (with half, nine in ten
+    // candidates of the 80 kg pile did not touch), and the candidate pass over them costs more
+    // than the extra rebuilds of the thinner skin (bench/README.md, `--alternate-skin`).
+    bool overlapping = false;
+    for (const BuiltRun::ClumpClass& c : out.classes)
+      overlapping = overlapping || out.templates[c.template_index].spheres.size() > 1;
+    const double skin_factor = overlapping ? 0.25 : 0.5;
+    const double skin = s.skin_m.value_or(std::isfinite(rmin) ? skin_factor * rmin : 1e-3);
+    if (!s.skin_m) s.resolved["neighbor"].as_table()->insert_or_assign("skin_m", skin);
+    double speed = 0;
+    if (s.expected_max_speed_mps) {
+      speed = *s.expected_max_speed_mps;
+    } else {
+      double v0 = 0;
+      for (const Vec3& v : p.v) v0 = std::max(v0, norm(v));
+      const double g = norm(s.gravity_mps2);
+      double h = 0;
+      if (g > 0) {
+        const Vec3 gh = s.gravity_mps2 * (1.0 / g);
+        const Vec3 ext = s.domain_max_m - s.domain_min_m;
+        h = std::fabs(gh.x) * ext.x + std::fabs(gh.y) * ext.y + std::fabs(gh.z) * ext.z;
+      }
+      speed = std::max(std::sqrt(v0 * v0 + 2 * g * h), 1e-3);
+      s.resolved["time"].as_table()->insert_or_assign("expected_max_speed_mps", speed);
+    }
+
+    out.timestep = check_timestep(s.dt_s, speed, p, mt);
+    if (out.timestep.refuse)
+      throw InputError(fmt::format(
+          "error: {}: time.dt_s = {:.3g} s is too large: the Rayleigh step of the smallest particle "
+          "(radius {:.4g} m) is {:.3g} s and the Hertz contact time at {:.3g} m/s is {:.3g} s; the "
+          "largest safe dt is {:.3g} s (recommended <= {:.3g} s)",
+          s.where("time.dt_s"), s.dt_s, out.timestep.radius_m, out.timestep.rayleigh_s,
+          speed, out.timestep.hertz_s, out.timestep.largest_accepted_dt_s, out.timestep.recommended_dt_s));
+    for (const auto& w : out.timestep.warnings) out.warnings.push_back(fmt::format("warning: {}: {}", s.where("time.dt_s"), w));
+
+    SimulationConfig cfg;
+    cfg.dt_s = s.dt_s;
+    cfg.gravity_mps2 = s.gravity_mps2;
+    cfg.domain_min_m = s.domain_min_m;
+    cfg.domain_max_m = s.domain_max_m;
+    cfg.skin_m = skin;
+    cfg.max_overlap_ratio = s.max_overlap_ratio;
+    ContactModel model;
+    contact_model_by_name(s.contact_model, model);  // the schema allows only the registry's names
+    if (auto* linear = std::get_if<LinearSpringDashpot>(&model)) linear->stiffness_length_m = s.linear_stiffness_length_m;
+    out.sim = std::make_unique<Simulation>(cfg, std::move(mt), model, std::move(walls), std::move(p),
+                                           std::move(bodies), std::move(meshes));
+    return std::move(out);
+  }
+
+  Scenario& s;
   std::vector<std::string> errors;
   MaterialTable mt;
-  for (const MaterialDef& m : s.materials)
-    mt.add_material({m.name, m.youngs_modulus_pa, m.poisson_ratio, m.density_kgpm3.value_or(0.0)});
-  auto mat_index = [&](const std::string& n) { return static_cast<std::uint16_t>(mt.find(n)); };
-  for (const PairDef& p : s.pairs)
-    mt.set_pair(mat_index(p.a), mat_index(p.b), {p.restitution, p.friction, p.rolling_friction});
-
-  // Which materials particles use, and which partners they can meet.
-  std::vector<char> particle_mat(mt.size(), 0), wall_mat(mt.size(), 0);
-  for (const ParticleDef& p : s.particles) particle_mat[mat_index(p.material)] = 1;
-  for (const InsertDef& d : s.inserts) particle_mat[mat_index(d.material)] = 1;
-  for (const WallDef& w : s.walls) wall_mat[mat_index(w.material)] = 1;
-  for (const MeshDef& m : s.meshes) wall_mat[mat_index(m.material)] = 1;
-  if (s.flume) wall_mat[mat_index(s.flume_material)] = 1;
-  for (std::uint16_t a = 0; a < mt.size(); ++a) {
-    if (!particle_mat[a]) continue;
-    if (!s.materials[a].density_kgpm3)
-      errors.push_back(fmt::format("error: {}: materials.{}.density_kgpm3 is required: particles use this material",
-                                   s.file, mt.material(a).name));
-    for (std::uint16_t b = a; b < mt.size(); ++b)
-      if ((particle_mat[b] || wall_mat[b]) && !mt.has_pair(a, b))
-        errors.push_back(fmt::format("error: {}: no [[pairs]] entry for materials \"{}\" and \"{}\", which can "
-                                     "touch; add one with restitution and friction",
-                                     s.file, mt.material(a).name, mt.material(b).name));
-  }
-  if (!errors.empty()) throw InputError(errors);
-  mt.finalize();
-
   std::vector<Wall> walls;
-  for (const WallDef& d : s.walls) walls.push_back(make_wall(d, mat_index(d.material)));
-
   MeshSet meshes;
   std::optional<Flume> flume;
-  if (s.flume) {
-    FlumeSpec f = *s.flume;
-    f.material = mat_index(s.flume_material);
-    flume = make_flume(f);
-    for (MeshWall& w : flume->walls) meshes.meshes.push_back(std::move(w));
-    flume->walls.clear();
-  }
-  for (const MeshDef& d : s.meshes) {
-    MeshWall w;
-    w.name = d.name;
-    w.material = mat_index(d.material);
-    try {
-      w.mesh = read_stl(d.file);
-    } catch (const InputError& e) {
-      for (const auto& m : e.messages()) errors.push_back(fmt::format("{} (meshes[].file, {})", m, d.where));
-      continue;
-    }
-    const auto problems = mesh_problems(w.mesh);
-    for (const auto& pr : problems)
-      errors.push_back(fmt::format("error: {}: {} ({}): {}", d.file, "the STL surface looks broken", d.where, pr));
-    constexpr double deg = 3.14159265358979323846 / 180.0;
-    for (Vec3& v : w.mesh.vertices) {
-      v = v * d.scale;
-      v = rotate_about(v, {1, 0, 0}, d.rotate_deg.x * deg);
-      v = rotate_about(v, {0, 1, 0}, d.rotate_deg.y * deg);
-      v = rotate_about(v, {0, 0, 1}, d.rotate_deg.z * deg);
-      v += d.translate_m;
-    }
-    w.motion.velocity_mps = d.velocity_mps;
-    if (!d.table_t_s.empty()) {
-      w.motion.axis_point_m = d.axis_point_m;
-      w.motion.axis_direction = normalized(d.axis);
-      w.motion.time_s = d.table_t_s;
-      for (double a : d.table_angle_deg) w.motion.angle_rad.push_back(a * deg);
-    }
-    if (d.remove_at_s) w.remove_at_s = *d.remove_at_s;
-    meshes.meshes.push_back(std::move(w));
-  }
-  if (!errors.empty()) throw InputError(errors);
-  meshes.init();
-  for (InsertDef& d : s.inserts)
-    if (d.release_box && flume) {
-      d.corner_m = flume->box_corner_m;
-      for (int k = 0; k < 3; ++k) d.edges_m[k] = flume->box_edges_m[k];
-    }
-  const double box_foot_height_m = flume ? flume->box_foot_height_m : 0.0;
-
   BuiltRun out;
-  for (const ClumpDef& c : s.clumps) {
-    try {
-      out.templates.push_back(make_template(c));
-    } catch (const InputError& e) {
-      for (const auto& m : e.messages()) errors.push_back(fmt::format("{} (clumps.{}, {})", m, c.name, c.where));
-      out.templates.emplace_back();
-    }
-  }
-  if (!errors.empty()) throw InputError(errors);
-  auto template_of = [&](const std::string& name) {
-    for (std::size_t k = 0; k < s.clumps.size(); ++k)
-      if (s.clumps[k].name == name) return k;
-    return std::size_t{0};
-  };
-  // Each clump insertion's classes: scale and mass of one clump of each.
-  std::vector<std::vector<std::size_t>> insert_classes(s.inserts.size());
-  for (std::size_t ii = 0; ii < s.inserts.size(); ++ii) {
-    const InsertDef& d = s.inserts[ii];
-    if (d.clump.empty()) continue;
-    const std::size_t ti = template_of(d.clump);
-    const ClumpTemplate& t = out.templates[ti];
-    const MassRule rule = s.clumps[ti].mass_by_union ? MassRule::Union : MassRule::Ellipsoid;
-    const double rho = mt.material(mat_index(d.material)).density_kgpm3;
-    const std::size_t nclass = d.class_sizes_m.empty() ? d.class_masses_kg.size() : d.class_sizes_m.size();
-    for (std::size_t k = 0; k < nclass; ++k) {
-      double scale;
-      if (!d.class_sizes_m.empty()) {
-        scale = d.class_sizes_m[k] / (2.0 * t.ellipsoid_semi_axes_m.y);
-      } else {
-        scale = std::cbrt(d.class_masses_kg[k] / clump_mass_kg(t, 1.0, rho, rule));
-      }
-      insert_classes[ii].push_back(out.classes.size());
-      out.classes.push_back({ti, scale, clump_mass_kg(t, scale, rho, rule)});
-    }
-  }
-
+  std::vector<std::vector<std::size_t>> insert_classes;
+  double rmin = std::numeric_limits<double>::infinity(), rmax = 0;
+  std::optional<PlacementGrid> grid;
+  std::optional<TriangleGrid> tri_grid;
   Particles p;
   Bodies bodies;
-  double rmin = std::numeric_limits<double>::infinity(), rmax = 0;
-  for (const BuiltRun::ClumpClass& c : out.classes)
-    for (const SphereShape& q : out.templates[c.template_index].spheres) {
-      rmin = std::min(rmin, q.radius_m * c.scale);
-      rmax = std::max(rmax, q.radius_m * c.scale);
-    }
-  for (const ParticleDef& d : s.particles) {
-    rmin = std::min(rmin, d.radius_m);
-    rmax = std::max(rmax, d.radius_m);
-  }
-  for (const InsertDef& d : s.inserts) {
-    for (double r : d.radii_m) rmin = std::min(rmin, r), rmax = std::max(rmax, r);
-    if (d.radius_min_m) rmin = std::min(rmin, *d.radius_min_m), rmax = std::max(rmax, *d.radius_max_m);
-  }
-  PlacementGrid grid(std::max(2.0 * rmax, 1e-6));
-  const TriangleGrid tri_grid(meshes, std::max(2.0 * rmax, 0.02));
+};
 
-  for (const ParticleDef& d : s.particles) {
-    const std::uint16_t m = mat_index(d.material);
-    double depth = 0;
-    if (!inside_box(d.position_m, s.domain_min_m, s.domain_max_m)) {
-      errors.push_back(fmt::format("error: {}: particle at ({:g}, {:g}, {:g}) m lies outside the domain "
-                                   "(domain.min_m, domain.max_m)", d.where, d.position_m.x, d.position_m.y, d.position_m.z));
-      continue;
-    }
-    if (const Wall* w = first_overlapping_wall(walls, d.position_m, d.radius_m, &depth)) {
-      errors.push_back(fmt::format("error: {}: particle at ({:g}, {:g}, {:g}) m with radius_m = {:g} overlaps "
-                                   "wall '{}' by {:.3g} m; move it clear of the wall",
-                                   d.where, d.position_m.x, d.position_m.y, d.position_m.z, d.radius_m, w->name, depth));
-      continue;
-    }
-    std::size_t mesh_hit = 0;
-    if (const double o = tri_grid.overlap(d.position_m, d.radius_m, &mesh_hit); o > 0) {
-      errors.push_back(fmt::format("error: {}: particle at ({:g}, {:g}, {:g}) m with radius_m = {:g} overlaps "
-                                   "mesh '{}' by {:.3g} m; move it clear of the mesh",
-                                   d.where, d.position_m.x, d.position_m.y, d.position_m.z, d.radius_m,
-                                   meshes.meshes[mesh_hit].name, o));
-      continue;
-    }
-    if (grid.overlaps(p, d.position_m, d.radius_m)) {
-      errors.push_back(fmt::format("error: {}: particle at ({:g}, {:g}, {:g}) m overlaps an earlier particle",
-                                   d.where, d.position_m.x, d.position_m.y, d.position_m.z));
-      continue;
-    }
-    ParticleInit q{d.position_m, d.velocity_mps, d.angular_velocity_radps, d.radius_m, m,
-                   mt.material(m).density_kgpm3, d.rotation_locked};
-    grid.insert(d.position_m, p.add(q));
-  }
-  if (!errors.empty()) throw InputError(errors);
-
-  for (std::size_t ii = 0; ii < s.inserts.size(); ++ii) {
-    const InsertDef& d = s.inserts[ii];
-    const std::uint16_t m = mat_index(d.material);
-    const double rho = mt.material(m).density_kgpm3;
-    Rng rng(d.seed);
-    if (!d.clump.empty()) {
-      insert_clumps(s, d, ii, m, out, insert_classes[ii], walls, tri_grid, grid, p, bodies, rng, errors);
-      continue;
-    }
-    std::vector<double> cdf;
-    if (!d.radii_m.empty()) {
-      std::vector<double> masses;
-      for (double r : d.radii_m) masses.push_back(sphere_mass(r, rho));
-      cdf = class_cdf(d, ii, masses, errors);
-      if (cdf.empty()) break;
-    }
-    const std::array<double, 3> lens = region_lengths(s, d, ii, errors);
-    double mass_done = 0;
-    std::int64_t placed = 0;
-    const double vol = lens[0] * lens[1] * lens[2];
-    while (d.count ? placed < *d.count : mass_done < *d.mass_kg) {
-      double r;
-      if (!d.radii_m.empty()) {
-        const double u = rng.uniform();
-        std::size_t k = 0;
-        while (k + 1 < cdf.size() && u >= cdf[k]) ++k;
-        r = d.radii_m[k];
-      } else {
-        r = rng.uniform(*d.radius_min_m, *d.radius_max_m);
-      }
-      bool ok = false;
-      Vec3 x;
-      for (std::int64_t attempt = 0; attempt < d.max_attempts && !ok; ++attempt) {
-        x = d.corner_m;
-        bool fits = true;
-        for (int k = 0; k < 3; ++k) {
-          const double margin = r / lens[k];
-          if (margin >= 0.5) fits = false;
-          x += d.edges_m[k] * rng.uniform(margin, 1.0 - margin);
-        }
-        if (!fits) break;
-        double depth;
-        if (first_overlapping_wall(walls, x, r, &depth)) continue;
-        std::size_t mh;
-        if (tri_grid.overlap(x, r, &mh) > 0) continue;
-        if (grid.overlaps(p, x, r)) continue;
-        ok = true;
-      }
-      if (!ok) {
-        errors.push_back(fmt::format(
-            "error: {}: insert[{}]: could not place particle {} (radius {:.4g} m) after max_attempts = {} "
-            "tries; the region already holds {:.4g} kg at a solid fraction of {:.2f}. Enlarge the region "
-            "or lower {}.{}",
-            d.where, ii, placed + 1, r, d.max_attempts, mass_done,
-            (mass_done / rho) / vol, d.count ? "count" : "mass_kg", size_advice(s, d, mass_done, vol)));
-        break;
-      }
-      ParticleInit q{x, d.velocity_mps, {}, r, m, rho, false};
-      grid.insert(x, p.add(q));
-      mass_done += sphere_mass(r, rho);
-      ++placed;
-    }
-  }
-  if (!errors.empty()) throw InputError(errors);
-
-  // Computed defaults, recorded so the echoed scenario says what ran.
-  // Half the smallest radius for spheres, a quarter with clumps: a clump's spheres overlap, so
-  // a skin shell around one holds many partners that never touch (with half, nine in ten
-  // candidates of the 80 kg pile did not touch), and the candidate pass over them costs more
-  // than the extra rebuilds of the thinner skin (bench/README.md, `--alternate-skin`).
-  bool overlapping = false;
-  for (const BuiltRun::ClumpClass& c : out.classes)
-    overlapping = overlapping || out.templates[c.template_index].spheres.size() > 1;
-  const double skin_factor = overlapping ? 0.25 : 0.5;
-  const double skin = s.skin_m.value_or(std::isfinite(rmin) ? skin_factor * rmin : 1e-3);
-  if (!s.skin_m) s.resolved["neighbor"].as_table()->insert_or_assign("skin_m", skin);
-  double speed = 0;
-  if (s.expected_max_speed_mps) {
-    speed = *s.expected_max_speed_mps;
-  } else {
-    double v0 = 0;
-    for (const Vec3& v : p.v) v0 = std::max(v0, norm(v));
-    const double g = norm(s.gravity_mps2);
-    double h = 0;
-    if (g > 0) {
-      const Vec3 gh = s.gravity_mps2 * (1.0 / g);
-      const Vec3 ext = s.domain_max_m - s.domain_min_m;
-      h = std::fabs(gh.x) * ext.x + std::fabs(gh.y) * ext.y + std::fabs(gh.z) * ext.z;
-    }
-    speed = std::max(std::sqrt(v0 * v0 + 2 * g * h), 1e-3);
-    s.resolved["time"].as_table()->insert_or_assign("expected_max_speed_mps", speed);
-  }
-
-  out.box_foot_height_m = box_foot_height_m;
-  out.timestep = check_timestep(s.dt_s, speed, p, mt);
-  if (out.timestep.refuse)
-    throw InputError(fmt::format(
-        "error: {}: time.dt_s = {:.3g} s is too large: the Rayleigh step of the smallest particle "
-        "(radius {:.4g} m) is {:.3g} s and the Hertz contact time at {:.3g} m/s is {:.3g} s; the "
-        "largest safe dt is {:.3g} s (recommended <= {:.3g} s)",
-        s.where("time.dt_s"), s.dt_s, out.timestep.radius_m, out.timestep.rayleigh_s,
-        speed, out.timestep.hertz_s, out.timestep.largest_accepted_dt_s, out.timestep.recommended_dt_s));
-  for (const auto& w : out.timestep.warnings) out.warnings.push_back(fmt::format("warning: {}: {}", s.where("time.dt_s"), w));
-
-  SimulationConfig cfg;
-  cfg.dt_s = s.dt_s;
-  cfg.gravity_mps2 = s.gravity_mps2;
-  cfg.domain_min_m = s.domain_min_m;
-  cfg.domain_max_m = s.domain_max_m;
-  cfg.skin_m = skin;
-  cfg.max_overlap_ratio = s.max_overlap_ratio;
-  ContactModel model;
-  contact_model_by_name(s.contact_model, model);  // the schema allows only the registry's names
-  if (auto* linear = std::get_if<LinearSpringDashpot>(&model)) linear->stiffness_length_m = s.linear_stiffness_length_m;
-  out.sim = std::make_unique<Simulation>(cfg, std::move(mt), model, std::move(walls), std::move(p),
-                                         std::move(bodies), std::move(meshes));
-  return out;
-}
+BuiltRun build_simulation(Scenario& s) { return Builder(s).build(); }
 
 }  // namespace talus
