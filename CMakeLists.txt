@@ -59,6 +59,7 @@ add_library(talus_lib STATIC
   src/run/report.cpp
   src/scenario/schema.cpp
   src/scenario/scenario.cpp
+  src/scenario/extract.cpp
   src/scenario/build.cpp
   src/scenario/timestep.cpp
   src/io/atomic_file.cpp

@@ -53,7 +53,7 @@ concept ContactLaw = requires(const L& law, const typename L::Pair& pair, const 
 // picked), which a block of contacts runs as one vectorised loop (contact/contact_block.hpp).
 // Each select picks what the branch would have computed, so both give the same bits
 // (tests/contact/test_contact_block.cpp, SelectFormsGiveTheBranchFormsBits). Selects in the
-// scalar path cost 9 % of its time per contact (bench/law_bench).
+// scalar path cost 7-9 % of its time per contact (bench/law_bench; bench/JOURNAL.md).
 
 /// LIGGGHTS' tangential spring update, shared by laws with a history spring: rotate the
 /// stored displacement into the current tangent plane keeping its length (the contact turned

@@ -1,7 +1,7 @@
 #pragma once
 // The sphere-triangle geometry kernel: the closest point of a triangle to a sphere centre, and
 // which feature it lies on (the face, an edge or a vertex). Mesh contacts need the feature to
-// give a sphere one contact per smooth surface patch (see Simulation::contact_forces).
+// give a sphere one contact per smooth surface patch (geometry/mesh_patch.hpp).
 #include <cstdint>
 
 #include "core/vec3.hpp"

@@ -81,7 +81,7 @@ inline void rotate_about_axis(double h, double& qw, double& qx, double& qy, doub
 
 /// Free rotation over dt (no torque): updates orientation and body angular momentum.
 #if defined(__GNUC__) && !defined(__clang__)
-__attribute__((optimize("no-tree-slp-vectorize")))  // see place_spheres (engine/simulation.cpp)
+__attribute__((optimize("no-tree-slp-vectorize")))  // see place_spheres (integrate/body_pass.cpp)
 #endif
 inline void rotate_free(Quat& q, Vec3& pi, const Vec3& inv_inertia, double dt) {
   double qw = q.w, qx = q.x, qy = q.y, qz = q.z;

@@ -355,7 +355,7 @@ void NeighborList::wall_candidates(const Particles& p, const std::vector<Wall>& 
       if (!mw.active) return;
       const TriangleFrame& f = meshes.frame[t];
       if (meshes.flat_interior[t] && !mw.motion.moves()) {
-        // Only its face can touch (contact_forces), and the particle moves at most half the
+        // Only its face can touch (geometry/mesh_patch.hpp), and the particle moves at most half the
         // skin before the next build: beyond that of the plane or of an edge's line, skip.
         const double reach_s = flat_reach_factor * skin_m_;
         if (std::fabs(f.height(xk)) >= p.radius[k] + reach_s || f.beyond_edges(xk) > reach_s) return;

@@ -35,7 +35,7 @@ std::atomic<int> g_stop{0};
 extern "C" void on_signal(int) { g_stop.store(1); }
 
 // Throughput used for the wall-time estimate of `talus check`: the benchmark's lowest figure
-// per thread on the reference 2-core machine (bench/README.md), so the estimate errs long.
+// per thread on the reference 2-core machine (bench/JOURNAL.md), so the estimate errs long.
 constexpr double kEstimatedSphereStepsPerThreadPerS = 8e6;
 
 std::string display_name(const RunOptions& opt) {

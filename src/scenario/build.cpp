@@ -549,7 +549,7 @@ class Builder {
     // Half the smallest radius for spheres, a quarter with clumps: a clump's spheres overlap, so
     // a skin shell around one holds many partners that never touch (with half, nine in ten
     // candidates of the 80 kg pile did not touch), and the candidate pass over them costs more
-    // than the extra rebuilds of the thinner skin (bench/README.md, `--alternate-skin`).
+    // than the extra rebuilds of the thinner skin (bench/JOURNAL.md, `--alternate-skin`).
     bool overlapping = false;
     for (const BuiltRun::ClumpClass& c : out.classes)
       overlapping = overlapping || out.templates[c.template_index].spheres.size() > 1;
