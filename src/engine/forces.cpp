@@ -75,6 +75,10 @@ DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
 // The reference for the kicks is the scalar loop below (kick, kick_drift_one); the 4-lane
 // form (kick_drift_spheres) gives its bits, which tests/determinism checks
 // (EngineHooks::set_vector_kicks).
+// Aligned so that the layout of its second-partner loop does not depend on what the linker put
+// before it: the loop is memory-bound and ran 1.2x slower in some layouts (bench/JOURNAL.md,
+// tenth session).
+__attribute__((aligned(64)))
 void Simulation::gather_pass(std::size_t k_begin, std::size_t k_end, double kick_dt, bool drift_next,
                              double& disp2, bool& left, double& finite_check) {
   const SecondPartnerSlots slots(nl_.pairs);

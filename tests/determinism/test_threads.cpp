@@ -94,6 +94,30 @@ TEST(Determinism, ClumpsSameHashForAnyThreadCount) {
   EXPECT_EQ(h1, h3);
 }
 
+// Inside one step(n) call the body pass also does the next step's opening kick, drift,
+// rotation and placement (fused); step(1) calls take the opening half on its own
+// (body_kick_drift) every time. Both must give the same bits.
+TEST(Determinism, ClumpsFusedBodyPassGivesTheUnfusedBits) {
+  std::string t = kPile;
+  t.replace(t.find("[[insert]]"), 10, "[clumps.rock]\nsphere_count = 5\n[[insert]]\nclump = \"rock\"");
+  const std::string radii = "count = 3000\nradius_min_m = 0.004\nradius_max_m = 0.009";
+  t.replace(t.find(radii), radii.size(), "count = 300\nclass_sizes_m = [0.012, 0.02]");
+  const std::string top = "region_max_m = [0.15, 0.15, 0.35]";
+  t.replace(t.find(top), top.size(), "region_max_m = [0.15, 0.15, 0.06]");
+  auto run = [&](bool fused) {
+    omp_set_num_threads(2);
+    Scenario s = load_scenario_string(t, "pile.toml");
+    BuiltRun b = build_simulation(s);
+    if (fused) b.sim->step(1500);
+    else
+      for (int k = 0; k < 1500; ++k) b.sim->step(1);
+    EXPECT_GT(b.sim->touching_contacts(), 20u);
+    EXPECT_GT(b.sim->neighbors().builds, 1u);
+    return b.sim->state_hash();
+  };
+  EXPECT_EQ(run(true), run(false));
+}
+
 TEST(Determinism, HashSeesASingleBitOfChange) {
   omp_set_num_threads(2);
   Scenario s = load_scenario_string(kPile, "pile.toml");
