@@ -2,7 +2,7 @@
 // The contact pass, one thread's block of particles [i_begin, i_end): candidates → geometry →
 // law → slots. Each particle i visits the pairs it owns (j > i) and then its wall candidates,
 // in list order; i's share is summed on the spot (into f, t), and only what partner j needs,
-// the force and j's torque, goes into the pair's slot for the gather (gather_pass.hpp). Each
+// the force and j's torque, goes into the pair's slot for the gather (forces.cpp). Each
 // slot and each particle is written by one thread whatever the blocks.
 //
 // Two forms, the same bits (tests/engine/test_contact_pass.cpp compares them):
@@ -10,7 +10,8 @@
 // - the fast form where the law has a block form and the CPU runs it vectorised: a thread
 //   gathers its touching pairs, in list order, into blocks of 64 (contact/contact_block.hpp),
 //   evaluates each block in one loop built from the same formulas, and adds the results to
-//   each particle in list order; then its wall contacts likewise (run_blocks).
+//   each particle in list order; then its wall contacts likewise (run_block_pairs,
+//   run_block_walls).
 #include <algorithm>
 #include <cmath>
 #include <vector>

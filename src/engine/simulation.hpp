@@ -11,10 +11,10 @@
 #include <vector>
 
 #include "contact/registry.hpp"
+#include "core/thread_blocks.hpp"
 #include "geometry/mesh.hpp"
 #include "geometry/triangle.hpp"
 #include "geometry/wall.hpp"
-#include "core/thread_blocks.hpp"
 #include "integrate/verlet.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "particles/bodies.hpp"

@@ -57,62 +57,6 @@ inline void kick_body(Bodies& bd, std::size_t b, const Vec3& F, const Vec3& T, d
 }
 }  // namespace
 
-void body_pass(Bodies& bd, Particles& p, std::vector<Vec3>& body_f, std::vector<Vec3>& body_t, const BodyStep& step,
-               double& disp2, bool& left, bool& nonfinite) {
-  const std::size_t nb = bd.size();
-  const Vec3 g = step.gravity_mps2;
-  const double kick_dt = step.kick_dt, half = step.half_dt, dt = step.dt;
-  const bool drift_next = step.drift_next;
-  const Vec3* __restrict x = p.x.data();
-  const Vec3* __restrict fs = p.f.data();
-  const Vec3* __restrict ts = p.t.data();
-  // Runs of 64 bodies, each through three short loops while its bodies are in cache: forces
-  // and kicks, the free rotations (vectorised, the same bits as one body at a time), the
-  // placement of the spheres (a short loop body lets the CPU overlap one body's work with
-  // the next body's). Drifted: new positions. Not drifted (the end of a step() call): the
-  // spheres take the body's full-step velocity, like free spheres; positions are unchanged.
-  constexpr std::size_t kRun = 64;
-  const std::size_t nrun = (nb + kRun - 1) / kRun;
-  bool bad = false;  // this thread's
-#pragma omp for schedule(static) reduction(max : disp2) reduction(|| : left)
-  for (std::size_t r = 0; r < nrun; ++r) {
-    const std::size_t b0 = r * kRun, b1 = std::min(nb, b0 + kRun);
-    for (std::size_t b = b0; b < b1; ++b) {
-      const Vec3 X = bd.x[b];
-      Vec3 F = g * bd.mass[b], T{};
-      for (std::uint32_t q = bd.sphere_begin[b], e = bd.sphere_begin[b + 1]; q < e; ++q) {
-        const std::uint32_t s = bd.sphere_index[q];
-        const Vec3 f = fs[s];
-        F += f;
-        T += ts[s] + cross(x[s] - X, f);
-      }
-      body_f[b] = F;
-      body_t[b] = T;
-      if (!(is_finite(F) && is_finite(T))) {
-        bad = true;
-        continue;
-      }
-      if (kick_dt == 0.0) continue;
-      // The torque in the body frame once for both kicks (q does not change between them).
-      const Vec3 Tb = rotation_matrix(bd.q[b]).transpose_times(T);
-      const double im = bd.inv_mass[b];
-      bd.v[b] += F * (kick_dt * im);
-      bd.pi[b] += Tb * kick_dt;
-      if (!drift_next) continue;
-      bd.v[b] += F * (half * im);
-      bd.pi[b] += Tb * half;
-      bd.x[b] += bd.v[b] * dt;
-    }
-    if (kick_dt == 0.0) continue;
-    if (drift_next) rotate_free_many(&bd.q[b0], &bd.pi[b0], &bd.inv_inertia[b0], b1 - b0, dt);
-    for (std::size_t b = b0; b < b1; ++b) place_spheres(bd, b, p, step.domain_min_m, step.domain_max_m, disp2, left);
-  }
-  if (bad) {
-#pragma omp atomic write
-    nonfinite = true;
-  }
-}
-
 void body_kick_drift(Bodies& bd, Particles& p, const std::vector<Vec3>& body_f, const std::vector<Vec3>& body_t,
                      const BodyStep& step, bool parallel, double& disp2_out, bool& left_out) {
   const std::size_t nb = bd.size();

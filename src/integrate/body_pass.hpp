@@ -2,9 +2,11 @@
 // The rigid clumps' share of a step, after the contact pass and the spheres' gather: each
 // body sums its spheres' forces and torques, kicks, and (fused with the next step's opening
 // half) kicks, drifts, rotates and places its spheres. Rotation itself: rigid_body.hpp.
+#include <algorithm>
 #include <vector>
 
 #include "core/vec3.hpp"
+#include "integrate/rigid_body.hpp"
 #include "particles/bodies.hpp"
 #include "particles/particles.hpp"
 
@@ -29,8 +31,76 @@ void place_spheres(const Bodies& bd, std::size_t b, Particles& p, const Vec3& lo
 /// order, kept in body_f, body_t), then the kicks, rotation and placement of `step`. A
 /// worksharing loop: call it from every thread of a team (or outside one). Sets nonfinite
 /// when a body's sum is not finite (that body is not moved).
-void body_pass(Bodies& bd, Particles& p, std::vector<Vec3>& body_f, std::vector<Vec3>& body_t, const BodyStep& step,
-               double& disp2, bool& left, bool& nonfinite);
+/// Inline: it runs inside the caller's thread team, where the compiler keeps its arrays in
+/// registers (an out-of-line call took 1.15x the time of the loop, bench/JOURNAL.md).
+inline void body_pass(Bodies& bd, Particles& p, std::vector<Vec3>& body_f, std::vector<Vec3>& body_t, const BodyStep& step,
+               double& disp2, bool& left, bool& nonfinite) {
+  const std::size_t nb = bd.size();
+  const Vec3 g = step.gravity_mps2;
+  const double kick_dt = step.kick_dt, half = step.half_dt, dt = step.dt;
+  const bool drift_next = step.drift_next;
+  const Vec3* __restrict x = p.x.data();
+  const Vec3* __restrict fs = p.f.data();
+  const Vec3* __restrict ts = p.t.data();
+  // Runs of 64 bodies, each through three short loops while its bodies are in cache: forces
+  // and kicks, the free rotations (vectorised, the same bits as one body at a time), the
+  // placement of the spheres (a short loop body lets the CPU overlap one body's work with
+  // the next body's). Drifted: new positions. Not drifted (the end of a step() call): the
+  // spheres take the body's full-step velocity, like free spheres; positions are unchanged.
+  // The bodies' arrays as locals: through the references every store would make the compiler
+  // reload the vectors' pointers.
+  Vec3* __restrict bx = bd.x.data();
+  Vec3* __restrict bv = bd.v.data();
+  Vec3* __restrict bpi = bd.pi.data();
+  const Quat* __restrict bq = bd.q.data();
+  const double* __restrict bmass = bd.mass.data();
+  const double* __restrict binv_mass = bd.inv_mass.data();
+  const std::uint32_t* __restrict sbegin = bd.sphere_begin.data();
+  const std::uint32_t* __restrict sindex = bd.sphere_index.data();
+  Vec3* __restrict bf = body_f.data();
+  Vec3* __restrict bt = body_t.data();
+  constexpr std::size_t kRun = 64;
+  const std::size_t nrun = (nb + kRun - 1) / kRun;
+  bool bad = false;  // this thread's
+#pragma omp for schedule(static) reduction(max : disp2) reduction(|| : left)
+  for (std::size_t r = 0; r < nrun; ++r) {
+    const std::size_t b0 = r * kRun, b1 = std::min(nb, b0 + kRun);
+    for (std::size_t b = b0; b < b1; ++b) {
+      const Vec3 X = bx[b];
+      Vec3 F = g * bmass[b], T{};
+      for (std::uint32_t q = sbegin[b], e = sbegin[b + 1]; q < e; ++q) {
+        const std::uint32_t s = sindex[q];
+        const Vec3 f = fs[s];
+        F += f;
+        T += ts[s] + cross(x[s] - X, f);
+      }
+      bf[b] = F;
+      bt[b] = T;
+      if (!(is_finite(F) && is_finite(T))) {
+        bad = true;
+        continue;
+      }
+      if (kick_dt == 0.0) continue;
+      // The torque in the body frame once for both kicks (q does not change between them).
+      const Vec3 Tb = rotation_matrix(bq[b]).transpose_times(T);
+      const double im = binv_mass[b];
+      bv[b] += F * (kick_dt * im);
+      bpi[b] += Tb * kick_dt;
+      if (!drift_next) continue;
+      bv[b] += F * (half * im);
+      bpi[b] += Tb * half;
+      bx[b] += bv[b] * dt;
+    }
+    if (kick_dt == 0.0) continue;
+    if (drift_next) rotate_free_many(&bd.q[b0], &bd.pi[b0], &bd.inv_inertia[b0], b1 - b0, dt);
+    for (std::size_t b = b0; b < b1; ++b) place_spheres(bd, b, p, step.domain_min_m, step.domain_max_m, disp2, left);
+  }
+  if (bad) {
+#pragma omp atomic write
+    nonfinite = true;
+  }
+}
+
 
 /// The opening half kick, drift, rotation and placement of every body from the stored
 /// body_f, body_t (the first step of a step() call). A thread team of its own when parallel.
