@@ -140,7 +140,7 @@ class Simulation {
   template <class Law>
   bool contact_forces(const LawState<Law>& s);
   /// The gather (second-partner slots, gravity, kicks) of free spheres in a thread team of its
-  /// own, then the body pass of the clumps (gather_pass.cpp).
+  /// own, then the body pass of the clumps (forces.cpp).
   DriftReport gather_forces(double kick_dt, bool drift_next);
   /// gather_forces' work for the free spheres of [k_begin, k_end), one thread's block;
   /// accumulates the largest squared displacement, whether a sphere left the domain, and the
