@@ -428,6 +428,135 @@ class Extract {
   }
 
   // insert: random insertion of spheres or clump classes into a box
+  // An insertion's region: the flume's release box, an axis-aligned box, or an oriented one
+  // (corner and three edges).
+  void insert_region(toml::table& tt, InsertDef& d, const std::string& path) {
+    toml::table* t = &tt;
+    const bool aabb = t->contains("region_min_m") || t->contains("region_max_m");
+    const bool oriented = t->contains("corner_m") || t->contains("edges_m");
+    const bool named = t->contains("region");
+    if (named) {
+      d.release_box = true;
+      if (aabb || oriented)
+        errors.push_back(fmt::format("error: {}: {} has region = \"release_box\" and a box; give one", d.where, path));
+      if (!s.flume)
+        errors.push_back(fmt::format("error: {}: {}.region = \"release_box\" needs a [flume]", ck.where(*t->get("region")), path));
+    } else if (aabb == oriented) {
+      errors.push_back(fmt::format("error: {}: {} needs a region: either region_min_m and "
+                                   "region_max_m, or corner_m and edges_m", d.where, path));
+    } else if (aabb) {
+      const Vec3 lo = vec3_of(t->get("region_min_m")), hi = vec3_of(t->get("region_max_m"));
+      if (!(t->contains("region_min_m") && t->contains("region_max_m")) ||
+          !(lo.x < hi.x && lo.y < hi.y && lo.z < hi.z))
+        errors.push_back(fmt::format("error: {}: {}.region_min_m must be below region_max_m "
+                                     "in x, y and z", d.where, path));
+      d.corner_m = lo;
+      d.edges_m[0] = {hi.x - lo.x, 0, 0};
+      d.edges_m[1] = {0, hi.y - lo.y, 0};
+      d.edges_m[2] = {0, 0, hi.z - lo.z};
+    } else {
+      d.corner_m = vec3_of(t->get("corner_m"));
+      const auto* e = (*t)["edges_m"].as_array();
+      if (!t->contains("corner_m") || !e || e->size() != 9) {
+        errors.push_back(fmt::format("error: {}: {}.edges_m must be 9 numbers (three edge "
+                                     "vectors) with corner_m", d.where, path));
+      } else {
+        for (int k = 0; k < 3; ++k)
+          d.edges_m[k] = {(*e)[3 * k].value_or(0.0), (*e)[3 * k + 1].value_or(0.0),
+                          (*e)[3 * k + 2].value_or(0.0)};
+      }
+    }
+  }
+
+  // How many (count or mass) and what sizes: clump classes by size or mass, or sphere radii
+  // (one, a list with fractions, or a uniform range).
+  void insert_sizes(toml::table& tt, InsertDef& d, const std::string& path) {
+    toml::table* t = &tt;
+    if (auto c = (*t)["count"].value<std::int64_t>()) d.count = *c;
+    if (auto m = (*t)["mass_kg"].value<double>()) d.mass_kg = *m;
+    if (d.count.has_value() == d.mass_kg.has_value())
+      errors.push_back(fmt::format("error: {}: {} needs exactly one of 'count' and 'mass_kg'", d.where, path));
+    const int nspec = (t->contains("radius_m") ? 1 : 0) + (t->contains("radii_m") ? 1 : 0) +
+                      ((t->contains("radius_min_m") || t->contains("radius_max_m")) ? 1 : 0);
+    auto read_list = [&](const char* key, std::vector<double>& out) {
+      if (auto* a = (*t)[key].as_array()) {
+        for (auto& e : *a) {
+          const double v = e.value_or(0.0);
+          if (!(v > 0)) errors.push_back(fmt::format("error: {}: {}.{}: every entry must be > 0", ck.where(e), path, key));
+          out.push_back(v);
+        }
+        if (out.empty()) errors.push_back(fmt::format("error: {}: {}.{} is empty", ck.where(*a), path, key));
+      }
+    };
+    auto read_fractions = [&](std::size_t n, const char* what) {
+      if (auto* fr = (*t)["fractions"].as_array()) {
+        for (auto& e : *fr) {
+          const double f = e.value_or(-1.0);
+          if (!(f >= 0)) errors.push_back(fmt::format("error: {}: {}.fractions: every fraction must be >= 0", ck.where(e), path));
+          d.fractions.push_back(f);
+        }
+        if (d.fractions.size() != n)
+          errors.push_back(fmt::format("error: {}: {}.fractions has {} entries but {} has {}",
+                                       ck.where(*fr), path, d.fractions.size(), what, n));
+      } else {
+        d.fractions.assign(n, 1.0);
+      }
+    };
+    if (auto c = (*t)["clump"].value<std::string>()) {
+      d.clump = *c;
+      if (!std::any_of(s.clumps.begin(), s.clumps.end(), [&](const ClumpDef& q) { return q.name == *c; })) {
+        std::string known;
+        for (auto& q : s.clumps) known += " '" + q.name + "'";
+        errors.push_back(fmt::format("error: {}: {}.clump = \"{}\" is not a defined clump template "
+                                     "(defined:{})", ck.where(*t->get("clump")), path, *c, known.empty() ? " none" : known));
+      }
+      if (nspec != 0)
+        errors.push_back(fmt::format("error: {}: {} inserts clumps: give their sizes with class_sizes_m or "
+                                     "class_masses_kg, not radius keys", d.where, path));
+      if (t->contains("class_sizes_m") && t->contains("class_masses_kg"))
+        errors.push_back(fmt::format("error: {}: {} needs one of class_sizes_m and class_masses_kg, not both", d.where, path));
+      read_list("class_sizes_m", d.class_sizes_m);
+      read_list("class_masses_kg", d.class_masses_kg);
+      if (d.class_sizes_m.empty() && d.class_masses_kg.empty()) {
+        d.class_sizes_m = default_numbers("insert[].class_sizes_m");
+        toml::array sizes;
+        for (double v : d.class_sizes_m) sizes.push_back(v);
+        t->insert("class_sizes_m", sizes);
+      }
+      const bool by_size = !d.class_sizes_m.empty();
+      read_fractions(by_size ? d.class_sizes_m.size() : d.class_masses_kg.size(),
+                     by_size ? "class_sizes_m" : "class_masses_kg");
+      d.random_orientation = get_or(*t, "orientation", default_string("insert[].orientation")) == "random";
+    } else if (t->contains("class_sizes_m") || t->contains("class_masses_kg") || t->contains("orientation")) {
+      errors.push_back(fmt::format("error: {}: {}: class_sizes_m, class_masses_kg and orientation are for "
+                                   "clumps; set 'clump' to a template name", d.where, path));
+    } else if (nspec != 1) {
+      errors.push_back(fmt::format("error: {}: {} needs exactly one radius specification: "
+                                   "radius_m, radii_m (+ fractions), or radius_min_m and radius_max_m",
+                                   d.where, path));
+    } else if (auto r = (*t)["radius_m"].value<double>()) {
+      d.radii_m = {*r};
+      d.fractions = {1.0};
+    } else if (auto* rs = (*t)["radii_m"].as_array()) {
+      for (auto& e : *rs) {
+        const double rad = e.value_or(0.0);
+        if (!(rad > 0)) errors.push_back(fmt::format("error: {}: {}.radii_m: every radius must be > 0 m", ck.where(e), path));
+        d.radii_m.push_back(rad);
+      }
+      read_fractions(d.radii_m.size(), "radii_m");
+      if (d.radii_m.empty())
+        errors.push_back(fmt::format("error: {}: {}.radii_m is empty", ck.where(*rs), path));
+    } else {
+      auto lo = (*t)["radius_min_m"].value<double>(), hi = (*t)["radius_max_m"].value<double>();
+      if (!lo || !hi || *lo > *hi)
+        errors.push_back(fmt::format("error: {}: {} needs radius_min_m <= radius_max_m", d.where, path));
+      else {
+        d.radius_min_m = *lo;
+        d.radius_max_m = *hi;
+      }
+    }
+  }
+
   void inserts() {
     if (auto* ins = root["insert"].as_array())
       for (std::size_t i = 0; i < ins->size(); ++i) {
@@ -438,121 +567,8 @@ class Extract {
         d.where = ck.where(*t);
         d.material = (*t)["material"].value_or(std::string{});
         check_material(t->get("material"), path + ".material");
-        const bool aabb = t->contains("region_min_m") || t->contains("region_max_m");
-        const bool oriented = t->contains("corner_m") || t->contains("edges_m");
-        const bool named = t->contains("region");
-        if (named) {
-          d.release_box = true;
-          if (aabb || oriented)
-            errors.push_back(fmt::format("error: {}: {} has region = \"release_box\" and a box; give one", d.where, path));
-          if (!s.flume)
-            errors.push_back(fmt::format("error: {}: {}.region = \"release_box\" needs a [flume]", ck.where(*t->get("region")), path));
-        } else if (aabb == oriented) {
-          errors.push_back(fmt::format("error: {}: {} needs a region: either region_min_m and "
-                                       "region_max_m, or corner_m and edges_m", d.where, path));
-        } else if (aabb) {
-          const Vec3 lo = vec3_of(t->get("region_min_m")), hi = vec3_of(t->get("region_max_m"));
-          if (!(t->contains("region_min_m") && t->contains("region_max_m")) ||
-              !(lo.x < hi.x && lo.y < hi.y && lo.z < hi.z))
-            errors.push_back(fmt::format("error: {}: {}.region_min_m must be below region_max_m "
-                                         "in x, y and z", d.where, path));
-          d.corner_m = lo;
-          d.edges_m[0] = {hi.x - lo.x, 0, 0};
-          d.edges_m[1] = {0, hi.y - lo.y, 0};
-          d.edges_m[2] = {0, 0, hi.z - lo.z};
-        } else {
-          d.corner_m = vec3_of(t->get("corner_m"));
-          const auto* e = (*t)["edges_m"].as_array();
-          if (!t->contains("corner_m") || !e || e->size() != 9) {
-            errors.push_back(fmt::format("error: {}: {}.edges_m must be 9 numbers (three edge "
-                                         "vectors) with corner_m", d.where, path));
-          } else {
-            for (int k = 0; k < 3; ++k)
-              d.edges_m[k] = {(*e)[3 * k].value_or(0.0), (*e)[3 * k + 1].value_or(0.0),
-                              (*e)[3 * k + 2].value_or(0.0)};
-          }
-        }
-        if (auto c = (*t)["count"].value<std::int64_t>()) d.count = *c;
-        if (auto m = (*t)["mass_kg"].value<double>()) d.mass_kg = *m;
-        if (d.count.has_value() == d.mass_kg.has_value())
-          errors.push_back(fmt::format("error: {}: {} needs exactly one of 'count' and 'mass_kg'", d.where, path));
-        const int nspec = (t->contains("radius_m") ? 1 : 0) + (t->contains("radii_m") ? 1 : 0) +
-                          ((t->contains("radius_min_m") || t->contains("radius_max_m")) ? 1 : 0);
-        auto read_list = [&](const char* key, std::vector<double>& out) {
-          if (auto* a = (*t)[key].as_array()) {
-            for (auto& e : *a) {
-              const double v = e.value_or(0.0);
-              if (!(v > 0)) errors.push_back(fmt::format("error: {}: {}.{}: every entry must be > 0", ck.where(e), path, key));
-              out.push_back(v);
-            }
-            if (out.empty()) errors.push_back(fmt::format("error: {}: {}.{} is empty", ck.where(*a), path, key));
-          }
-        };
-        auto read_fractions = [&](std::size_t n, const char* what) {
-          if (auto* fr = (*t)["fractions"].as_array()) {
-            for (auto& e : *fr) {
-              const double f = e.value_or(-1.0);
-              if (!(f >= 0)) errors.push_back(fmt::format("error: {}: {}.fractions: every fraction must be >= 0", ck.where(e), path));
-              d.fractions.push_back(f);
-            }
-            if (d.fractions.size() != n)
-              errors.push_back(fmt::format("error: {}: {}.fractions has {} entries but {} has {}",
-                                           ck.where(*fr), path, d.fractions.size(), what, n));
-          } else {
-            d.fractions.assign(n, 1.0);
-          }
-        };
-        if (auto c = (*t)["clump"].value<std::string>()) {
-          d.clump = *c;
-          if (!std::any_of(s.clumps.begin(), s.clumps.end(), [&](const ClumpDef& q) { return q.name == *c; })) {
-            std::string known;
-            for (auto& q : s.clumps) known += " '" + q.name + "'";
-            errors.push_back(fmt::format("error: {}: {}.clump = \"{}\" is not a defined clump template "
-                                         "(defined:{})", ck.where(*t->get("clump")), path, *c, known.empty() ? " none" : known));
-          }
-          if (nspec != 0)
-            errors.push_back(fmt::format("error: {}: {} inserts clumps: give their sizes with class_sizes_m or "
-                                         "class_masses_kg, not radius keys", d.where, path));
-          if (t->contains("class_sizes_m") && t->contains("class_masses_kg"))
-            errors.push_back(fmt::format("error: {}: {} needs one of class_sizes_m and class_masses_kg, not both", d.where, path));
-          read_list("class_sizes_m", d.class_sizes_m);
-          read_list("class_masses_kg", d.class_masses_kg);
-          if (d.class_sizes_m.empty() && d.class_masses_kg.empty()) {
-            d.class_sizes_m = {0.019, 0.0225, 0.0267, 0.0316, 0.0375};
-            t->insert("class_sizes_m", toml::array{0.019, 0.0225, 0.0267, 0.0316, 0.0375});
-          }
-          const bool by_size = !d.class_sizes_m.empty();
-          read_fractions(by_size ? d.class_sizes_m.size() : d.class_masses_kg.size(),
-                         by_size ? "class_sizes_m" : "class_masses_kg");
-          d.random_orientation = get_or(*t, "orientation", default_string("insert[].orientation")) == "random";
-        } else if (t->contains("class_sizes_m") || t->contains("class_masses_kg") || t->contains("orientation")) {
-          errors.push_back(fmt::format("error: {}: {}: class_sizes_m, class_masses_kg and orientation are for "
-                                       "clumps; set 'clump' to a template name", d.where, path));
-        } else if (nspec != 1) {
-          errors.push_back(fmt::format("error: {}: {} needs exactly one radius specification: "
-                                       "radius_m, radii_m (+ fractions), or radius_min_m and radius_max_m",
-                                       d.where, path));
-        } else if (auto r = (*t)["radius_m"].value<double>()) {
-          d.radii_m = {*r};
-          d.fractions = {1.0};
-        } else if (auto* rs = (*t)["radii_m"].as_array()) {
-          for (auto& e : *rs) {
-            const double rad = e.value_or(0.0);
-            if (!(rad > 0)) errors.push_back(fmt::format("error: {}: {}.radii_m: every radius must be > 0 m", ck.where(e), path));
-            d.radii_m.push_back(rad);
-          }
-          read_fractions(d.radii_m.size(), "radii_m");
-          if (d.radii_m.empty())
-            errors.push_back(fmt::format("error: {}: {}.radii_m is empty", ck.where(*rs), path));
-        } else {
-          auto lo = (*t)["radius_min_m"].value<double>(), hi = (*t)["radius_max_m"].value<double>();
-          if (!lo || !hi || *lo > *hi)
-            errors.push_back(fmt::format("error: {}: {} needs radius_min_m <= radius_max_m", d.where, path));
-          else {
-            d.radius_min_m = *lo;
-            d.radius_max_m = *hi;
-          }
-        }
+        insert_region(*t, d, path);
+        insert_sizes(*t, d, path);
         d.fractions_by_mass = get_or(*t, "fraction_basis", default_string("insert[].fraction_basis")) == "mass";
         d.velocity_mps = vec_or(*t, "velocity_mps", {});
         d.seed = static_cast<std::uint64_t>(get_or(*t, "seed", static_cast<std::int64_t>(default_number("insert[].seed"))));

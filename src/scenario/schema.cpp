@@ -216,9 +216,10 @@ std::vector<KeyDecl> make_schema() {
       T("insert[].clump", K::String, "", "", "Insert clumps of this template (clumps.NAME) "
         "instead of spheres; sizes from class_sizes_m or class_masses_kg."),
       T("insert[].class_sizes_m", K::FloatArray, "m",
-        "[0.019, 0.0225, 0.0267, 0.0316, 0.0375] for clumps",
+        "[0.019, 0.0225, 0.0267, 0.0316, 0.0375]",
         "Clump classes by intermediate-axis length 2b of the template's ellipsoid (the sieve "
-        "size). The default spans the paper's 19-37.5 mm grading (an assumption)."),
+        "size); clumps only, when class_masses_kg is not given. The default spans the paper's "
+        "19-37.5 mm grading (an assumption)."),
       T("insert[].class_masses_kg", K::FloatArray, "kg", "", "Clump classes by mass."),
       T("insert[].orientation", K::String, "", "\"random\"",
         "Clump orientation: uniformly random, or the template's (body axes = world axes).",
@@ -330,6 +331,15 @@ std::string default_string(const std::string& path) {
   toml::table t;
   if (auto s = parsed_default(path, t).value<std::string>()) return *s;
   throw std::logic_error("scenario key " + path + ": default is not a string");
+}
+std::vector<double> default_numbers(const std::string& path) {
+  toml::table t;
+  const auto v = parsed_default(path, t);
+  const auto* a = v.as_array();
+  if (!a) throw std::logic_error("scenario key " + path + ": default is not a list of numbers");
+  std::vector<double> out;
+  for (const auto& e : *a) out.push_back(e.value<double>().value_or(0));
+  return out;
 }
 Vec3 default_vec3(const std::string& path) {
   toml::table t;

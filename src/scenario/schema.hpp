@@ -41,5 +41,6 @@ double default_number(const std::string& path);
 bool default_bool(const std::string& path);
 std::string default_string(const std::string& path);
 Vec3 default_vec3(const std::string& path);
+std::vector<double> default_numbers(const std::string& path);
 
 }  // namespace talus

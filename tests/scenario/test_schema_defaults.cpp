@@ -33,6 +33,7 @@ TEST(SchemaDefaults, LiteralDefaultsParseAsTheirKeysType) {
           EXPECT_NE(std::find(k.choices.begin(), k.choices.end(), *v.value<std::string>()), k.choices.end()) << k.path;
         break;
       case KeyType::Vec3: EXPECT_TRUE(v.is_array() && v.as_array()->size() == 3) << k.path; break;
+      case KeyType::FloatArray: EXPECT_TRUE(v.is_array() && !v.as_array()->empty()) << k.path; break;
       default: break;
     }
     if (v.is_number()) {
@@ -74,6 +75,12 @@ materials = ["rock", "rock"]
 restitution = 0.5
 friction = 0.5
 [clumps.rock]
+[[insert]]
+material = "rock"
+clump = "rock"
+region_min_m = [-0.5, -0.5, 0.0]
+region_max_m = [0.5, 0.5, 0.5]
+count = 10
 )",
                                     "defaults.toml");
   EXPECT_EQ(s.dt_s, default_number("time.dt_s"));
@@ -86,4 +93,8 @@ friction = 0.5
   EXPECT_EQ(s.clumps[0].sphere_count, default_number("clumps.*.sphere_count"));
   EXPECT_EQ(s.clumps[0].axis_ratios.y, default_vec3("clumps.*.axis_ratios").y);
   EXPECT_EQ(s.write_vtk, default_bool("output.vtk"));
+  ASSERT_EQ(s.inserts.size(), 1u);
+  EXPECT_EQ(s.inserts[0].class_sizes_m, default_numbers("insert[].class_sizes_m"));
+  EXPECT_EQ(s.inserts[0].class_sizes_m.size(), 5u);
+  EXPECT_EQ(s.inserts[0].seed, static_cast<std::uint64_t>(default_number("insert[].seed")));
 }
