@@ -109,8 +109,6 @@ concept HasBlockForm = requires(const Law& law, ContactBlock<Law>& b, WallBlock<
   { evaluate_wall_block(law, w, n, dt) } -> std::same_as<void>;
   { Law::block_form_applies(table, np) } -> std::same_as<bool>;
 };
-template <class Law>
-inline constexpr bool kHasBlockForm = HasBlockForm<Law>;
 
 /// Whether this CPU runs the block loops vectorised (AVX-512): only then are blocks faster
 /// than one contact at a time (bench/law_bench: 0.17 of the time per contact with, 0.98

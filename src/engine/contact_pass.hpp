@@ -159,7 +159,7 @@ class ContactPass {
   /// Forces on particles [i_begin, i_end) into f, t and the pair slots; true when an overlap
   /// exceeds the limit (the caller stops the run; the fault report finds the culprit).
   bool run(std::size_t i_begin, std::size_t i_end) {
-    if constexpr (kHasBlockForm<Law>)
+    if constexpr (HasBlockForm<Law>)
       if (sc_.blocks && block_kernel_pays() && law_.block_form_applies(table_, sc_.n_materials * sc_.n_materials)) {
         const bool pairs_too_deep = run_block_pairs(i_begin, i_end);  // zeroes f, t first: before the walls
         const bool walls_too_deep = run_block_walls(i_begin, i_end);

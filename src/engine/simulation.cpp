@@ -1,5 +1,5 @@
 // The Simulation: its state, and step() as the order of the passes (ARCHITECTURE.md, "One
-// time step, in order"). The passes: contact_pass.hpp, gather_pass.cpp, team_steps.cpp,
+// time step, in order"). The passes: contact_pass.hpp, forces.cpp, team_steps.cpp,
 // integrate/, neighbor/.
 #include "engine/simulation.hpp"
 

@@ -2,7 +2,7 @@
 // The time-stepping engine: owns particles, walls, materials, the contact law and the contact
 // lists, and advances them. step() in simulation.cpp reads as the order of the passes; each
 // pass is a unit of its own: the contact pass (contact_pass.hpp), the gather and the body pass
-// (gather_pass.cpp, integrate/), many steps in one thread team (team_steps.cpp), the neighbour
+// (forces.cpp, integrate/), many steps in one thread team (team_steps.cpp), the neighbour
 // build (neighbor/), observables (observables.cpp) and fault reports (faults.cpp).
 #include <cstdint>
 #include <optional>
@@ -86,8 +86,6 @@ class Simulation {
   /// Hash of time and every particle's position, velocity and spin in tag order.
   std::uint64_t state_hash() const;
   std::string contact_model_name() const;
-  /// The wall-contact id's name for messages: a wall's, or a mesh's and the triangle's index.
-  std::string wall_name(std::uint32_t id) const;
   /// Bytes held by particle storage and contact lists (including history).
   std::size_t memory_bytes() const {
     return p_.memory_bytes() + b_.memory_bytes() + nl_.pairs.memory_bytes() +
@@ -159,6 +157,8 @@ class Simulation {
   /// none when that wall is inactive.
   std::optional<double> wall_distance(std::uint32_t i, std::uint32_t id) const;
   std::uint16_t wall_material(std::uint32_t id) const;
+  /// The wall-contact id's name for messages: a wall's, or a mesh's and the triangle's index.
+  std::string wall_name(std::uint32_t id) const;
   [[noreturn]] void fault_nonfinite() const;
 
   SimulationConfig cfg_;

@@ -2,7 +2,7 @@
 // Velocity Verlet (kick-drift-kick) at fixed dt, for free spheres (clumps: rigid_body.hpp): second order, time-reversible,
 // and its energy error stays bounded for conservative forces (the gas test checks this).
 // The opening kick and the drift are one pass (kick_drift); the closing kick is fused into the
-// force gather (engine/gather_pass.cpp) to save a pass over the particles, and inside one
+// force gather (engine/forces.cpp) to save a pass over the particles, and inside one
 // step() call so is the next step's opening kick and drift (kick_drift_spheres).
 #include <algorithm>
 
@@ -23,7 +23,7 @@ struct DriftReport {
 };
 
 /// One particle's opening half kick and drift; accumulates what the neighbour check needs.
-/// Shared by kick_drift and the gather's scalar loop (engine/gather_pass.cpp).
+/// Shared by kick_drift and the gather's scalar loop (engine/forces.cpp).
 inline void kick_drift_one(Vec3& x, Vec3& v, Vec3& w, const Vec3& f, const Vec3& t,
                            double inv_mass, double inv_inertia, const Vec3& x_build,
                            double half_dt, double dt, const Vec3& lo, const Vec3& hi,
