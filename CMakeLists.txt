@@ -40,6 +40,7 @@ add_library(talus_lib STATIC
   src/contact/hertz_mindlin.cpp
   src/contact/linear_spring_dashpot.cpp
   src/contact/material.cpp
+  src/contact/restitution.cpp
   src/integrate/rigid_body.cpp
   src/integrate/body_pass.cpp
   src/integrate/verlet.cpp

@@ -1,4 +1,4 @@
-// Per-contact cost of Hertz-Mindlin evaluated one contact at a time (the contact pass's
+// Per-contact cost of Hertz-Mindlin (each tangential form) evaluated one contact at a time (the contact pass's
 // scalar path) against the block form (ContactBlock, one vectorisable loop), on the same 4,096
 // touching sphere-sphere contacts in blocks of 64 (overlaps of 0-1 % of the radii sum, sliding
 // and sticking, fresh and loaded springs), alternating the two 5 times. Prints ns per contact
@@ -21,10 +21,11 @@ namespace {
 // The scalar path one contact at a time, as the contact pass does it. Kept from
 // vectorising: here it runs over plain arrays, which the kernel's indexed partners and
 // per-contact slots do not allow, so a vectorised copy would not measure the kernel's way.
+template <class Law>
 #if defined(__GNUC__) && !defined(__clang__)
 __attribute__((optimize("no-tree-vectorize")))
 #endif
-void scalar_block(const HertzMindlin& law, const HertzMindlin::Pair& pair, ContactBlock<HertzMindlin>& b, double dt) {
+void scalar_block(const Law& law, const typename Law::Pair& pair, ContactBlock<Law>& b, double dt) {
   for (int k = 0; k < kBlockSize; ++k) {
     const Vec3 d{b.dx[k], b.dy[k], b.dz[k]};
     const double dist = std::sqrt(norm2(d));
@@ -45,19 +46,18 @@ void scalar_block(const HertzMindlin& law, const HertzMindlin::Pair& pair, Conta
   }
 }
 
-}  // namespace
-
-int main() {
+template <class Law>
+bool measure() {
   constexpr int kBlocks = 64, kN = kBlockSize;
   std::mt19937_64 g(42);
   std::uniform_real_distribution<double> u(-1.0, 1.0), u01(0.0, 1.0);
   MaterialPair mp;
   mp.e_eff_pa = 2.84e7, mp.g_eff_pa = 1.04e7, mp.damping_factor = 0.77, mp.friction = 0.466;
-  const HertzMindlin law;
-  const HertzMindlin::Pair pair = HertzMindlin::make_pair(mp);
+  const Law law;
+  const typename Law::Pair pair = Law::make_pair(mp);
   const double dt = 1e-5;
-  std::vector<ContactBlock<HertzMindlin>> in(kBlocks);
-  for (ContactBlock<HertzMindlin>& b : in)
+  std::vector<ContactBlock<Law>> in(kBlocks);
+  for (ContactBlock<Law>& b : in)
     for (int k = 0; k < kN; ++k) {
       const double ri = 0.0095 + 0.009 * u01(g), rj = 0.0095 + 0.009 * u01(g);
       const Vec3 n = normalized(Vec3{u(g), u(g), u(g)});
@@ -72,25 +72,33 @@ int main() {
       h -= dot(h, n) * (0.999 * n);  // nearly in the tangent plane, as after a step
       b.hx[k] = h.x, b.hy[k] = h.y, b.hz[k] = h.z;
     }
-  std::vector<ContactBlock<HertzMindlin>> s = in, v = in;
-  auto scalar = [&](ContactBlock<HertzMindlin>& b) { scalar_block(law, pair, b, dt); };
+  std::vector<ContactBlock<Law>> s = in, v = in;
+  auto scalar = [&](ContactBlock<Law>& b) { scalar_block(law, pair, b, dt); };
   const int reps = 400;
   double t_scalar = 0.0, t_block = 0.0;
   for (int round = 0; round < 5; ++round) {
     auto t0 = std::chrono::steady_clock::now();
     for (int r = 0; r < reps; ++r)
-      for (ContactBlock<HertzMindlin>& b : s) scalar(b);
+      for (ContactBlock<Law>& b : s) scalar(b);
     auto t1 = std::chrono::steady_clock::now();
     for (int r = 0; r < reps; ++r)
-      for (ContactBlock<HertzMindlin>& b : v) evaluate_block(law, b, kN, dt);
+      for (ContactBlock<Law>& b : v) evaluate_block(law, b, kN, dt);
     auto t2 = std::chrono::steady_clock::now();
     t_scalar += std::chrono::duration<double>(t1 - t0).count();
     t_block += std::chrono::duration<double>(t2 - t1).count();
   }
   bool same = true;
-  for (int q = 0; q < kBlocks; ++q) same = same && std::memcmp(&s[q], &v[q], sizeof(ContactBlock<HertzMindlin>)) == 0;
+  for (int q = 0; q < kBlocks; ++q) same = same && std::memcmp(&s[q], &v[q], sizeof(ContactBlock<Law>)) == 0;
   const double per = 1e9 / (5.0 * reps * kBlocks * kN);
-  std::printf("scalar %.2f ns per contact, block %.2f ns per contact, block/scalar %.3f, same bits: %s\n",
-              t_scalar * per, t_block * per, t_block / t_scalar, same ? "yes" : "NO");
-  return same ? 0 : 1;
+  std::printf("%-8s scalar %.2f ns per contact, block %.2f ns per contact, block/scalar %.3f, same bits: %s\n",
+              Law::Tangential::name(), t_scalar * per, t_block * per, t_block / t_scalar, same ? "yes" : "NO");
+  return same;
+}
+
+}  // namespace
+
+int main() {
+  const bool liggghts = measure<HertzMindlin<TangentialLiggghts>>();
+  const bool coulomb = measure<HertzMindlin<TangentialCoulomb>>();
+  return liggghts && coulomb ? 0 : 1;
 }

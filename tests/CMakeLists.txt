@@ -5,6 +5,7 @@ include(GoogleTest)
 add_executable(talus_tests
   analysis/test_deposit.cpp
   contact/test_contact_block.cpp
+  contact/test_restitution.cpp
   core/test_thread_blocks.cpp
   engine/test_contact_pass.cpp
   geometry/test_stl_flume.cpp
@@ -17,6 +18,7 @@ add_executable(talus_tests
   scenario/test_schema_defaults.cpp
   determinism/test_threads.cpp
   physics/test_impact.cpp
+  physics/test_chung_ooi_friction.cpp
   physics/test_incline.cpp
   physics/test_conservation.cpp
   physics/test_walls_domain.cpp

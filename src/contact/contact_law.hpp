@@ -6,6 +6,7 @@
 #include <concepts>
 
 #include "contact/material.hpp"
+#include "contact/tangential.hpp"
 #include "core/vec3.hpp"
 
 namespace talus {
@@ -27,11 +28,8 @@ struct ContactResult {
   Vec3 torque;  ///< torque on i beyond the lever-arm torque (rolling resistance), N·m
 };
 
-/// Per-contact state carried between steps: the elastic tangential displacement, m.
-/// Trivially copyable so contact lists can be moved, sorted, checkpointed and sent to a GPU.
-using TangentialHistory = Vec3;
-
-/// A law: its settings (the struct's members), its per-material-pair parameters (Pair, made
+/// A law: its settings (the struct's members), its tangential form (Tangential, a template
+/// parameter: contact/tangential.hpp), its per-material-pair parameters (Pair, made
 /// once per pair by make_pair), and one definition of the force, contact_force (normal and
 /// tangential; fn_elastic out, for rolling resistance), which evaluate wraps with the law's
 /// own torque. contact_force<true> is its select form for a block's lanes (the helpers'
@@ -41,6 +39,7 @@ concept ContactLaw = requires(const L& law, const typename L::Pair& pair, const 
                               const ContactGeometry& g, const ContactKinematics& k,
                               TangentialHistory& h, double dt, double& fn_elastic) {
   typename L::Pair;
+  typename L::Tangential;  // contact/tangential.hpp
   { L::make_pair(mp) } -> std::same_as<typename L::Pair>;
   { law.template contact_force<true>(g, k.v_rel, pair, h, dt, fn_elastic) } -> std::same_as<Vec3>;
   { law.evaluate(g, k, pair, h, dt) } -> std::same_as<ContactResult>;
@@ -48,55 +47,11 @@ concept ContactLaw = requires(const L& law, const typename L::Pair& pair, const 
   { L::name() } -> std::convertible_to<const char*>;
 };
 
-// The helpers below come in two forms, side by side, chosen by kLanes: the branch form (the
-// reference, for one contact at a time) and the select form (every operation done, results
-// picked), which a block of contacts runs as one vectorised loop (contact/contact_block.hpp).
-// Each select picks what the branch would have computed, so both give the same bits
-// (tests/contact/test_contact_block.cpp, SelectFormsGiveTheBranchFormsBits). Selects in the
-// scalar path cost 7-9 % of its time per contact (bench/law_bench; bench/JOURNAL.md).
-
-/// LIGGGHTS' tangential spring update, shared by laws with a history spring: rotate the
-/// stored displacement into the current tangent plane keeping its length (the contact turned
-/// since the last step), then add this step's tangential slip.
-template <bool kLanes = false>
-[[gnu::always_inline]] inline void advance_tangential_history(TangentialHistory& h, const Vec3& n, const Vec3& vt,
-                                                              double dt) {
-  const double hn = dot(h, n);
-  if constexpr (kLanes) {
-    const double old2 = norm2(h);
-    const Vec3 in_plane = h - hn * n;
-    const double new2 = norm2(in_plane);
-    const double scale = new2 > 0.0 ? std::sqrt(old2 / (new2 > 0.0 ? new2 : 1.0)) : 1.0;
-    h = select(hn != 0.0, select(new2 > 0.0, in_plane * scale, in_plane), h);
-  } else if (hn != 0.0) {
-    const double old2 = norm2(h);
-    h -= hn * n;
-    const double new2 = norm2(h);
-    if (new2 > 0.0) h *= std::sqrt(old2 / new2);
-  }
-  h += vt * dt;
-}
-
-/// Coulomb's limit on the tangential spring force ft = −k_t h: when |ft| exceeds μ |F_n| the
-/// contact slides, and force and spring are rescaled to the limit. Returns true when sliding.
-template <bool kLanes = false>
-[[gnu::always_inline]] inline bool cap_at_coulomb_limit(Vec3& ft, TangentialHistory& h, double friction, double fn) {
-  const double ft2 = norm2(ft);
-  const double limit = friction * std::fabs(fn);
-  if constexpr (kLanes) {
-    const bool slides = !(ft2 <= limit * limit);
-    const double ratio = limit / std::sqrt(slides ? ft2 : 1.0);
-    ft = select(slides, ft * ratio, ft);
-    h = select(slides, h * ratio, h);
-    return slides;
-  } else {
-    if (ft2 <= limit * limit) return false;
-    const double ratio = limit / std::sqrt(ft2);
-    ft *= ratio;
-    h *= ratio;
-    return true;
-  }
-}
+// The tangential helpers (contact/tangential.hpp) come in two forms chosen by kLanes: the
+// branch form (the reference, for one contact at a time) and the select form (every operation
+// done, results picked), which a block of contacts runs as one vectorised loop
+// (contact/contact_block.hpp). Selects in the scalar path would cost 7-9 % of its time per
+// contact (bench/law_bench; bench/JOURNAL.md), hence the two.
 
 /// Constant directional torque ("cdt"): magnitude μ_r F_n,elastic R*, opposing the rolling part
 /// (tangential to the contact) of the relative angular velocity; twisting is not resisted.

@@ -2,6 +2,7 @@
 
 namespace talus {
 
-TALUS_BLOCK_FORM(HertzMindlin)
+TALUS_BLOCK_FORM(HertzMindlin<TangentialLiggghts>)
+TALUS_BLOCK_FORM(HertzMindlin<TangentialCoulomb>)
 
 }  // namespace talus

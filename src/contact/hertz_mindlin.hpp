@@ -1,25 +1,34 @@
 #pragma once
 // Hertz normal force with Tsuji-type viscous damping and a Mindlin tangential spring with
-// Coulomb limit, exactly as LIGGGHTS' `pair gran model hertz tangential history` (see
-// shared/VERIFICATION.md). The total normal force is NOT clamped at zero (LIGGGHTS' default,
-// limitForce off): with that choice a binary collision rebounds with the input restitution at
-// every impact speed, which the tests check. contact_force is the one definition; the block
-// form (hertz_mindlin.cpp) runs it lane by lane.
+// Coulomb limit. With TangentialLiggghts it is exactly LIGGGHTS' `pair gran model hertz
+// tangential history` (see shared/VERIFICATION.md; the total normal force is not floored,
+// limitForce off); with TangentialCoulomb the normal force is floored at zero and the total
+// tangential force capped (contact/tangential.hpp). Either way a binary collision rebounds with
+// the input restitution at every impact speed, which the tests check. contact_force is the one
+// definition; the block form (hertz_mindlin.cpp) runs it lane by lane.
 #include <cmath>
 
 #include "contact/contact_block.hpp"
 #include "contact/contact_law.hpp"
+#include "contact/restitution.hpp"
+#include "contact/tangential.hpp"
 
 namespace talus {
 
-struct HertzMindlin : RollingResistanceLaw<HertzMindlin> {
+template <class TangentialForm = DefaultTangential>
+struct HertzMindlin : RollingResistanceLaw<HertzMindlin<TangentialForm>> {
+  using Tangential = TangentialForm;
   struct Pair {
     double e_eff_pa, g_eff_pa, damping_factor, friction, rolling_friction;
     double tangential_damping_ratio;  ///< γ_t / γ_n = sqrt(S_t / S_n) = sqrt(4 G* / E*)
   };
   static constexpr const char* name() { return "hertz_mindlin"; }
   static Pair make_pair(const MaterialPair& m) {
-    return {m.e_eff_pa, m.g_eff_pa, m.damping_factor, m.friction, m.rolling_friction,
+    // A floored normal force needs more damping for the same e: c = damping_factor sqrt(3/2).
+    const double damping = Tangential::kFloorsNormalForce
+                               ? damping_for_restitution(kHertzNormal, m.restitution, true) / std::sqrt(1.5)
+                               : m.damping_factor;
+    return {m.e_eff_pa, m.g_eff_pa, damping, m.friction, m.rolling_friction,
             m.e_eff_pa > 0.0 ? std::sqrt(4.0 * m.g_eff_pa / m.e_eff_pa) : 0.0};
   }
 
@@ -42,15 +51,11 @@ struct HertzMindlin : RollingResistanceLaw<HertzMindlin> {
 
     const double vn = dot(v_rel, n);  // > 0 separating
     fn_elastic = k_n * g.overlap_m;
-    const double fn = fn_elastic - gamma_n * vn;
+    const double fn = Tangential::template normal_force<kLanes>(fn_elastic - gamma_n * vn);
     const Vec3 vt = v_rel - vn * n;
 
     advance_tangential_history<kLanes>(h, n, vt, dt);
-    Vec3 ft = h * (-s_t);
-    // Sliding: the spring is rescaled to the Coulomb limit and damping does no work.
-    const bool slides = cap_at_coulomb_limit<kLanes>(ft, h, p.friction, fn);
-    if constexpr (kLanes) ft = select(slides, ft, ft - gamma_t * vt);
-    else if (!slides) ft -= gamma_t * vt;
+    const Vec3 ft = Tangential::template damped_force<kLanes>(h, vt, s_t, gamma_t, p.friction, fn);
     return fn * n + ft;
   }
 
@@ -65,8 +70,10 @@ struct HertzMindlin : RollingResistanceLaw<HertzMindlin> {
   };
 };
 
-TALUS_DECLARE_BLOCK_FORM(HertzMindlin);
+TALUS_DECLARE_BLOCK_FORM(HertzMindlin<TangentialLiggghts>);
+TALUS_DECLARE_BLOCK_FORM(HertzMindlin<TangentialCoulomb>);
 
-static_assert(ContactLaw<HertzMindlin> && HasBlockForm<HertzMindlin>);
+static_assert(ContactLaw<HertzMindlin<TangentialLiggghts>> && HasBlockForm<HertzMindlin<TangentialLiggghts>>);
+static_assert(ContactLaw<HertzMindlin<TangentialCoulomb>> && HasBlockForm<HertzMindlin<TangentialCoulomb>>);
 
 }  // namespace talus

@@ -2,6 +2,7 @@
 
 namespace talus {
 
-TALUS_BLOCK_FORM(LinearSpringDashpot)
+TALUS_BLOCK_FORM(LinearSpringDashpot<TangentialLiggghts>)
+TALUS_BLOCK_FORM(LinearSpringDashpot<TangentialCoulomb>)
 
 }  // namespace talus

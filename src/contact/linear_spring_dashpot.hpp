@@ -10,10 +10,14 @@
 
 #include "contact/contact_block.hpp"
 #include "contact/contact_law.hpp"
+#include "contact/restitution.hpp"
+#include "contact/tangential.hpp"
 
 namespace talus {
 
-struct LinearSpringDashpot : RollingResistanceLaw<LinearSpringDashpot> {
+template <class TangentialForm = DefaultTangential>
+struct LinearSpringDashpot : RollingResistanceLaw<LinearSpringDashpot<TangentialForm>> {
+  using Tangential = TangentialForm;
   double stiffness_length_m = 0.01;
   explicit LinearSpringDashpot(double stiffness_length = 0.01) : stiffness_length_m(stiffness_length) {}
 
@@ -23,9 +27,11 @@ struct LinearSpringDashpot : RollingResistanceLaw<LinearSpringDashpot> {
   };
   static constexpr const char* name() { return "linear"; }
   static Pair make_pair(const MaterialPair& m) {
-    // e = exp(−ζπ / sqrt(1 − ζ²)) inverted for ζ.
+    // e = exp(−ζπ / sqrt(1 − ζ²)) inverted for ζ; a floored normal force needs more (c = 2ζ).
     const double l = std::log(m.restitution);
-    const double zeta = -l / std::sqrt(l * l + std::numbers::pi * std::numbers::pi);
+    const double zeta = Tangential::kFloorsNormalForce
+                            ? 0.5 * damping_for_restitution(kLinearNormal, m.restitution, true)
+                            : -l / std::sqrt(l * l + std::numbers::pi * std::numbers::pi);
     return {m.e_eff_pa, m.restitution, m.friction, m.rolling_friction, zeta};
   }
 
@@ -45,11 +51,10 @@ struct LinearSpringDashpot : RollingResistanceLaw<LinearSpringDashpot> {
 
     const double vn = dot(v_rel, n);
     fn_elastic = k_n * g.overlap_m;
-    const double fn = fn_elastic - gamma_n * vn;
+    const double fn = Tangential::template normal_force<kLanes>(fn_elastic - gamma_n * vn);
     const Vec3 vt = v_rel - vn * n;
     advance_tangential_history<kLanes>(h, n, vt, dt);
-    Vec3 ft = h * (-k_t);
-    cap_at_coulomb_limit<kLanes>(ft, h, p.friction, fn);
+    const Vec3 ft = Tangential::template spring_force<kLanes>(h, k_t, p.friction, fn);
     return fn * n + ft;
   }
 
@@ -63,8 +68,10 @@ struct LinearSpringDashpot : RollingResistanceLaw<LinearSpringDashpot> {
   };
 };
 
-TALUS_DECLARE_BLOCK_FORM(LinearSpringDashpot);
+TALUS_DECLARE_BLOCK_FORM(LinearSpringDashpot<TangentialLiggghts>);
+TALUS_DECLARE_BLOCK_FORM(LinearSpringDashpot<TangentialCoulomb>);
 
-static_assert(ContactLaw<LinearSpringDashpot> && HasBlockForm<LinearSpringDashpot>);
+static_assert(ContactLaw<LinearSpringDashpot<TangentialLiggghts>> && HasBlockForm<LinearSpringDashpot<TangentialLiggghts>>);
+static_assert(ContactLaw<LinearSpringDashpot<TangentialCoulomb>> && HasBlockForm<LinearSpringDashpot<TangentialCoulomb>>);
 
 }  // namespace talus

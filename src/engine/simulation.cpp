@@ -87,7 +87,11 @@ void Simulation::index_body_spheres() {
 }
 
 std::string Simulation::contact_model_name() const {
-  return std::visit([](const auto& s) -> std::string { return s.law.name(); }, law_);
+  return std::visit(
+      [](const auto& s) -> std::string {
+        return std::string(s.law.name()) + " (tangential " + std::decay_t<decltype(s.law)>::Tangential::name() + ")";
+      },
+      law_);
 }
 
 ContactScene Simulation::contact_scene() {

@@ -591,8 +591,12 @@ class Builder {
     cfg.skin_m = skin;
     cfg.max_overlap_ratio = s.max_overlap_ratio;
     ContactModel model;
-    contact_model_by_name(s.contact_model, model);  // the schema allows only the registry's names
-    if (auto* linear = std::get_if<LinearSpringDashpot>(&model)) linear->stiffness_length_m = s.linear_stiffness_length_m;
+    contact_model_by_name(s.contact_model, s.tangential, model);  // the schema allows only the registry's names
+    std::visit(
+        [&](auto& law) {
+          if constexpr (requires { law.stiffness_length_m; }) law.stiffness_length_m = s.linear_stiffness_length_m;
+        },
+        model);
     out.sim = std::make_unique<Simulation>(cfg, std::move(mt), model, std::move(walls), std::move(p),
                                            std::move(bodies), std::move(meshes));
     return std::move(out);

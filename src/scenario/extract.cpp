@@ -73,6 +73,7 @@ class Extract {
   auto& phys = sub(root, "physics");
   s.gravity_mps2 = vec_or(phys, "gravity_mps2", default_vec3("physics.gravity_mps2"));
   s.contact_model = get_or(phys, "contact_model", default_string("physics.contact_model"));
+  s.tangential = get_or(phys, "tangential", default_string("physics.tangential"));
   if (s.contact_model == "linear")
     s.linear_stiffness_length_m = get_or(phys, "linear_stiffness_length_m", default_number("physics.linear_stiffness_length_m"));
   }

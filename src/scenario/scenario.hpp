@@ -95,6 +95,7 @@ struct Scenario {
   std::optional<double> expected_max_speed_mps;
   Vec3 gravity_mps2;
   std::string contact_model;
+  std::string tangential;  ///< physics.tangential: a form's name (contact/tangential.hpp)
   double linear_stiffness_length_m = 0;
   Vec3 domain_min_m, domain_max_m;
   std::optional<double> skin_m;

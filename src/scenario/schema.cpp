@@ -76,6 +76,11 @@ std::vector<KeyDecl> make_schema() {
         "Contact law: Hertz-Mindlin with history (LIGGGHTS `hertz tangential history`), or the "
         "linear spring-dashpot example law.",
         false, Laws::names()),
+      T("physics.tangential", K::String, "", std::string("\"") + DefaultTangential::name() + "\"",
+        "Tangential form: \"coulomb\" floors the normal force at zero and caps the total tangential "
+        "force (spring and damping) at μ F_n, so every contact obeys Coulomb's law; \"liggghts\" is "
+        "LIGGGHTS' `tangential history`, bit for bit, whose damping may exceed the cap (docs/method.md).",
+        false, TangentialForms::names()),
       F("physics.linear_stiffness_length_m", "m", "0.01", 0, kInf, true, false,
         "Linear law only: k_n = E* × this length."),
       T("domain", K::Table, "", "the flume's box with [flume]", "Axis-aligned simulation box; "

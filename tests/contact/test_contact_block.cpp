@@ -34,7 +34,7 @@ typename Law::Pair random_pair(std::mt19937_64& g, Block& b, int k) {
   mp.g_eff_pa = 0.4 * mp.e_eff_pa;
   mp.damping_factor = 0.9 * u01(g);
   mp.friction = (k % 7 == 0) ? 0.0 : 0.6 * u01(g);
-  mp.restitution = 0.05 + 0.9 * u01(g);
+  mp.restitution = 0.05 + 0.1 * (k % 10);  // a few values: the coulomb forms solve for their damping once each
   const typename Law::Pair p = Law::make_pair(mp);
   b.pair.set(k, p);
   return p;
@@ -57,7 +57,8 @@ void random_history(std::mt19937_64& g, Block& b, int k, const Vec3& nn) {
 
 template <class Law>
 class LawBlock : public ::testing::Test {};
-using BlockLaws = ::testing::Types<HertzMindlin, LinearSpringDashpot>;
+using BlockLaws = ::testing::Types<HertzMindlin<TangentialLiggghts>, HertzMindlin<TangentialCoulomb>,
+                                   LinearSpringDashpot<TangentialLiggghts>, LinearSpringDashpot<TangentialCoulomb>>;
 TYPED_TEST_SUITE(LawBlock, BlockLaws);
 
 TYPED_TEST(LawBlock, PairBlockGivesTheScalarBits) {

@@ -16,7 +16,8 @@ using namespace talus;
 
 namespace {
 
-std::string pile(const std::string& law, const std::string& friction, bool clumps) {
+std::string pile(const std::string& law, const std::string& friction, bool clumps,
+                 const std::string& tangential = "coulomb") {
   std::string s = R"(
 [time]
 dt_s = 1e-5
@@ -26,6 +27,7 @@ min_m = [-0.3, -0.3, -0.05]
 max_m = [0.3, 0.3, 0.6]
 [physics]
 contact_model = ")" + law + R"("
+tangential = ")" + tangential + R"("
 [materials.rock]
 youngs_modulus_pa = 5e7
 poisson_ratio = 0.32
@@ -91,14 +93,15 @@ std::uint64_t run(const std::string& text, bool blocks, int threads) {
 TEST(ContactPass, BlocksGiveTheOneAtATimeBits) {
   if (!block_kernel_pays()) GTEST_SKIP() << "this CPU has no AVX-512: the contact pass never takes blocks here";
   for (const char* law : {"hertz_mindlin", "linear"})
-    for (bool clumps : {false, true}) {
-      const std::string t = pile(law, "0.466", clumps);
-      const std::uint64_t reference = run(t, false, 2);
-      EXPECT_EQ(run(t, true, 2), reference) << law << (clumps ? " clumps" : " spheres");
-      EXPECT_EQ(run(t, true, 1), reference) << law << (clumps ? " clumps" : " spheres");
-      // The contacts matter: another friction moves the pile.
-      EXPECT_NE(run(pile(law, "0.3", clumps), true, 2), reference) << law;
-    }
+    for (const char* form : {"liggghts", "coulomb"})
+      for (bool clumps : {false, true}) {
+        const std::string t = pile(law, "0.466", clumps, form);
+        const std::uint64_t reference = run(t, false, 2);
+        EXPECT_EQ(run(t, true, 2), reference) << law << " " << form << (clumps ? " clumps" : " spheres");
+        EXPECT_EQ(run(t, true, 1), reference) << law << " " << form << (clumps ? " clumps" : " spheres");
+        // The contacts matter: another friction moves the pile.
+        EXPECT_NE(run(pile(law, "0.3", clumps, form), true, 2), reference) << law << " " << form;
+      }
 }
 
 }  // namespace

@@ -2,7 +2,12 @@
 // Runs a single collision and measures what theory predicts: rebound velocities, contact
 // duration, peak force and peak overlap. Gravity is off so the collision is isolated.
 #include <cmath>
+#include <string>
+#include <type_traits>
+#include <variant>
+#include <vector>
 
+#include "contact/registry.hpp"
 #include "helpers.hpp"
 
 namespace talus::test {
@@ -13,7 +18,16 @@ struct ImpactResult {
   double peak_force_n = 0.0;
   double peak_overlap_m = 0.0;
   Vec3 v_after, w_after;     // particle 0
+  Vec3 v2_after, w2_after;   // particle 1 (two_sphere_impact)
 };
+
+/// Hertz-Mindlin with each tangential form: the impact tests run with both.
+inline std::vector<ContactModel> hertz_forms() {
+  return {HertzMindlin<TangentialLiggghts>{}, HertzMindlin<TangentialCoulomb>{}};
+}
+inline std::string form_name(const ContactModel& m) {
+  return std::visit([](const auto& l) { return std::string(std::decay_t<decltype(l)>::Tangential::name()); }, m);
+}
 
 struct HertzTheory {
   double delta_max, f_max, t_c;
@@ -28,7 +42,7 @@ inline HertzTheory hertz_theory(double e_eff, double r_eff, double m_eff, double
 /// Sphere (material 0) hitting the plane z = 0 (material `wall_material`) with velocity v0.
 inline ImpactResult sphere_wall_impact(MaterialTable mats, double r, double rho, Vec3 v0,
                                        double dt, std::uint16_t wall_material = 0,
-                                       Vec3 w0 = {}) {
+                                       Vec3 w0 = {}, const ContactModel& law = HertzMindlin<>{}) {
   std::vector<Wall> walls{plane({0, 0, 0}, {0, 0, 1}, wall_material)};
   Particles p;
   const double gap = 1e-3 * r;
@@ -36,7 +50,7 @@ inline ImpactResult sphere_wall_impact(MaterialTable mats, double r, double rho,
   p.add(init);
   SimulationConfig cfg = config(dt);
   cfg.skin_m = 0.2 * r;
-  Simulation sim(cfg, std::move(mats), HertzMindlin{}, std::move(walls), std::move(p));
+  Simulation sim(cfg, std::move(mats), law, std::move(walls), std::move(p));
   ImpactResult res;
   bool started = false;
   double t0 = 0.0;
@@ -66,14 +80,14 @@ inline ImpactResult sphere_wall_impact(MaterialTable mats, double r, double rho,
 
 /// Two equal spheres approaching head-on along x with ±v.
 inline ImpactResult sphere_sphere_impact(MaterialTable mats, double r, double rho, double v,
-                                         double dt) {
+                                         double dt, const ContactModel& law = HertzMindlin<>{}) {
   Particles p;
   const double gap = 1e-3 * r;
   p.add(sphere({-(r + gap), 0, 0}, r, rho, {v, 0, 0}));
   p.add(sphere({r + gap, 0, 0}, r, rho, {-v, 0, 0}));
   SimulationConfig cfg = config(dt);
   cfg.skin_m = 0.2 * r;
-  Simulation sim(cfg, std::move(mats), HertzMindlin{}, {}, std::move(p));
+  Simulation sim(cfg, std::move(mats), law, {}, std::move(p));
   ImpactResult res;
   bool started = false;
   double t0 = 0.0;
@@ -103,6 +117,41 @@ inline ImpactResult sphere_sphere_impact(MaterialTable mats, double r, double rh
   res.e_normal = (q.v[b].x - q.v[a].x) / (2.0 * v);
   res.v_after = q.v[a];
   res.w_after = q.w[a];
+  return res;
+}
+
+struct SphereState {
+  double r;  ///< radius, m
+  Vec3 v, w;
+};
+
+/// Sphere a (at −x) and sphere b (at +x, touching along x) colliding with their own
+/// velocities and spins; the result holds both after the contact ends.
+inline ImpactResult two_sphere_impact(MaterialTable mats, double rho, SphereState a, SphereState b, double dt,
+                                      const ContactModel& law) {
+  Particles p;
+  const double gap = 1e-3 * std::min(a.r, b.r);
+  p.add(sphere({-(a.r + 0.5 * gap), 0, 0}, a.r, rho, a.v, a.w));
+  p.add(sphere({b.r + 0.5 * gap, 0, 0}, b.r, rho, b.v, b.w));
+  SimulationConfig cfg = config(dt);
+  cfg.skin_m = 0.2 * std::min(a.r, b.r);
+  Simulation sim(cfg, std::move(mats), law, {}, std::move(p));
+  auto index_of = [&](std::uint32_t tag) { return sim.particles().tag[0] == tag ? 0u : 1u; };
+  bool started = false;
+  ImpactResult res;
+  for (int s = 0; s < 10000000; ++s) {
+    sim.step();
+    const Particles& q = sim.particles();
+    const auto i = index_of(0), j = index_of(1);
+    const double overlap = a.r + b.r - norm(q.x[j] - q.x[i]);
+    if (overlap > 0.0) started = true;
+    else if (started) break;
+  }
+  const Particles& q = sim.particles();
+  const auto i = index_of(0), j = index_of(1);
+  res.v_after = q.v[i], res.w_after = q.w[i];
+  res.v2_after = q.v[j], res.w2_after = q.w[j];
+  res.e_normal = (q.v[j].x - q.v[i].x) / (a.v.x - b.v.x);
   return res;
 }
 

@@ -1,5 +1,6 @@
 // Normal and oblique impacts against Hertz theory and Chung & Ooi (2011) benchmarks 1-4
-// (inputs in shared/VERIFICATION.md).
+// (inputs in shared/VERIFICATION.md), with both tangential forms; tests 5-8 (friction in
+// sliding and rolling impacts) are in test_chung_ooi_friction.cpp.
 #include <gtest/gtest.h>
 
 #include <limits>
@@ -31,8 +32,10 @@ TEST_P(WallRestitution, ReboundEqualsInput) {
   const auto [e, v] = GetParam();
   const MaterialSpec m;
   const auto th = hertz_theory(e_eff_same(m.E, m.nu), kR, sphere_mass(kR, kRho), v);
-  const auto r = sphere_wall_impact(one_material(m, e, 0.3), kR, kRho, {0, 0, -v}, th.t_c / 400);
-  EXPECT_NEAR(r.e_normal, e, 0.01 * e) << "e=" << e << " v=" << v;
+  for (const ContactModel& law : hertz_forms()) {
+    const auto r = sphere_wall_impact(one_material(m, e, 0.3), kR, kRho, {0, 0, -v}, th.t_c / 400, 0, {}, law);
+    EXPECT_NEAR(r.e_normal, e, 0.01 * e) << "e=" << e << " v=" << v << " " << form_name(law);
+  }
 }
 
 TEST_P(PairRestitution, ReboundEqualsInput) {
@@ -40,8 +43,10 @@ TEST_P(PairRestitution, ReboundEqualsInput) {
   const MaterialSpec m;
   const double E = m.E / (2.0 * (1 - m.nu * m.nu));
   const auto th = hertz_theory(E, kR / 2, sphere_mass(kR, kRho) / 2, 2 * v);
-  const auto r = sphere_sphere_impact(one_material(m, e, 0.3), kR, kRho, v, th.t_c / 400);
-  EXPECT_NEAR(r.e_normal, e, 0.01 * e) << "e=" << e << " v=" << v;
+  for (const ContactModel& law : hertz_forms()) {
+    const auto r = sphere_sphere_impact(one_material(m, e, 0.3), kR, kRho, v, th.t_c / 400, law);
+    EXPECT_NEAR(r.e_normal, e, 0.01 * e) << "e=" << e << " v=" << v << " " << form_name(law);
+  }
 }
 
 const RestitutionCase kCases[] = {{0.26, 0.5}, {0.26, 3.0}, {0.5, 0.5}, {0.5, 3.0},
@@ -87,12 +92,14 @@ TEST(ChungOoi, Test1HeadOnSpheres) {
     EXPECT_NEAR(th.delta_max, c.dmax, 0.01 * c.dmax);
     EXPECT_NEAR(th.t_c, c.tc, 0.01 * c.tc);
     // ...and the simulation reproduces the closed form.
-    const auto r = sphere_sphere_impact(one_material({c.E, c.nu, c.rho}, 1.0, 0.0), R, c.rho, 10.0,
-                                        th.t_c / 1000);
-    EXPECT_NEAR(r.peak_force_n, th.f_max, 0.02 * th.f_max);
-    EXPECT_NEAR(r.peak_overlap_m, th.delta_max, 0.02 * th.delta_max);
-    EXPECT_NEAR(r.contact_time_s, th.t_c, 0.02 * th.t_c);
-    EXPECT_NEAR(r.e_normal, 1.0, 1e-3);
+    for (const ContactModel& law : hertz_forms()) {
+      const auto r = sphere_sphere_impact(one_material({c.E, c.nu, c.rho}, 1.0, 0.0), R, c.rho, 10.0,
+                                          th.t_c / 1000, law);
+      EXPECT_NEAR(r.peak_force_n, th.f_max, 0.02 * th.f_max) << form_name(law);
+      EXPECT_NEAR(r.peak_overlap_m, th.delta_max, 0.02 * th.delta_max) << form_name(law);
+      EXPECT_NEAR(r.contact_time_s, th.t_c, 0.02 * th.t_c) << form_name(law);
+      EXPECT_NEAR(r.e_normal, 1.0, 1e-3) << form_name(law);
+    }
   }
 }
 
@@ -124,11 +131,13 @@ TEST(ChungOoi, Test2SphereOnPlane) {
     EXPECT_NEAR(th.f_max, c.fmax, 0.01 * c.fmax);
     EXPECT_NEAR(th.delta_max, c.dmax, 0.01 * c.dmax);
     EXPECT_NEAR(th.t_c, c.tc, 0.01 * c.tc);
-    const auto r = sphere_wall_impact(rigid_wall({c.E, c.nu, c.rho}, 1.0, 0.0), R, c.rho,
-                                      {0, 0, -v}, th.t_c / 1000, 1);
-    EXPECT_NEAR(r.peak_force_n, th.f_max, 0.02 * th.f_max);
-    EXPECT_NEAR(r.peak_overlap_m, th.delta_max, 0.02 * th.delta_max);
-    EXPECT_NEAR(r.contact_time_s, th.t_c, 0.02 * th.t_c);
+    for (const ContactModel& law : hertz_forms()) {
+      const auto r = sphere_wall_impact(rigid_wall({c.E, c.nu, c.rho}, 1.0, 0.0), R, c.rho, {0, 0, -v},
+                                        th.t_c / 1000, 1, {}, law);
+      EXPECT_NEAR(r.peak_force_n, th.f_max, 0.02 * th.f_max) << form_name(law);
+      EXPECT_NEAR(r.peak_overlap_m, th.delta_max, 0.02 * th.delta_max) << form_name(law);
+      EXPECT_NEAR(r.contact_time_s, th.t_c, 0.02 * th.t_c) << form_name(law);
+    }
   }
 }
 
@@ -137,20 +146,23 @@ TEST(ChungOoi, Test3RestitutionSweep) {
   for (const MaterialSpec m : {MaterialSpec{3.8e11, 0.23, 4000}, MaterialSpec{1.0e11, 0.25, 7000}}) {
     const double R = 0.0025, v = 3.9;
     const auto th = hertz_theory(e_eff_rigid(m.E, m.nu), R, sphere_mass(R, m.rho), v);
-    for (double e : {0.05, 0.2, 0.4, 0.6, 0.8, 1.0}) {
-      const auto r = sphere_wall_impact(rigid_wall(m, e, 0.0), R, m.rho, {0, 0, -v}, th.t_c / 1000, 1);
-      EXPECT_NEAR(r.e_normal, e, 0.01 * e) << "E=" << m.E << " e=" << e;
-    }
+    for (double e : {0.05, 0.2, 0.4, 0.6, 0.8, 1.0})
+      for (const ContactModel& law : hertz_forms()) {
+        const auto r = sphere_wall_impact(rigid_wall(m, e, 0.0), R, m.rho, {0, 0, -v}, th.t_c / 1000, 1, {}, law);
+        EXPECT_NEAR(r.e_normal, e, 0.01 * e) << "E=" << m.E << " e=" << e << " " << form_name(law);
+      }
   }
   const auto th = hertz_theory(e_eff_rigid(3.8e11, 0.23), 0.0025, sphere_mass(0.0025, 4000), 3.9);
   EXPECT_NEAR(th.f_max, 615, 0.01 * 615);
   EXPECT_NEAR(th.delta_max, 8.09e-6, 0.01 * 8.09e-6);
   EXPECT_NEAR(th.t_c, 6.10e-6, 0.01 * 6.10e-6);
-  const auto r = sphere_wall_impact(rigid_wall({3.8e11, 0.23, 4000}, 1.0, 0.0), 0.0025, 4000,
-                                    {0, 0, -3.9}, th.t_c / 1000, 1);
-  EXPECT_NEAR(r.peak_force_n, th.f_max, 0.02 * th.f_max);
-  EXPECT_NEAR(r.peak_overlap_m, th.delta_max, 0.02 * th.delta_max);
-  EXPECT_NEAR(r.contact_time_s, th.t_c, 0.02 * th.t_c);
+  for (const ContactModel& law : hertz_forms()) {
+    const auto r = sphere_wall_impact(rigid_wall({3.8e11, 0.23, 4000}, 1.0, 0.0), 0.0025, 4000, {0, 0, -3.9},
+                                      th.t_c / 1000, 1, {}, law);
+    EXPECT_NEAR(r.peak_force_n, th.f_max, 0.02 * th.f_max) << form_name(law);
+    EXPECT_NEAR(r.peak_overlap_m, th.delta_max, 0.02 * th.delta_max) << form_name(law);
+    EXPECT_NEAR(r.contact_time_s, th.t_c, 0.02 * th.t_c) << form_name(law);
+  }
 }
 
 // Chung & Ooi test 4: oblique impact of an Al oxide sphere on an Al alloy plane, μ = 0.092,
@@ -165,13 +177,15 @@ TEST(ChungOoi, Test4ObliqueGrossSliding) {
     const double vn = v * std::cos(th_rad), vt = v * std::sin(th_rad);
     ASSERT_GT(std::tan(th_rad), 3.5 * mu * (1 + e));
     const auto th = hertz_theory(Eeff, R, sphere_mass(R, s.rho), vn);
-    const auto r = sphere_wall_impact(sphere_on_wall(s, w, e, mu), R, s.rho, {vt, 0, -vn},
-                                      th.t_c / 1000, 1);
     const double omega_theory = 2.5 * mu * (1 + e) * vn / R;
     const double et_theory = 1.0 - mu * (1 + e) * vn / vt;
-    EXPECT_NEAR(std::fabs(r.w_after.y), omega_theory, 0.02 * omega_theory) << theta_deg;
-    EXPECT_NEAR(r.v_after.x / vt, et_theory, 0.02 * et_theory) << theta_deg;
-    EXPECT_NEAR(r.e_normal, e, 0.01 * e) << theta_deg;
+    for (const ContactModel& law : hertz_forms()) {
+      const auto r = sphere_wall_impact(sphere_on_wall(s, w, e, mu), R, s.rho, {vt, 0, -vn}, th.t_c / 1000, 1, {},
+                                        law);
+      EXPECT_NEAR(std::fabs(r.w_after.y), omega_theory, 0.02 * omega_theory) << theta_deg << " " << form_name(law);
+      EXPECT_NEAR(r.v_after.x / vt, et_theory, 0.02 * et_theory) << theta_deg << " " << form_name(law);
+      EXPECT_NEAR(r.e_normal, e, 0.01 * e) << theta_deg << " " << form_name(law);
+    }
     if (theta_deg == 45.0) {
       EXPECT_NEAR(omega_theory, 502, 2);
       EXPECT_NEAR(et_theory, 0.818, 0.001);
