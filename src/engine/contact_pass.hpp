@@ -38,7 +38,7 @@ struct ContactScene {
   const std::uint16_t* mesh_material;
   std::size_t n_materials;
   double dt_s;
-  double max_overlap_ratio;
+  double deep_overlap_ratio;  ///< δ / r beyond which the pass flags the step (DeepOverlaps)
   int single_material;  ///< every particle's material, if they share one, else −1
   bool blocks;          ///< the block form where the law has one and it pays
 };
@@ -95,7 +95,7 @@ struct ContactArrays {
     w_hist = wc.history.data();
     walls = sc.walls.data(), nwall = static_cast<std::uint32_t>(sc.walls.size()), meshes = &sc.meshes;
     mesh_active = sc.mesh_active, mesh_mat = sc.mesh_material;
-    table = pair_table, nmat = sc.n_materials, dt = sc.dt_s, limit = sc.max_overlap_ratio;
+    table = pair_table, nmat = sc.n_materials, dt = sc.dt_s, limit = sc.deep_overlap_ratio;
   }
 };
 
@@ -157,7 +157,7 @@ class ContactPass {
       : sc_(sc), law_(law), table_(table) {}
 
   /// Forces on particles [i_begin, i_end) into f, t and the pair slots; true when an overlap
-  /// exceeds the limit (the caller stops the run; the fault report finds the culprit).
+  /// exceeds deep_overlap_ratio (the caller records the step's deep overlaps, serially).
   bool run(std::size_t i_begin, std::size_t i_end) {
     if constexpr (HasBlockForm<Law>)
       if (sc_.blocks && block_kernel_pays() && law_.block_form_applies(table_, sc_.n_materials * sc_.n_materials)) {
@@ -174,7 +174,7 @@ class ContactPass {
   bool run_scalar(std::size_t i_begin, std::size_t i_end) {
     const ContactArrays<Law> a(sc_, table_);
     const Law& law = law_;
-    bool too_deep = false;  // an overlap beyond the limit: a comparison, no division per contact
+    bool too_deep = false;  // a deep overlap (DeepOverlaps): a comparison, no division per contact
     for (std::size_t i = i_begin; i < i_end; ++i) {
       Vec3 fi{};  // gravity is added by the gather (free spheres) or the body
       Vec3 ti{};
@@ -385,7 +385,7 @@ class ContactPass {
   const typename Law::Pair* table_;
 };
 
-/// contact_pass for one thread's block; true when an overlap beyond the limit was seen.
+/// contact_pass for one thread's block; true when a deep overlap (DeepOverlaps) was seen.
 template <class Law>
 bool contact_pass(const ContactScene& sc, const Law& law, const typename Law::Pair* table, std::size_t i_begin,
                   std::size_t i_end) {

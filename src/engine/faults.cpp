@@ -3,6 +3,8 @@
 // names of walls and triangles for messages.
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "core/error.hpp"
 #include "engine/simulation.hpp"
 
@@ -31,39 +33,108 @@ std::uint16_t Simulation::wall_material(std::uint32_t id) const {
   return id < nwall ? walls_[id].material : mesh_material_[meshes_.mesh_of[id - nwall]];
 }
 
-void Simulation::fault_overlap() const {
-  // Find the worst contact serially for the message (only on the failure path).
-  std::string where;
-  double best = -1.0;
+namespace {
+
+// Hertz contact time at approach speed v: 2.868 (m*² / (R* E*² v))^(1/5).
+double hertz_time_s(double e_eff, double r_eff, double m_eff, double v) {
+  return 2.868 * std::pow(m_eff * m_eff / (r_eff * e_eff * e_eff * v), 0.2);
+}
+// Hertz's largest overlap of an impact at v: (15 m* v² / (16 E* sqrt(R*)))^(2/5).
+double hertz_overlap_m(double e_eff, double r_eff, double m_eff, double v) {
+  return std::pow(15.0 * m_eff * v * v / (16.0 * e_eff * std::sqrt(r_eff)), 0.4);
+}
+
+}  // namespace
+
+bool Simulation::record_deep_overlaps() {
+  // Serial, on flagged steps only: the deepest contact with what it needs for the advice.
+  struct Deepest {
+    double ratio = -1.0, approach_mps = 0.0, contact_time_s = 0.0;
+    double hertz_ratio = 0.0;  // Hertz's own largest overlap at that approach speed, over the radius
+    std::string where, moving_wall;
+  } best;
+  std::uint64_t over01 = 0, over025 = 0;
+  auto note = [&](double ratio, auto&& describe) {
+    over01 += ratio > DeepOverlaps::kDeepOverlapRatio;
+    over025 += ratio > DeepOverlaps::kVeryDeepOverlapRatio;
+    if (ratio > best.ratio) best.ratio = ratio, describe();
+  };
   const PairContacts& pc = nl_.pairs;
   for (std::size_t c = 0; c < pc.size(); ++c) {
     const std::uint32_t i = pc.i[c], j = pc.j[c];
-    const double delta = p_.radius[i] + p_.radius[j] - norm(p_.x[i] - p_.x[j]);
-    const double r = delta / std::min(p_.radius[i], p_.radius[j]);
-    if (r > best) {
-      best = r;
-      where = fmt::format("particles {} and {} at ({:.4f}, {:.4f}, {:.4f}) m", p_.tag[i], p_.tag[j],
-                          p_.x[i].x, p_.x[i].y, p_.x[i].z);
-    }
+    const Vec3 d = p_.x[i] - p_.x[j];
+    const double dist = norm(d);
+    const double ratio = (p_.radius[i] + p_.radius[j] - dist) / std::min(p_.radius[i], p_.radius[j]);
+    if (ratio <= 0.0) continue;
+    note(ratio, [&] {
+      const double vn = dist > 0.0 ? -dot(p_.v[i] - p_.v[j], d) / dist : 0.0;
+      const double r_eff = p_.radius[i] * p_.radius[j] / (p_.radius[i] + p_.radius[j]);
+      const double m_eff = p_.mass[i] * p_.mass[j] / (p_.mass[i] + p_.mass[j]);
+      const double e_eff = materials_.pair(p_.material[i], p_.material[j]).e_eff_pa;
+      best.approach_mps = vn;
+      best.contact_time_s = vn > 0.0 ? hertz_time_s(e_eff, r_eff, m_eff, vn) : 0.0;
+      best.hertz_ratio =
+          vn > 0.0 ? hertz_overlap_m(e_eff, r_eff, m_eff, vn) / std::min(p_.radius[i], p_.radius[j]) : 0.0;
+      best.moving_wall.clear();
+      best.where = fmt::format("particles {} and {} at ({:.4f}, {:.4f}, {:.4f}) m", p_.tag[i], p_.tag[j], p_.x[i].x,
+                               p_.x[i].y, p_.x[i].z);
+    });
   }
   const WallContacts& wc = nl_.wall_contacts;
   for (std::size_t c = 0; c < wc.size(); ++c) {
     const std::uint32_t i = wc.particle[c];
-    const auto d = wall_distance(i, wc.wall[c]);
-    if (!d) continue;
-    const double r = (p_.radius[i] - *d) / p_.radius[i];
-    if (r > best) {
-      best = r;
-      where = fmt::format("particle {} and wall '{}' at ({:.4f}, {:.4f}, {:.4f}) m", p_.tag[i],
-                          wall_name(wc.wall[c]), p_.x[i].x, p_.x[i].y, p_.x[i].z);
-    }
+    const auto dist = wall_distance(i, wc.wall[c]);
+    if (!dist) continue;
+    const double ratio = (p_.radius[i] - *dist) / p_.radius[i];
+    if (ratio <= 0.0) continue;
+    note(ratio, [&] {
+      const std::uint32_t id = wc.wall[c];
+      const Vec3 v_wall = id < walls_.size() ? walls_[id].velocity_mps : Vec3{};
+      const double e_eff = materials_.pair(p_.material[i], wall_material(id)).e_eff_pa, v = norm(p_.v[i] - v_wall);
+      best.approach_mps = v;  // the normal is not at hand here: an upper bound
+      best.contact_time_s = v > 0.0 ? hertz_time_s(e_eff, p_.radius[i], p_.mass[i], v) : 0.0;
+      best.hertz_ratio = v > 0.0 ? hertz_overlap_m(e_eff, p_.radius[i], p_.mass[i], v) / p_.radius[i] : 0.0;
+      best.moving_wall = norm(v_wall) > 0.0 || id >= walls_.size() ? wall_name(id) : std::string();
+      best.where = fmt::format("particle {} and wall '{}' at ({:.4f}, {:.4f}, {:.4f}) m", p_.tag[i], wall_name(id),
+                               p_.x[i].x, p_.x[i].y, p_.x[i].z);
+    });
   }
-  throw PhysicsFault(fmt::format(
-      "step {} (t = {:.6g} s): overlap {:.3g} of the smaller radius between {} exceeds the limit "
-      "{:.3g} (limits.max_overlap_ratio). The time step is too large for the impact speed or the "
-      "material is too soft: reduce time.dt_s (now {:.3g} s), or raise youngs_modulus_pa.",
-      steps_, time_s_, best, where, cfg_.max_overlap_ratio, cfg_.dt_s));
+  if (over01 > 0) ++deep_.steps_over_01;
+  if (over025 > 0) ++deep_.steps_over_025;
+  deep_.contacts_over_01 += over01, deep_.contacts_over_025 += over025;
+  if (best.ratio > deep_.largest_ratio) {
+    deep_.largest_ratio = best.ratio, deep_.largest_time_s = time_s_, deep_.largest_step = steps_;
+    deep_.largest_where = best.where;
+  }
+  if (!(best.ratio > cfg_.max_overlap_ratio)) return false;
+  // The advice follows the likely cause: particles placed overlapping, a step too large for
+  // the impact (dt beyond a tenth of its Hertz contact time), an impact too fast for the
+  // material (Hertz's own overlap is deep), or a load the material cannot carry.
+  std::string advice;
+  if (steps_ == 0)  // the first forces, before any motion
+    advice = "the particles were placed overlapping: check the insertion or the particle list";
+  else if (best.contact_time_s > 0.0 && cfg_.dt_s > 0.1 * best.contact_time_s)
+    advice = fmt::format("the time step is too large for this impact: at {:.3g} m/s the Hertz contact lasts {:.3g} s, "
+                         "so reduce time.dt_s (now {:.3g} s) below {:.3g} s",
+                         best.approach_mps, best.contact_time_s, cfg_.dt_s, 0.1 * best.contact_time_s);
+  else if (best.hertz_ratio > 0.5 * cfg_.max_overlap_ratio)
+    advice = fmt::format("the material is too soft for this impact: at {:.3g} m/s Hertz theory itself gives an overlap "
+                         "of {:.3g} of the radius, so raise youngs_modulus_pa or check where the speed comes from",
+                         best.approach_mps, best.hertz_ratio);
+  else
+    advice = fmt::format("the contact is pressed harder than the material can carry at a slow approach ({:.3g} m/s){}: "
+                         "raise youngs_modulus_pa, or reduce time.dt_s (now {:.3g} s)",
+                         best.approach_mps,
+                         best.moving_wall.empty() ? "" : fmt::format(", against the moving wall '{}'", best.moving_wall),
+                         cfg_.dt_s);
+  overlap_fault_ = fmt::format(
+      "step {} (t = {:.6g} s): overlap {:.3g} of the smaller radius between {} exceeds the limit {:.3g} "
+      "(limits.max_overlap_ratio): {}.",
+      steps_, time_s_, best.ratio, best.where, cfg_.max_overlap_ratio, advice);
+  return true;
 }
+
+void Simulation::fault_overlap() const { throw PhysicsFault(overlap_fault_); }
 
 void Simulation::fault_nonfinite() const {
   for (std::size_t k = 0; k < p_.size(); ++k) {

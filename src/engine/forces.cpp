@@ -19,7 +19,7 @@ namespace talus {
 
 DriftReport Simulation::compute_forces(double kick_dt, bool drift_next) {
   const bool too_deep = std::visit([&](const auto& s) { return contact_forces(s); }, law_);
-  if (too_deep) fault_overlap();
+  if (too_deep && record_deep_overlaps()) fault_overlap();
   const DriftReport d = gather_forces(kick_dt, drift_next);
   forces_valid_ = true;
   return d;

@@ -103,7 +103,7 @@ ContactScene Simulation::contact_scene() {
           mesh_material_.data(),
           materials_.size(),
           cfg_.dt_s,
-          cfg_.max_overlap_ratio,
+          std::min(cfg_.max_overlap_ratio, DeepOverlaps::kDeepOverlapRatio),  // flag for record_deep_overlaps
           single_material_,
           block_contacts_};
 }

@@ -31,9 +31,23 @@ struct SimulationConfig {
   Vec3 domain_min_m{-1e3, -1e3, -1e3};
   Vec3 domain_max_m{1e3, 1e3, 1e3};
   double skin_m = 1e-3;
-  /// δ / r of the smaller partner beyond which the run stops: the step is too large (or the
-  /// material too soft) for the impact speeds and Hertz theory no longer applies.
-  double max_overlap_ratio = 0.25;
+  /// δ / r of the smaller partner beyond which the run stops: an overlap deeper than the
+  /// smaller radius has no meaning (the spheres' centres pass each other's surfaces). Deep
+  /// overlaps short of it are counted and reported (DeepOverlaps), not fatal.
+  double max_overlap_ratio = 1.0;
+};
+
+/// Overlaps deeper than kDeepOverlapRatio of the smaller radius: a warning, with where the
+/// deepest was. The contact pass flags a step that has one (a comparison per contact); that
+/// step's contacts are then scanned serially, so the record is the same for any thread count.
+struct DeepOverlaps {
+  static constexpr double kDeepOverlapRatio = 0.1, kVeryDeepOverlapRatio = 0.25;
+  double largest_ratio = 0.0;  ///< δ / r of the smaller partner, the deepest seen
+  double largest_time_s = 0.0;
+  std::uint64_t largest_step = 0;
+  std::string largest_where;
+  std::uint64_t steps_over_01 = 0, steps_over_025 = 0;        ///< steps with one or more beyond
+  std::uint64_t contacts_over_01 = 0, contacts_over_025 = 0;  ///< contacts beyond, summed over steps
 };
 
 struct EnergyReport {
@@ -86,6 +100,7 @@ class Simulation {
   /// Hash of time and every particle's position, velocity and spin in tag order.
   std::uint64_t state_hash() const;
   std::string contact_model_name() const;
+  const DeepOverlaps& deep_overlaps() const { return deep_; }
   /// Bytes held by particle storage and contact lists (including history).
   std::size_t memory_bytes() const {
     return p_.memory_bytes() + b_.memory_bytes() + nl_.pairs.memory_bytes() +
@@ -134,7 +149,7 @@ class Simulation {
   DriftReport compute_forces(double kick_dt, bool drift_next);
   /// The contact pass's view of the state (contact_pass.hpp).
   ContactScene contact_scene();
-  /// The contact pass in a thread team of its own; true: an overlap beyond the limit.
+  /// The contact pass in a thread team of its own; true: a deep overlap to record.
   template <class Law>
   bool contact_forces(const LawState<Law>& s);
   /// The gather (second-partner slots, gravity, kicks) of free spheres in a thread team of its
@@ -152,6 +167,10 @@ class Simulation {
   /// Particles outside the domain removed and counted (a clump as a whole), at a rebuild.
   void remove_outside();
   void index_body_spheres();
+  /// Scans this step's contacts into deep_ (the pass flagged one beyond
+  /// kDeepOverlapRatio); true when one is beyond max_overlap_ratio and the run must stop.
+  bool record_deep_overlaps();
+  /// Stops the run over the overlap record_deep_overlaps found beyond the limit.
   [[noreturn]] void fault_overlap() const;
   /// Centre-to-surface distance of particle i to wall-contact id (a wall or a mesh triangle);
   /// none when that wall is inactive.
@@ -162,6 +181,8 @@ class Simulation {
   [[noreturn]] void fault_nonfinite() const;
 
   SimulationConfig cfg_;
+  DeepOverlaps deep_;
+  std::string overlap_fault_;  // record_deep_overlaps' message for fault_overlap
   MaterialTable materials_;
   LawVariant law_;
   std::vector<Wall> walls_;

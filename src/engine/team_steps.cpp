@@ -59,9 +59,13 @@ Simulation::TeamRun Simulation::team_steps(const LawState<Law>& st, std::uint64_
       if (nt > 1) team_barrier();
       bool deep = false;
       for (std::size_t u = 0; u < nt; ++u) deep = deep || lanes[u].too_deep;
-      if (deep) {
-        if (t == 0) run = {s, false, TeamRun::kOverlap};
-        break;
+      if (deep) {  // rare: thread 0 records the step's deep overlaps while the others wait
+        if (t == 0) run.fault = record_deep_overlaps() ? TeamRun::kOverlap : TeamRun::kNone;
+        if (nt > 1) team_barrier();
+        if (run.fault == TeamRun::kOverlap) {
+          if (t == 0) run.next = s, run.rebuild = false;
+          break;
+        }
       }
       const bool drift_next = s + 1 < nsteps;
       double d2 = 0.0, check = 0.0;

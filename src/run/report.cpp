@@ -141,6 +141,8 @@ void write_summary(const RunEnd& end, const Scenario& sc, const BuiltRun& built,
   j.add("n_spheres", static_cast<std::uint64_t>(n));
   j.add("steps", sim.steps());
   j.add("run_mode", protocol.flume() ? "flume" : "fixed");
+  j.add("contact_model", sc.contact_model);
+  j.add("tangential", sc.tangential);
   if (protocol.flume()) {
     if (protocol.released()) {
       j.add("release_time_s", protocol.release_time_s());
@@ -150,8 +152,11 @@ void write_summary(const RunEnd& end, const Scenario& sc, const BuiltRun& built,
       j.add_null("release_time_s");
     }
   }
-  j.add("at_rest", ke.translational_j / static_cast<double>(std::max<std::size_t>(1, sim.particle_count())) <
-                       sc.run.rest_ke_per_particle_j);
+  // One meaning: the run ended because the rest criterion held (docs/analysis.md); how still
+  // the particles are at the end, whatever ended the run, is final_ke_per_particle_j.
+  j.add("at_rest", end.end_reason == "at_rest");
+  j.add("final_ke_per_particle_j",
+        ke.translational_j / static_cast<double>(std::max<std::size_t>(1, sim.particle_count())));
   j.add("dt_s", dt);
   j.add("sim_time_s", sim.time_s());
   j.add("wall_time_s", wall);
@@ -175,6 +180,16 @@ void write_summary(const RunEnd& end, const Scenario& sc, const BuiltRun& built,
     j.add("particles_at_rest", static_cast<std::uint64_t>(deposit->particles_at_rest));
     j.add("particle_size_m", deposit->particle_size_m);
   }
+  const DeepOverlaps& dov = sim.deep_overlaps();
+  j.add("deep_overlap_largest_ratio", dov.largest_ratio);
+  if (dov.steps_over_01 > 0) {
+    j.add("deep_overlap_time_s", dov.largest_time_s);
+    j.add("deep_overlap_where", dov.largest_where);
+  }
+  j.add("deep_overlap_steps_over_01", dov.steps_over_01);
+  j.add("deep_overlap_steps_over_025", dov.steps_over_025);
+  j.add("deep_overlap_contacts_over_01", dov.contacts_over_01);
+  j.add("deep_overlap_contacts_over_025", dov.contacts_over_025);
   j.add("touching_contacts", static_cast<std::uint64_t>(sim.touching_contacts()));
   j.add("neighbor_builds", sim.neighbors().builds);
   j.add("rayleigh_time_s", built.timestep.rayleigh_s);
@@ -182,6 +197,13 @@ void write_summary(const RunEnd& end, const Scenario& sc, const BuiltRun& built,
   j.add("peak_memory_mib", peak_rss_mib());
   j.add("state_hash", fmt::format("{:016x}", sim.state_hash()));
   write_file_atomic((out / "summary.json").string(), j.str());
+  if (dov.steps_over_01 > 0)
+    log.line(fmt::format(
+        "warning: deep overlaps: the deepest {:.3g} of the smaller radius at t = {:.6g} s (step {}) between {}; "
+        "{} steps had one beyond 0.1 ({} contacts in all), {} beyond 0.25 ({}). Hertz theory assumes small "
+        "overlaps: where they matter, reduce time.dt_s or raise youngs_modulus_pa",
+        dov.largest_ratio, dov.largest_time_s, dov.largest_step, dov.largest_where, dov.steps_over_01,
+        dov.contacts_over_01, dov.steps_over_025, dov.contacts_over_025));
   log.line(fmt::format("{}: {} steps, t = {:.6g} s in {:.2f} s wall ({:.3g} sphere-steps/s), KE {:.4g} J, "
                        "lost {:.4g} kg", end.end_reason, sim.steps(), sim.time_s(), wall,
                        wall > 0 ? static_cast<double>(n) * static_cast<double>(sim.steps()) / wall : 0.0,

@@ -557,30 +557,41 @@ class Builder {
     const double skin = s.skin_m.value_or(std::isfinite(rmin) ? skin_factor * rmin : 1e-3);
     if (!s.skin_m) s.resolved["neighbor"].as_table()->insert_or_assign("skin_m", skin);
     double speed = 0;
+    std::string speed_source = "time.expected_max_speed_mps";
     if (s.expected_max_speed_mps) {
       speed = *s.expected_max_speed_mps;
     } else {
+      // The fastest a particle can hit: its start speed plus a fall from the highest particle
+      // to the bottom of the domain (nothing lies lower), sqrt(v0² + 2 |g| h).
       double v0 = 0;
       for (const Vec3& v : p.v) v0 = std::max(v0, norm(v));
       const double g = norm(s.gravity_mps2);
       double h = 0;
-      if (g > 0) {
-        const Vec3 gh = s.gravity_mps2 * (1.0 / g);
-        const Vec3 ext = s.domain_max_m - s.domain_min_m;
-        h = std::fabs(gh.x) * ext.x + std::fabs(gh.y) * ext.y + std::fabs(gh.z) * ext.z;
+      if (g > 0 && p.size() > 0) {
+        const Vec3 up = s.gravity_mps2 * (-1.0 / g);
+        double top = -std::numeric_limits<double>::infinity();
+        for (std::size_t k = 0; k < p.size(); ++k) top = std::max(top, dot(p.x[k], up));
+        const Vec3& lo = s.domain_min_m;
+        const Vec3& hi = s.domain_max_m;
+        const double bottom = std::min(lo.x * up.x, hi.x * up.x) + std::min(lo.y * up.y, hi.y * up.y) +
+                              std::min(lo.z * up.z, hi.z * up.z);
+        h = std::max(top - bottom, 0.0);
       }
       speed = std::max(std::sqrt(v0 * v0 + 2 * g * h), 1e-3);
+      speed_source = fmt::format("a fall of {:.3g} m from the highest particle to the bottom of the domain, from "
+                                 "{:.3g} m/s; time.expected_max_speed_mps sets it",
+                                 h, v0);
       s.resolved["time"].as_table()->insert_or_assign("expected_max_speed_mps", speed);
     }
 
-    out.timestep = check_timestep(s.dt_s, speed, p, mt);
+    out.timestep = check_timestep(s.dt_s, speed, p, mt, speed_source);
     if (out.timestep.refuse)
       throw InputError(fmt::format(
           "error: {}: time.dt_s = {:.3g} s is too large: the Rayleigh step of the smallest particle "
-          "(radius {:.4g} m) is {:.3g} s and the Hertz contact time at {:.3g} m/s is {:.3g} s; the "
+          "(radius {:.4g} m) is {:.3g} s and the Hertz contact time at {:.3g} m/s ({}) is {:.3g} s; the "
           "largest safe dt is {:.3g} s (recommended <= {:.3g} s)",
           s.where("time.dt_s"), s.dt_s, out.timestep.radius_m, out.timestep.rayleigh_s,
-          speed, out.timestep.hertz_s, out.timestep.largest_accepted_dt_s, out.timestep.recommended_dt_s));
+          speed, speed_source, out.timestep.hertz_s, out.timestep.largest_accepted_dt_s, out.timestep.recommended_dt_s));
     for (const auto& w : out.timestep.warnings) out.warnings.push_back(fmt::format("warning: {}: {}", s.where("time.dt_s"), w));
 
     SimulationConfig cfg;

@@ -67,7 +67,7 @@ std::vector<KeyDecl> make_schema() {
       F("run.rest_duration_s", "s", "0.2", 0, kInf, false, false, "flume: ... for this long."),
       F("run.max_time_s", "s", "10.0", 0, kInf, true, false, "flume: the run ends at the latest this long after the release."),
       F("run.check_interval_s", "s", "0.01", 0, kInf, true, false, "flume: how often the energy is checked."),
-      F("time.expected_max_speed_mps", "m/s", "sqrt(v0² + 2 |g| H), H = domain extent along g",
+      F("time.expected_max_speed_mps", "m/s", "sqrt(v0² + 2 g h), h = fall from the highest particle to the domain's bottom",
         0, kInf, true, false,
         "Highest impact speed expected, for the Hertz contact-time check."),
       T("physics", K::Table, "", "", "Body forces and the contact law."),
@@ -94,7 +94,9 @@ std::vector<KeyDecl> make_schema() {
         "when a particle moved more than skin / 2."),
       T("limits", K::Table, "", "", "Run-time safety limits."),
       F("limits.max_overlap_ratio", "", num(sim.max_overlap_ratio), 0, 1, true, false,
-        "Stop the run when an overlap exceeds this fraction of the smaller radius."),
+        "Stop the run when an overlap exceeds this fraction of the smaller radius (1: where it "
+        "has no meaning). Overlaps beyond 0.1 and 0.25 are counted and the deepest reported, in "
+        "run.log and summary.json (deep_overlap_*)."),
       T("output", K::Table, "", "", "What is written to the output folder."),
       T("output.vtk", K::Bool, "", "true", "Write particle snapshots as VTK PolyData (.vtp + .pvd)."),
       T("materials", K::Table, "", "", "Materials by name.", true),

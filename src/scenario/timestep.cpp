@@ -18,8 +18,10 @@ double hertz_time_s(double m_eff, double r_eff, double e_eff, double v) {
   return 2.87 * std::pow(m_eff * m_eff / (r_eff * e_eff * e_eff * v), 0.2);
 }
 
-TimestepReport check_timestep(double dt, double speed, const Particles& p, const MaterialTable& mt) {
+TimestepReport check_timestep(double dt, double speed, const Particles& p, const MaterialTable& mt,
+                              const std::string& speed_source) {
   TimestepReport r;
+  r.speed_source = speed_source;
   r.dt_s = dt;
   r.speed_mps = speed;
   r.rayleigh_s = r.hertz_s = std::numeric_limits<double>::infinity();
@@ -60,16 +62,16 @@ TimestepReport check_timestep(double dt, double speed, const Particles& p, const
                                      dt, 100 * dt / r.rayleigh_s, r.rayleigh_s, r.radius_m, r.recommended_dt_s));
   if (!r.refuse && dt > r.hertz_s / 50.0)
     r.warnings.push_back(fmt::format("time.dt_s = {:.3g} s resolves the Hertz contact time {:.3g} s "
-                                     "(at {:.3g} m/s) in only {:.0f} steps; use dt <= {:.3g} s",
-                                     dt, r.hertz_s, speed, r.hertz_s / dt, r.recommended_dt_s));
+                                     "(at {:.3g} m/s: {}) in only {:.0f} steps; use dt <= {:.3g} s",
+                                     dt, r.hertz_s, speed, speed_source, r.hertz_s / dt, r.recommended_dt_s));
   return r;
 }
 
 std::string TimestepReport::summary() const {
   return fmt::format("dt = {:.3g} s: {:.1f} % of the Rayleigh step {:.3g} s (radius {:.4g} m), "
-                     "1/{:.0f} of the Hertz contact time {:.3g} s at {:.3g} m/s",
+                     "1/{:.0f} of the Hertz contact time {:.3g} s at {:.3g} m/s ({})",
                      dt_s, 100 * dt_s / rayleigh_s, rayleigh_s, radius_m, hertz_s / dt_s, hertz_s,
-                     speed_mps);
+                     speed_mps, speed_source);
 }
 
 }  // namespace talus

@@ -16,6 +16,7 @@ double hertz_time_s(double m_eff_kg, double r_eff_m, double e_eff_pa, double spe
 
 struct TimestepReport {
   double dt_s = 0, rayleigh_s = 0, hertz_s = 0, speed_mps = 0, radius_m = 0;
+  std::string speed_source;  ///< where speed_mps came from, for the messages
   double largest_accepted_dt_s = 0, recommended_dt_s = 0;
   bool refuse = false;
   std::vector<std::string> warnings;
@@ -25,6 +26,6 @@ struct TimestepReport {
 /// Warns above 20 % of the Rayleigh step or 1/50 of the Hertz time; refuses above the Rayleigh
 /// step or 1/10 of the Hertz time (a contact resolved in fewer than ten steps).
 TimestepReport check_timestep(double dt_s, double speed_mps, const Particles& p,
-                              const MaterialTable& m);
+                              const MaterialTable& m, const std::string& speed_source = "given");
 
 }  // namespace talus

@@ -189,3 +189,37 @@ TEST(Determinism, TeamStepsStopANonFiniteRunAtTheSplitStepsStep) {
   };
   EXPECT_EQ(run(true), run(false));
 }
+
+// Deep overlaps (beyond 0.1 of the smaller radius) are recorded, not fatal, and the record is
+// the same for any thread count and for the team and split paths: the pile thrown down at
+// 6 m/s on soft rock (Hertz gives overlaps near 0.2 of the radius).
+TEST(Determinism, DeepOverlapRecordIsTheSameForAnyThreadCount) {
+  std::string t = kPile;
+  const std::string v = "velocity_mps = [0.0, 0.0, -1.5]";
+  t.replace(t.find(v), v.size(), "velocity_mps = [0.0, 0.0, -6.0]");
+  t.replace(t.find("end_time_s = 0.03"), 17, "end_time_s = 0.03\nexpected_max_speed_mps = 0.01");
+  auto run = [&](int threads, bool team) {
+    omp_set_num_threads(threads);
+    Scenario s = load_scenario_string(t, "pile.toml");
+    BuiltRun b = build_simulation(s);
+    EngineHooks::set_team_steps(*b.sim, team);
+    b.sim->step(1500);
+    return std::make_pair(b.sim->deep_overlaps(), b.sim->state_hash());
+  };
+  const auto [d1, h1] = run(1, true);
+  EXPECT_GT(d1.steps_over_01, 10u);
+  EXPECT_GT(d1.largest_ratio, 0.1);
+  EXPECT_LT(d1.largest_ratio, 1.0);
+  EXPECT_GE(d1.contacts_over_01, d1.steps_over_01);
+  for (auto [threads, team] : {std::pair{2, true}, std::pair{3, true}, std::pair{2, false}}) {
+    const auto [d, h] = run(threads, team);
+    EXPECT_EQ(h, h1) << threads << " threads, team " << team;
+    EXPECT_EQ(d.largest_ratio, d1.largest_ratio) << threads;
+    EXPECT_EQ(d.largest_step, d1.largest_step) << threads;
+    EXPECT_EQ(d.largest_where, d1.largest_where) << threads;
+    EXPECT_EQ(d.steps_over_01, d1.steps_over_01) << threads;
+    EXPECT_EQ(d.steps_over_025, d1.steps_over_025) << threads;
+    EXPECT_EQ(d.contacts_over_01, d1.contacts_over_01) << threads;
+    EXPECT_EQ(d.contacts_over_025, d1.contacts_over_025) << threads;
+  }
+}

@@ -10,10 +10,14 @@ args=(--quiet --set 'run.mode="flume"' --set run.settle_max_s=0.2 --set run.max_
       --set pairs[0].rolling_friction=0.1 --set pairs[1].rolling_friction=0.1)  # spheres roll for ever without it
 "$talus" run "$here/flume.toml" --out "$tmp/a" "${args[@]}" || fail "run a rc $?"
 "$talus" run "$here/flume.toml" --out "$tmp/b" "${args[@]}" --threads 1 || fail "run b rc $?"
-/usr/bin/python3 - "$tmp/a/summary.json" "$tmp/b/summary.json" <<'PY' || fail "summary checks"
+# Cut short while the rock still moves: not at rest, whatever its energy then.
+"$talus" run "$here/flume.toml" --out "$tmp/c" "${args[@]}" --set run.max_time_s=0.3 || fail "run c rc $?"
+/usr/bin/python3 - "$tmp/a/summary.json" "$tmp/b/summary.json" "$tmp/c/summary.json" <<'PY' || fail "summary checks"
 import json, sys
-a, b = (json.load(open(p)) for p in sys.argv[1:3])
-assert a["end_reason"] == "at_rest", a["end_reason"]
+a, b, c = (json.load(open(p)) for p in sys.argv[1:4])
+assert a["end_reason"] == "at_rest" and a["at_rest"] is True, (a["end_reason"], a["at_rest"])
+assert a["final_ke_per_particle_j"] < 1e-6, a["final_ke_per_particle_j"]
+assert c["end_reason"] == "max_time" and c["at_rest"] is False, (c["end_reason"], c["at_rest"])
 assert a["release_time_s"] is not None and a["time_after_release_s"] > 0.5, a
 total = a["mass_on_slope_kg"] + a["mass_on_floor_kg"] + a["lost_mass_kg"]
 assert abs(total - a["initial_mass_kg"]) < 1e-9 * a["initial_mass_kg"], (total, a["initial_mass_kg"])

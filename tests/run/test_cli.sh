@@ -27,7 +27,23 @@ ls "$tmp/ok" | grep -q '\.tmp$' && fail "temporary files left behind"
 [ $rc -eq 3 ] || fail "physics fault exit code $rc, expected 3"
 grep -q '"end_reason": "physics_fault"' "$tmp/fault/summary.json" || fail "summary end_reason"
 grep -q "overlap .* exceeds the limit 0.05 (limits.max_overlap_ratio)" "$tmp/fault/run.log" || fail "fault message: $(cat "$tmp/fault/run.log")"
-grep -q "reduce time.dt_s" "$tmp/fault/run.log" || fail "fault advice"
+# At 18 m/s Hertz itself gives this soft rock an overlap of 0.44 of the radius: the advice names it.
+grep -q "the material is too soft for this impact: at .* m/s Hertz theory itself gives an overlap" "$tmp/fault/run.log" \
+  || fail "fault advice: $(cat "$tmp/fault/run.log")"
+# With the default limit (1: the overlap has no meaning beyond) the same impact runs to its end,
+# and its deep overlaps (0.27 of the radius) are a warning in run.log and counts in summary.json.
+"$talus" run "$here/small.toml" --out "$tmp/deep" --quiet --set "particles.list[0].velocity_mps=[0.0, 0.0, -20.0]" \
+  --set time.expected_max_speed_mps=0.01 || fail "deep-overlap run rc $?"
+grep -q "warning: deep overlaps: the deepest 0.2[0-9]* of the smaller radius at t = .* between particle 0 and wall 'floor'" \
+  "$tmp/deep/run.log" || fail "deep-overlap warning: $(cat "$tmp/deep/run.log")"
+/usr/bin/python3 - "$tmp/deep/summary.json" <<'PY' || fail "deep-overlap summary"
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert 0.25 < s["deep_overlap_largest_ratio"] < 0.5, s["deep_overlap_largest_ratio"]
+assert s["deep_overlap_steps_over_025"] > 0 and s["deep_overlap_steps_over_01"] >= s["deep_overlap_steps_over_025"], s
+assert s["deep_overlap_contacts_over_01"] >= s["deep_overlap_steps_over_01"], s
+assert s["end_reason"] == "end_time", s["end_reason"]
+PY
 # Clumps: clump files next to the spheres', consistent with rigid-body motion.
 "$talus" run "$here/clumps.toml" --out "$tmp/clumps" --quiet || fail "clump run rc $?"
 for f in clumps.pvd clumps_000000.vtp clumps_000002.vtp clumps.csv; do

@@ -311,6 +311,8 @@ const BadCase kBadCases[] = {
      "analysis.terrain = \"hill\" is not the name of a [[meshes]] entry"},
     {"contact model", "[time]", "[physics]\ncontact_model = \"hooke\"\n[time]",
      "physics.contact_model = \"hooke\" — must be one of \"hertz_mindlin\", \"linear\""},
+    {"tangential form", "[time]", "[physics]\ntangential = \"mindlin\"\n[time]",
+     "physics.tangential = \"mindlin\" — must be one of \"liggghts\", \"coulomb\""},
 };
 INSTANTIATE_TEST_SUITE_P(All, ScenarioMessages, ::testing::ValuesIn(kBadCases));
 
@@ -324,6 +326,19 @@ TEST(ScenarioWarnings, TimeStepAboveTwentyPercentOfRayleighWarns) {
   EXPECT_NE(b.warnings[0].find("warning: w.toml:2: time.dt_s = 0.00012 s is 30 % of the Rayleigh step"),
             std::string::npos) << b.warnings[0];
   EXPECT_NEAR(b.timestep.rayleigh_s, 4.04e-4, 0.01e-4);
+}
+
+// The Hertz check's impact speed, unless given: a fall from the highest particle (its centre
+// at z = 0.05 m) to the bottom of the domain (z = −1 m), not the domain's whole height (2 m).
+TEST(ScenarioWarnings, ExpectedSpeedIsAFallFromTheHighestParticle) {
+  Scenario s = load_scenario_string(kBase, "w.toml");
+  BuiltRun b = build_simulation(s);
+  EXPECT_NEAR(b.timestep.speed_mps, std::sqrt(2 * 9.81 * 1.05), 1e-9);
+  EXPECT_NE(b.timestep.speed_source.find("a fall of 1.05 m from the highest particle"), std::string::npos)
+      << b.timestep.speed_source;
+  EXPECT_NE(b.timestep.summary().find("a fall of 1.05 m"), std::string::npos) << b.timestep.summary();
+  Scenario given = load_scenario_string(kBase, "w.toml", {"time.expected_max_speed_mps=3"});
+  EXPECT_EQ(build_simulation(given).timestep.speed_source, "time.expected_max_speed_mps");
 }
 
 TEST(ScenarioCsv, ReadsParticlesAndReportsBadRows) {
