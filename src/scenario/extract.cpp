@@ -295,6 +295,45 @@ class Extract {
       }
   }
 
+  // analysis.flow_direction: a straight flow line through the toe, across the whole domain in
+  // plan view, and (unless given) the band across it as wide as the domain.
+  void direction_flow_line(const toml::table& an) {
+    auto& a = s.analysis;
+    const toml::node& node = *an.get("flow_direction");
+    if (an.contains("flow_line_m"))
+      errors.push_back(fmt::format("error: {}: give analysis.flow_direction or analysis.flow_line_m, not both",
+                                   ck.where(node)));
+    const Vec3 d = vec3_of(&node);
+    const double plan = std::hypot(d.x, d.y);
+    if (!(plan > 0.0) || !std::isfinite(plan)) {
+      errors.push_back(fmt::format("error: {}: analysis.flow_direction = [{}, {}, {}] has no horizontal part: "
+                                   "give the downstream direction in plan view (x, y)",
+                                   ck.where(node), d.x, d.y, d.z));
+      return;
+    }
+    if (!an.contains("toe_m")) {
+      errors.push_back(fmt::format("error: {}: analysis.flow_direction needs analysis.toe_m, the point runout is "
+                                   "measured from", ck.where(node)));
+      return;
+    }
+    a.toe_m = vec3_of(an.get("toe_m"));
+    a.terrain = an["terrain"].value_or(std::string{});
+    const bool known = std::any_of(s.meshes.begin(), s.meshes.end(), [&](const MeshDef& m) { return m.name == a.terrain; });
+    if (!a.terrain.empty() && !known)
+      errors.push_back(fmt::format("error: {}: analysis.terrain = \"{}\" is not the name of a [[meshes]] entry",
+                                   ck.where(*an.get("terrain")), a.terrain));
+    const Vec3 u{d.x / plan, d.y / plan, 0.0};
+    const Vec3 lo = s.domain_min_m, hi = s.domain_max_m;
+    const double reach = std::max(norm(hi - lo), 1.0);
+    a.flow_line_m = {a.toe_m - reach * u, a.toe_m + reach * u};
+    if (!a.width_m) {
+      double half = 0.0;  // the farthest corner of the domain from the line, in plan view
+      for (double x : {lo.x, hi.x})
+        for (double y : {lo.y, hi.y}) half = std::max(half, std::fabs(u.x * (y - a.toe_m.y) - u.y * (x - a.toe_m.x)));
+      a.width_m = 2.0 * half;
+    }
+  }
+
   // analysis: the deposit's bins and thresholds, a flow line over a terrain
   void analysis() {
     {
@@ -304,7 +343,8 @@ class Extract {
       a.layers_threshold = get_or(an, "layers_threshold", default_number("analysis.layers_threshold"));
       a.rest_speed_mps = get_or(an, "rest_speed_mps", default_number("analysis.rest_speed_mps"));
       if (auto w = an["width_m"].value<double>()) a.width_m = *w;
-      if (auto* fl = an["flow_line_m"].as_array()) {
+      if (an.contains("flow_direction")) direction_flow_line(an);
+      else if (auto* fl = an["flow_line_m"].as_array()) {
         std::vector<double> v;
         for (auto& e : *fl) v.push_back(e.value_or(0.0));
         if (v.size() < 6 || v.size() % 3 != 0)

@@ -183,10 +183,13 @@ std::vector<KeyDecl> make_schema() {
       F("analysis.rest_speed_mps", "m/s", "0.01", 0, kInf, true, false, "A particle slower than this is at rest."),
       T("analysis.flow_line_m", K::FloatArray, "m", "", "An STL terrain's flow line: points x, y, z "
         "downstream as a flat list (at least two); runout is measured along it in plan view."),
+      T("analysis.flow_direction", K::Vec3, "", "", "Instead of flow_line_m, for any scenario: the "
+        "downstream direction (its plan-view part); the flow line is straight through toe_m across the "
+        "domain, and width_m defaults to the domain's width across it."),
       T("analysis.toe_m", K::Vec3, "m", "", "Flow line: the point runout is measured from."),
       T("analysis.terrain", K::String, "", "", "Flow line: name of the [[meshes]] entry that is the "
         "terrain (heights are measured above it)."),
-      F("analysis.width_m", "m", "the flume's width", 0, kInf, true, false,
+      F("analysis.width_m", "m", "the flume's width; with flow_direction the domain's", 0, kInf, true, false,
         "Width of the band analysed across the flow."),
       T("particles", K::Table, "", "", "Particles given explicitly."),
       T("particles.csv", K::String, "", "", "CSV file (relative to the scenario) with columns "

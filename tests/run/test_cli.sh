@@ -44,6 +44,20 @@ assert s["deep_overlap_steps_over_025"] > 0 and s["deep_overlap_steps_over_01"] 
 assert s["deep_overlap_contacts_over_01"] >= s["deep_overlap_steps_over_01"], s
 assert s["end_reason"] == "end_time", s["end_reason"]
 PY
+# [analysis] with a flow direction and a toe, no [flume]: the front, the runout (none here:
+# one layer) and the profile, measured from the toe along the direction.
+"$talus" run "$here/small.toml" --out "$tmp/an" --quiet --set 'analysis.flow_direction=[1.0, 0.0, 0.0]' \
+  --set 'analysis.toe_m=[-0.2, 0.0, 0.0]' --set time.end_time_s=0.3 || fail "analysis run rc $?"
+[ -s "$tmp/an/deposition_profile.csv" ] || fail "no deposition profile"
+/usr/bin/python3 - "$tmp/an/summary.json" "$tmp/an/deposition_profile.csv" <<'PY' || fail "analysis summary"
+import csv, json, sys
+s = json.load(open(sys.argv[1]))
+assert "runout_m" in s and s["max_runout_m"] is not None, s
+# The farthest sphere's front, from the toe at x = -0.2 m: the spheres lie within x in [-0.2, 0.2].
+assert 0.2 < s["max_runout_m"] < 0.45, s["max_runout_m"]
+rows = [r for r in csv.reader(l for l in open(sys.argv[2]) if not l.startswith("#"))][1:]
+assert any(float(r[2]) > 0 for r in rows), "an empty profile"
+PY
 # Clumps: clump files next to the spheres', consistent with rigid-body motion.
 "$talus" run "$here/clumps.toml" --out "$tmp/clumps" --quiet || fail "clump run rc $?"
 for f in clumps.pvd clumps_000000.vtp clumps_000002.vtp clumps.csv; do

@@ -311,6 +311,12 @@ const BadCase kBadCases[] = {
      "analysis.terrain = \"hill\" is not the name of a [[meshes]] entry"},
     {"contact model", "[time]", "[physics]\ncontact_model = \"hooke\"\n[time]",
      "physics.contact_model = \"hooke\" — must be one of \"hertz_mindlin\", \"linear\""},
+    {"flow direction without toe", "", "[analysis]\nflow_direction = [1.0, 0.0, 0.0]\n",
+     "bad.toml:25: analysis.flow_direction needs analysis.toe_m, the point runout is measured from"},
+    {"flow direction vertical", "", "[analysis]\nflow_direction = [0.0, 0.0, -1.0]\ntoe_m = [0.0, 0.0, 0.0]\n",
+     "analysis.flow_direction = [0, 0, -1] has no horizontal part"},
+    {"flow direction and line", "", "[analysis]\nflow_direction = [1.0, 0.0, 0.0]\nflow_line_m = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0]\ntoe_m = [0.0, 0.0, 0.0]\n",
+     "give analysis.flow_direction or analysis.flow_line_m, not both"},
     {"tangential form", "[time]", "[physics]\ntangential = \"mindlin\"\n[time]",
      "physics.tangential = \"mindlin\" — must be one of \"liggghts\", \"coulomb\""},
 };
