@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "contact/hertz_theory.hpp"
 #include "core/error.hpp"
 #include "engine/simulation.hpp"
 
@@ -33,18 +34,6 @@ std::uint16_t Simulation::wall_material(std::uint32_t id) const {
   return id < nwall ? walls_[id].material : mesh_material_[meshes_.mesh_of[id - nwall]];
 }
 
-namespace {
-
-// Hertz contact time at approach speed v: 2.868 (m*² / (R* E*² v))^(1/5).
-double hertz_time_s(double e_eff, double r_eff, double m_eff, double v) {
-  return 2.868 * std::pow(m_eff * m_eff / (r_eff * e_eff * e_eff * v), 0.2);
-}
-// Hertz's largest overlap of an impact at v: (15 m* v² / (16 E* sqrt(R*)))^(2/5).
-double hertz_overlap_m(double e_eff, double r_eff, double m_eff, double v) {
-  return std::pow(15.0 * m_eff * v * v / (16.0 * e_eff * std::sqrt(r_eff)), 0.4);
-}
-
-}  // namespace
 
 bool Simulation::record_deep_overlaps() {
   // Serial, on flagged steps only: the deepest contact with what it needs for the advice.
@@ -72,9 +61,9 @@ bool Simulation::record_deep_overlaps() {
       const double m_eff = p_.mass[i] * p_.mass[j] / (p_.mass[i] + p_.mass[j]);
       const double e_eff = materials_.pair(p_.material[i], p_.material[j]).e_eff_pa;
       best.approach_mps = vn;
-      best.contact_time_s = vn > 0.0 ? hertz_time_s(e_eff, r_eff, m_eff, vn) : 0.0;
+      best.contact_time_s = vn > 0.0 ? hertz_contact_time_s(m_eff, r_eff, e_eff, vn) : 0.0;
       best.hertz_ratio =
-          vn > 0.0 ? hertz_overlap_m(e_eff, r_eff, m_eff, vn) / std::min(p_.radius[i], p_.radius[j]) : 0.0;
+          vn > 0.0 ? hertz_max_overlap_m(m_eff, r_eff, e_eff, vn) / std::min(p_.radius[i], p_.radius[j]) : 0.0;
       best.moving_wall.clear();
       best.where = fmt::format("particles {} and {} at ({:.4f}, {:.4f}, {:.4f}) m", p_.tag[i], p_.tag[j], p_.x[i].x,
                                p_.x[i].y, p_.x[i].z);
@@ -92,8 +81,8 @@ bool Simulation::record_deep_overlaps() {
       const Vec3 v_wall = id < walls_.size() ? walls_[id].velocity_mps : Vec3{};
       const double e_eff = materials_.pair(p_.material[i], wall_material(id)).e_eff_pa, v = norm(p_.v[i] - v_wall);
       best.approach_mps = v;  // the normal is not at hand here: an upper bound
-      best.contact_time_s = v > 0.0 ? hertz_time_s(e_eff, p_.radius[i], p_.mass[i], v) : 0.0;
-      best.hertz_ratio = v > 0.0 ? hertz_overlap_m(e_eff, p_.radius[i], p_.mass[i], v) / p_.radius[i] : 0.0;
+      best.contact_time_s = v > 0.0 ? hertz_contact_time_s(p_.mass[i], p_.radius[i], e_eff, v) : 0.0;
+      best.hertz_ratio = v > 0.0 ? hertz_max_overlap_m(p_.mass[i], p_.radius[i], e_eff, v) / p_.radius[i] : 0.0;
       best.moving_wall = norm(v_wall) > 0.0 || id >= walls_.size() ? wall_name(id) : std::string();
       best.where = fmt::format("particle {} and wall '{}' at ({:.4f}, {:.4f}, {:.4f}) m", p_.tag[i], wall_name(id),
                                p_.x[i].x, p_.x[i].y, p_.x[i].z);

@@ -7,15 +7,13 @@
 #include <limits>
 #include <numbers>
 
+#include "contact/hertz_theory.hpp"
+
 namespace talus {
 
 double rayleigh_time_s(double r, const Material& m) {
   return std::numbers::pi * r * std::sqrt(m.density_kgpm3 / m.shear_modulus_pa()) /
          (0.1631 * m.poisson_ratio + 0.8766);
-}
-
-double hertz_time_s(double m_eff, double r_eff, double e_eff, double v) {
-  return 2.87 * std::pow(m_eff * m_eff / (r_eff * e_eff * e_eff * v), 0.2);
 }
 
 TimestepReport check_timestep(double dt, double speed, const Particles& p, const MaterialTable& mt,
@@ -48,8 +46,8 @@ TimestepReport check_timestep(double dt, double speed, const Particles& p, const
     for (std::uint16_t b = 0; b < mt.size(); ++b) {
       if (!mt.has_pair(a, b)) continue;
       const double e = mt.pair(a, b).e_eff_pa;
-      r.hertz_s = std::min({r.hertz_s, hertz_time_s(mmin / 2, rmin / 2, e, speed),
-                            hertz_time_s(mmin, rmin, e, speed)});
+      r.hertz_s = std::min({r.hertz_s, hertz_contact_time_s(mmin / 2, rmin / 2, e, speed),
+                            hertz_contact_time_s(mmin, rmin, e, speed)});
     }
   }
   if (!std::isfinite(r.rayleigh_s)) return r;  // no particles

@@ -11,8 +11,6 @@ namespace talus {
 
 /// Δt_R = π r sqrt(ρ/G) / (0.1631 ν + 0.8766).
 double rayleigh_time_s(double radius_m, const Material& m);
-/// t_H = 2.87 (m*² / (R* E*² v))^(1/5).
-double hertz_time_s(double m_eff_kg, double r_eff_m, double e_eff_pa, double speed_mps);
 
 struct TimestepReport {
   double dt_s = 0, rayleigh_s = 0, hertz_s = 0, speed_mps = 0, radius_m = 0;
