@@ -11,9 +11,10 @@ inline double hertz_contact_time_s(double m_eff_kg, double r_eff_m, double e_eff
   return 2.868 * std::pow(m_eff_kg * m_eff_kg / (r_eff_m * e_eff_pa * e_eff_pa * v_mps), 0.2);
 }
 
-/// Largest overlap, δ_max = (15 m* v² / (16 E* sqrt(R*)))^(2/5).
-inline double hertz_max_overlap_m(double m_eff_kg, double r_eff_m, double e_eff_pa, double v_mps) {
-  return std::pow(15.0 * m_eff_kg * v_mps * v_mps / (16.0 * e_eff_pa * std::sqrt(r_eff_m)), 0.4);
+/// The impact speed whose largest overlap is δ: the elastic energy (8/15) E* sqrt(R*) δ^(5/2)
+/// as kinetic energy of m*, v = sqrt((16/15) E* sqrt(R*) δ^(5/2) / m*).
+inline double hertz_impact_speed_mps(double m_eff_kg, double r_eff_m, double e_eff_pa, double overlap_m) {
+  return std::sqrt(16.0 / 15.0 * e_eff_pa * std::sqrt(r_eff_m) * std::pow(overlap_m, 2.5) / m_eff_kg);
 }
 
 }  // namespace talus

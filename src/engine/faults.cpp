@@ -38,10 +38,17 @@ std::uint16_t Simulation::wall_material(std::uint32_t id) const {
 bool Simulation::record_deep_overlaps() {
   // Serial, on flagged steps only: the deepest contact with what it needs for the advice.
   struct Deepest {
-    double ratio = -1.0, approach_mps = 0.0, contact_time_s = 0.0;
-    double hertz_ratio = 0.0;  // Hertz's own largest overlap at that approach speed, over the radius
+    double ratio = -1.0;
+    // The speed of the impact this overlap would be the end of (its approach speed now plus
+    // the energy its spring holds), and the Hertz contact time at that speed.
+    double impact_mps = 0.0, contact_time_s = 0.0;
     std::string where, moving_wall;
   } best;
+  auto impact = [&](double m_eff, double r_eff, double e_eff, double overlap, double vn) {
+    const double v_spring = hertz_impact_speed_mps(m_eff, r_eff, e_eff, overlap), v_now = std::max(vn, 0.0);
+    best.impact_mps = std::sqrt(v_spring * v_spring + v_now * v_now);
+    best.contact_time_s = best.impact_mps > 0.0 ? hertz_contact_time_s(m_eff, r_eff, e_eff, best.impact_mps) : 0.0;
+  };
   std::uint64_t over01 = 0, over025 = 0;
   auto note = [&](double ratio, auto&& describe) {
     over01 += ratio > DeepOverlaps::kDeepOverlapRatio;
@@ -57,13 +64,8 @@ bool Simulation::record_deep_overlaps() {
     if (ratio <= 0.0) continue;
     note(ratio, [&] {
       const double vn = dist > 0.0 ? -dot(p_.v[i] - p_.v[j], d) / dist : 0.0;
-      const double r_eff = p_.radius[i] * p_.radius[j] / (p_.radius[i] + p_.radius[j]);
-      const double m_eff = p_.mass[i] * p_.mass[j] / (p_.mass[i] + p_.mass[j]);
-      const double e_eff = materials_.pair(p_.material[i], p_.material[j]).e_eff_pa;
-      best.approach_mps = vn;
-      best.contact_time_s = vn > 0.0 ? hertz_contact_time_s(m_eff, r_eff, e_eff, vn) : 0.0;
-      best.hertz_ratio =
-          vn > 0.0 ? hertz_max_overlap_m(m_eff, r_eff, e_eff, vn) / std::min(p_.radius[i], p_.radius[j]) : 0.0;
+      impact(pc.m_eff[c], pc.r_eff[c], materials_.pair(p_.material[i], p_.material[j]).e_eff_pa,
+             p_.radius[i] + p_.radius[j] - dist, vn);
       best.moving_wall.clear();
       best.where = fmt::format("particles {} and {} at ({:.4f}, {:.4f}, {:.4f}) m", p_.tag[i], p_.tag[j], p_.x[i].x,
                                p_.x[i].y, p_.x[i].z);
@@ -79,10 +81,9 @@ bool Simulation::record_deep_overlaps() {
     note(ratio, [&] {
       const std::uint32_t id = wc.wall[c];
       const Vec3 v_wall = id < walls_.size() ? walls_[id].velocity_mps : Vec3{};
-      const double e_eff = materials_.pair(p_.material[i], wall_material(id)).e_eff_pa, v = norm(p_.v[i] - v_wall);
-      best.approach_mps = v;  // the normal is not at hand here: an upper bound
-      best.contact_time_s = v > 0.0 ? hertz_contact_time_s(p_.mass[i], p_.radius[i], e_eff, v) : 0.0;
-      best.hertz_ratio = v > 0.0 ? hertz_max_overlap_m(p_.mass[i], p_.radius[i], e_eff, v) / p_.radius[i] : 0.0;
+      // The wall's normal is not at hand here: the whole relative speed, an upper bound.
+      impact(p_.mass[i], p_.radius[i], materials_.pair(p_.material[i], wall_material(id)).e_eff_pa,
+             p_.radius[i] - *dist, norm(p_.v[i] - v_wall));
       best.moving_wall = norm(v_wall) > 0.0 || id >= walls_.size() ? wall_name(id) : std::string();
       best.where = fmt::format("particle {} and wall '{}' at ({:.4f}, {:.4f}, {:.4f}) m", p_.tag[i], wall_name(id),
                                p_.x[i].x, p_.x[i].y, p_.x[i].z);
@@ -91,35 +92,33 @@ bool Simulation::record_deep_overlaps() {
   if (over01 > 0) ++deep_.steps_over_01;
   if (over025 > 0) ++deep_.steps_over_025;
   deep_.contacts_over_01 += over01, deep_.contacts_over_025 += over025;
+  // The advice follows the likely cause: particles placed overlapping, a step too large for
+  // the impact (dt beyond a tenth of its Hertz contact time, so the step overshoots), or else
+  // an impact or load too hard for the material, which Hertz theory itself gives.
+  auto advice = [&] {
+    if (steps_ == 0)  // the first forces, before any motion
+      return std::string("the particles were placed overlapping: check the insertion or the particle list");
+    if (best.contact_time_s > 0.0 && cfg_.dt_s > 0.1 * best.contact_time_s)
+      return fmt::format("the time step is too large for this impact: at {:.3g} m/s the Hertz contact lasts {:.3g} s, "
+                         "so reduce time.dt_s (now {:.3g} s) below {:.3g} s",
+                         best.impact_mps, best.contact_time_s, cfg_.dt_s, 0.1 * best.contact_time_s);
+    return fmt::format("the material is too soft for this impact: Hertz theory gives this overlap to an impact at "
+                       "{:.3g} m/s (or the same load at rest){}, whatever the time step (its contact lasts {:.3g} s, "
+                       "{:.0f} steps); raise youngs_modulus_pa where it matters, or check where the speed comes from",
+                       best.impact_mps,
+                       best.moving_wall.empty() ? "" : fmt::format(" against the moving wall '{}'", best.moving_wall),
+                       best.contact_time_s, best.contact_time_s / cfg_.dt_s);
+  };
   if (best.ratio > deep_.largest_ratio) {
     deep_.largest_ratio = best.ratio, deep_.largest_time_s = time_s_, deep_.largest_step = steps_;
     deep_.largest_where = best.where;
+    deep_.largest_cause = advice();
   }
   if (!(best.ratio > cfg_.max_overlap_ratio)) return false;
-  // The advice follows the likely cause: particles placed overlapping, a step too large for
-  // the impact (dt beyond a tenth of its Hertz contact time), an impact too fast for the
-  // material (Hertz's own overlap is deep), or a load the material cannot carry.
-  std::string advice;
-  if (steps_ == 0)  // the first forces, before any motion
-    advice = "the particles were placed overlapping: check the insertion or the particle list";
-  else if (best.contact_time_s > 0.0 && cfg_.dt_s > 0.1 * best.contact_time_s)
-    advice = fmt::format("the time step is too large for this impact: at {:.3g} m/s the Hertz contact lasts {:.3g} s, "
-                         "so reduce time.dt_s (now {:.3g} s) below {:.3g} s",
-                         best.approach_mps, best.contact_time_s, cfg_.dt_s, 0.1 * best.contact_time_s);
-  else if (best.hertz_ratio > 0.5 * cfg_.max_overlap_ratio)
-    advice = fmt::format("the material is too soft for this impact: at {:.3g} m/s Hertz theory itself gives an overlap "
-                         "of {:.3g} of the radius, so raise youngs_modulus_pa or check where the speed comes from",
-                         best.approach_mps, best.hertz_ratio);
-  else
-    advice = fmt::format("the contact is pressed harder than the material can carry at a slow approach ({:.3g} m/s){}: "
-                         "raise youngs_modulus_pa, or reduce time.dt_s (now {:.3g} s)",
-                         best.approach_mps,
-                         best.moving_wall.empty() ? "" : fmt::format(", against the moving wall '{}'", best.moving_wall),
-                         cfg_.dt_s);
   overlap_fault_ = fmt::format(
       "step {} (t = {:.6g} s): overlap {:.3g} of the smaller radius between {} exceeds the limit {:.3g} "
       "(limits.max_overlap_ratio): {}.",
-      steps_, time_s_, best.ratio, best.where, cfg_.max_overlap_ratio, advice);
+      steps_, time_s_, best.ratio, best.where, cfg_.max_overlap_ratio, deep_.largest_cause);
   return true;
 }
 

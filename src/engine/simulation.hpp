@@ -46,6 +46,7 @@ struct DeepOverlaps {
   double largest_time_s = 0.0;
   std::uint64_t largest_step = 0;
   std::string largest_where;
+  std::string largest_cause;  ///< the likely cause of the deepest, and what to do
   std::uint64_t steps_over_01 = 0, steps_over_025 = 0;        ///< steps with one or more beyond
   std::uint64_t contacts_over_01 = 0, contacts_over_025 = 0;  ///< contacts beyond, summed over steps
 };

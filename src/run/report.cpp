@@ -185,6 +185,7 @@ void write_summary(const RunEnd& end, const Scenario& sc, const BuiltRun& built,
   if (dov.steps_over_01 > 0) {
     j.add("deep_overlap_time_s", dov.largest_time_s);
     j.add("deep_overlap_where", dov.largest_where);
+    j.add("deep_overlap_cause", dov.largest_cause);
   }
   j.add("deep_overlap_steps_over_01", dov.steps_over_01);
   j.add("deep_overlap_steps_over_025", dov.steps_over_025);
@@ -201,9 +202,9 @@ void write_summary(const RunEnd& end, const Scenario& sc, const BuiltRun& built,
     log.line(fmt::format(
         "warning: deep overlaps: the deepest {:.3g} of the smaller radius at t = {:.6g} s (step {}) between {}; "
         "{} steps had one beyond 0.1 ({} contacts in all), {} beyond 0.25 ({}). Hertz theory assumes small "
-        "overlaps: where they matter, reduce time.dt_s or raise youngs_modulus_pa",
+        "overlaps; the deepest: {}",
         dov.largest_ratio, dov.largest_time_s, dov.largest_step, dov.largest_where, dov.steps_over_01,
-        dov.contacts_over_01, dov.steps_over_025, dov.contacts_over_025));
+        dov.contacts_over_01, dov.steps_over_025, dov.contacts_over_025, dov.largest_cause));
   log.line(fmt::format("{}: {} steps, t = {:.6g} s in {:.2f} s wall ({:.3g} sphere-steps/s), KE {:.4g} J, "
                        "lost {:.4g} kg", end.end_reason, sim.steps(), sim.time_s(), wall,
                        wall > 0 ? static_cast<double>(n) * static_cast<double>(sim.steps()) / wall : 0.0,

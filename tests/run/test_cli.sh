@@ -27,9 +27,15 @@ ls "$tmp/ok" | grep -q '\.tmp$' && fail "temporary files left behind"
 [ $rc -eq 3 ] || fail "physics fault exit code $rc, expected 3"
 grep -q '"end_reason": "physics_fault"' "$tmp/fault/summary.json" || fail "summary end_reason"
 grep -q "overlap .* exceeds the limit 0.05 (limits.max_overlap_ratio)" "$tmp/fault/run.log" || fail "fault message: $(cat "$tmp/fault/run.log")"
-# At 18 m/s Hertz itself gives this soft rock an overlap of 0.44 of the radius: the advice names it.
-grep -q "the material is too soft for this impact: at .* m/s Hertz theory itself gives an overlap" "$tmp/fault/run.log" \
-  || fail "fault advice: $(cat "$tmp/fault/run.log")"
+# At 18 m/s this soft rock's own Hertz overlap passes 0.05 of the radius in 4 steps of 71: the
+# advice names the material, not the step.
+grep -q "the material is too soft for this impact: Hertz theory gives this overlap to an impact at 18.* m/s" \
+  "$tmp/fault/run.log" || fail "fault advice: $(cat "$tmp/fault/run.log")"
+# A step of 1.5e-4 s against a contact of 6.8e-4 s overshoots: the advice is the step.
+"$talus" run "$here/small.toml" --out "$tmp/fault_dt" --quiet --set "particles.list[0].velocity_mps=[0.0, 0.0, -20.0]" \
+  --set time.dt_s=1.5e-4 --set time.expected_max_speed_mps=0.001 --set limits.max_overlap_ratio=0.05 2> /dev/null
+grep -q "the time step is too large for this impact: at .* m/s the Hertz contact lasts .* s, so reduce time.dt_s" \
+  "$tmp/fault_dt/run.log" || fail "fault advice (dt): $(cat "$tmp/fault_dt/run.log")"
 # With the default limit (1: the overlap has no meaning beyond) the same impact runs to its end,
 # and its deep overlaps (0.27 of the radius) are a warning in run.log and counts in summary.json.
 "$talus" run "$here/small.toml" --out "$tmp/deep" --quiet --set "particles.list[0].velocity_mps=[0.0, 0.0, -20.0]" \
