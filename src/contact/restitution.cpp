@@ -71,10 +71,13 @@ double damping_for_restitution(NormalModel m, double e, bool floored) {
     if (auto it = known.find(key); it != known.end()) return it->second;
   }
   // The restitution falls monotonically with c: bracket, then regula falsi (Illinois) to
-  // 1e-10 in e, about ten integrations.
-  auto f = [&](double c) { return normal_restitution(m, c, floored) - e; };
-  double lo = 0.0, hi = 1.0, f_lo = 1.0 - e, f_hi = f(hi);
-  while (f_hi > 0.0 && hi < 1e6) lo = hi, f_lo = f_hi, hi *= 2.0, f_hi = f(hi);
+  // 1e-10 in e, about ten integrations. Below e = 1e-6 (c near 1000; e falls as 1/c²) the
+  // rebound is none for any purpose, and stiffer damping than that would need smaller
+  // steps: solved at 1e-6.
+  const double target = std::max(e, 1e-6);
+  auto f = [&](double c) { return normal_restitution(m, c, floored) - target; };
+  double lo = 0.0, hi = 1.0, f_lo = 1.0 - target, f_hi = f(hi);
+  while (f_hi > 0.0 && hi < 1e4) lo = hi, f_lo = f_hi, hi *= 2.0, f_hi = f(hi);
   double c = hi;
   int side = 0;
   for (int k = 0; k < 100 && std::fabs(f_hi - f_lo) > 0.0; ++k) {

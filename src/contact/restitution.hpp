@@ -22,7 +22,8 @@ inline constexpr NormalModel kLinearNormal{1.0, 0.0};
 /// floored at zero or not (integrated numerically, relative error below 1e-5).
 double normal_restitution(NormalModel model, double c, bool floored);
 
-/// The c ≥ 0 for which normal_restitution(model, c, floored) = e, for 0 < e ≤ 1 (e = 1: 0).
+/// The c ≥ 0 for which normal_restitution(model, c, floored) = e, for 0 < e ≤ 1 (e = 1: 0;
+/// e below 1e-6 is solved as 1e-6).
 /// Remembered per (model, e, floored): a scenario asks for a few values many times.
 double damping_for_restitution(NormalModel model, double e, bool floored);
 

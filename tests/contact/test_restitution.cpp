@@ -57,6 +57,13 @@ TEST(Restitution, DampingForRestitutionInvertsIt) {
   EXPECT_NEAR(damping_for_restitution(kLinearNormal, 0.26, false) / 2, -l / std::sqrt(l * l + std::numbers::pi * std::numbers::pi),
               1e-8);
   EXPECT_EQ(damping_for_restitution(kHertzNormal, 1.0, true), 0.0);
+  // Below a millionth the rebound is solved as 1e-6, finite and positive (e falls as 1/c²).
+  for (NormalModel m : {kHertzNormal, kLinearNormal}) {
+    const double c = damping_for_restitution(m, 1e-12, true);
+    EXPECT_EQ(c, damping_for_restitution(m, 1e-6, true));
+    EXPECT_GT(c, 900.0);
+    EXPECT_LT(c, 1200.0);
+  }
 }
 
 }  // namespace
