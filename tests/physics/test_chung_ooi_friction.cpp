@@ -123,6 +123,9 @@ TEST(ChungOoiFriction, Test5ObliqueSmallSphere) {
                     100 * (et - et_th) / et_th, r.w_after.y, th.a.w.y);
         if (th.slides && form_name(law) == "coulomb") {
           EXPECT_LT(rel(et, et_th), kTolerance) << c.name << " θ " << theta_deg;
+          // The rebound angle from the normal, tan β' = v_t' / v_n'.
+          EXPECT_LT(rel(std::atan2(r.v_after.x, r.v_after.z), std::atan2(th.a.v.x, th.a.v.z)), kTolerance)
+              << c.name << " θ " << theta_deg;
           EXPECT_LT(r.w_after.y, th.a.w.y * (1 + kTolerance)) << c.name << " θ " << theta_deg;
           EXPECT_GT(r.w_after.y, th.a.w.y * (1 - kTolerance - arm_loss)) << c.name << " θ " << theta_deg;
         }
@@ -143,7 +146,7 @@ TEST(ChungOoiFriction, Test6SpinningSphereOnPlane) {
   const MaterialSpec rigid{kInf, 0.3, 0.0};
   const double e_eff = kAluminium.E / (1 - kAluminium.nu * kAluminium.nu);
   const double dt = hertz_time(e_eff, R, sphere_mass(R, kAluminium.rho), vn) / 1000;
-  for (double w0 : {1.0, 2.0, 3.0, 4.0, 6.0, 10.0, 20.0, 50.0}) {
+  for (double w0 : {0.25, 0.5, 1.0, 2.0, 3.0, 4.0, 6.0, 10.0, 20.0, 50.0}) {
     const Rebound th =
         rigid_impact(solid_sphere(R, kAluminium.rho, {0, 0, -vn}, {0, w0, 0}), plane_body(), {0, 0, 1}, e, mu);
     for (const ContactModel& law : hertz_forms()) {
@@ -156,6 +159,10 @@ TEST(ChungOoiFriction, Test6SpinningSphereOnPlane) {
                   100 * (r.v_after.x - th.a.v.x) / th.a.v.x, r.w_after.y, th.a.w.y,
                   100 * (r.w_after.y - th.a.w.y) / th.a.w.y, cr);
       if (form_name(law) == "coulomb") EXPECT_LE(cr, 1.0 + 1e-3) << "ω0 " << w0;
+      // The rolling limit: at small spin the contact sticks throughout and everything scales
+      // with ω0; the compliant contact's rebound is then 0.96-0.97 of rigid theory's 2/7 R ω0
+      // (its spin 1.08-1.10 of 2/7 ω0), asserted within 4 % below 1 rad/s.
+      if (w0 <= 1.0 && form_name(law) == "coulomb") EXPECT_LT(rel(r.v_after.x, th.a.v.x), 0.04) << "ω0 " << w0;
       if (th.slides && form_name(law) == "coulomb") {
         EXPECT_LT(rel(r.v_after.x, th.a.v.x), kTolerance) << "ω0 " << w0;
         EXPECT_LT(rel(r.w_after.y, th.a.w.y), kTolerance) << "ω0 " << w0;
