@@ -55,8 +55,10 @@ bool Simulation::record_deep_overlaps() {
     over025 += ratio > DeepOverlaps::kVeryDeepOverlapRatio;
     if (ratio > best.ratio) best.ratio = ratio, describe();
   };
+  // Only the contacts this step's pass found touching (most candidates do not touch).
   const PairContacts& pc = nl_.pairs;
   for (std::size_t c = 0; c < pc.size(); ++c) {
+    if (!pc.touching[c]) continue;
     const std::uint32_t i = pc.i[c], j = pc.j[c];
     const Vec3 d = p_.x[i] - p_.x[j];
     const double dist = norm(d);
@@ -73,6 +75,7 @@ bool Simulation::record_deep_overlaps() {
   }
   const WallContacts& wc = nl_.wall_contacts;
   for (std::size_t c = 0; c < wc.size(); ++c) {
+    if (!wc.touching[c]) continue;
     const std::uint32_t i = wc.particle[c];
     const auto dist = wall_distance(i, wc.wall[c]);
     if (!dist) continue;
