@@ -21,6 +21,17 @@ struct ImpactResult {
   Vec3 v2_after, w2_after;   // particle 1 (two_sphere_impact)
 };
 
+/// A sphere material (0) and a wall material (1), every pair with e and μ.
+inline MaterialTable sphere_on_wall(MaterialSpec s, MaterialSpec w, double e, double mu) {
+  MaterialTable t;
+  const auto a = t.add_material({"sphere", s.E, s.nu, s.rho});
+  const auto b = t.add_material({"wall", w.E, w.nu, w.rho});
+  t.set_pair(a, a, {e, mu, 0.0});
+  t.set_pair(a, b, {e, mu, 0.0});
+  t.set_pair(b, b, {e, mu, 0.0});
+  return t;
+}
+
 /// Hertz-Mindlin with each tangential form: the impact tests run with both.
 inline std::vector<ContactModel> hertz_forms() {
   return {HertzMindlin<TangentialLiggghts>{}, HertzMindlin<TangentialCoulomb>{}};

@@ -66,16 +66,6 @@ Rebound rigid_impact(Body a, Body b, Vec3 n, double e, double mu) {
   return out;
 }
 
-MaterialTable pair_table(MaterialSpec s, MaterialSpec w, double e, double mu) {
-  MaterialTable t;
-  const auto a = t.add_material({"sphere", s.E, s.nu, s.rho});
-  const auto b = t.add_material({"wall", w.E, w.nu, w.rho});
-  t.set_pair(a, a, {e, mu, 0.0});
-  t.set_pair(a, b, {e, mu, 0.0});
-  t.set_pair(b, b, {e, mu, 0.0});
-  return t;
-}
-
 double hertz_time(double e_eff, double r_eff, double m_eff, double v) {
   return 2.868 * std::pow(m_eff * m_eff / (r_eff * e_eff * e_eff * v), 0.2);
 }
@@ -93,6 +83,31 @@ double rel(double measured, double theory) { return std::fabs(measured - theory)
 constexpr double kTolerance = 0.02;  // the bound in gross sliding
 
 const MaterialSpec kAluminium{7.0e10, 0.33, 2700};
+
+/// Two aluminium spheres a (at −x) and b colliding along x with both forms: the rebound of each
+/// against rigid-body theory (printed; asserted within 2 % for `coulomb` in gross sliding) and
+/// Coulomb's bound on the impulse (asserted for `coulomb`). Prints sphere b's tangential values.
+void check_two_spheres(const char* test, const Body& a, const Body& b, double w0, double e, double mu, double dt) {
+  const Rebound th = rigid_impact(a, b, {-1, 0, 0}, e, mu);
+  for (const ContactModel& law : hertz_forms()) {
+    const auto r = two_sphere_impact(sphere_on_wall(kAluminium, kAluminium, e, mu), kAluminium.rho,
+                                     {a.r, a.v, a.w}, {b.r, b.v, b.w}, dt, law);
+    const double cr = coulomb_ratio(r.v_after - a.v, {1, 0, 0}, mu);
+    std::printf("%s %-8s ω0 %5.1f %s v2_t' %.5f (theory %.5f, %+.2f %%) ω2' %.4f (theory %.4f, %+.2f %%) "
+                "|J_t|/μJ_n %.3f\n",
+                test, form_name(law).c_str(), w0, th.slides ? "sliding" : "rolling", r.v2_after.y, th.b.v.y,
+                100 * (r.v2_after.y - th.b.v.y) / th.b.v.y, r.w2_after.z, th.b.w.z,
+                100 * (r.w2_after.z - th.b.w.z) / th.b.w.z, cr);
+    if (form_name(law) == "coulomb") EXPECT_LE(cr, 1.0 + 1e-3) << test << " ω0 " << w0;
+    if (th.slides && form_name(law) == "coulomb") {
+      EXPECT_LT(rel(r.v_after.y, th.a.v.y), kTolerance) << test << " ω0 " << w0;
+      EXPECT_LT(rel(r.w_after.z, th.a.w.z), kTolerance) << test << " ω0 " << w0;
+      EXPECT_LT(rel(r.v2_after.y, th.b.v.y), kTolerance) << test << " ω0 " << w0;
+      EXPECT_LT(rel(r.w2_after.z, th.b.w.z), kTolerance) << test << " ω0 " << w0;
+    }
+    EXPECT_NEAR(r.e_normal, e, 0.01 * e) << test << " ω0 " << w0 << " " << form_name(law);
+  }
+}
 
 }  // namespace
 
@@ -116,7 +131,7 @@ TEST(ChungOoiFriction, Test5ObliqueSmallSphere) {
       const double vt = vn * std::tan(theta_deg * std::numbers::pi / 180.0);
       const Rebound th = rigid_impact(solid_sphere(R, c.m.rho, {vt, 0, -vn}, {}), plane_body(), {0, 0, 1}, e, mu);
       for (const ContactModel& law : hertz_forms()) {
-        const auto r = sphere_wall_impact(pair_table(c.m, c.m, e, mu), R, c.m.rho, {vt, 0, -vn}, dt, 1, {}, law);
+        const auto r = sphere_wall_impact(sphere_on_wall(c.m, c.m, e, mu), R, c.m.rho, {vt, 0, -vn}, dt, 1, {}, law);
         const double et = r.v_after.x / vt, et_th = th.a.v.x / vt;
         std::printf("test5 %-12s %-8s θ %4.0f° %s v_t'/v_t %.4f (theory %.4f, %+.2f %%) ω' %.4g (theory %.4g)\n",
                     c.name, form_name(law).c_str(), theta_deg, th.slides ? "sliding" : "rolling", et, et_th,
@@ -150,7 +165,7 @@ TEST(ChungOoiFriction, Test6SpinningSphereOnPlane) {
     const Rebound th =
         rigid_impact(solid_sphere(R, kAluminium.rho, {0, 0, -vn}, {0, w0, 0}), plane_body(), {0, 0, 1}, e, mu);
     for (const ContactModel& law : hertz_forms()) {
-      const auto r = sphere_wall_impact(pair_table(kAluminium, rigid, e, mu), R, kAluminium.rho, {0, 0, -vn}, dt, 1,
+      const auto r = sphere_wall_impact(sphere_on_wall(kAluminium, rigid, e, mu), R, kAluminium.rho, {0, 0, -vn}, dt, 1,
                                         {0, w0, 0}, law);
       const double cr = coulomb_ratio(r.v_after - Vec3{0, 0, -vn}, {0, 0, 1}, mu);
       std::printf("test6 %-8s ω0 %5.1f %s v_t' %.5f (theory %.5f, %+.2f %%) ω' %.4f (theory %.4f, %+.2f %%) "
@@ -184,25 +199,7 @@ TEST(ChungOoiFriction, Test7EqualSpheresSpinning) {
   for (double w0 : {1.0, 3.0, 6.0, 10.0, 20.0, 50.0}) {
     const Body a = solid_sphere(R, kAluminium.rho, {v, 0, 0}, {0, 0, w0});
     const Body b = solid_sphere(R, kAluminium.rho, {-v, 0, 0}, {0, 0, w0});
-    const Rebound th = rigid_impact(a, b, {-1, 0, 0}, e, mu);
-    for (const ContactModel& law : hertz_forms()) {
-      const auto r = two_sphere_impact(pair_table(kAluminium, kAluminium, e, mu), kAluminium.rho, {R, a.v, a.w},
-                                       {R, b.v, b.w}, dt, law);
-      const double cr = coulomb_ratio(r.v_after - a.v, {1, 0, 0}, mu);
-      std::printf("test7 %-8s ω0 %5.1f %s v1_t' %.5f (theory %.5f, %+.2f %%) ω1' %.4f (theory %.4f, %+.2f %%) "
-                  "|J_t|/μJ_n %.3f\n",
-                  form_name(law).c_str(), w0, th.slides ? "sliding" : "rolling", r.v_after.y, th.a.v.y,
-                  100 * (r.v_after.y - th.a.v.y) / th.a.v.y, r.w_after.z, th.a.w.z,
-                  100 * (r.w_after.z - th.a.w.z) / th.a.w.z, cr);
-      if (form_name(law) == "coulomb") EXPECT_LE(cr, 1.0 + 1e-3) << "ω0 " << w0;
-      if (th.slides && form_name(law) == "coulomb") {
-        EXPECT_LT(rel(r.v_after.y, th.a.v.y), kTolerance) << "ω0 " << w0;
-        EXPECT_LT(rel(r.w_after.z, th.a.w.z), kTolerance) << "ω0 " << w0;
-        EXPECT_LT(rel(r.v2_after.y, th.b.v.y), kTolerance) << "ω0 " << w0;
-        EXPECT_LT(rel(r.w2_after.z, th.b.w.z), kTolerance) << "ω0 " << w0;
-      }
-      EXPECT_NEAR(r.e_normal, e, 0.01 * e) << "ω0 " << w0 << " " << form_name(law);
-    }
+    check_two_spheres("test7", a, b, w0, e, mu, dt);
   }
 }
 
@@ -217,25 +214,7 @@ TEST(ChungOoiFriction, Test8UnequalSpheres) {
   for (double w0 : {2.0, 5.0, 12.0, 20.0, 50.0}) {
     const Body a = solid_sphere(R1, kAluminium.rho, {v, 0, 0}, {0, 0, w0});
     const Body b = solid_sphere(R2, kAluminium.rho, {-v, 0, 0}, {});
-    const Rebound th = rigid_impact(a, b, {-1, 0, 0}, e, mu);
-    for (const ContactModel& law : hertz_forms()) {
-      const auto r = two_sphere_impact(pair_table(kAluminium, kAluminium, e, mu), kAluminium.rho, {R1, a.v, a.w},
-                                       {R2, b.v, b.w}, dt, law);
-      const double cr = coulomb_ratio(r.v_after - a.v, {1, 0, 0}, mu);
-      std::printf("test8 %-8s ω0 %5.1f %s v2_t' %.5f (theory %.5f, %+.2f %%) ω2' %.4f (theory %.4f, %+.2f %%) "
-                  "|J_t|/μJ_n %.3f\n",
-                  form_name(law).c_str(), w0, th.slides ? "sliding" : "rolling", r.v2_after.y, th.b.v.y,
-                  100 * (r.v2_after.y - th.b.v.y) / th.b.v.y, r.w2_after.z, th.b.w.z,
-                  100 * (r.w2_after.z - th.b.w.z) / th.b.w.z, cr);
-      if (form_name(law) == "coulomb") EXPECT_LE(cr, 1.0 + 1e-3) << "ω0 " << w0;
-      if (th.slides && form_name(law) == "coulomb") {
-        EXPECT_LT(rel(r.v_after.y, th.a.v.y), kTolerance) << "ω0 " << w0;
-        EXPECT_LT(rel(r.w_after.z, th.a.w.z), kTolerance) << "ω0 " << w0;
-        EXPECT_LT(rel(r.v2_after.y, th.b.v.y), kTolerance) << "ω0 " << w0;
-        EXPECT_LT(rel(r.w2_after.z, th.b.w.z), kTolerance) << "ω0 " << w0;
-      }
-      EXPECT_NEAR(r.e_normal, e, 0.01 * e) << "ω0 " << w0 << " " << form_name(law);
-    }
+    check_two_spheres("test8", a, b, w0, e, mu, dt);
   }
 }
 

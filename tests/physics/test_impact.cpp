@@ -103,16 +103,6 @@ TEST(ChungOoi, Test1HeadOnSpheres) {
   }
 }
 
-MaterialTable sphere_on_wall(MaterialSpec s, MaterialSpec w, double e, double mu) {
-  MaterialTable t;
-  const auto a = t.add_material({"sphere", s.E, s.nu, s.rho});
-  const auto b = t.add_material({"wall", w.E, w.nu, w.rho});
-  t.set_pair(a, a, {e, mu, 0.0});
-  t.set_pair(a, b, {e, mu, 0.0});
-  t.set_pair(b, b, {e, mu, 0.0});
-  return t;
-}
-
 MaterialTable rigid_wall(MaterialSpec s, double e, double mu) {
   return sphere_on_wall(s, {std::numeric_limits<double>::infinity(), 0.3, 0.0}, e, mu);
 }
