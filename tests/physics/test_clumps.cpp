@@ -228,4 +228,29 @@ TEST(Clump, NonFiniteStateStopsTheRun) {
   }
 }
 
+// Two spheres placed 0.8 of a radius into each other (the C++ API does not check placement):
+// with the default limit (the smaller radius) a recorded deep overlap, not a fault; with a
+// limit of 0.5 the first step stops the run and names the cause, the placement.
+TEST(Clump, OverlapBeyondTheLimitStopsWithItsCause) {
+  for (double limit : {1.0, 0.5}) {
+    Particles p;
+    p.add(sphere({0, 0, 0}, 0.01, kRho));
+    p.add(sphere({0.012, 0, 0}, 0.01, kRho));
+    SimulationConfig cfg = config(1e-6);
+    cfg.max_overlap_ratio = limit;
+    Simulation sim(cfg, one_material({}, 0.5, 0.4), HertzMindlin{}, {}, std::move(p));
+    try {
+      sim.step(10);
+      EXPECT_EQ(limit, 1.0) << "no fault beyond the limit";
+      EXPECT_NEAR(sim.deep_overlaps().largest_ratio, 0.8, 1e-3);
+      EXPECT_EQ(sim.deep_overlaps().largest_step, 0u);  // the first forces, before any motion
+      EXPECT_GE(sim.deep_overlaps().steps_over_025, 1u);
+    } catch (const PhysicsFault& e) {
+      EXPECT_EQ(limit, 0.5) << e.what();
+      EXPECT_NE(std::string(e.what()).find("overlap 0.8 of the smaller radius"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("the particles were placed overlapping"), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
