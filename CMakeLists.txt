@@ -69,6 +69,7 @@ add_library(talus_lib STATIC
   src/geometry/mesh.cpp
   src/geometry/flume.cpp
   src/analysis/deposit.cpp
+  src/analysis/field.cpp
   src/io/json.cpp
   src/io/particle_csv.cpp
 )

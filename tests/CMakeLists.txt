@@ -4,6 +4,7 @@ include(GoogleTest)
 # One folder per library folder (src/), plus the physics verification and determinism suites.
 add_executable(talus_tests
   analysis/test_deposit.cpp
+  analysis/test_field.cpp
   contact/test_contact_block.cpp
   contact/test_restitution.cpp
   core/test_thread_blocks.cpp
