@@ -72,4 +72,36 @@ VelocityField bin_velocity_field(const std::vector<FieldParticle>& ps, const Fie
   return f;
 }
 
+FlowFront measure_front(const std::vector<FieldParticle>& ps, double angle_deg, double gap_m,
+                        const std::vector<double>& stations_s_m, double bin_m) {
+  FlowFront f;
+  f.thickness_m.assign(stations_s_m.size(), 0.0);
+  if (ps.empty()) return f;
+  struct At {
+    double s, h, m;
+  };
+  std::vector<At> at;
+  at.reserve(ps.size());
+  double mass = 0.0;
+  for (const FieldParticle& p : ps) {
+    const GroundCoordinates c = ground_coordinates(p.centre_m, angle_deg);
+    at.push_back({c.s_m, c.h_m, p.mass_kg});
+    mass += p.mass_kg;
+  }
+  std::stable_sort(at.begin(), at.end(), [](const At& a, const At& b) { return a.s < b.s; });
+  f.farthest_s_m = at.back().s;
+  std::size_t k = 0;  // the particle at the median of the mass along s
+  double below = at[0].m;
+  while (k + 1 < at.size() && below < 0.5 * mass) below += at[++k].m;
+  while (k + 1 < at.size() && at[k + 1].s - at[k].s <= gap_m) ++k;
+  f.mass_front_s_m = at[k].s;
+  for (std::size_t q = 0; q < stations_s_m.size(); ++q) {  // the particles within half a bin, by s
+    auto it = std::lower_bound(at.begin(), at.end(), stations_s_m[q] - 0.5 * bin_m,
+                               [](const At& a, double v) { return a.s < v; });
+    for (; it != at.end() && it->s <= stations_s_m[q] + 0.5 * bin_m; ++it)
+      f.thickness_m[q] = std::max(f.thickness_m[q], it->h);
+  }
+  return f;
+}
+
 }  // namespace talus

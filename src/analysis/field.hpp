@@ -1,5 +1,5 @@
 #pragma once
-// The virtual camera's velocity field (issue 19, first part: the binning; the camera's
+// The virtual camera's velocity field and the flow front (issue 19, first part; the camera's
 // scenario keys and its file come next). Particles are binned on a grid in the flume's own
 // coordinates, as the paper plots its fields filmed through the tank's wall: s along the ground
 // (from the toe; upstream, on the slope, s < 0 is the distance along the slope) and h normal
@@ -51,5 +51,18 @@ struct VelocityField {
 };
 
 VelocityField bin_velocity_field(const std::vector<FieldParticle>& ps, const FieldGrid& g);
+
+/// The front of a flow at one instant, in the flume's coordinates (s along the ground).
+struct FlowFront {
+  double farthest_s_m = 0.0;  ///< the farthest particle's centre
+  double mass_front_s_m = 0.0;  ///< the farthest centre of the continuous mass
+  std::vector<double> thickness_m;  ///< per station: the highest centre within half a bin of it, 0 if none
+};
+
+/// The continuous mass: from the particle at the mass's median s, downstream through centres
+/// no farther apart along s than `gap_m` (two particle sizes, say); rocks beyond a larger gap
+/// have left it. Thickness at each station of `stations_s_m` over a bin of `bin_m`.
+FlowFront measure_front(const std::vector<FieldParticle>& ps, double slope_angle_deg, double gap_m,
+                        const std::vector<double>& stations_s_m, double bin_m);
 
 }  // namespace talus

@@ -127,3 +127,37 @@ TEST(VelocityField, TheSlabSelectsAndSetsTheSolidFraction) {
 }
 
 }  // namespace
+
+namespace {
+
+// A block of rock 0.3 m long on the floor (s from 0.2 to 0.5 m, 0.1 m thick), with two rocks
+// that bounced ahead of it (at 0.9 and 1.4 m): the continuous mass ends at the block's front,
+// the farthest particle is the last rock, and the thickness at stations is the block's.
+TEST(FlowFront, TheContinuousMassEndsWhereTheGapOpens) {
+  std::vector<FieldParticle> ps;
+  for (int i = 0; i <= 30; ++i)
+    for (int j = 0; j <= 10; ++j) ps.push_back({{0.2 + 0.01 * i, 0.0, 0.01 * j}, {}, 0.01, 1e-6});
+  ps.push_back({{0.9, 0.0, 0.01}, {}, 0.01, 1e-6});
+  ps.push_back({{1.4, 0.0, 0.01}, {}, 0.01, 1e-6});
+  const FlowFront f = measure_front(ps, kTheta, 0.04, {0.3, 0.45, 0.7}, 0.02);
+  EXPECT_NEAR(f.farthest_s_m, 1.4, 1e-12);
+  EXPECT_NEAR(f.mass_front_s_m, 0.5, 1e-12);
+  ASSERT_EQ(f.thickness_m.size(), 3u);
+  EXPECT_NEAR(f.thickness_m[0], 0.1, 1e-12);
+  EXPECT_NEAR(f.thickness_m[1], 0.1, 1e-12);
+  EXPECT_EQ(f.thickness_m[2], 0.0);  // between the block and the first rock: nothing there
+  // Close the gaps (rocks every 3 cm up to 1.4 m): the continuous mass reaches the last one.
+  for (double s = 0.53; s < 1.4; s += 0.03) ps.push_back({{s, 0.0, 0.01}, {}, 0.01, 1e-6});
+  EXPECT_NEAR(measure_front(ps, kTheta, 0.04, {}, 0.02).mass_front_s_m, 1.4, 1e-12);
+}
+
+// On the slope the same block is measured along it: s from the toe, upstream negative.
+TEST(FlowFront, OnTheSlopeAlongTheSlope) {
+  std::vector<FieldParticle> ps;
+  for (int i = 0; i <= 20; ++i) ps.push_back({slope_point(-1.0 + 0.01 * i, 0.02), {}, 0.01, 1e-6});
+  const FlowFront f = measure_front(ps, kTheta, 0.03, {-0.9}, 0.02);
+  EXPECT_NEAR(f.mass_front_s_m, -0.8, 1e-12);
+  EXPECT_NEAR(f.thickness_m[0], 0.02, 1e-12);
+}
+
+}  // namespace
