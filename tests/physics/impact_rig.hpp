@@ -2,6 +2,7 @@
 // Runs a single collision and measures what theory predicts: rebound velocities, contact
 // duration, peak force and peak overlap. Gravity is off so the collision is isolated.
 #include <cmath>
+#include <numbers>
 #include <string>
 #include <type_traits>
 #include <variant>
@@ -39,6 +40,8 @@ inline std::vector<ContactModel> hertz_forms() {
 inline std::string form_name(const ContactModel& m) {
   return std::visit([](const auto& l) { return std::string(std::decay_t<decltype(l)>::Tangential::name()); }, m);
 }
+
+inline double sphere_mass(double r, double rho) { return rho * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
 
 struct HertzTheory {
   double delta_max, f_max, t_c;

@@ -21,8 +21,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-double sphere_mass(double r, double rho) { return rho * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
-
 /// A body in rigid-body impact theory; a plane has infinite mass and inertia and radius 0.
 struct Body {
   double m, r, inertia;
@@ -64,10 +62,6 @@ Rebound rigid_impact(Body a, Body b, Vec3 n, double e, double mu) {
   out.b.v -= j * (1.0 / b.m);
   out.b.w += cross(b.r * n, -j) * (1.0 / b.inertia);
   return out;
-}
-
-double hertz_time(double e_eff, double r_eff, double m_eff, double v) {
-  return 2.868 * std::pow(m_eff * m_eff / (r_eff * e_eff * e_eff * v), 0.2);
 }
 
 /// |J_t| / (μ |J_n|) of the impulse a body took, from its velocity change: Coulomb's law at
@@ -123,7 +117,7 @@ TEST(ChungOoiFriction, Test5ObliqueSmallSphere) {
   const double R = 1e-5, vn = 5.0, mu = 0.3, e = 1.0;
   for (const M& c : {M{"steel", {2.08e11, 0.30, 7850}}, M{"polyethylene", {1.0e9, 0.40, 1400}}}) {
     const double e_eff = c.m.E / (2.0 * (1.0 - c.m.nu * c.m.nu));
-    const double dt = hertz_time(e_eff, R, sphere_mass(R, c.m.rho), vn) / 1000;
+    const double dt = hertz_theory(e_eff, R, sphere_mass(R, c.m.rho), vn).t_c / 1000;
     // The torque's lever arm is R − δ, not R: the spin lags rigid theory by up to δ_max / R
     // (3.5 % for polyethylene, 0.6 % for steel).
     const double arm_loss = hertz_theory(e_eff, R, sphere_mass(R, c.m.rho), vn).delta_max / R;
@@ -160,7 +154,7 @@ TEST(ChungOoiFriction, Test6SpinningSphereOnPlane) {
   const double R = 0.1, vn = 0.2, mu = 0.4, e = 0.5;
   const MaterialSpec rigid{kInf, 0.3, 0.0};
   const double e_eff = kAluminium.E / (1 - kAluminium.nu * kAluminium.nu);
-  const double dt = hertz_time(e_eff, R, sphere_mass(R, kAluminium.rho), vn) / 1000;
+  const double dt = hertz_theory(e_eff, R, sphere_mass(R, kAluminium.rho), vn).t_c / 1000;
   for (double w0 : {0.25, 0.5, 1.0, 2.0, 3.0, 4.0, 6.0, 10.0, 20.0, 50.0}) {
     const Rebound th =
         rigid_impact(solid_sphere(R, kAluminium.rho, {0, 0, -vn}, {0, w0, 0}), plane_body(), {0, 0, 1}, e, mu);
@@ -195,7 +189,7 @@ TEST(ChungOoiFriction, Test7EqualSpheresSpinning) {
   const double R = 0.1, v = 0.2, mu = 0.4, e = 0.5;
   const double e_eff = kAluminium.E / (2 * (1 - kAluminium.nu * kAluminium.nu));
   const double m = sphere_mass(R, kAluminium.rho);
-  const double dt = hertz_time(e_eff, R / 2, m / 2, 2 * v) / 1000;
+  const double dt = hertz_theory(e_eff, R / 2, m / 2, 2 * v).t_c / 1000;
   for (double w0 : {1.0, 3.0, 6.0, 10.0, 20.0, 50.0}) {
     const Body a = solid_sphere(R, kAluminium.rho, {v, 0, 0}, {0, 0, w0});
     const Body b = solid_sphere(R, kAluminium.rho, {-v, 0, 0}, {0, 0, w0});
@@ -210,7 +204,7 @@ TEST(ChungOoiFriction, Test8UnequalSpheres) {
   const double R1 = 0.1, R2 = 0.05, v = 0.2, mu = 0.4, e = 0.5;
   const double e_eff = kAluminium.E / (2 * (1 - kAluminium.nu * kAluminium.nu));
   const double m1 = sphere_mass(R1, kAluminium.rho), m2 = sphere_mass(R2, kAluminium.rho);
-  const double dt = hertz_time(e_eff, R1 * R2 / (R1 + R2), m1 * m2 / (m1 + m2), 2 * v) / 1000;
+  const double dt = hertz_theory(e_eff, R1 * R2 / (R1 + R2), m1 * m2 / (m1 + m2), 2 * v).t_c / 1000;
   for (double w0 : {2.0, 5.0, 12.0, 20.0, 50.0}) {
     const Body a = solid_sphere(R1, kAluminium.rho, {v, 0, 0}, {0, 0, w0});
     const Body b = solid_sphere(R2, kAluminium.rho, {-v, 0, 0}, {});

@@ -17,7 +17,6 @@ double e_eff_same(double E, double nu) { return E / (2.0 * (1.0 - nu * nu)); }
 double e_eff_rigid_pair(double E1, double nu1, double E2, double nu2) {
   return 1.0 / ((1 - nu1 * nu1) / E1 + (1 - nu2 * nu2) / E2);
 }
-double sphere_mass(double r, double rho) { return rho * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
 
 // The paper's rock: E = 5e7 Pa, ν = 0.32, ρ = 2700, r = 9.5 mm (smallest class).
 constexpr double kR = 0.0095, kRho = 2700;
