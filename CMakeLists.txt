@@ -52,12 +52,14 @@ add_library(talus_lib STATIC
   src/engine/simulation.cpp
   src/engine/forces.cpp
   src/engine/team_steps.cpp
+  src/engine/contact_forces.cpp
   src/engine/faults.cpp
   src/engine/observables.cpp
   src/run/runner.cpp
   src/run/protocol.cpp
   src/run/frames.cpp
   src/run/report.cpp
+  src/run/camera.cpp
   src/scenario/schema.cpp
   src/scenario/scenario.cpp
   src/scenario/extract.cpp
@@ -66,10 +68,12 @@ add_library(talus_lib STATIC
   src/io/atomic_file.cpp
   src/io/vtk.cpp
   src/io/stl.cpp
+  src/io/stream_file.cpp
   src/geometry/mesh.cpp
   src/geometry/flume.cpp
   src/analysis/deposit.cpp
   src/analysis/field.cpp
+  src/analysis/flow_mode.cpp
   src/io/json.cpp
   src/io/particle_csv.cpp
 )
@@ -80,6 +84,9 @@ target_link_libraries(talus_lib PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplus
 
 add_executable(talus apps/talus/main.cpp)
 target_link_libraries(talus PRIVATE talus_lib CLI11::CLI11)
+target_compile_definitions(talus PRIVATE TALUS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# `talus plot` runs this copy, beside the executable.
+configure_file(tools/talus_plot.py ${CMAKE_BINARY_DIR}/talus_plot.py COPYONLY)
 target_compile_options(talus PRIVATE ${TALUS_WARNINGS})
 
 if(TALUS_BUILD_TESTS)

@@ -51,6 +51,18 @@ struct DeepOverlaps {
   std::uint64_t contacts_over_01 = 0, contacts_over_025 = 0;  ///< contacts beyond, summed over steps
 };
 
+/// One touching contact as the snapshots and the camera see it (Simulation::contact_force_list).
+struct ContactForce {
+  std::uint32_t i = 0;        ///< sphere index
+  std::uint32_t partner = 0;  ///< sphere index j (wall false), or a surface: wall index, then nwall + mesh index
+  bool wall = false;
+  Vec3 point_m;  ///< the contact point
+  Vec3 normal;   ///< unit, from the partner towards i
+  Vec3 force_n;  ///< on i (the partner gets its opposite)
+  double normal_n() const { return dot(force_n, normal); }
+  Vec3 tangential_n() const { return force_n - normal_n() * normal; }
+};
+
 struct EnergyReport {
   double translational_j = 0.0, rotational_j = 0.0;
   double total() const { return translational_j + rotational_j; }
@@ -98,6 +110,11 @@ class Simulation {
   /// Touching contacts per particle (particle and wall partners), by current index.
   std::vector<std::uint32_t> contact_counts() const;
   std::size_t touching_contacts() const;
+  /// Every touching contact's force (pairs in list order, then wall and mesh contacts), the
+  /// law evaluated on the state as it stands: positions, velocities and the springs now, the
+  /// springs not advanced (dt = 0), on copies (nothing in the run changes). It is the force
+  /// the next step would start from, not the last step's (the same to one step's change).
+  std::vector<ContactForce> contact_force_list() const;
   /// Hash of time and every particle's position, velocity and spin in tag order.
   std::uint64_t state_hash() const;
   std::string contact_model_name() const;

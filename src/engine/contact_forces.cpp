@@ -1,0 +1,59 @@
+// Simulation::contact_force_list: the snapshots' and the camera's contact forces. Off the time
+// step's path; it runs the contact pass's own geometry kernels and the law's evaluate, one
+// contact at a time, on copies of the springs and flags, so that nothing of the run changes.
+#include <vector>
+
+#include "engine/contact_pass.hpp"
+#include "engine/simulation.hpp"
+
+namespace talus {
+
+std::vector<ContactForce> Simulation::contact_force_list() const {
+  return std::visit(
+      [&](const auto& st) {
+        using Law = std::decay_t<decltype(st.law)>;
+        std::vector<ContactForce> out;
+        // The scene wants mutable state; every array the helpers below write is repointed to
+        // a copy first (flags and springs), so the casts write nothing of the run's.
+        Simulation& self = const_cast<Simulation&>(*this);
+        ContactArrays<Law> a(self.contact_scene(), st.pairs.data());
+        std::vector<TangentialHistory> p_hist(nl_.pairs.history), w_hist(nl_.wall_contacts.history);
+        std::vector<std::uint8_t> w_touch(nl_.wall_contacts.touching);
+        a.p_hist = p_hist.data(), a.w_hist = w_hist.data(), a.w_touch = w_touch.data();
+        const PairContacts& pc = nl_.pairs;
+        for (std::size_t c = 0; c < pc.size(); ++c) {
+          const std::uint32_t i = pc.i[c], j = pc.j[c];
+          const Vec3 d = p_.x[i] - p_.x[j];
+          const double dist2 = norm2(d), rsum = p_.radius[i] + p_.radius[j];
+          if (!(dist2 < rsum * rsum) || dist2 <= 0.0) continue;
+          const SpherePairGeometry s = sphere_pair_geometry(d, dist2, p_.radius[i], p_.radius[j]);
+          const ContactGeometry geo{s.normal, s.overlap_m, pc.r_eff[c], pc.m_eff[c]};
+          const ContactKinematics kin{
+              pair_contact_velocity(p_.v[i] - p_.v[j], p_.w[i], p_.w[j], s.arm_i_m, s.arm_j_m, s.normal),
+              p_.w[i] - p_.w[j]};
+          const ContactResult r = st.law.evaluate(geo, kin, a.table[a.mat[i] * a.nmat + a.mat[j]], p_hist[c], 0.0);
+          out.push_back({i, j, false, p_.x[i] - s.arm_i_m * s.normal, s.normal, r.force});
+        }
+        const WallContacts& wc = nl_.wall_contacts;
+        const auto nwall = static_cast<std::uint32_t>(walls_.size());
+        for (std::size_t i = 0; i + 1 < wc.begin.size(); ++i) {
+          auto record = [&](std::size_t, std::uint32_t c, const Vec3& nrm, double delta, double arm, const Vec3& v_wall,
+                            std::size_t pair) {
+            const ContactGeometry geo{nrm, delta, p_.radius[i], p_.mass[i]};
+            const ContactKinematics kin{wall_contact_velocity(p_.v[i], p_.w[i], arm, nrm, v_wall), p_.w[i]};
+            const ContactResult r = st.law.evaluate(geo, kin, a.table[pair], w_hist[c], 0.0);
+            const std::uint32_t id = wc.wall[c];
+            const std::uint32_t surface = id < nwall ? id : nwall + meshes_.mesh_of[id - nwall];
+            out.push_back({static_cast<std::uint32_t>(i), surface, true, p_.x[i] - arm * nrm, nrm, r.force});
+          };
+          const std::uint32_t wend = wc.begin[i + 1];
+          std::uint32_t c = wc.begin[i];
+          for (; c < wend && wc.wall[c] < nwall; ++c) wall_entry(a, i, c, record);
+          if (c < wend) mesh_entries(a, i, c, wend, record);
+        }
+        return out;
+      },
+      law_);
+}
+
+}  // namespace talus
