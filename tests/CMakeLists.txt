@@ -5,10 +5,12 @@ include(GoogleTest)
 add_executable(talus_tests
   analysis/test_deposit.cpp
   analysis/test_field.cpp
+  analysis/test_flow_mode.cpp
   contact/test_contact_block.cpp
   contact/test_restitution.cpp
   core/test_thread_blocks.cpp
   engine/test_contact_pass.cpp
+  engine/test_contact_forces.cpp
   geometry/test_stl_flume.cpp
   geometry/test_triangle.cpp
   integrate/test_rigid_block.cpp
@@ -51,3 +53,6 @@ add_test(NAME docs_scenario_md_current
          COMMAND sh -c "$<TARGET_FILE:talus> keys | diff -u ${CMAKE_SOURCE_DIR}/docs/scenario.md -")
 # Includes run one way, down the layers (ARCHITECTURE.md).
 add_test(NAME layers_include_graph COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_layers.py ${CMAKE_SOURCE_DIR}/src)
+# The camera end to end on the small flume, and `talus plot` on its folder.
+add_test(NAME camera_and_plot COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/test_camera.sh $<TARGET_FILE:talus>)
+set_tests_properties(camera_and_plot PROPERTIES TIMEOUT 300)

@@ -31,10 +31,26 @@ GroundVelocity ground_components(const Vec3& x, const Vec3& v, double angle_deg)
   return {dot(v, a.t), dot(v, a.n)};
 }
 
+int FieldGrid::n_s() const { return std::max(1, static_cast<int>(std::ceil((s_max_m - s_min_m) / cell_m - 1e-9))); }
+int FieldGrid::n_b() const { return std::max(1, static_cast<int>(std::ceil((b_max_m - b_min_m) / cell_m - 1e-9))); }
+
+namespace {
+
+// The cell of a point (s, second coordinate) on the grid, or -1 when off it.
+std::ptrdiff_t cell_of(const FieldGrid& g, double s, double b) {
+  const double fs = std::floor((s - g.s_min_m) / g.cell_m), fb = std::floor((b - g.b_min_m) / g.cell_m);
+  if (!(fs >= 0.0 && fs < g.n_s() && fb >= 0.0 && fb < g.n_b())) return -1;
+  return static_cast<std::ptrdiff_t>(fs) * g.n_b() + static_cast<std::ptrdiff_t>(fb);
+}
+
+bool top(const FieldGrid& g) { return g.view == FieldGrid::View::kTop; }
+
+}  // namespace
+
 VelocityField bin_velocity_field(const std::vector<FieldParticle>& ps, const FieldGrid& g) {
   VelocityField f;
-  f.n_s = std::max(1, static_cast<int>(std::ceil((g.s_max_m - g.s_min_m) / g.cell_m - 1e-9)));
-  f.n_h = std::max(1, static_cast<int>(std::ceil(g.h_max_m / g.cell_m - 1e-9)));
+  f.n_s = g.n_s();
+  f.n_h = g.n_b();
   const std::size_t n = static_cast<std::size_t>(f.n_s) * static_cast<std::size_t>(f.n_h);
   f.count.assign(n, 0);
   f.mass_kg.assign(n, 0.0);
@@ -44,19 +60,19 @@ VelocityField bin_velocity_field(const std::vector<FieldParticle>& ps, const Fie
   f.solid_fraction.assign(n, 0.0);
   std::vector<double> volume(n, 0.0);
   for (const FieldParticle& p : ps) {
-    if (!(p.centre_m.y >= g.y_min_m && p.centre_m.y < g.y_max_m)) continue;
+    if (!top(g) && !(p.centre_m.y >= g.y_min_m && p.centre_m.y < g.y_max_m)) continue;
     const GroundCoordinates c = ground_coordinates(p.centre_m, g.slope_angle_deg);
-    const double fs = std::floor((c.s_m - g.s_min_m) / g.cell_m), fh = std::floor(c.h_m / g.cell_m);
-    if (!(fs >= 0.0 && fs < f.n_s && fh >= 0.0 && fh < f.n_h)) {
+    const std::ptrdiff_t kk = cell_of(g, c.s_m, top(g) ? p.centre_m.y : c.h_m);
+    if (kk < 0) {
       ++f.outside;
       continue;
     }
-    const std::size_t k = static_cast<std::size_t>(fs) * static_cast<std::size_t>(f.n_h) + static_cast<std::size_t>(fh);
+    const auto k = static_cast<std::size_t>(kk);
     const GroundVelocity v = ground_components(p.centre_m, p.velocity_mps, g.slope_angle_deg);
     ++f.count[k];
     f.mass_kg[k] += p.mass_kg;
     f.v_s_mps[k] += p.mass_kg * v.s_mps;
-    f.v_h_mps[k] += p.mass_kg * v.h_mps;
+    f.v_h_mps[k] += p.mass_kg * (top(g) ? p.velocity_mps.y : v.h_mps);
     f.speed_mps[k] += p.mass_kg * norm(p.velocity_mps);
     volume[k] += p.volume_m3;
   }
@@ -67,8 +83,53 @@ VelocityField bin_velocity_field(const std::vector<FieldParticle>& ps, const Fie
       f.v_h_mps[k] /= f.mass_kg[k];
       f.speed_mps[k] /= f.mass_kg[k];
     }
-    f.solid_fraction[k] = std::isfinite(depth) && depth > 0.0 ? volume[k] / (g.cell_m * g.cell_m * depth) : 0.0;
+    if (top(g)) f.solid_fraction[k] = volume[k] / (g.cell_m * g.cell_m);
+    else f.solid_fraction[k] = std::isfinite(depth) && depth > 0.0 ? volume[k] / (g.cell_m * g.cell_m * depth) : 0.0;
   }
+  return f;
+}
+
+ForceField bin_contact_forces(const std::vector<FieldContact>& cs, const FieldGrid& g) {
+  ForceField f;
+  f.n_s = g.n_s();
+  f.n_h = g.n_b();
+  const std::size_t n = static_cast<std::size_t>(f.n_s) * static_cast<std::size_t>(f.n_h);
+  f.count.assign(n, 0);
+  f.fn_mean_n.assign(n, 0.0);
+  f.fn_max_n.assign(n, 0.0);
+  for (int k = 1; k < f.n_s; ++k) f.section_s_m.push_back(g.s_min_m + k * g.cell_m);
+  f.thrust_npm.assign(f.section_s_m.size(), 0.0);
+  const double depth = g.y_max_m - g.y_min_m;
+  const bool per_width = !top(g) && std::isfinite(depth) && depth > 0.0;
+  for (const FieldContact& c : cs) {
+    if (!top(g) && !(c.point_m.y >= g.y_min_m && c.point_m.y < g.y_max_m)) continue;
+    const GroundCoordinates at = ground_coordinates(c.point_m, g.slope_angle_deg);
+    const double fn = dot(c.force_n, c.normal);
+    const std::ptrdiff_t k = cell_of(g, at.s_m, top(g) ? c.point_m.y : at.h_m);
+    if (k >= 0) {
+      ++f.count[static_cast<std::size_t>(k)];
+      f.fn_mean_n[static_cast<std::size_t>(k)] += fn;
+      f.fn_max_n[static_cast<std::size_t>(k)] = std::max(f.fn_max_n[static_cast<std::size_t>(k)], fn);
+    }
+    if (c.wall || !per_width) continue;
+    const double si = ground_coordinates(c.centre_i_m, g.slope_angle_deg).s_m;
+    const double sj = ground_coordinates(c.centre_j_m, g.slope_angle_deg).s_m;
+    if (si == sj) continue;
+    // Upstream partner u pushes downstream partner d with the force on d: −force if i is upstream.
+    const Vec3 on_down = si < sj ? -1.0 * c.force_n : c.force_n;
+    const double lo = std::min(si, sj), hi = std::max(si, sj);
+    const int k0 = std::max(1, static_cast<int>(std::floor((lo - g.s_min_m) / g.cell_m)) + 1);
+    const int k1 = std::min(f.n_s - 1, static_cast<int>(std::floor((hi - g.s_min_m) / g.cell_m)));
+    for (int q = k0; q <= k1; ++q) {
+      const double sq = f.section_s_m[static_cast<std::size_t>(q - 1)];
+      if (!(lo < sq && sq <= hi)) continue;
+      // The ground's direction at the section: along the slope upstream of the toe, x beyond.
+      const GroundVelocity along = ground_components({sq < 0.0 ? -1.0 : 1.0, 0.0, 0.0}, on_down, g.slope_angle_deg);
+      f.thrust_npm[static_cast<std::size_t>(q - 1)] += along.s_mps / depth;
+    }
+  }
+  for (std::size_t k = 0; k < n; ++k)
+    if (f.count[k]) f.fn_mean_n[k] /= f.count[k];
   return f;
 }
 

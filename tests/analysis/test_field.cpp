@@ -161,3 +161,74 @@ TEST(FlowFront, OnTheSlopeAlongTheSlope) {
 }
 
 }  // namespace
+
+namespace {
+
+// From above the second axis is y across the flume, every particle is seen whatever its y,
+// the second velocity component is v_y, and a cell holds the solid thickness (volume / area).
+TEST(VelocityField, TopViewBinsAcrossTheFlume) {
+  FieldGrid g;
+  g.view = FieldGrid::View::kTop;
+  g.b_min_m = -0.2, g.b_max_m = 0.2;
+  const double v = 1e-6;
+  std::vector<FieldParticle> ps;
+  for (int k = 0; k < 3; ++k) ps.push_back({{0.505, -0.19, 0.01 + 0.05 * k}, {1.0, 0.5, 0.0}, 0.002, v});  // one column
+  ps.push_back({{0.505, 0.15, 0.02}, {2.0, -0.3, 0.0}, 0.001, v});
+  const VelocityField f = bin_velocity_field(ps, g);
+  auto at = [&](double s, double y) {
+    return static_cast<std::size_t>(std::floor((s - g.s_min_m) / g.cell_m)) * f.n_h +
+           static_cast<std::size_t>(std::floor((y - g.b_min_m) / g.cell_m));
+  };
+  EXPECT_EQ(f.n_h, 20);
+  EXPECT_EQ(f.count[at(0.505, -0.19)], 3u);
+  EXPECT_NEAR(f.v_h_mps[at(0.505, -0.19)], 0.5, 1e-12);
+  EXPECT_NEAR(f.solid_fraction[at(0.505, -0.19)], 3 * v / (0.02 * 0.02), 1e-15);
+  EXPECT_EQ(f.count[at(0.505, 0.15)], 1u);
+  EXPECT_NEAR(f.v_h_mps[at(0.505, 0.15)], -0.3, 1e-12);
+}
+
+// A row of four equal particles on the floor pressed together along x by 10 N (each contact
+// carries 10 N): every section between two centres carries 10 N over the slab's depth; the
+// cells of the contact points hold one contact each with a normal force of 10 N; and a wall
+// contact adds to its cell but not to any section.
+TEST(ContactForces, BinnedPerCellAndCarriedThroughSections) {
+  FieldGrid g;
+  g.y_min_m = -0.2, g.y_max_m = 0.2;  // depth 0.4 m
+  std::vector<FieldContact> cs;
+  const double f = 10.0;
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 ci{0.105 + 0.04 * k, 0.0, 0.01}, cj{0.145 + 0.04 * k, 0.0, 0.01};
+    // Force on i (upstream) from j (downstream): −x; the normal points from j to i.
+    cs.push_back({ci, cj, (ci + cj) * 0.5, {-1, 0, 0}, {-f, 0, 0}, false});
+  }
+  cs.push_back({{0.105, 0, 0.01}, {0.105, 0, 0.01}, {0.105, 0, 0.0}, {0, 0, 1}, {0, 0, 3.0}, true});  // the floor
+  const ForceField ff = bin_contact_forces(cs, g);
+  double carried = 0.0;
+  int crossed = 0;
+  for (std::size_t q = 0; q < ff.section_s_m.size(); ++q) {
+    const double s = ff.section_s_m[q];
+    const bool inside = s > 0.105 && s <= 0.225;
+    if (inside) {
+      EXPECT_NEAR(ff.thrust_npm[q], f / 0.4, 1e-12) << "section at s = " << s;
+      ++crossed;
+    } else {
+      EXPECT_EQ(ff.thrust_npm[q], 0.0) << "section at s = " << s;
+    }
+    carried += ff.thrust_npm[q];
+  }
+  EXPECT_EQ(crossed, 6);  // sections at 0.12, 0.14, ..., 0.22
+  EXPECT_NEAR(carried, 6 * f / 0.4, 1e-9);
+  auto at = [&](double s, double h) {
+    return static_cast<std::size_t>(std::floor((s - g.s_min_m) / g.cell_m)) * ff.n_h + static_cast<std::size_t>(std::floor(h / g.cell_m));
+  };
+  EXPECT_EQ(ff.count[at(0.125, 0.01)], 1u);
+  EXPECT_NEAR(ff.fn_mean_n[at(0.125, 0.01)], f, 1e-12);
+  EXPECT_EQ(ff.count[at(0.105, 0.0)], 1u);  // the wall contact's point
+  EXPECT_NEAR(ff.fn_max_n[at(0.105, 0.0)], 3.0, 1e-12);
+  // Pulled apart instead (a tensile force): the thrust is negative.
+  for (auto& c : cs) c.force_n = -1.0 * c.force_n;
+  const ForceField pulled = bin_contact_forces(cs, g);
+  EXPECT_NEAR(pulled.thrust_npm[static_cast<std::size_t>(std::lround((0.14 - g.s_min_m) / g.cell_m)) - 1], -f / 0.4, 1e-12);
+}
+
+}  // namespace

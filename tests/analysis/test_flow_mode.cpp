@@ -1,0 +1,130 @@
+// The dead zone and the flow mode (analysis/flow_mode.hpp) on planted fields and particle sets:
+// a static block at the toe under a moving flow is found (its mass, area, extent and onset
+// after the hold time), a uniformly moving flow has none, a stopped flow reports none; the
+// order-keeping push-out and the overtaking override are told apart.
+#include <gtest/gtest.h>
+
+#include "analysis/flow_mode.hpp"
+
+using namespace talus;
+
+namespace {
+
+FieldGrid toe_grid() {
+  FieldGrid g;
+  g.s_min_m = -1.0, g.s_max_m = 1.0, g.b_max_m = 0.2, g.cell_m = 0.02;
+  g.y_min_m = -0.2, g.y_max_m = 0.2;
+  return g;
+}
+
+// A field with a layer of material 0.04 m thick from s = -0.6 to 0.6 m moving at `speed`, and a
+// still block (speed 0) of 10 × 2 cells from s = 0 to 0.2 m when `block`.
+VelocityField planted(const FieldGrid& g, double speed, bool block) {
+  VelocityField f;
+  f.n_s = g.n_s(), f.n_h = g.n_b();
+  const std::size_t n = static_cast<std::size_t>(f.n_s * f.n_h);
+  f.count.assign(n, 0), f.mass_kg.assign(n, 0.0), f.speed_mps.assign(n, 0.0);
+  f.v_s_mps.assign(n, 0.0), f.v_h_mps.assign(n, 0.0), f.solid_fraction.assign(n, 0.0);
+  for (int is = 0; is < f.n_s; ++is)
+    for (int ih = 0; ih < 2; ++ih) {
+      const double s = g.s_min_m + (is + 0.5) * g.cell_m;
+      if (s < -0.6 || s > 0.6) continue;
+      const std::size_t k = static_cast<std::size_t>(is * f.n_h + ih);
+      f.count[k] = 1, f.mass_kg[k] = 0.1;
+      f.speed_mps[k] = block && s > 0.0 && s < 0.2 ? 0.0 : speed;
+    }
+  return f;
+}
+
+TEST(DeadZone, FindsAPlantedStillBlockAfterTheHoldTime) {
+  const FieldGrid g = toe_grid();
+  DeadZoneConfig c;  // 0.05 m/s, s in [-0.5, 0.5], held 0.02 s
+  DeadZoneTracker t(c, g);
+  DeadZoneFrame d;
+  for (int k = 0; k <= 5; ++k) {
+    d = t.add(0.002 * k, planted(g, 1.5, k >= 1));  // the block stops at t = 0.002 s
+    if (k < 5) {
+      EXPECT_EQ(d.cells, 0u) << "frame " << k;
+    }
+  }
+  for (int k = 6; k <= 12; ++k) d = t.add(0.002 * k, planted(g, 1.5, true));
+  EXPECT_TRUE(d.flowing);
+  EXPECT_EQ(d.cells, 20u);
+  EXPECT_NEAR(d.mass_kg, 2.0, 1e-12);
+  EXPECT_NEAR(d.area_m2, 20 * 0.02 * 0.02, 1e-15);
+  EXPECT_NEAR(d.s_min_m, 0.0, 1e-12);
+  EXPECT_NEAR(d.s_max_m, 0.2, 1e-12);
+  ASSERT_TRUE(t.onset_s());
+  EXPECT_NEAR(*t.onset_s(), 0.022, 1e-12);  // still since 0.002 s, for 0.02 s
+  EXPECT_NEAR(t.peak_mass_kg(), 2.0, 1e-12);
+  // The block moves off again: gone at once, the peak kept.
+  d = t.add(0.026, planted(g, 1.5, false));
+  EXPECT_EQ(d.cells, 0u);
+  EXPECT_NEAR(t.peak_mass_kg(), 2.0, 1e-12);
+  EXPECT_EQ(t.final_mass_kg(), 0.0);
+}
+
+TEST(DeadZone, NoneInAUniformlyMovingFlowNorOnceEverythingStops) {
+  const FieldGrid g = toe_grid();
+  DeadZoneTracker moving(DeadZoneConfig{}, g);
+  for (int k = 0; k < 50; ++k) EXPECT_EQ(moving.add(0.002 * k, planted(g, 0.8, false)).cells, 0u);
+  EXPECT_FALSE(moving.onset_s());
+  // Everything at rest: not a dead zone (nothing upstream moves) however long it stays.
+  DeadZoneTracker stopped(DeadZoneConfig{}, g);
+  for (int k = 0; k < 50; ++k) {
+    const DeadZoneFrame d = stopped.add(0.002 * k, planted(g, 0.0, false));
+    EXPECT_FALSE(d.flowing);
+    EXPECT_EQ(d.cells, 0u);
+  }
+  EXPECT_FALSE(stopped.onset_s());
+  // A still block far up the slope (outside [-0.5, 0.5]) is not at the toe.
+  DeadZoneConfig far;
+  far.s_min_m = 0.3, far.s_max_m = 0.5;
+  DeadZoneTracker elsewhere(far, g);
+  for (int k = 0; k < 50; ++k) EXPECT_EQ(elsewhere.add(0.002 * k, planted(g, 1.5, true)).cells, 0u);
+}
+
+constexpr double kTheta = 45.0;
+
+// 100 particles in a column on the slope at the release (s from -1.0 to -0.5, downstream
+// first = released first), ending on the floor.
+std::vector<FieldParticle> released() {
+  std::vector<FieldParticle> ps;
+  const double c = std::cos(kTheta * 3.14159265358979323846 / 180.0), s = std::sin(kTheta * 3.14159265358979323846 / 180.0);
+  for (int k = 0; k < 100; ++k) {
+    const double along = -1.0 + 0.005 * k;
+    ps.push_back({{along * c, 0.0, -along * s + 0.02}, {}, 0.01, 1e-6, static_cast<std::uint64_t>(k)});
+  }
+  return ps;
+}
+
+TEST(FlowMode, PushOutKeepsTheOrderOverrideReversesIt) {
+  const std::vector<FieldParticle> start = released();
+  // Push-out: each ends 1.5 m on from where it was, the first released farthest.
+  std::vector<FieldParticle> pushed, over;
+  for (const FieldParticle& p : start) {
+    const double s0 = ground_coordinates(p.centre_m, kTheta).s_m;
+    pushed.push_back({{s0 + 1.5 + 1.0, 0.0, 0.02}, {}, p.mass_kg, p.volume_m3, p.tag});
+    // Override: the front stalls at the toe (s 0.1..0.2), the rest rides over it and beyond, the
+    // last released farthest and highest.
+    const double rank = (s0 + 1.0) / 0.5;  // 0 last released .. 1 first
+    over.push_back(rank > 0.8 ? FieldParticle{{0.1 + 0.5 * (rank - 0.8), 0.0, 0.01}, {}, p.mass_kg, p.volume_m3, p.tag}
+                              : FieldParticle{{0.3 + 0.8 * (0.8 - rank), 0.0, 0.05}, {}, p.mass_kg, p.volume_m3, p.tag});
+  }
+  const FlowModeResult a = flow_mode(start, pushed, kTheta);
+  EXPECT_EQ(a.mode, "push_out");
+  EXPECT_NEAR(a.rank_correlation, 1.0, 1e-12);
+  EXPECT_GT(a.first_final_s_m, a.last_final_s_m);
+  const FlowModeResult b = flow_mode(start, over, kTheta);
+  EXPECT_EQ(b.mode, "override");
+  EXPECT_LT(b.rank_correlation, -0.2);
+  EXPECT_LT(b.first_final_s_m, b.last_final_s_m);
+  EXPECT_LT(b.first_final_h_m, b.last_final_h_m);
+  EXPECT_EQ(b.particles, 100u);
+  // A particle lost on the way is left out; fewer than three seen: no mode.
+  over.pop_back();
+  EXPECT_EQ(flow_mode(start, over, kTheta).particles, 99u);
+  EXPECT_EQ(flow_mode(start, {over[0], over[1]}, kTheta).mode, "none");
+}
+
+}  // namespace
