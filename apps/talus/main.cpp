@@ -1,12 +1,47 @@
 // The `talus` command: a thin layer over the library.
 #include <CLI/CLI.hpp>
 
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
 
 #include "core/error.hpp"
 #include "scenario/schema.hpp"
 #include "talus/talus.hpp"
 #include "talus/version.hpp"
+
+namespace {
+
+// `talus plot` is tools/talus_plot.py (matplotlib) run by Debian's Python: the copy beside
+// this executable (the build puts it there), else the source tree's; TALUS_PLOT_SCRIPT overrides.
+int plot(const std::vector<std::string>& args) {
+  namespace fs = std::filesystem;
+  std::string script;
+  if (const char* env = std::getenv("TALUS_PLOT_SCRIPT")) script = env;
+  std::error_code ec;
+  const fs::path beside = fs::read_symlink("/proc/self/exe", ec).parent_path() / "talus_plot.py";
+  if (script.empty() && !ec && fs::exists(beside)) script = beside.string();
+  if (script.empty()) script = TALUS_SOURCE_DIR "/tools/talus_plot.py";
+  if (!fs::exists(script)) {
+    std::fprintf(stderr, "talus plot: its script %s is missing (set TALUS_PLOT_SCRIPT to tools/talus_plot.py)\n",
+                 script.c_str());
+    return talus::kExitInputError;
+  }
+  std::vector<std::string> argv_s{"/usr/bin/python3", script};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  execv(argv[0], argv.data());
+  std::perror("talus plot: cannot run /usr/bin/python3 (apt install python3 python3-matplotlib)");
+  return talus::kExitInputError;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"talus — discrete element simulation of rock avalanches"};
@@ -31,6 +66,10 @@ int main(int argc, char** argv) {
 
   auto* keys = app.add_subcommand("keys", "Print every scenario key as Markdown (docs/scenario.md)");
 
+  auto* plotc = app.add_subcommand("plot", "Figures of a run's folder as PNG (talus plot --help after the folder for all options)");
+  plotc->prefix_command();  // everything after `plot` goes to the script as it is
+  plotc->set_help_flag();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -41,5 +80,6 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (*check) return talus::check_scenario(copt);
+  if (*plotc) return plot(plotc->remaining());
   return talus::run_scenario(opt);
 }

@@ -183,6 +183,36 @@ std::string vtp_walls(const std::vector<Wall>& walls, const MeshSet& meshes) {
   return finish(b, a);
 }
 
+std::string vtp_contact_lines(const std::vector<ContactLine>& lines) {
+  std::vector<Vec3> pts, force;
+  std::vector<std::int64_t> conn, offs;
+  std::vector<double> fn, ft, fm;
+  std::vector<std::int32_t> wall;
+  for (const ContactLine& l : lines) {
+    const auto base = static_cast<std::int64_t>(pts.size());
+    pts.push_back(l.centre_i_m);
+    pts.push_back(l.point_m);
+    if (!l.wall) pts.push_back(l.centre_j_m);
+    for (std::int64_t k = base; k < static_cast<std::int64_t>(pts.size()); ++k) conn.push_back(k);
+    offs.push_back(static_cast<std::int64_t>(conn.size()));
+    const double n = dot(l.force_n, l.normal);
+    force.push_back(l.force_n);
+    fn.push_back(n);
+    ft.push_back(norm(l.force_n - n * l.normal));
+    fm.push_back(norm(l.force_n));
+    wall.push_back(l.wall ? 1 : 0);
+  }
+  Appended a;
+  std::string b = fmt::format("<Piece NumberOfPoints=\"{}\" NumberOfLines=\"{}\">\n", pts.size(), offs.size());
+  b += "<CellData Scalars=\"force_magnitude_n\" Vectors=\"force_n\">\n" + a.array("Float64", "force_n", 3, flat(force)) +
+       a.array("Float64", "normal_force_n", 1, fn) + a.array("Float64", "tangential_force_n", 1, ft) +
+       a.array("Float64", "force_magnitude_n", 1, fm) + a.array("Int32", "wall", 1, wall) + "</CellData>\n";
+  b += "<Points>\n" + a.array("Float64", "Points", 3, flat(pts)) + "</Points>\n";
+  b += "<Lines>\n" + a.array("Int64", "connectivity", 1, conn) + a.array("Int64", "offsets", 1, offs) + "</Lines>\n";
+  b += "</Piece>\n";
+  return finish(b, a);
+}
+
 std::string pvd_collection(const std::vector<PvdEntry>& e) {
   std::string s = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\">\n<Collection>\n";
   for (const auto& x : e)

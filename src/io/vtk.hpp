@@ -29,6 +29,16 @@ std::string exit_face(const Vec3& x, const Vec3& lo, const Vec3& hi);
 /// current positions, with `active` and `wall` (the wall's index; meshes follow the walls).
 std::string vtp_walls(const std::vector<Wall>& walls, const MeshSet& meshes);
 
+/// A contact as a force-chain line: from the first particle's centre to the contact point and
+/// on to the partner's centre (a wall contact stops at the point).
+struct ContactLine {
+  Vec3 centre_i_m, point_m, centre_j_m, normal, force_n;  ///< force on the first particle
+  bool wall = false;
+};
+/// Lines (polylines of 2 or 3 points) with cell data force_n (vector), normal_force_n,
+/// tangential_force_n, force_magnitude_n and wall (1 for a particle-wall contact).
+std::string vtp_contact_lines(const std::vector<ContactLine>& lines);
+
 struct PvdEntry {
   double time_s;
   std::string file;

@@ -23,6 +23,17 @@ void FrameWriter::write(const Simulation& sim) {
   write_file_atomic((out_ / wname).string(), vtp_walls(sim.walls(), sim.meshes()));
   walls_.push_back({sim.time_s(), wname});
   series("walls.pvd", walls_);
+  if (forces_) {
+    const Particles& p = sim.particles();
+    auto centre = [&](std::uint32_t k) { return p.body[k] == kNoBody ? p.x[k] : sim.bodies().x[p.body[k]]; };
+    std::vector<ContactLine> lines;
+    for (const ContactForce& c : sim.contact_force_list())
+      lines.push_back({centre(c.i), c.point_m, c.wall ? c.point_m : centre(c.partner), c.normal, c.force_n, c.wall});
+    const std::string fname = fmt::format("forces_{:06d}.vtp", forces_series_.size());
+    write_file_atomic((out_ / fname).string(), vtp_contact_lines(lines));
+    forces_series_.push_back({sim.time_s(), fname});
+    series("forces.pvd", forces_series_);
+  }
   if (sim.bodies().size() == 0 && clumps_.empty()) return;
   const std::string cname = fmt::format("clumps_{:06d}.vtp", clumps_.size());
   write_file_atomic((out_ / cname).string(), vtp_clumps(sim.bodies()));

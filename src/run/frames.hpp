@@ -1,5 +1,6 @@
 #pragma once
-// The run's snapshots: per frame a particles, a walls and (with clumps) a clumps .vtp file,
+// The run's snapshots: per frame a particles, a walls, (with clumps) a clumps and (with
+// output.contact_forces) a forces .vtp file,
 // and the .pvd time series that ParaView opens, every file written atomically. Times in the
 // .pvd files count from the time origin (a flume's release: negative while settling).
 #include <cstdint>
@@ -13,7 +14,9 @@ namespace talus {
 
 class FrameWriter {
  public:
-  FrameWriter(std::filesystem::path out, bool enabled) : out_(std::move(out)), enabled_(enabled) {}
+  /// `forces`: also each frame's contact forces as force-chain lines (forces_*.vtp).
+  FrameWriter(std::filesystem::path out, bool enabled, bool forces)
+      : out_(std::move(out)), enabled_(enabled), forces_(forces) {}
   /// A frame of the current state, unless one was written at this step already.
   void write(const Simulation& sim);
   /// From now on the .pvd times count from t_s.
@@ -23,10 +26,10 @@ class FrameWriter {
   void series(const char* name, const std::vector<PvdEntry>& entries) const;
 
   std::filesystem::path out_;
-  bool enabled_;
+  bool enabled_, forces_;
   double origin_s_ = 0.0;
   std::uint64_t last_step_ = ~std::uint64_t{0};
-  std::vector<PvdEntry> particles_, walls_, clumps_;
+  std::vector<PvdEntry> particles_, walls_, clumps_, forces_series_;
 };
 
 }  // namespace talus

@@ -127,7 +127,8 @@ std::optional<DepositResult> analyse_deposit_of(const Scenario& sc, const Simula
 }
 
 void write_summary(const RunEnd& end, const Scenario& sc, const BuiltRun& built, const RunProtocol& protocol,
-                   const std::optional<DepositResult>& deposit, const std::filesystem::path& out, Log& log) {
+                   const std::optional<DepositResult>& deposit, const Camera& camera,
+                   const std::filesystem::path& out, Log& log) {
   const Simulation& sim = *built.sim;
   const double wall = end.wall_s, dt = sc.dt_s;
   const std::size_t n = sim.particles().size();
@@ -180,6 +181,7 @@ void write_summary(const RunEnd& end, const Scenario& sc, const BuiltRun& built,
     j.add("particles_at_rest", static_cast<std::uint64_t>(deposit->particles_at_rest));
     j.add("particle_size_m", deposit->particle_size_m);
   }
+  camera.add_to_summary(j);
   const DeepOverlaps& dov = sim.deep_overlaps();
   j.add("deep_overlap_largest_ratio", dov.largest_ratio);
   if (dov.steps_over_01 > 0) {

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "analysis/deposit.hpp"
+#include "run/camera.hpp"
 #include "run/protocol.hpp"
 #include "scenario/build.hpp"
 
@@ -45,6 +46,7 @@ struct RunEnd {
 };
 /// summary.json, and the final lines of the log (the runout last: the answer a user waits for).
 void write_summary(const RunEnd& end, const Scenario& sc, const BuiltRun& built, const RunProtocol& protocol,
-                   const std::optional<DepositResult>& deposit, const std::filesystem::path& out, Log& log);
+                   const std::optional<DepositResult>& deposit, const Camera& camera,
+                   const std::filesystem::path& out, Log& log);
 
 }  // namespace talus

@@ -21,6 +21,7 @@
 #include "io/atomic_file.hpp"
 #include "io/json.hpp"
 #include "io/vtk.hpp"
+#include "run/camera.hpp"
 #include "run/frames.hpp"
 #include "run/protocol.hpp"
 #include "run/report.hpp"
@@ -153,8 +154,8 @@ class Progress {
 // Steps from frame to frame and check to check until the protocol ends the run, a physics
 // fault stops it, or Ctrl-C / SIGTERM asks (then after the current frame). Sets end_reason and
 // wall_s; returns the exit code.
-int step_to_end(Simulation& sim, RunProtocol& protocol, FrameWriter& frames, Log& log, bool tty, RunEnd& end,
-                std::uint64_t frame_steps) {
+int step_to_end(Simulation& sim, RunProtocol& protocol, FrameWriter& frames, Camera& camera, Log& log, bool tty,
+                RunEnd& end, std::uint64_t frame_steps) {
   constexpr std::uint64_t never = RunProtocol::kNever;
   const std::uint64_t total = protocol.total_steps(), check = protocol.check_steps();
   int rc = 0;
@@ -168,18 +169,20 @@ int step_to_end(Simulation& sim, RunProtocol& protocol, FrameWriter& frames, Log
     frames.write(sim);
     while (sim.steps() < total) {
       const std::uint64_t st = sim.steps();
-      const std::uint64_t next =
-          std::min({st + frame_steps - st % frame_steps, check == never ? never : st + check - st % check, total});
+      const std::uint64_t next = std::min({st + frame_steps - st % frame_steps,
+                                           check == never ? never : st + check - st % check, camera.next_step(), total});
       while (sim.steps() < next) {  // in slices, so the progress line stays live on long frames
         sim.step(std::min<std::uint64_t>(next - sim.steps(), 200));
         progress.show(sim, protocol);
       }
+      if (sim.steps() == camera.next_step()) camera.capture(sim);
       if (sim.steps() % frame_steps == 0 || sim.steps() == total) frames.write(sim);
       if (check != never && sim.steps() % check == 0) {
         const RunProtocol::Event e = protocol.check(sim);
         if (e == RunProtocol::Event::kReleased) {
           frames.set_time_origin(protocol.release_time_s());
           frames.write(sim);
+          camera.on_release(sim, protocol.release_time_s());
           log.line(fmt::format("release at t = {:.4g} s ({}: {:.3g} J per particle)", protocol.release_time_s(),
                                protocol.settle_end(), RunProtocol::ke_per_particle_j(sim)));
         } else if (e == RunProtocol::Event::kEnded) {
@@ -227,17 +230,21 @@ int run_scenario(const RunOptions& opt) {
   log_run_header(log, sc, built);
 
   RunProtocol protocol(sc);
-  FrameWriter frames(*out, sc.write_vtk);
+  FrameWriter frames(*out, sc.write_vtk, sc.write_vtk && sc.write_contact_forces);
   RunEnd end{display_name(opt), "end_time", 0.0, sim.total_mass_kg(), threads};
   const auto frame_steps =
       std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(sc.output_interval_s / sc.dt_s)));
-  const int rc = step_to_end(sim, protocol, frames, log, isatty(STDERR_FILENO) && !opt.quiet, end, frame_steps);
+  Camera camera(sc, *out);
+  const int rc =
+      step_to_end(sim, protocol, frames, camera, log, isatty(STDERR_FILENO) && !opt.quiet, end, frame_steps);
+  camera.finish(sim);
+  for (const std::string& l : camera.log_lines()) log.line(l);
 
   if (sim.bodies().size() || !built.templates.empty())
     write_file_atomic((*out / "clumps.csv").string(), clumps_csv(sim.bodies()));
   report_losses(sim, protocol, *out, log);
   const std::optional<DepositResult> deposit = analyse_deposit_of(sc, sim, *out);
-  write_summary(end, sc, built, protocol, deposit, *out, log);
+  write_summary(end, sc, built, protocol, deposit, camera, *out, log);
   write_file_atomic((*out / "run.log").string(), log.text());
   return rc;
 }

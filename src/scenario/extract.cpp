@@ -143,6 +143,7 @@ class Extract {
   if (auto v = nb["skin_m"].value<double>()) s.skin_m = *v;
   s.max_overlap_ratio = get_or(sub(root, "limits"), "max_overlap_ratio", default_number("limits.max_overlap_ratio"));
   s.write_vtk = get_or(sub(root, "output"), "vtk", default_bool("output.vtk"));
+  s.write_contact_forces = get_or(sub(root, "output"), "contact_forces", default_bool("output.contact_forces"));
   }
 
   // materials: elastic constants and density
@@ -366,6 +367,54 @@ class Extract {
       }
       a.enabled = s.flume.has_value() || !a.flow_line_m.empty();
   }
+  }
+
+  // camera: the frames filmed from the release (run/camera.hpp)
+  void camera() {
+    auto& t = sub(root, "camera");
+    auto& c = s.camera;
+    c.enabled = get_or(t, "enabled", default_bool("camera.enabled"));
+    c.fps = get_or(t, "fps", default_number("camera.fps"));
+    c.start_s = get_or(t, "start_s", default_number("camera.start_s"));
+    if (auto v = t["end_s"].value<double>()) c.end_s = *v;
+    c.side = get_or(t, "view", default_string("camera.view")) == "side";
+    c.wall_y_min = get_or(t, "wall", default_string("camera.wall")) == "y_min";
+    c.whole_width = get_or(t, "depth", default_string("camera.depth")) == "width";
+    if (auto v = t["depth_m"].value<double>()) c.depth_m = *v;
+    c.cell_m = get_or(t, "cell_m", default_number("camera.cell_m"));
+    if (auto v = t["h_max_m"].value<double>()) c.h_max_m = *v;
+    if (auto* a = t["stations_s_m"].as_array()) {
+      for (auto& e : *a) c.stations_s_m.push_back(e.value_or(0.0));
+    } else {
+      c.stations_s_m = default_numbers("camera.stations_s_m");
+    }
+    if (auto v = t["front_gap_m"].value<double>()) c.front_gap_m = *v;
+    c.forces = get_or(t, "forces", default_bool("camera.forces"));
+    c.dead_zone_speed_mps = get_or(t, "dead_zone_speed_mps", default_number("camera.dead_zone_speed_mps"));
+    c.dead_zone_s_min_m = get_or(t, "dead_zone_s_min_m", default_number("camera.dead_zone_s_min_m"));
+    c.dead_zone_s_max_m = get_or(t, "dead_zone_s_max_m", default_number("camera.dead_zone_s_max_m"));
+    c.dead_zone_hold_s = get_or(t, "dead_zone_hold_s", default_number("camera.dead_zone_hold_s"));
+    if (!c.enabled) return;
+    if (!s.flume)
+      errors.push_back(fmt::format("error: {}: camera.enabled = true needs [flume]: the camera films from the release "
+                                   "through the flume's side wall, in the flume's coordinates", ck.where(*t.get("enabled"))));
+    if (c.end_s && *c.end_s < c.start_s)
+      errors.push_back(fmt::format("error: {}: camera.end_s = {} is before camera.start_s = {}", ck.where(*t.get("end_s")),
+                                   *c.end_s, c.start_s));
+    if (c.dead_zone_s_max_m <= c.dead_zone_s_min_m)
+      errors.push_back(fmt::format("error: {}: camera.dead_zone_s_max_m must be above camera.dead_zone_s_min_m "
+                                   "(they bound the stretch near the toe searched for a dead zone)",
+                                   ck.where(t)));
+    if (s.flume) {
+      const double along = s.flume->slope_length_m + s.flume->floor_length_m;
+      const double cells = (along / c.cell_m + 1.0) * (c.h_max_m.value_or(s.flume->side_wall_height_m) / c.cell_m + 1.0);
+      if (!(cells <= 4e6))
+        errors.push_back(fmt::format("error: {}: camera.cell_m = {} m makes {:.3g} cells over the flume; at most 4e6 "
+                                     "(a few MB per frame): give a larger cell", ck.where(t), c.cell_m, cells));
+    }
+    if (c.stations_s_m.size() > 1000)
+      errors.push_back(fmt::format("error: {}: camera.stations_s_m has {} stations; at most 1000", ck.where(t),
+                                   c.stations_s_m.size()));
   }
 
   // particles: an explicit list or a CSV file
@@ -660,6 +709,7 @@ Scenario extract(toml::table& root, const std::string& file, std::vector<std::st
   x.meshes();
   x.flume_material();
   x.analysis();
+  x.camera();
   x.particles();
   x.clumps();
   x.inserts();

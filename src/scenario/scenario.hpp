@@ -116,6 +116,14 @@ struct Scenario {
     Vec3 toe_m;
     std::string terrain;
   } analysis;
+  struct Camera {
+    bool enabled = false, side = true, wall_y_min = true, whole_width = false, forces = true;
+    double fps = 0, start_s = 0, cell_m = 0;
+    std::optional<double> end_s, depth_m, h_max_m, front_gap_m;
+    std::vector<double> stations_s_m;
+    double dead_zone_speed_mps = 0, dead_zone_s_min_m = 0, dead_zone_s_max_m = 0, dead_zone_hold_s = 0;
+  } camera;
+  bool write_contact_forces = false;
   std::vector<ParticleDef> particles;
   std::vector<ClumpDef> clumps;
   std::vector<InsertDef> inserts;

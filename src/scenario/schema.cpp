@@ -191,6 +191,46 @@ std::vector<KeyDecl> make_schema() {
         "terrain (heights are measured above it)."),
       F("analysis.width_m", "m", "the flume's width; with flow_direction the domain's", 0, kInf, true, false,
         "Width of the band analysed across the flow."),
+      T("camera", K::Table, "", "", "A virtual camera filming the flow from a flume's release, as the "
+        "paper's high-speed camera through the tank's wall (docs/analysis.md, \"The camera\"): per "
+        "frame the velocity field and contact forces on a grid in the flume's coordinates (camera.csv), "
+        "the front (front.csv), the load on each wall (wall_loads.csv), the thrust through the "
+        "slope-normal sections (sections.csv) and the dead zone (dead_zone.csv). Needs [flume]."),
+      T("camera.enabled", K::Bool, "", "false", "Film the run."),
+      F("camera.fps", "1/s", "500", 0, kInf, true, false, "Frames per second (the paper's camera: 500); "
+        "rounded to a whole number of time steps."),
+      F("camera.start_s", "s", "0", 0, kInf, false, false, "First frame, after the release."),
+      F("camera.end_s", "s", "the run's end", 0, kInf, false, false, "Last frame, after the release."),
+      T("camera.view", K::String, "", "\"side\"", "side: through a side wall, cells along the ground (s) "
+        "and normal to it (h); top: from above, cells along s and across (y).", false, {"side", "top"}),
+      T("camera.wall", K::String, "", "\"y_min\"", "Side view: the wall filmed through, at y = −W/2 "
+        "(y_min) or +W/2 (y_max).", false, {"y_min", "y_max"}),
+      T("camera.depth", K::String, "", "\"wall\"", "Side view: the particles a camera sees through the "
+        "wall (centres within depth_m of it) or the whole width averaged.", false, {"wall", "width"}),
+      F("camera.depth_m", "m", "the largest particle's size (its bounding diameter)", 0, kInf, true, false,
+        "Side view with depth = \"wall\": how far behind the wall a centre is seen."),
+      F("camera.cell_m", "m", "0.02", 0, kInf, true, false, "Square cells, along the flow and normal to it "
+        "(or across it from above)."),
+      F("camera.h_max_m", "m", "the side walls' height", 0, kInf, true, false, "Side view: the grid's extent "
+        "normal to the ground."),
+      T("camera.stations_s_m", K::FloatArray, "m", "[-0.5, -0.25, 0.0, 0.25, 0.5, 1.0]", "Stations along "
+        "the ground (from the toe; the slope upstream, s < 0) where front.csv gives the flow thickness."),
+      F("camera.front_gap_m", "m", "twice the largest particle's size", 0, kInf, true, false,
+        "The continuous mass's front: the farthest centre reached from the mass's median through gaps "
+        "along s no longer than this."),
+      T("camera.forces", K::Bool, "", "true", "Bin contact forces on the grid per frame (camera.csv, "
+        "sections.csv, wall_loads.csv)."),
+      F("camera.dead_zone_speed_mps", "m/s", "0.05", 0, kInf, true, false, "A cell near the toe slower than "
+        "this is still (docs/analysis.md has the reason for the default)."),
+      F("camera.dead_zone_s_min_m", "m", "-0.5", -kInf, kInf, false, false, "Dead zone: the stretch near the "
+        "toe searched, upstream end (along the slope, s < 0)."),
+      F("camera.dead_zone_s_max_m", "m", "0.5", -kInf, kInf, false, false, "Dead zone: downstream end (on the "
+        "floor)."),
+      F("camera.dead_zone_hold_s", "s", "0.02", 0, kInf, false, false, "Dead zone: how long a cell must have "
+        "stayed still (ten frames at 500 fps)."),
+      T("output.contact_forces", K::Bool, "", "true", "With output.vtk: each snapshot's contact forces as "
+        "lines from centre to contact point to centre (forces_*.vtp, forces.pvd), for force chains in "
+        "ParaView."),
       T("particles", K::Table, "", "", "Particles given explicitly."),
       T("particles.csv", K::String, "", "", "CSV file (relative to the scenario) with columns "
         "x,y,z,vx,vy,vz,wx,wy,wz,radius,material."),

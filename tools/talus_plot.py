@@ -1,0 +1,346 @@
+#!/usr/bin/python3
+"""`talus plot`: figures of a run's folder as PNG, like the paper's (docs/analysis.md, "Figures").
+
+  talus plot RUN_DIR [--out DIR] [--times 0.2,0.4,...]
+      deposition.png       the final deposit: side view (height along the flume) and plan view
+      velocity_frames.png  the camera's speed field at the given times after the release
+      forces_velocity.png  contact normal force beside speed, at three of those times
+      front.png            front position and speed against time
+      dead_zone.png        the dead zone's mass against time, and the load on each surface
+  talus plot --compare DIR [DIR ...] [--measured CSV[:LABEL] ...] [--out DIR]
+      compare.png          the runs' deposition profiles overlaid, with measured ones (CSV x, height)
+
+Axes are the flume's: x from the toe along the floor (the slope at x < 0), z up, in metres;
+the slope and the floor are drawn. One colour scale per figure.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+
+try:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import PolyCollection
+    import numpy as np
+except ImportError as e:  # the message a user needs, not a traceback
+    sys.exit(f"talus plot: needs Debian's python3-matplotlib and python3-numpy for /usr/bin/python3 "
+             f"(apt install python3-matplotlib): {e}")
+
+DPI = 110
+
+
+def fail(msg):
+    sys.exit(f"talus plot: {msg}")
+
+
+def read_table(path, comment="#"):
+    """A CSV with a header row as a dict of numpy columns (text columns kept as strings)."""
+    with open(path, newline="") as f:
+        rows = [r for r in csv.reader(line for line in f if not line.startswith(comment))]
+    if not rows:
+        fail(f"{path}: empty")
+    head, body = rows[0], rows[1:]
+    cols = {}
+    for k, name in enumerate(head):
+        vals = [r[k] if k < len(r) else "" for r in body]
+        try:
+            cols[name] = np.array([float(v) if v != "" else math.nan for v in vals])
+        except ValueError:
+            cols[name] = np.array(vals)
+    return cols
+
+
+def flume_geometry(run):
+    """Slope angle, slope length and floor length from the run's scenario.toml (tomllib-free)."""
+    geo = {"slope_angle_deg": 45.0, "slope_length_m": 2.0, "floor_length_m": 3.0}
+    cam = os.path.join(run, "camera.json")
+    if os.path.exists(cam):
+        j = json.load(open(cam))
+        geo.update(slope_angle_deg=j["slope_angle_deg"], slope_length_m=-j["s_min_m"], floor_length_m=j["s_max_m"])
+        return geo
+    section = ""
+    for line in open(os.path.join(run, "scenario.toml")):
+        line = line.split("#")[0].strip()
+        if line.startswith("["):
+            section = line.strip("[]")
+        elif section == "flume" and "=" in line:
+            k, v = (s.strip() for s in line.split("=", 1))
+            if k in geo:
+                geo[k] = float(v)
+    return geo
+
+
+def to_xz(s, h, theta_deg):
+    """Flume coordinates (s along the ground from the toe, h normal to it) to x, z."""
+    th = math.radians(theta_deg)
+    s, h = np.asarray(s, float), np.asarray(h, float)
+    on_slope = s < 0
+    x = np.where(on_slope, s * math.cos(th) + h * math.sin(th), s)
+    z = np.where(on_slope, -s * math.sin(th) + h * math.cos(th), h)
+    return x, z
+
+
+def draw_ground(ax, geo):
+    th = math.radians(geo["slope_angle_deg"])
+    L, F = geo["slope_length_m"], geo["floor_length_m"]
+    ax.plot([-L * math.cos(th), 0.0, F], [L * math.sin(th), 0.0, 0.0], color="0.25", lw=1.5)
+    ax.axvline(0.0, color="0.6", lw=0.6, ls=":")
+
+
+def cell_polygons(s0, h0, cell, theta_deg):
+    """Each cell (lower corner s0, h0) as its four corners in x, z."""
+    corners = [(0, 0), (1, 0), (1, 1), (0, 1)]
+    xs, zs = [], []
+    for ds, dh in corners:
+        x, z = to_xz(s0 + ds * cell, h0 + dh * cell, theta_deg)
+        xs.append(x)
+        zs.append(z)
+    return np.stack([np.stack(xs, axis=1), np.stack(zs, axis=1)], axis=2)
+
+
+def deposition(run, out, geo):
+    prof = read_table(os.path.join(run, "deposition_profile.csv"))
+    dmap = read_table(os.path.join(run, "deposition_map.csv"))
+    fig, (a, b) = plt.subplots(2, 1, figsize=(9, 6.5), dpi=DPI, gridspec_kw={"height_ratios": [1, 1]})
+    x = prof["x_m"]
+    a.fill_between(x, 0, prof["max_height_m"], color="0.85", label="highest across the flume")
+    a.plot(x, prof["mean_height_m"], color="C0", lw=1.8, label="mean across the flume")
+    a.axhline(0, color="0.25", lw=1.2)
+    a.axvline(0, color="0.6", lw=0.6, ls=":")
+    summ = load_summary(run)
+    if summ.get("runout_m") is not None:
+        a.axvline(summ["runout_m"], color="C3", lw=1, ls="--", label=f"runout {summ['runout_m']:.3f} m")
+    a.set_xlabel("x from the toe along the ground (m; the slope at x < 0)")
+    a.set_ylabel("deposit height (m)")
+    a.set_title("Final deposition, side view")
+    a.legend(loc="upper right", fontsize=8)
+    xs, ys = np.unique(dmap["x_m"]), np.unique(dmap["y_m"])
+    grid = np.zeros((len(ys), len(xs)))
+    ix = np.searchsorted(xs, dmap["x_m"])
+    iy = np.searchsorted(ys, dmap["y_m"])
+    grid[iy, ix] = dmap["layers"]
+    pc = b.pcolormesh(edges(xs), edges(ys), grid, cmap="viridis", shading="flat")
+    fig.colorbar(pc, ax=b, label="thickness (layers of the mean particle size)")
+    b.axvline(0, color="w", lw=0.6, ls=":")
+    b.set_aspect("equal")
+    b.set_xlabel("x from the toe (m)")
+    b.set_ylabel("y across (m)")
+    b.set_title("Final deposition, plan view")
+    fig.tight_layout()
+    save(fig, out, "deposition.png")
+
+
+def edges(c):
+    if len(c) == 1:
+        return np.array([c[0] - 0.5, c[0] + 0.5])
+    d = np.diff(c)
+    return np.concatenate([[c[0] - d[0] / 2], c[:-1] + d / 2, [c[-1] + d[-1] / 2]])
+
+
+def load_summary(run):
+    p = os.path.join(run, "summary.json")
+    return json.load(open(p)) if os.path.exists(p) else {}
+
+
+def camera_frames(run):
+    path = os.path.join(run, "camera.csv")
+    if not os.path.exists(path):
+        return None, None
+    cam = json.load(open(os.path.join(run, "camera.json")))
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    with open(path) as f:
+        head = f.readline().strip().split(",")
+    return cam, {name: data[:, k] for k, name in enumerate(head)}
+
+
+def frame_at(cols, t):
+    times = np.unique(cols["t_s"])
+    return times[np.argmin(np.abs(times - t))]
+
+
+def field_panel(ax, cam, cols, t, key, geo, norm_, cmap, h_key):
+    sel = cols["t_s"] == t
+    if key.startswith("fn"):
+        sel &= cols["contacts"] > 0
+    else:
+        sel &= cols["count"] > 0
+    s0 = cam["s_min_m"] + cols["i_s"][sel] * cam["cell_m"]
+    h0 = cam.get("h_min_m", 0.0) + cols[h_key][sel] * cam["cell_m"]
+    polys = cell_polygons(s0, h0, cam["cell_m"], cam["slope_angle_deg"])
+    pc = PolyCollection(polys, array=cols[key][sel], cmap=cmap, norm=norm_, edgecolors="none")
+    ax.add_collection(pc)
+    draw_ground(ax, geo)
+    ax.set_aspect("equal")
+    ax.set_title(f"t = {t:.3f} s after the release", fontsize=9)
+    return pc
+
+
+def frame_limits(ax, geo, cam):
+    th = math.radians(geo["slope_angle_deg"])
+    L = geo["slope_length_m"]
+    ax.set_xlim(-L * math.cos(th) - 0.05, min(geo["floor_length_m"], 2.0) + 0.05)
+    ax.set_ylim(-0.05, L * math.sin(th) + 0.2)
+
+
+def velocity_frames(run, out, geo, times):
+    cam, cols = camera_frames(run)
+    if cam is None:
+        return False
+    if cam["view"] != "side":
+        print("talus plot: the camera looked from above; the side-view frames are skipped", file=sys.stderr)
+        return False
+    ts = [frame_at(cols, t) for t in times]
+    vmax = max(1e-9, max(cols["speed_mps"][cols["t_s"] == t].max(initial=0.0) for t in ts))
+    norm_ = matplotlib.colors.Normalize(0.0, vmax)
+    n = len(ts)
+    ncol = 2 if n > 1 else 1
+    nrow = math.ceil(n / ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(6.2 * ncol, 3.4 * nrow), dpi=DPI, squeeze=False)
+    for k, t in enumerate(ts):
+        ax = axes[k // ncol][k % ncol]
+        pc = field_panel(ax, cam, cols, t, "speed_mps", geo, norm_, "turbo", "i_h")
+        frame_limits(ax, geo, cam)
+        ax.set_xlabel("x (m)", fontsize=8)
+        ax.set_ylabel("z (m)", fontsize=8)
+    for k in range(n, nrow * ncol):
+        axes[k // ncol][k % ncol].axis("off")
+    fig.colorbar(pc, ax=axes, label="speed (m/s, mass-weighted per cell)", shrink=0.8)
+    fig.suptitle(f"Velocity field seen through the wall ({cam['depth']}), {os.path.basename(os.path.abspath(run))}")
+    save(fig, out, "velocity_frames.png")
+    # Contact force beside velocity, at three of the times (Fig. 13-14).
+    pick = [ts[0], ts[len(ts) // 2], ts[-1]] if len(ts) >= 3 else ts
+    fmax = max(1e-9, max(cols["fn_mean_n"][cols["t_s"] == t].max(initial=0.0) for t in pick))
+    fnorm = matplotlib.colors.Normalize(0.0, fmax)
+    fig, axes = plt.subplots(len(pick), 2, figsize=(12.4, 3.4 * len(pick)), dpi=DPI, squeeze=False)
+    for k, t in enumerate(pick):
+        pf = field_panel(axes[k][0], cam, cols, t, "fn_mean_n", geo, fnorm, "magma_r", "i_h")
+        pv = field_panel(axes[k][1], cam, cols, t, "speed_mps", geo, norm_, "turbo", "i_h")
+        for ax in axes[k]:
+            frame_limits(ax, geo, cam)
+    fig.colorbar(pf, ax=axes[:, 0], label="mean normal contact force per cell (N)", shrink=0.8)
+    fig.colorbar(pv, ax=axes[:, 1], label="speed (m/s)", shrink=0.8)
+    fig.suptitle("Contact force (left) and flow velocity (right)")
+    save(fig, out, "forces_velocity.png")
+    return True
+
+
+def front_and_dead_zone(run, out):
+    fp = os.path.join(run, "front.csv")
+    if not os.path.exists(fp):
+        return
+    fr = read_table(fp)
+    fig, (a, b) = plt.subplots(2, 1, figsize=(8, 6), dpi=DPI, sharex=True)
+    a.plot(fr["t_s"], fr["farthest_s_m"], label="farthest particle", color="C1")
+    a.plot(fr["t_s"], fr["mass_front_s_m"], label="front of the continuous mass", color="C0")
+    a.axhline(0, color="0.6", lw=0.6, ls=":")
+    a.set_ylabel("s along the ground from the toe (m)")
+    a.legend(fontsize=8)
+    a.set_title("Flow front")
+    sp = fr["front_speed_mps"]
+    k = max(1, len(sp) // 100)  # a running mean over ~1 % of the frames: the raw difference is noisy
+    smooth = np.convolve(np.nan_to_num(sp), np.ones(k) / k, mode="same")
+    b.plot(fr["t_s"], smooth, color="C0")
+    b.set_ylabel("front speed (m/s)")
+    b.set_xlabel("t after the release (s)")
+    fig.tight_layout()
+    save(fig, out, "front.png")
+    dz = os.path.join(run, "dead_zone.csv")
+    if not os.path.exists(dz):
+        return
+    d = read_table(dz)
+    fig, (a, b) = plt.subplots(2, 1, figsize=(8, 6), dpi=DPI, sharex=True)
+    a.plot(d["t_s"], d["mass_kg"], color="C3")
+    onset = load_summary(run).get("dead_zone_onset_s")
+    if onset is not None:
+        a.axvline(onset, color="C3", ls="--", lw=0.8, label=f"onset {onset:.3f} s")
+        a.legend(fontsize=8)
+    a.set_ylabel("dead-zone mass (kg)")
+    a.set_title("Dead zone near the toe")
+    wl = os.path.join(run, "wall_loads.csv")
+    if os.path.exists(wl):
+        w = read_table(wl)
+        for name in dict.fromkeys(w["surface"]):
+            sel = w["surface"] == name
+            if np.nanmax(np.abs(w["normal_n"][sel]), initial=0.0) > 0:
+                b.plot(w["t_s"][sel], w["normal_n"][sel], label=name, lw=1)
+        b.set_ylabel("normal load on the surface (N)")
+        b.legend(fontsize=8)
+    b.set_xlabel("t after the release (s)")
+    fig.tight_layout()
+    save(fig, out, "dead_zone.png")
+
+
+def compare(dirs, measured, out):
+    fig, ax = plt.subplots(figsize=(9, 4), dpi=DPI)
+    for d in dirs:
+        p = read_table(os.path.join(d, "deposition_profile.csv"))
+        ax.plot(p["x_m"], p["mean_height_m"], lw=1.5, label=os.path.basename(os.path.abspath(d)))
+    for m in measured:
+        path, _, label = m.partition(":")
+        rows = [r for r in csv.reader(open(path)) if r and not r[0].startswith("#")]
+        try:
+            xy = np.array([[float(r[0]), float(r[1])] for r in rows if r[0].strip() not in ("x", "x_m")])
+        except (ValueError, IndexError):
+            fail(f"{path}: a measured profile is two columns, x and height in metres")
+        ax.plot(xy[:, 0], xy[:, 1], "k--", lw=1.2, label=label or os.path.basename(path))
+    ax.axhline(0, color="0.25", lw=1.2)
+    ax.axvline(0, color="0.6", lw=0.6, ls=":")
+    ax.set_xlabel("x from the toe along the ground (m)")
+    ax.set_ylabel("deposit height, mean across (m)")
+    ax.set_title("Final deposition profiles")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    save(fig, out, "compare.png")
+
+
+def save(fig, out, name):
+    os.makedirs(out, exist_ok=True)
+    path = os.path.join(out, name)
+    fig.savefig(path + ".tmp.png")
+    os.replace(path + ".tmp.png", path)  # never a half-written PNG
+    plt.close(fig)
+    print(path)
+
+
+def main():
+    ap = argparse.ArgumentParser(prog="talus plot", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("run", nargs="?", help="a run's output folder")
+    ap.add_argument("--out", help="where the PNGs go (default RUN/figures, or ./figures with --compare)")
+    ap.add_argument("--times", default="0.2,0.4,0.6,0.8,1.0,1.4",
+                    help="times after the release for the velocity frames, s, comma-separated")
+    ap.add_argument("--compare", nargs="+", metavar="DIR", help="overlay these runs' deposition profiles")
+    ap.add_argument("--measured", nargs="+", default=[], metavar="CSV[:LABEL]",
+                    help="measured profiles (x, height in m) to overlay with --compare")
+    a = ap.parse_args()
+    if a.compare:
+        for d in a.compare:
+            if not os.path.exists(os.path.join(d, "deposition_profile.csv")):
+                fail(f"{d}: no deposition_profile.csv (is it a flume run's folder?)")
+        compare(a.compare, a.measured, a.out or "figures")
+        if not a.run:
+            return
+    if not a.run:
+        fail("give a run's folder (or --compare DIR ...)")
+    if not os.path.isdir(a.run):
+        fail(f"{a.run}: no such folder")
+    try:
+        times = [float(t) for t in a.times.split(",") if t.strip()]
+    except ValueError:
+        fail(f"--times {a.times!r}: give times in seconds, comma-separated")
+    out = a.out or os.path.join(a.run, "figures")
+    geo = flume_geometry(a.run)
+    if os.path.exists(os.path.join(a.run, "deposition_profile.csv")):
+        deposition(a.run, out, geo)
+    else:
+        print("talus plot: no deposition_profile.csv (not a flume run?): no deposition figure", file=sys.stderr)
+    if not velocity_frames(a.run, out, geo, times):
+        print("talus plot: no camera.csv ([camera] enabled = true films the flow): no velocity figures", file=sys.stderr)
+    front_and_dead_zone(a.run, out)
+
+
+if __name__ == "__main__":
+    main()
