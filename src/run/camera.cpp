@@ -106,7 +106,13 @@ void Camera::on_release(const Simulation& sim, double release_time_s) {
                 whole_);
   for (const Wall& w : sim.walls()) surfaces_.push_back(w.name);
   for (const MeshWall& m : sim.meshes().meshes) surfaces_.push_back(m.name);
-  open_files(sim);
+  try {
+    open_files(sim);
+  } catch (const std::exception& e) {  // the run goes on without its camera, and says so
+    error_ = e.what();
+    enabled_ = false;
+    return;
+  }
   next_step_ = sim.steps() + static_cast<std::uint64_t>(std::llround(cfg_.start_s / dt_s_));
   if (next_step_ == sim.steps()) capture(sim);
 }
@@ -244,6 +250,7 @@ void Camera::add_to_summary(JsonObject& j) const {
 
 std::vector<std::string> Camera::log_lines() const {
   std::vector<std::string> l;
+  if (!error_.empty()) l.push_back("warning: the camera was switched off at the release: " + error_);
   if (enabled_)
     l.push_back(fmt::format("camera: {} frames every {:.4g} s ({}){}", frames_, static_cast<double>(period_steps_) * dt_s_,
                             cfg_.side ? (cfg_.whole_width ? "side, whole width" : "side, through the wall") : "top",

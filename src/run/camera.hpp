@@ -64,6 +64,7 @@ class Camera {
   std::unique_ptr<StreamFile> field_, front_, loads_, sections_, dead_file_;
   std::vector<std::string> surfaces_;
   bool files_ok_ = true;
+  std::string error_;  // why the camera could not film, if it could not
 };
 
 }  // namespace talus

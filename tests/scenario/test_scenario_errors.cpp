@@ -319,6 +319,16 @@ const BadCase kBadCases[] = {
      "give analysis.flow_direction or analysis.flow_line_m, not both"},
     {"tangential form", "[time]", "[physics]\ntangential = \"mindlin\"\n[time]",
      "physics.tangential = \"mindlin\" — must be one of \"liggghts\", \"coulomb\""},
+    {"camera without flume", "", "[camera]\nenabled = true\n",
+     "bad.toml:25: camera.enabled = true needs [flume]: the camera films from the release"},
+    {"camera view", "", "[camera]\nview = \"front\"\n", "camera.view = \"front\" — must be one of \"side\", \"top\""},
+    {"camera rate", "", "[camera]\nfps = 0\n", "bad.toml:25: camera.fps = 0"},
+    {"camera end before start", "", "[flume]\nmaterial = \"rock\"\n[camera]\nenabled = true\nstart_s = 0.5\nend_s = 0.2\n",
+     "camera.end_s = 0.2 is before camera.start_s = 0.5"},
+    {"camera cells too small", "", "[flume]\nmaterial = \"rock\"\n[camera]\nenabled = true\ncell_m = 1e-5\n",
+     "camera.cell_m = 1e-05 m makes"},
+    {"dead zone stretch inverted", "", "[flume]\nmaterial = \"rock\"\n[camera]\nenabled = true\ndead_zone_s_min_m = 0.5\ndead_zone_s_max_m = -0.5\n",
+     "camera.dead_zone_s_max_m must be above camera.dead_zone_s_min_m"},
 };
 INSTANTIATE_TEST_SUITE_P(All, ScenarioMessages, ::testing::ValuesIn(kBadCases));
 
