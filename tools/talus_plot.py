@@ -209,11 +209,16 @@ def velocity_frames(run, out, geo, times):
     for k in range(n, nrow * ncol):
         axes[k // ncol][k % ncol].axis("off")
     fig.colorbar(pc, ax=axes, label="speed (m/s, mass-weighted per cell)", shrink=0.8)
-    fig.suptitle(f"Velocity field seen through the wall ({cam['depth']}), {os.path.basename(os.path.abspath(run))}")
+    seen = {"wall": "through the side wall", "width": "averaged over the width"}.get(cam["depth"], "")
+    fig.suptitle(f"Velocity field {seen}: {os.path.basename(os.path.abspath(run))}")
     save(fig, out, "velocity_frames.png")
     # Contact force beside velocity, at three of the times (Fig. 13-14).
-    pick = [ts[0], ts[len(ts) // 2], ts[-1]] if len(ts) >= 3 else ts
-    fmax = max(1e-9, max(cols["fn_mean_n"][cols["t_s"] == t].max(initial=0.0) for t in pick))
+    # The middle three of the times: the flow reaching and crossing the toe, where the paper looks.
+    pick = [ts[len(ts) // 3], ts[len(ts) // 2], ts[(2 * len(ts)) // 3]] if len(ts) >= 3 else ts
+    pick = list(dict.fromkeys(pick))
+    forces = np.concatenate([cols["fn_mean_n"][(cols["t_s"] == t) & (cols["contacts"] > 0)] for t in pick])
+    # A few impacts would set the scale alone: it ends at the 99th percentile (higher cells saturate).
+    fmax = max(1e-9, float(np.percentile(forces, 99)) if forces.size else 1.0)
     fnorm = matplotlib.colors.Normalize(0.0, fmax)
     fig, axes = plt.subplots(len(pick), 2, figsize=(12.4, 3.4 * len(pick)), dpi=DPI, squeeze=False)
     for k, t in enumerate(pick):
@@ -221,9 +226,10 @@ def velocity_frames(run, out, geo, times):
         pv = field_panel(axes[k][1], cam, cols, t, "speed_mps", geo, norm_, "turbo", "i_h")
         for ax in axes[k]:
             frame_limits(ax, geo, cam)
-    fig.colorbar(pf, ax=axes[:, 0], label="mean normal contact force per cell (N)", shrink=0.8)
+    fig.colorbar(pf, ax=axes[:, 0], label="mean normal contact force per cell (N; scale to the 99th percentile)",
+                 shrink=0.8, extend="max")
     fig.colorbar(pv, ax=axes[:, 1], label="speed (m/s)", shrink=0.8)
-    fig.suptitle("Contact force (left) and flow velocity (right)")
+    fig.suptitle(f"Contact force (left) and flow velocity (right): {os.path.basename(os.path.abspath(run))}")
     save(fig, out, "forces_velocity.png")
     return True
 
@@ -312,10 +318,14 @@ def main():
     ap.add_argument("--out", help="where the PNGs go (default RUN/figures, or ./figures with --compare)")
     ap.add_argument("--times", default="0.2,0.4,0.6,0.8,1.0,1.4",
                     help="times after the release for the velocity frames, s, comma-separated")
+    ap.add_argument("--dpi", type=float, default=DPI, help=f"resolution (default {DPI}; the figures' sizes are in inches)")
     ap.add_argument("--compare", nargs="+", metavar="DIR", help="overlay these runs' deposition profiles")
     ap.add_argument("--measured", nargs="+", default=[], metavar="CSV[:LABEL]",
                     help="measured profiles (x, height in m) to overlay with --compare")
     a = ap.parse_args()
+    if not 10 <= a.dpi <= 600:
+        fail(f"--dpi {a.dpi}: between 10 and 600")
+    plt.rcParams["savefig.dpi"] = a.dpi
     if a.compare:
         for d in a.compare:
             if not os.path.exists(os.path.join(d, "deposition_profile.csv")):

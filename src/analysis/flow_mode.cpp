@@ -16,15 +16,26 @@ DeadZoneTracker::DeadZoneTracker(const DeadZoneConfig& cfg, const FieldGrid& gri
 DeadZoneFrame DeadZoneTracker::add(double t_s, const VelocityField& f) {
   DeadZoneFrame d;
   d.t_s = t_s;
-  for (std::size_t k = 0; k < f.mass_kg.size(); ++k) {
-    d.field_mass_kg += f.mass_kg[k];
-    if (f.speed_mps[k] >= cfg_.speed_mps) d.moving_mass_kg += f.mass_kg[k];
+  // Moving mass upstream of and over each cell: its column and those before it (s increases
+  // downstream); upstream[is + 1] is columns 0..is.
+  std::vector<double> upstream(static_cast<std::size_t>(f.n_s) + 1, 0.0);
+  for (int is = 0; is < f.n_s; ++is) {
+    double moving = 0.0;
+    for (int ih = 0; ih < f.n_h; ++ih) {
+      const std::size_t k = static_cast<std::size_t>(is) * static_cast<std::size_t>(f.n_h) + static_cast<std::size_t>(ih);
+      d.field_mass_kg += f.mass_kg[k];
+      if (f.speed_mps[k] >= cfg_.speed_mps) moving += f.mass_kg[k];
+    }
+    d.moving_mass_kg += moving;
+    upstream[static_cast<std::size_t>(is) + 1] = upstream[static_cast<std::size_t>(is)] + moving;
   }
-  d.flowing = d.field_mass_kg > 0.0 && d.moving_mass_kg >= cfg_.moving_fraction * d.field_mass_kg;
+  const double supply = cfg_.moving_fraction * d.field_mass_kg;
+  d.flowing = d.field_mass_kg > 0.0 && d.moving_mass_kg >= supply;
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (int is = 0; is < f.n_s; ++is) {
     const double s0 = grid_.s_min_m + is * grid_.cell_m, s1 = s0 + grid_.cell_m;
     const bool near_toe = s1 > cfg_.s_min_m && s0 < cfg_.s_max_m;
+    const bool fed = d.field_mass_kg > 0.0 && upstream[static_cast<std::size_t>(is) + 1] >= supply;
     for (int ih = 0; ih < f.n_h; ++ih) {
       const std::size_t k = static_cast<std::size_t>(is) * static_cast<std::size_t>(f.n_h) + static_cast<std::size_t>(ih);
       const bool slow = near_toe && f.count[k] > 0 && f.speed_mps[k] < cfg_.speed_mps;
@@ -33,18 +44,18 @@ DeadZoneFrame DeadZoneTracker::add(double t_s, const VelocityField& f) {
         continue;
       }
       if (std::isnan(slow_since_s_[k])) slow_since_s_[k] = t_s;
-      if (!d.flowing || t_s - slow_since_s_[k] < cfg_.hold_s - 1e-12) continue;
+      if (!fed || t_s - slow_since_s_[k] < cfg_.hold_s - 1e-12) continue;
       ++d.cells;
       d.mass_kg += f.mass_kg[k];
       lo = std::min(lo, s0), hi = std::max(hi, s1);
     }
   }
   d.area_m2 = d.cells * grid_.cell_m * grid_.cell_m;
-  if (d.cells) d.s_min_m = lo, d.s_max_m = hi;
-  if (d.flowing) {
+  if (d.cells) {
+    d.s_min_m = lo, d.s_max_m = hi;
     final_kg_ = d.mass_kg;
     peak_kg_ = std::max(peak_kg_, d.mass_kg);
-    if (!onset_s_ && d.mass_kg > 0.0 && d.mass_kg >= cfg_.onset_fraction * d.field_mass_kg) onset_s_ = t_s;
+    if (!onset_s_ && d.mass_kg >= cfg_.onset_fraction * d.field_mass_kg) onset_s_ = t_s;
   }
   return d;
 }

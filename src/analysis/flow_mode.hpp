@@ -3,8 +3,9 @@
 // "Flow mode", has the definitions and the reasons for the defaults).
 //
 // Dead zone: cells of the velocity field near the toe (s in [s_min_m, s_max_m]) holding
-// material slower than speed_mps for hold_s or longer, while the flow still moves: at least
-// moving_fraction of the field's mass faster than speed_mps. Its onset is the first frame whose
+// material slower than speed_mps for hold_s or longer while material upstream still moves: at
+// least moving_fraction of the field's mass faster than speed_mps upstream of the cell or over
+// it (at smaller s, or in its own column: riding over it). Its onset is the first frame whose
 // dead mass reaches onset_fraction of the field's mass.
 //
 // Flow mode: does the debris keep its order? The rank correlation (Spearman's ρ) between where
@@ -31,8 +32,8 @@ struct DeadZoneConfig {
 
 struct DeadZoneFrame {
   double t_s = 0.0;
-  bool flowing = false;       ///< moving_fraction of the mass still moves
-  double mass_kg = 0.0;       ///< in the dead cells (0 when not flowing)
+  bool flowing = false;       ///< moving_fraction of the mass still moves, anywhere
+  double mass_kg = 0.0;       ///< in the dead cells
   double area_m2 = 0.0;       ///< their area in the s-h plane
   double s_min_m = 0.0, s_max_m = 0.0;  ///< their extent along the ground (upstream edge, downstream edge)
   std::uint32_t cells = 0;
@@ -46,7 +47,7 @@ class DeadZoneTracker {
   DeadZoneFrame add(double t_s, const VelocityField& f);
   std::optional<double> onset_s() const { return onset_s_; }
   double peak_mass_kg() const { return peak_kg_; }
-  /// At the last frame that still flowed.
+  /// At the last frame with a dead zone: as it stood when the supply from upstream ended.
   double final_mass_kg() const { return final_kg_; }
 
  private:

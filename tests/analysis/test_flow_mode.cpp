@@ -1,7 +1,8 @@
 // The dead zone and the flow mode (analysis/flow_mode.hpp) on planted fields and particle sets:
-// a static block at the toe under a moving flow is found (its mass, area, extent and onset
-// after the hold time), a uniformly moving flow has none, a stopped flow reports none; the
-// order-keeping push-out and the overtaking override are told apart.
+// a static block at the toe with material moving upstream of it is found (its mass, area,
+// extent and onset after the hold time); a uniformly moving flow, a stopped one, and a block
+// with only its downstream front moving have none; the order-keeping push-out and the
+// overtaking override are told apart.
 #include <gtest/gtest.h>
 
 #include "analysis/flow_mode.hpp"
@@ -57,11 +58,52 @@ TEST(DeadZone, FindsAPlantedStillBlockAfterTheHoldTime) {
   ASSERT_TRUE(t.onset_s());
   EXPECT_NEAR(*t.onset_s(), 0.022, 1e-12);  // still since 0.002 s, for 0.02 s
   EXPECT_NEAR(t.peak_mass_kg(), 2.0, 1e-12);
-  // The block moves off again: gone at once, the peak kept.
+  // The block moves off again: gone at once, the peak and the last dead zone kept.
   d = t.add(0.026, planted(g, 1.5, false));
   EXPECT_EQ(d.cells, 0u);
   EXPECT_NEAR(t.peak_mass_kg(), 2.0, 1e-12);
-  EXPECT_EQ(t.final_mass_kg(), 0.0);
+  EXPECT_NEAR(t.final_mass_kg(), 2.0, 1e-12);
+}
+
+// The same still block with the material moving only downstream of it (a front spreading on
+// the floor, nothing coming down the slope): a deposit forming, not a dead zone.
+TEST(DeadZone, NoneWithoutMaterialMovingUpstream) {
+  const FieldGrid g = toe_grid();
+  DeadZoneTracker t(DeadZoneConfig{}, g);
+  for (int k = 0; k < 30; ++k) {
+    VelocityField f = planted(g, 1.5, true);
+    for (int is = 0; is < f.n_s; ++is)
+      for (int ih = 0; ih < f.n_h; ++ih) {
+        const double s = g.s_min_m + (is + 0.5) * g.cell_m;
+        if (s < 0.2) f.speed_mps[static_cast<std::size_t>(is * f.n_h + ih)] = 0.0;  // all still up to the block's front
+      }
+    const DeadZoneFrame d = t.add(0.002 * k, f);
+    EXPECT_TRUE(d.flowing);  // the front still moves
+    EXPECT_EQ(d.cells, 0u);
+  }
+  EXPECT_FALSE(t.onset_s());
+  // Only the block, its lower row still and the following debris riding over it (the upper
+  // row moving), nothing upstream: a dead zone, the override at the toe.
+  DeadZoneTracker over(DeadZoneConfig{}, g);
+  DeadZoneFrame d;
+  for (int k = 0; k < 30; ++k) {
+    VelocityField f = planted(g, 0.0, false);
+    for (int is = 0; is < f.n_s; ++is) {
+      const double s = g.s_min_m + (is + 0.5) * g.cell_m;
+      for (int ih = 0; ih < f.n_h; ++ih)
+        if (!(s > 0.0 && s < 0.2)) {
+          f.count[static_cast<std::size_t>(is * f.n_h + ih)] = 0;
+          f.mass_kg[static_cast<std::size_t>(is * f.n_h + ih)] = 0.0;
+        }
+      if (s > 0.0 && s < 0.2) {  // the upper cell moves, and carries more than 5 % of the mass in each column
+        f.speed_mps[static_cast<std::size_t>(is * f.n_h + 1)] = 2.0;
+        f.mass_kg[static_cast<std::size_t>(is * f.n_h + 1)] = 0.2;
+      }
+    }
+    d = over.add(0.002 * k, f);
+  }
+  EXPECT_EQ(d.cells, 10u);  // the lower cells under it
+  EXPECT_NEAR(d.mass_kg, 1.0, 1e-12);
 }
 
 TEST(DeadZone, NoneInAUniformlyMovingFlowNorOnceEverythingStops) {
