@@ -60,6 +60,9 @@ add_library(talus_lib STATIC
   src/run/frames.cpp
   src/run/report.cpp
   src/run/camera.cpp
+  src/calibrate/calibrate.cpp
+  src/calibrate/lab_tests.cpp
+  src/calibrate/shape_fit.cpp
   src/scenario/schema.cpp
   src/scenario/scenario.cpp
   src/scenario/extract.cpp

@@ -9,6 +9,9 @@
 #include <string>
 #include <vector>
 
+#include <omp.h>
+
+#include "calibrate/calibrate.hpp"
 #include "core/error.hpp"
 #include "scenario/schema.hpp"
 #include "talus/talus.hpp"
@@ -66,6 +69,26 @@ int main(int argc, char** argv) {
 
   auto* keys = app.add_subcommand("keys", "Print every scenario key as Markdown (docs/scenario.md)");
 
+  talus::CalibrateOptions cal;
+  auto* calib = app.add_subcommand("calibrate", "From laboratory measurements to a material (docs/calibration.md)");
+  calib->require_subcommand(1);
+  auto* cal_shape = calib->add_subcommand("shape", "Axis ratios, the clump fitted to them and mass classes from a CSV of rocks");
+  cal_shape->add_option("rocks", cal.input, "CSV: a, b, c (mm), optionally mass (g), one rock per line")->required();
+  cal_shape->add_option("--classes", cal.classes, "Number of mass classes (default 5, the paper's)");
+  cal_shape->add_option("--density", cal.density_kgpm3, "The rock's density, kg/m³ (default 2700): checked against the masses");
+  cal_shape->add_option("--sphere-count", cal.sphere_count, "Spheres of the fitted clump (default 8)");
+  auto* cal_rebound = calib->add_subcommand("rebound", "Restitution from drop tests: simulate the drops, search e for the median rebound");
+  cal_rebound->add_option("measurements", cal.input, "TOML with [[rebound]] entries (examples/08_calibration)")->required();
+  auto* cal_tilt = calib->add_subcommand("tilt", "Particle-wall friction from tilt tests: the onset of sliding on a tilting board");
+  cal_tilt->add_option("measurements", cal.input, "TOML with a [tilt] table (examples/08_calibration)")->required();
+  int cal_threads = 0;
+  for (auto* c : {cal_shape, cal_rebound, cal_tilt}) {
+    c->add_option("--out,-o", cal.out_dir, "Output folder (default out/calibrate)");
+    c->add_flag("--quiet,-q", cal.quiet, "No report on the terminal");
+    c->add_option("--threads,-j", cal_threads, "Trials run in parallel on this many threads (default: all cores)")
+        ->check(CLI::Range(0, 1024));
+  }
+
   auto* plotc = app.add_subcommand("plot", "Figures of a run's folder as PNG (talus plot --help after the folder for all options)");
   plotc->prefix_command();  // everything after `plot` goes to the script as it is
   plotc->set_help_flag();
@@ -81,5 +104,11 @@ int main(int argc, char** argv) {
   }
   if (*check) return talus::check_scenario(copt);
   if (*plotc) return plot(plotc->remaining());
+  if (*calib) {
+    if (cal_threads > 0) omp_set_num_threads(cal_threads);
+    if (*cal_shape) return talus::calibrate_shape(cal);
+    if (*cal_rebound) return talus::calibrate_rebound(cal);
+    return talus::calibrate_tilt(cal);
+  }
   return talus::run_scenario(opt);
 }

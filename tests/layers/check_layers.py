@@ -13,7 +13,7 @@ LAYERS = [
     ["neighbor", "integrate", "io", "analysis"],
     ["engine"],
     ["scenario"],
-    ["run"],
+    ["run", "calibrate"],
 ]
 RANK = {folder: r for r, folders in enumerate(LAYERS) for folder in folders}
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([a-z_]+)/[^"]+"', re.M)

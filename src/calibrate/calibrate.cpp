@@ -1,0 +1,510 @@
+#include "calibrate/calibrate.hpp"
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <numeric>
+#include <set>
+#include <sstream>
+
+#include "calibrate/lab_tests.hpp"
+#include "calibrate/shape_fit.hpp"
+#include "core/error.hpp"
+#include "io/atomic_file.hpp"
+#include "scenario/build.hpp"
+#include "talus/base_case.hpp"
+
+namespace talus {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// --- reading a measurements TOML: every problem collected, named by file, line and key -----
+
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+  std::vector<std::string> errors;
+
+  std::string where(const toml::node& n) const {
+    return n.source().begin ? fmt::format("{}:{}", file_, n.source().begin.line) : file_;
+  }
+  void unknown_keys(const toml::table& t, const std::string& path, const std::set<std::string>& allowed) {
+    for (const auto& [k, v] : t)
+      if (!allowed.count(std::string(k.str()))) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        errors.push_back(fmt::format("error: {}: unknown key {}{} (allowed: {})", where(v), path.empty() ? "" : path + ".",
+                                     k.str(), list));
+      }
+  }
+  double number(const toml::table& t, const std::string& path, const char* key, double def, double lo, double hi,
+                bool lo_open, const char* unit) {
+    const toml::node* n = t.get(key);
+    if (!n) return def;
+    const auto v = n->value<double>();
+    if (!v || !std::isfinite(*v)) {
+      errors.push_back(fmt::format("error: {}: {}.{} must be a finite number ({})", where(*n), path, key, unit));
+      return def;
+    }
+    if ((lo_open ? !(*v > lo) : !(*v >= lo)) || !(*v <= hi)) {
+      errors.push_back(fmt::format("error: {}: {}.{} = {} {} is outside {}{}, {}]", where(*n), path, key, *v, unit,
+                                   lo_open ? "(" : "[", lo, hi));
+      return def;
+    }
+    return *v;
+  }
+  std::int64_t integer(const toml::table& t, const std::string& path, const char* key, std::int64_t def,
+                       std::int64_t lo, std::int64_t hi) {
+    const toml::node* n = t.get(key);
+    if (!n) return def;
+    const auto v = n->value_exact<std::int64_t>();
+    if (!v || *v < lo || *v > hi) {
+      errors.push_back(fmt::format("error: {}: {}.{} must be a whole number from {} to {}", where(*n), path, key, lo, hi));
+      return def;
+    }
+    return *v;
+  }
+  std::string choice(const toml::table& t, const std::string& path, const char* key, const std::string& def,
+                     const std::vector<std::string>& allowed) {
+    const toml::node* n = t.get(key);
+    if (!n) return def;
+    const auto v = n->value_exact<std::string>();
+    if (!v || std::find(allowed.begin(), allowed.end(), *v) == allowed.end()) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "\"" : ", \"") + a + "\"";
+      errors.push_back(fmt::format("error: {}: {}.{} must be one of {}", where(*n), path, key, list));
+      return def;
+    }
+    return *v;
+  }
+  std::string text(const toml::table& t, const char* key) { return t[key].value_or(std::string{}); }
+  void fail_if_any(const char* what) const {
+    if (!errors.empty()) {
+      std::vector<std::string> m = errors;
+      m.push_back(fmt::format("talus calibrate {}: {} problem(s) in {}; nothing was run or written", what, errors.size(), file_));
+      throw InputError(m);
+    }
+  }
+  const std::string& file() const { return file_; }
+
+ private:
+  std::string file_;
+};
+
+toml::table parse_measurements(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec))
+    throw InputError(fmt::format("error: {}: no such file (a TOML of measurements: docs/calibration.md)", path));
+  if (fs::file_size(path, ec) > (1u << 20))
+    throw InputError(fmt::format("error: {}: larger than 1 MiB; a measurements file is a few lines", path));
+  try {
+    return toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("error: {}:{}: {}", path, e.source().begin.line, e.description()));
+  }
+}
+
+// --- the rock under test, from a scenario --------------------------------------------------
+
+struct Lab {
+  Scenario sc;
+  BuiltRun built;
+  LabSetup setup;
+  std::string rock_material, board_material, scenario_name;
+  std::size_t class_index = 0;
+};
+
+// The scenario named by the measurements (relative to their file), or the built-in base case;
+// the rock is one class of one clump template, its material the one that class was inserted of.
+Lab make_lab(const toml::table& root, const toml::table& section, const std::string& path, Reader& rd) {
+  Lab lab;
+  const std::string scen = rd.text(root, "scenario");
+  try {
+    if (scen.empty()) {
+      lab.sc = load_scenario_string(kBaseCaseToml, kBaseCaseName, {});
+      lab.scenario_name = kBaseCaseName;
+    } else {
+      const fs::path p = fs::path(rd.file()).parent_path() / scen;
+      lab.sc = load_scenario_file(p.string(), {});
+      lab.scenario_name = p.string();
+    }
+    // Only the rock's template, classes and materials are needed: each insertion is cut to one
+    // rock (80 kg of them costs seconds and tells nothing here).
+    for (InsertDef& d : lab.sc.inserts) {
+      d.count = 1;
+      d.mass_kg.reset();
+    }
+    lab.built = build_simulation(lab.sc);
+  } catch (const InputError& e) {
+    std::vector<std::string> m = e.messages();
+    m.push_back(fmt::format("talus calibrate: the scenario {} of {} has problems", scen.empty() ? "(built in)" : scen, rd.file()));
+    throw InputError(m);
+  }
+  const Simulation& sim = *lab.built.sim;
+  if (lab.built.classes.empty()) {
+    rd.errors.push_back(fmt::format("error: {}: the scenario {} inserts no clumps: the laboratory tests drop one of "
+                                    "its rocks (give a scenario with [clumps] and an [[insert]] of them)",
+                                    rd.file(), lab.scenario_name));
+    return lab;
+  }
+  const auto n_classes = static_cast<std::int64_t>(lab.built.classes.size());
+  lab.class_index = static_cast<std::size_t>(rd.integer(section, path, "class", n_classes / 2, 0, n_classes - 1));
+  const BuiltRun::ClumpClass& cc = lab.built.classes[lab.class_index];
+  LabSetup& s = lab.setup;
+  s.rock.shape = lab.built.templates[cc.template_index];
+  s.rock.scale = cc.scale;
+  s.rock.mass_kg = cc.mass_kg;
+  s.materials = sim.materials();
+  for (const InsertDef& d : lab.sc.inserts)  // the material of the first insertion of clumps
+    if (!d.clump.empty()) {
+      s.rock.material = static_cast<std::uint16_t>(std::max(0, s.materials.find(d.material)));
+      break;
+    }
+  lab.rock_material = s.materials.material(s.rock.material).name;
+  lab.board_material = rd.text(section, "board_material");
+  if (lab.board_material.empty()) lab.board_material = lab.sc.flume_material;
+  const int bm = s.materials.find(lab.board_material);
+  if (bm < 0) {
+    const toml::node* n = section.get("board_material");
+    rd.errors.push_back(fmt::format("error: {}: {}board_material = \"{}\" is not a material of {} (give the board's "
+                                    "material)", n ? rd.where(*n) : rd.file(), path.empty() ? "" : path + ".",
+                                    lab.board_material, lab.scenario_name));
+  } else {
+    s.board_material = static_cast<std::uint16_t>(bm);
+  }
+  if (!contact_model_by_name(lab.sc.contact_model, lab.sc.tangential, s.model))
+    rd.errors.push_back(fmt::format("error: {}: contact model {} / {} unknown", lab.scenario_name, lab.sc.contact_model,
+                                    lab.sc.tangential));
+  s.dt_s = lab.sc.dt_s;
+  s.gravity_mps2 = norm(lab.sc.gravity_mps2);
+  return lab;
+}
+
+LabSetup with_pair(const LabSetup& s, std::uint16_t a, std::uint16_t b, double restitution, double friction) {
+  LabSetup t = s;
+  PairCoefficients c = t.materials.coefficients(a, b);
+  c.restitution = restitution;
+  c.friction = friction;
+  t.materials.set_pair(a, b, c);
+  t.materials.finalize();
+  return t;
+}
+
+void write_outputs(const fs::path& out, const std::string& stem, const std::string& report, const std::string& trials,
+                   const std::string& toml_block, bool quiet) {
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw InputError(fmt::format("error: cannot create the output folder {}: {}", out.string(), ec.message()));
+  write_file_atomic((out / (stem + "_report.txt")).string(), report);
+  write_file_atomic((out / (stem + "_trials.csv")).string(), trials);
+  write_file_atomic((out / (stem + ".toml")).string(), toml_block);
+  if (!quiet) std::fputs(report.c_str(), stdout);
+  if (!quiet)
+    std::printf("wrote %s_report.txt, %s_trials.csv and %s.toml into %s\n", stem.c_str(), stem.c_str(), stem.c_str(),
+                out.string().c_str());
+}
+
+std::string posture_line(const std::vector<double>& v, double unit) {
+  std::string s;
+  for (double x : v) s += fmt::format(" {:.1f}", x * unit);
+  return s;
+}
+
+int report_input_error(const InputError& e) {
+  for (const auto& m : e.messages()) std::fprintf(stderr, "%s\n", m.c_str());
+  return kExitInputError;
+}
+
+}  // namespace
+
+// --- rebound -------------------------------------------------------------------------------
+
+int calibrate_rebound(const CalibrateOptions& o) {
+  try {
+    toml::table root = parse_measurements(o.input);
+    Reader rd(o.input);
+    rd.unknown_keys(root, "", {"scenario", "rebound", "tilt", "title"});
+    const toml::array* tests = root["rebound"].as_array();
+    if (!tests || tests->empty() || !tests->front().is_table()) {
+      rd.errors.push_back(fmt::format("error: {}: no [[rebound]] entries: each is one drop test (onto = \"board\" or "
+                                      "\"rock\", drop_height_m, target_median_m, ...)", o.input));
+      rd.fail_if_any("rebound");
+    }
+    std::string report, trials = "test,onto,iteration,restitution,posture,rebound_m,fall_m,bounced\n", block;
+    block = fmt::format("# talus calibrate rebound {}: paste into a scenario, or extend it with these [[pairs]]\n", o.input);
+    int rc = 0;
+    for (std::size_t t = 0; t < tests->size(); ++t) {
+      const toml::table* sec = (*tests)[t].as_table();
+      const std::string path = fmt::format("rebound[{}]", t);
+      if (!sec) {
+        rd.errors.push_back(fmt::format("error: {}: {} must be a table", o.input, path));
+        continue;
+      }
+      rd.unknown_keys(*sec, path, {"onto", "drop_height_m", "postures", "posture", "seed", "class", "board_material",
+                                   "target_median_m", "tolerance_m", "restitution"});
+      const bool onto_rock = rd.choice(*sec, path, "onto", "board", {"board", "rock"}) == "rock";
+      const double height = rd.number(*sec, path, "drop_height_m", 0.5, 0.0, 100.0, true, "m");
+      const auto n = static_cast<int>(rd.integer(*sec, path, "postures", 20, 1, 10000));
+      const bool random = rd.choice(*sec, path, "posture", "steps", {"steps", "random"}) == "random";
+      const auto seed = static_cast<std::uint64_t>(rd.integer(*sec, path, "seed", 1, 0, INT64_MAX));
+      std::optional<double> target;
+      if (sec->contains("target_median_m")) {
+        target = rd.number(*sec, path, "target_median_m", 0.0, 0.0, 100.0, false, "m");
+        if (*target >= height)
+          rd.errors.push_back(fmt::format("error: {}: {}.target_median_m = {} m is not below drop_height_m = {} m: a "
+                                          "rebound cannot reach the drop height (restitution ≤ 1)",
+                                          rd.where(*sec->get("target_median_m")), path, *target, height));
+      }
+      const double tol = rd.number(*sec, path, "tolerance_m", target ? std::max(0.02 * *target, 2e-4) : 0.0, 0.0, 100.0,
+                                   false, "m");
+      Lab lab = make_lab(root, *sec, path, rd);
+      rd.fail_if_any("rebound");
+      const std::uint16_t a = lab.setup.rock.material, b = onto_rock ? lab.setup.rock.material : lab.setup.board_material;
+      const PairCoefficients now = lab.setup.materials.coefficients(a, b);
+      const double e_given = rd.number(*sec, path, "restitution", now.restitution, 0.0, 1.0, true, "");
+      rd.fail_if_any("rebound");
+      const std::vector<Quat> postures = lab_postures(n, random, seed);
+      int iteration = 0;
+      auto median_at = [&](double e) {
+        const std::vector<DropResult> r = drop_all(with_pair(lab.setup, a, b, e, now.friction), postures, height, onto_rock);
+        std::vector<double> h;
+        for (std::size_t k = 0; k < r.size(); ++k) {
+          h.push_back(r[k].rebound_m);
+          trials += fmt::format("{},{},{},{:.6g},{},{:.6g},{:.6g},{}\n", t, onto_rock ? "rock" : "board", iteration, e, k,
+                                r[k].rebound_m, r[k].fall_m, r[k].bounced ? 1 : 0);
+        }
+        const double m = median(h);
+        report += fmt::format("  e = {:.4f}: median {:.2f} mm; by posture (mm):{}\n", e, 1e3 * m, posture_line(h, 1e3));
+        ++iteration;
+        return m;
+      };
+      const double mass_g = 1e3 * lab.setup.rock.mass_kg;
+      report += fmt::format("rebound test {}: class {} of {} ({:.1f} g, template '{}' × {:.4g}) dropped {:.0f} mm onto {} "
+                            "({} postures, {}), pair {}-{}, {} / {}, dt = {:.3g} s\n",
+                            t, lab.class_index, lab.scenario_name, mass_g, lab.setup.rock.shape.name, lab.setup.rock.scale,
+                            1e3 * height, onto_rock ? "a rock fixed on the board" : "the board", n,
+                            random ? fmt::format("random, seed {}", seed) : "18° steps about x and y", lab.rock_material,
+                            onto_rock ? lab.rock_material : lab.board_material, lab.sc.contact_model, lab.sc.tangential,
+                            lab.setup.dt_s);
+      double e_out = e_given;
+      if (!target) {
+        const double m = median_at(e_given);
+        report += fmt::format("  median rebound {:.2f} mm at e = {:.4f} (no target_median_m: nothing searched)\n", 1e3 * m, e_given);
+      } else {
+        const SearchResult s = search_increasing(median_at, 0.05, 1.0, *target, tol, 14);
+        if (s.x && s.why_not.empty()) {
+          e_out = *s.x;
+          report += fmt::format("  found e = {:.4f}: median {:.2f} mm against the target {:.2f} ± {:.2f} mm ({} evaluations)\n",
+                                e_out, 1e3 * std::find_if(s.steps.begin(), s.steps.end(), [&](auto& q) { return q.x == e_out; })->value,
+                                1e3 * *target, 1e3 * tol, s.steps.size());
+        } else if (s.x) {
+          e_out = *s.x;
+          report += "  " + s.why_not + "\n";
+        } else {
+          report += fmt::format("  no restitution in (0, 1] reaches the target: {}. {}\n", s.why_not,
+                                s.steps.back().value < *target
+                                    ? "Rotation takes the energy a clump's centre would need to rise that far: the shape "
+                                      "(axis ratios, sphere count) or the drop height differ from the experiment's."
+                                    : "The rock bounces higher than measured even when nearly plastic: check the "
+                                      "measurement's definition (a rise of the centre of mass) and the drop height.");
+          rc = 1;
+          continue;
+        }
+      }
+      block += fmt::format("\n# rebound {}: onto {}, {}\n[[pairs]]\nmaterials = [\"{}\", \"{}\"]\nrestitution = {:.4f}\n"
+                           "friction = {}\n",
+                           t, onto_rock ? "a fixed rock" : "the board",
+                           target ? fmt::format("target median {:.2f} mm", 1e3 * *target) : "as given", lab.rock_material,
+                           onto_rock ? lab.rock_material : lab.board_material, e_out, now.friction);
+    }
+    rd.fail_if_any("rebound");
+    write_outputs(o.out_dir, "rebound", report, trials, block, o.quiet);
+    return rc;
+  } catch (const InputError& e) {
+    return report_input_error(e);
+  }
+}
+
+// --- tilt ----------------------------------------------------------------------------------
+
+int calibrate_tilt(const CalibrateOptions& o) {
+  try {
+    toml::table root = parse_measurements(o.input);
+    Reader rd(o.input);
+    rd.unknown_keys(root, "", {"scenario", "rebound", "tilt", "title"});
+    const toml::table* sec = root["tilt"].as_table();
+    if (!sec) {
+      rd.errors.push_back(fmt::format("error: {}: no [tilt] table (static_friction, postures, rate_degps, ...)", o.input));
+      rd.fail_if_any("tilt");
+    }
+    const std::string path = "tilt";
+    rd.unknown_keys(*sec, path, {"static_friction", "postures", "posture", "seed", "class", "board_material", "rate_degps",
+                                 "max_angle_deg", "threshold_m", "start_m", "settle_s", "friction", "tolerance", "dynamic_ratio"});
+    const auto n = static_cast<int>(rd.integer(*sec, path, "postures", 20, 1, 10000));
+    const bool random = rd.choice(*sec, path, "posture", "steps", {"steps", "random"}) == "random";
+    const auto seed = static_cast<std::uint64_t>(rd.integer(*sec, path, "seed", 1, 0, INT64_MAX));
+    TiltProtocol tp;
+    tp.rate_degps = rd.number(*sec, path, "rate_degps", tp.rate_degps, 0.0, 90.0, true, "°/s");
+    tp.max_angle_deg = rd.number(*sec, path, "max_angle_deg", tp.max_angle_deg, 0.0, 89.0, true, "°");
+    tp.threshold_m = rd.number(*sec, path, "threshold_m", tp.threshold_m, 0.0, 1.0, true, "m");
+    tp.settle_s = rd.number(*sec, path, "settle_s", tp.settle_s, 0.0, 10.0, false, "s");
+    tp.start_m = rd.number(*sec, path, "start_m", tp.start_m, 0.0, 1.0, true, "m");
+    if (tp.start_m >= tp.threshold_m)
+      rd.errors.push_back(fmt::format("error: {}: tilt.start_m = {} m must be below tilt.threshold_m = {} m (the motion "
+                                      "that marks the start, and the motion that shows it slid)", o.input, tp.start_m,
+                                      tp.threshold_m));
+    std::optional<double> target;
+    if (sec->contains("static_friction")) target = rd.number(*sec, path, "static_friction", 0.6, 0.0, 10.0, true, "");
+    const double ratio = rd.number(*sec, path, "dynamic_ratio", 0.52, 0.0, 1.0, true, "");
+    const double tol = rd.number(*sec, path, "tolerance", 0.01, 0.0, 1.0, true, "");
+    if (target && std::atan(*target) * 180.0 / std::numbers::pi >= tp.max_angle_deg)
+      rd.errors.push_back(fmt::format("error: {}: tilt.static_friction = {} means sliding at {:.1f}°, beyond max_angle_deg "
+                                      "= {}°", rd.where(*sec->get("static_friction")), *target,
+                                      std::atan(*target) * 180.0 / std::numbers::pi, tp.max_angle_deg));
+    Lab lab = make_lab(root, *sec, path, rd);
+    rd.fail_if_any("tilt");
+    const std::uint16_t a = lab.setup.rock.material, b = lab.setup.board_material;
+    const PairCoefficients now = lab.setup.materials.coefficients(a, b);
+    const double mu_given = rd.number(*sec, path, "friction", now.friction, 0.0, 10.0, true, "");
+    rd.fail_if_any("tilt");
+    const std::vector<Quat> postures = lab_postures(n, random, seed);
+    std::string report, trials = "iteration,friction,posture,onset_deg,tan_onset\n";
+    int iteration = 0;
+    auto median_tan = [&](double mu) {
+      const std::vector<TiltResult> r = tilt_all(with_pair(lab.setup, a, b, now.restitution, mu), postures, tp);
+      std::vector<double> tans, deg;
+      int none = 0;
+      for (std::size_t k = 0; k < r.size(); ++k) {
+        // A rock that never moved counts at the largest angle tried (the median stays honest).
+        const double d = r[k].onset_deg.value_or(tp.max_angle_deg);
+        none += !r[k].onset_deg;
+        deg.push_back(d);
+        tans.push_back(std::tan(d * std::numbers::pi / 180.0));
+        trials += fmt::format("{},{:.6g},{},{},{}\n", iteration, mu, k, r[k].onset_deg ? fmt::format("{:.4f}", d) : "",
+                              r[k].onset_deg ? fmt::format("{:.5f}", tans.back()) : "");
+      }
+      const double m = median(tans);
+      const double mean = std::accumulate(tans.begin(), tans.end(), 0.0) / static_cast<double>(tans.size());
+      double var = 0.0;
+      for (double x : tans) var += (x - mean) * (x - mean);
+      report += fmt::format("  friction {:.4f}: median tan(onset) {:.4f} ({:.2f}°), mean {:.4f}, sd {:.4f}, range {:.4f}-{:.4f}{}; "
+                            "onsets (°):{}\n",
+                            mu, m, std::atan(m) * 180.0 / std::numbers::pi, mean, std::sqrt(var / static_cast<double>(tans.size())),
+                            *std::min_element(tans.begin(), tans.end()), *std::max_element(tans.begin(), tans.end()),
+                            none ? fmt::format(", {} never slid by {}°", none, tp.max_angle_deg) : "", posture_line(deg, 1.0));
+      ++iteration;
+      return m;
+    };
+    report += fmt::format("tilt test: class {} of {} ({:.1f} g) on a board of '{}' tilting at {:.3g}°/s after {:.3g} s at "
+                          "rest ({} postures, {}); onset: the last angle with the centre within {:.3g} mm of where it was, once it has moved {:.3g} mm relative to the board; {} / {}\n",
+                          lab.class_index, lab.scenario_name, 1e3 * lab.setup.rock.mass_kg, lab.board_material,
+                          tp.rate_degps, tp.settle_s, n, random ? fmt::format("random, seed {}", seed) : "18° steps",
+                          1e3 * tp.start_m, 1e3 * tp.threshold_m, lab.sc.contact_model, lab.sc.tangential);
+    double mu_out = mu_given;
+    int rc = 0;
+    if (!target) {
+      median_tan(mu_given);
+    } else {
+      const SearchResult s = search_increasing(median_tan, 0.05, std::min(3.0, std::tan(tp.max_angle_deg * std::numbers::pi / 180.0)),
+                                               *target, tol, 12);
+      if (s.x) {
+        mu_out = *s.x;
+        report += s.why_not.empty()
+                      ? fmt::format("  found friction {:.4f}: its median tan(onset) matches the measured static friction "
+                                    "{:.3f} within {:.3g}\n", mu_out, *target, tol)
+                      : "  " + s.why_not + "\n";
+      } else {
+        report += "  no friction reproduces the measured onset: " + s.why_not + "\n";
+        rc = 1;
+      }
+      report += fmt::format("  the paper's rule (particle-wall friction = {:.2f} × static): {:.4f}; the sliding-onset "
+                            "match above is the DEM value that starts sliding where the rocks did\n",
+                            ratio, ratio * *target);
+    }
+    std::string block = fmt::format("# talus calibrate tilt {}\n[[pairs]]\nmaterials = [\"{}\", \"{}\"]\nrestitution = {}\n"
+                                    "friction = {:.4f}\n",
+                                    o.input, lab.rock_material, lab.board_material, now.restitution, mu_out);
+    if (target) block += fmt::format("# the paper's rule instead: friction = {:.4f} ({:.2f} × {:.3f})\n", ratio * *target, ratio, *target);
+    write_outputs(o.out_dir, "tilt", report, trials, block, o.quiet);
+    return rc;
+  } catch (const InputError& e) {
+    return report_input_error(e);
+  }
+}
+
+// --- shape ---------------------------------------------------------------------------------
+
+int calibrate_shape(const CalibrateOptions& o) {
+  try {
+    if (o.classes < 1 || o.classes > 100)
+      throw InputError(fmt::format("error: --classes {}: from 1 to 100", o.classes));
+    if (!(o.density_kgpm3 > 0.0) || !std::isfinite(o.density_kgpm3))
+      throw InputError(fmt::format("error: --density {}: a positive number (kg/m³)", o.density_kgpm3));
+    if (o.sphere_count < 1 || o.sphere_count > 50)
+      throw InputError(fmt::format("error: --sphere-count {}: from 1 to 50 (clumps.*.sphere_count)", o.sphere_count));
+    const std::vector<RockMeasurement> rocks = read_rocks_csv(o.input);
+    if (static_cast<int>(rocks.size()) < o.classes)
+      throw InputError(fmt::format("error: {}: {} rocks cannot make {} classes (--classes)", o.input, rocks.size(), o.classes));
+    const ShapeFit f = fit_shape(rocks, o.classes);
+    const ClumpTemplate t = generate_ellipsoid_clump("rock", {0.5, 0.5 * f.b_over_a, 0.5 * f.c_over_a}, o.sphere_count);
+    const ShapeReport sr = compare_to_ellipsoid(t);
+    std::string r = fmt::format("shape of {} rocks ({}):\n", f.rocks, o.input);
+    r += fmt::format("  axis ratios a : b : c = 1 : {:.3f} : {:.3f} (standard deviations {:.3f}, {:.3f})\n", f.b_over_a,
+                     f.c_over_a, f.b_over_a_sd, f.c_over_a_sd);
+    r += fmt::format("  the clump fitted: {} spheres; against its ellipsoid volume {:.3f}, surface {:.3f}, inertia "
+                     "{:.3f} / {:.3f} / {:.3f}, overlap (IoU) {:.3f}\n",
+                     t.spheres.size(), sr.volume_ratio, sr.surface_ratio, sr.inertia_ratio.x, sr.inertia_ratio.y,
+                     sr.inertia_ratio.z, sr.overlap_iou);
+    const bool masses = !f.class_mass_kg.empty();
+    r += fmt::format("  {} classes of equal count by {}:\n", f.class_fraction.size(),
+                     masses ? "mass" : "size (2b; no masses given)");
+    for (std::size_t c = 0; c < f.class_fraction.size(); ++c)
+      r += masses ? fmt::format("    class {}: {:.1f} g, {:.1f} % of the mass, mean 2b {:.1f} mm\n", c,
+                                1e3 * f.class_mass_kg[c], 100.0 * f.class_fraction[c], 1e3 * f.class_size_m[c])
+                  : fmt::format("    class {}: mean 2b {:.1f} mm, {:.1f} % of the rocks\n", c, 1e3 * f.class_size_m[c],
+                                100.0 * f.class_fraction[c]);
+    if (f.density_kgpm3) {
+      r += fmt::format("  density from masses and ellipsoid volumes (π/6 a b c): {:.0f} kg/m³ (given {:.0f})\n",
+                       *f.density_kgpm3, o.density_kgpm3);
+      if (std::fabs(*f.density_kgpm3 / o.density_kgpm3 - 1.0) > 0.1)
+        r += fmt::format("  warning: the measured density differs from the given {:.0f} kg/m³ by {:+.0f} %: a clump's "
+                         "mass is its ellipsoid's volume × the material's density (clumps.*.mass_rule), so the classes' "
+                         "masses would not be the rocks' (check the units, mm and g, or --density)\n",
+                         o.density_kgpm3, 100.0 * (*f.density_kgpm3 / o.density_kgpm3 - 1.0));
+    }
+    std::string csv = "line,a_mm,b_mm,c_mm,mass_g,b_over_a,c_over_a,class\n";
+    for (std::size_t k = 0; k < rocks.size(); ++k)
+      csv += fmt::format("{},{:.4g},{:.4g},{:.4g},{},{:.4f},{:.4f},{}\n", rocks[k].line, 1e3 * rocks[k].a_m,
+                         1e3 * rocks[k].b_m, 1e3 * rocks[k].c_m,
+                         rocks[k].mass_kg ? fmt::format("{:.4g}", 1e3 * *rocks[k].mass_kg) : "",
+                         rocks[k].b_m / rocks[k].a_m, rocks[k].c_m / rocks[k].a_m, f.class_of[k]);
+    auto list = [](const std::vector<double>& v) {
+      std::string s;
+      for (double x : v) s += fmt::format("{}{:.5g}", s.empty() ? "" : ", ", x);
+      return "[" + s + "]";
+    };
+    std::string block = fmt::format(
+        "# talus calibrate shape {}: {} rocks\n[clumps.rock]\nshape = \"ellipsoid\"\naxis_ratios = [1.0, {:.4f}, {:.4f}]\n"
+        "sphere_count = {}\n\n# the classes, for the [[insert]] of these rocks (its material and region stay yours)\n"
+        "[[insert]]\n",
+        o.input, f.rocks, f.b_over_a, f.c_over_a, o.sphere_count);
+    block += masses ? fmt::format("class_masses_kg = {}\nfractions = {}\nfraction_basis = \"mass\"\n", list(f.class_mass_kg),
+                                  list(f.class_fraction))
+                    : fmt::format("class_sizes_m = {}\nfractions = {}\nfraction_basis = \"number\"\n", list(f.class_size_m),
+                                  list(f.class_fraction));
+    write_outputs(o.out_dir, "shape", r, csv, block, o.quiet);
+    return 0;
+  } catch (const InputError& e) {
+    return report_input_error(e);
+  }
+}
+
+}  // namespace talus

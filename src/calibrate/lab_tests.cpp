@@ -1,0 +1,247 @@
+#include "calibrate/lab_tests.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include <omp.h>
+
+#include "core/rng.hpp"
+#include "engine/simulation.hpp"
+#include "geometry/mesh.hpp"
+
+namespace talus {
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+// The fixed rock's mass: what its contacts' m* sees (m* = m m_f / (m + m_f) → m); it never moves.
+constexpr double kFixedMassKg = 1e20;
+
+bool one_sphere(const LabRock& r) {
+  return r.shape.spheres.size() == 1 && norm(r.shape.spheres[0].centre_m) == 0.0;
+}
+
+// The lowest and highest z of the rock's spheres about its centre in posture q.
+std::pair<double, double> z_extent(const LabRock& r, const Quat& q) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const SphereShape& s : r.shape.spheres) {
+    const double z = rotate(q, s.centre_m * r.scale).z;
+    lo = std::min(lo, z - s.radius_m * r.scale);
+    hi = std::max(hi, z + s.radius_m * r.scale);
+  }
+  return {lo, hi};
+}
+
+// Adds the rock at centre x in posture q: a free sphere (spin locked if asked) for a one-sphere
+// rock, else a clump. Returns its tag.
+std::uint32_t add_rock(const LabSetup& s, const Vec3& x, const Quat& q, Particles& p, Bodies& b) {
+  const LabRock& r = s.rock;
+  if (one_sphere(r)) {
+    const double rad = r.shape.spheres[0].radius_m * r.scale;
+    ParticleInit pi;
+    pi.position_m = x;
+    pi.radius_m = rad;
+    pi.material = r.material;
+    pi.density_kgpm3 = r.mass_kg / ((4.0 / 3.0) * std::numbers::pi * rad * rad * rad);
+    pi.rotation_locked = s.rotation_locked;
+    return p.add(pi);
+  }
+  ClumpPlacement c;
+  c.position_m = x;
+  c.orientation = q;
+  c.scale = r.scale;
+  c.mass_kg = r.mass_kg;
+  c.material = r.material;
+  return add_clump(r.shape, c, p, b);
+}
+
+SimulationConfig lab_config(const LabSetup& s) {
+  SimulationConfig cfg;
+  cfg.dt_s = s.dt_s;
+  cfg.gravity_mps2 = {0.0, 0.0, -s.gravity_mps2};
+  cfg.skin_m = 0.05 * z_extent(s.rock, Quat{}).second;  // a twentieth of the rock: few rebuilds
+  cfg.domain_min_m = {-2, -2, -1};
+  cfg.domain_max_m = {2, 2, 101};  // the highest drop the measurements allow is 100 m
+  return cfg;
+}
+
+// Where the rock is now (a free sphere or its clump), by its tag.
+struct RockState {
+  Vec3 x, v;
+  bool touching = false;
+};
+RockState rock_state(const Simulation& sim, bool sphere, std::uint32_t tag) {
+  const Particles& p = sim.particles();
+  const Bodies& b = sim.bodies();
+  const std::vector<std::uint32_t> counts = sim.contact_counts();
+  RockState r;
+  if (sphere) {
+    for (std::size_t k = 0; k < p.size(); ++k)
+      if (p.body[k] == kNoBody && p.tag[k] == tag) return {p.x[k], p.v[k], counts[k] > 0};
+    return r;
+  }
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    if (b.tag[k] != tag) continue;
+    r.x = b.x[k], r.v = b.v[k];
+    for (std::uint32_t q = b.sphere_begin[k]; q < b.sphere_begin[k + 1]; ++q) r.touching |= counts[b.sphere_index[q]] > 0;
+  }
+  return r;
+}
+
+Wall board_plane(std::uint16_t material) {
+  Wall w;
+  w.type = WallType::Plane;
+  w.name = "board";
+  w.point = {0, 0, 0};
+  w.normal = {0, 0, 1};
+  w.material = material;
+  return w;
+}
+
+// Trials in parallel, one per thread, each Simulation inside on that thread alone: its own
+// parallel regions then run as teams of one (max_active_levels 1), which cost no wake-ups.
+template <class F>
+void for_each_trial(std::size_t n, F&& f) {
+  const int threads = omp_get_max_threads();
+  if (threads <= 1 || n <= 1) {
+    for (std::size_t k = 0; k < n; ++k) f(k);
+    return;
+  }
+  const int levels = omp_get_max_active_levels();
+  omp_set_max_active_levels(1);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(std::min<int>(threads, static_cast<int>(n)))
+  for (std::size_t k = 0; k < n; ++k) f(k);
+  omp_set_max_active_levels(levels);
+}
+
+}  // namespace
+
+std::vector<Quat> lab_postures(int n, bool random, std::uint64_t seed) {
+  std::vector<Quat> q;
+  Rng rng(seed);
+  for (int k = 0; k < n; ++k) {
+    if (random) {
+      const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
+      q.push_back(normalized(uniform_rotation(u1, u2, u3)));
+    } else {
+      const double a = 18.0 * k * kDeg;
+      q.push_back(normalized(axis_angle({0, 1, 0}, a) * axis_angle({1, 0, 0}, a)));
+    }
+  }
+  return q;
+}
+
+DropResult drop_once(const LabSetup& s, const Quat& q, double height_m, bool onto_rock) {
+  Particles p;
+  Bodies b;
+  const bool sphere = one_sphere(s.rock);
+  double target_top = 0.0;  // what the rock falls onto: the board, or the fixed rock's top
+  if (onto_rock) {
+    // The fixed rock lies flat (shortest axis vertical), a hair above the board, and never moves.
+    const auto [lo, hi] = z_extent(s.rock, Quat{});
+    LabRock fixed = s.rock;
+    fixed.mass_kg = kFixedMassKg;
+    ClumpPlacement c;
+    c.position_m = {0, 0, -lo + 1e-6};
+    c.scale = fixed.scale;
+    c.mass_kg = kFixedMassKg;
+    c.material = fixed.material;
+    add_clump(fixed.shape, c, p, b);
+    b.inv_mass.back() = 0.0;
+    b.inv_inertia.back() = {0.0, 0.0, 0.0};
+    target_top = c.position_m.z + hi;
+  }
+  const double lowest = z_extent(s.rock, q).first;
+  const std::uint32_t tag = add_rock(s, {0, 0, target_top + height_m - lowest}, q, p, b);
+  Simulation sim(lab_config(s), s.materials, s.model, {board_plane(s.board_material)}, std::move(p), std::move(b));
+  const double z0 = rock_state(sim, sphere, tag).x.z;
+  // The fall: long enough for the height and twice over. Far above the target (no rotation in
+  // free fall, so the lowest point is the centre plus `lowest`), 20 steps at a time; within
+  // 2 cm, one at a time, so that the height at first touch is that of its step.
+  const double fall_limit_s = 2.0 * std::sqrt(2.0 * (height_m + 0.01) / s.gravity_mps2) + 0.05;
+  RockState r = rock_state(sim, sphere, tag);
+  while (!r.touching && sim.time_s() < fall_limit_s) {
+    sim.step(r.x.z + lowest - target_top > 0.02 ? 20 : 1);
+    r = rock_state(sim, sphere, tag);
+  }
+  DropResult d;
+  if (!r.touching) return d;
+  const double z_touch = r.x.z;
+  d.fall_m = z0 - z_touch;
+  double peak = z_touch;
+  const double bounce_limit_s = sim.time_s() + 2.0 * std::sqrt(2.0 * height_m / s.gravity_mps2) + 0.1;
+  while (sim.time_s() < bounce_limit_s) {
+    sim.step(r.touching ? 1 : 5);  // in flight the peak is flat: 5 steps move it by far less than a micrometre
+    r = rock_state(sim, sphere, tag);
+    if (!r.touching) d.bounced = true;
+    peak = std::max(peak, r.x.z);
+    if (d.bounced && (r.touching || r.v.z <= 0.0)) break;
+  }
+  d.rebound_m = d.bounced ? peak - z_touch : 0.0;
+  return d;
+}
+
+std::vector<DropResult> drop_all(const LabSetup& s, const std::vector<Quat>& postures, double height_m,
+                                 bool onto_rock) {
+  std::vector<DropResult> out(postures.size());
+  for_each_trial(postures.size(), [&](std::size_t k) { out[k] = drop_once(s, postures[k], height_m, onto_rock); });
+  return out;
+}
+
+TiltResult tilt_once(const LabSetup& s, const Quat& q, const TiltProtocol& tp) {
+  Particles p;
+  Bodies b;
+  const bool sphere = one_sphere(s.rock);
+  const double lowest = z_extent(s.rock, q).first;
+  const std::uint32_t tag = add_rock(s, {0, 0, -lowest + 1e-5}, q, p, b);
+  // The board: a square mesh 10 rock sizes wide, tilting about the y axis through the origin.
+  const double half = 10.0 * z_extent(s.rock, Quat{}).second + 0.05;
+  MeshWall board;
+  board.name = "board";
+  board.material = s.board_material;
+  append_rectangle(board.mesh, {-half, -half, 0}, {2 * half, 0, 0}, {0, 2 * half, 0}, half / 4);
+  board.motion.axis_point_m = {0, 0, 0};
+  board.motion.axis_direction = {0, 1, 0};
+  const double tilt_s = tp.max_angle_deg / tp.rate_degps;
+  board.motion.time_s = {0.0, tp.settle_s, tp.settle_s + tilt_s};
+  board.motion.angle_rad = {0.0, 0.0, tp.max_angle_deg * kDeg};
+  MeshSet meshes;
+  meshes.meshes.push_back(board);
+  Simulation sim(lab_config(s), s.materials, s.model, {}, std::move(p), std::move(b), std::move(meshes));
+  auto in_board_frame = [&](const Vec3& x) {
+    const double th = board.motion.angle_at(sim.time_s());
+    return rotate_about(x, {0, 1, 0}, -th);
+  };
+  const auto check = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1e-3 / s.dt_s)));
+  while (sim.time_s() < tp.settle_s - 0.5 * s.dt_s) sim.step(check);
+  const Vec3 start = in_board_frame(rock_state(sim, sphere, tag).x);
+  TiltResult t;
+  double still_deg = 0.0;  // the board's angle when the rock had last moved no more than start_m
+  while (sim.time_s() < tp.settle_s + tilt_s) {
+    sim.step(check);
+    const Vec3 now = in_board_frame(rock_state(sim, sphere, tag).x);
+    const double moved = std::hypot(now.x - start.x, now.y - start.y);
+    if (moved <= tp.start_m) still_deg = board.motion.angle_at(sim.time_s()) / kDeg;
+    if (moved > tp.threshold_m) {
+      t.onset_deg = still_deg;
+      break;
+    }
+  }
+  return t;
+}
+
+std::vector<TiltResult> tilt_all(const LabSetup& s, const std::vector<Quat>& postures, const TiltProtocol& tp) {
+  std::vector<TiltResult> out(postures.size());
+  for_each_trial(postures.size(), [&](std::size_t k) { out[k] = tilt_once(s, postures[k], tp); });
+  return out;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  return 0.5 * (v[(v.size() - 1) / 2] + v[v.size() / 2]);
+}
+
+}  // namespace talus

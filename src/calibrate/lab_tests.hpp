@@ -1,0 +1,132 @@
+#pragma once
+// The paper's laboratory tests, simulated (docs/calibration.md): one rock dropped onto a board
+// or onto a rock fixed on it (the rebound test), and one rock on a board that tilts slowly (the
+// sliding test). Each trial is its own small Simulation, run serially, so trials run in
+// parallel over the cores (one per thread) and every result is the same on any machine and
+// thread count.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <optional>
+#include <vector>
+
+#include "contact/registry.hpp"
+#include "core/quat.hpp"
+#include "particles/clump_template.hpp"
+
+namespace talus {
+
+/// One rock and what it touches.
+struct LabRock {
+  ClumpTemplate shape;  ///< template units; the rock is shape × scale
+  double scale = 1.0;
+  double mass_kg = 0.0;
+  std::uint16_t material = 0;
+};
+
+struct LabSetup {
+  LabRock rock;
+  MaterialTable materials;  ///< finalized; the caller sets the pair under test
+  ContactModel model;
+  std::uint16_t board_material = 0;
+  double dt_s = 1e-5;
+  double gravity_mps2 = 9.81;
+  bool rotation_locked = false;  ///< lock the rock's spin (a one-sphere rock only: a free sphere)
+};
+
+/// Posture k of n: rotated 18° k about x, then 18° k about y (the paper's 20 postures), or
+/// uniformly random (seeded) when `random`.
+std::vector<Quat> lab_postures(int n, bool random, std::uint64_t seed);
+
+/// Rebound test: the rock's lowest point `height_m` above the board (onto_rock: above the
+/// highest point of a second, fixed rock of the same size lying on the board, centred under
+/// it). The rebound height is the rise of the centre of mass after the first impact: from its
+/// height at first touch to its peak before it touches again or falls.
+struct DropResult {
+  double rebound_m = 0.0;
+  double fall_m = 0.0;
+  bool bounced = false;  ///< the contact ended (false: it stuck, rebound 0)
+};
+DropResult drop_once(const LabSetup& s, const Quat& posture, double height_m, bool onto_rock);
+std::vector<DropResult> drop_all(const LabSetup& s, const std::vector<Quat>& postures, double height_m,
+                                 bool onto_rock);
+
+/// Sliding test: the rock settles on a flat board for settle_s, then the board tilts about a
+/// horizontal axis through the rock's contact at rate_degps up to max_angle_deg. The rock has
+/// slid once its centre has moved threshold_m relative to the board (1 mm: beyond any elastic
+/// creep); the onset is the board angle when it last had moved no more than start_m (10 µm).
+/// (Moving 1 mm from rest under g (sin θ − μ cos θ), growing as the board turns, takes 1.5° at
+/// 10°/s; 10 µm takes 0.3°.)
+struct TiltResult {
+  std::optional<double> onset_deg;
+};
+struct TiltProtocol {
+  double rate_degps = 5.0, max_angle_deg = 60.0, settle_s = 0.2, threshold_m = 0.001, start_m = 1e-5;
+};
+TiltResult tilt_once(const LabSetup& s, const Quat& posture, const TiltProtocol& p);
+std::vector<TiltResult> tilt_all(const LabSetup& s, const std::vector<Quat>& postures, const TiltProtocol& p);
+
+double median(std::vector<double> v);
+
+// Bracketing then the Illinois form of regula falsi on f(x) = value(x) − target over [lo, hi],
+// f increasing; stops within tol of the target or when the bracket is below 1e-4 wide.
+struct SearchStep {
+  double x, value;
+};
+struct SearchResult {
+  std::vector<SearchStep> steps;
+  std::optional<double> x;
+  std::string why_not;
+};
+template <class F>
+SearchResult search_increasing(F&& value, double lo, double hi, double target, double tol, int max_steps) {
+  SearchResult r;
+  auto eval = [&](double x) {
+    const double v = value(x);
+    r.steps.push_back({x, v});
+    return v - target;
+  };
+  double flo = eval(lo), fhi = eval(hi);
+  if (std::fabs(flo) <= tol) return r.x = lo, r;
+  if (std::fabs(fhi) <= tol) return r.x = hi, r;
+  if (flo > 0.0) {
+    r.why_not = fmt::format("even at the lowest value tried, {:.4g}, the result is {:.4g}, above the target {:.4g}", lo,
+                            flo + target, target);
+    return r;
+  }
+  if (fhi < 0.0) {
+    r.why_not = fmt::format("even at the highest value allowed, {:.4g}, the result is {:.4g}, below the target {:.4g}", hi,
+                            fhi + target, target);
+    return r;
+  }
+  int side = 0;
+  for (int k = 0; k < max_steps && hi - lo > 1e-4; ++k) {
+    double x = (lo * fhi - hi * flo) / (fhi - flo);
+    x = std::clamp(x, lo + 0.02 * (hi - lo), hi - 0.02 * (hi - lo));  // never stall at an end
+    const double fx = eval(x);
+    if (std::fabs(fx) <= tol) return r.x = x, r;
+    if (fx < 0.0) {
+      lo = x, flo = fx;
+      if (side == -1) fhi *= 0.5;
+      side = -1;
+    } else {
+      hi = x, fhi = fx;
+      if (side == 1) flo *= 0.5;
+      side = 1;
+    }
+  }
+  // The median of a few postures is a step function of the input: the bracket closes on a step.
+  const SearchStep best = *std::min_element(r.steps.begin(), r.steps.end(), [&](const SearchStep& a, const SearchStep& b) {
+    return std::fabs(a.value - target) < std::fabs(b.value - target);
+  });
+  r.x = best.x;
+  r.why_not = fmt::format("no value within the tolerance {:.3g} (the median is a step function of it); the closest, "
+                          "{:.4g}, gives {:.4g}", tol, best.x, best.value);
+  return r;
+}
+
+
+}  // namespace talus

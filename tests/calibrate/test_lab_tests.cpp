@@ -1,0 +1,171 @@
+// The simulated laboratory tests (calibrate/): a sphere dropped on the board rebounds to
+// e² × its fall and the search recovers e from that rebound within 1 %; a rock dropped onto the
+// fixed rock bounces off it; the shape fit recovers the axis ratios,
+// the density and equal-count mass classes of a synthetic set drawn from known distributions.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <random>
+
+#include "calibrate/lab_tests.hpp"
+#include "calibrate/shape_fit.hpp"
+#include "core/error.hpp"
+
+using namespace talus;
+
+namespace {
+
+constexpr double kRho = 2700.0;
+
+LabSetup sphere_setup(double radius_m, double e, double mu) {
+  LabSetup s;
+  s.rock.shape = make_clump_template("ball", {{{0, 0, 0}, 1.0}});
+  s.rock.scale = radius_m;
+  s.rock.mass_kg = kRho * 4.0 / 3.0 * std::numbers::pi * radius_m * radius_m * radius_m;
+  const auto rock = s.materials.add_material({"rock", 5e7, 0.32, kRho});
+  const auto board = s.materials.add_material({"board", 5e7, 0.32, kRho});
+  s.materials.set_pair(rock, rock, {e, mu, 0.0});
+  s.materials.set_pair(rock, board, {e, mu, 0.0});
+  s.materials.set_pair(board, board, {e, mu, 0.0});
+  s.materials.finalize();
+  s.rock.material = rock;
+  s.board_material = board;
+  s.model = HertzMindlin<TangentialCoulomb>{};
+  s.dt_s = 2e-5;
+  return s;
+}
+
+LabSetup with_e(LabSetup s, double e) {
+  s.materials.set_pair(s.rock.material, s.board_material, {e, 0.3, 0.0});
+  s.materials.finalize();
+  return s;
+}
+
+TEST(LabTests, ASphereReboundsToESquaredItsFallAndTheSearchFindsE) {
+  const double h = 0.1, e0 = 0.6;
+  const LabSetup s = sphere_setup(0.01, e0, 0.3);
+  const DropResult d = drop_once(s, Quat{}, h, false);
+  ASSERT_TRUE(d.bounced);
+  EXPECT_NEAR(d.fall_m, h, 3e-4 * h);  // first touch within one step (1.4 m/s × 2e-5 s) of the board
+  EXPECT_NEAR(std::sqrt(d.rebound_m / d.fall_m), e0, 0.01 * e0);
+  // Search from the rebound alone: e = sqrt(h_rebound / h_drop) within 1 %.
+  const double target = e0 * e0 * h;
+  const SearchResult r = search_increasing(
+      [&](double e) { return drop_once(with_e(s, e), Quat{}, h, false).rebound_m; }, 0.05, 1.0, target, 1e-3 * target, 20);
+  ASSERT_TRUE(r.x) << r.why_not;
+  EXPECT_NEAR(*r.x, std::sqrt(target / h), 0.01 * e0);
+  // A target no e reaches says so (a rebound above the drop cannot be met by e ≤ 1).
+  const SearchResult no = search_increasing(
+      [&](double e) { return drop_once(with_e(s, e), Quat{}, h, false).rebound_m; }, 0.05, 1.0, 1.2 * h, 1e-4, 5);
+  EXPECT_FALSE(no.x);
+  EXPECT_NE(no.why_not.find("below the target"), std::string::npos) << no.why_not;
+}
+
+// A flat-bottomed rock (four spheres in a square 6 radii wide: it would tip only at 72°) on the
+// tilting board: it turns with the board and slides when tan θ = μ. (A sphere with its spin
+// locked cannot turn with the board, so it slips from the first degree.)
+TEST(LabTests, AFlatBottomedRockSlidesAtTheFrictionAngle) {
+  for (double mu : {0.3, 0.6}) {
+    LabSetup s = sphere_setup(0.01, 0.5, mu);
+    s.rock.shape = make_clump_template("table", {{{-3, -3, 0}, 1.0}, {{3, -3, 0}, 1.0}, {{3, 3, 0}, 1.0}, {{-3, 3, 0}, 1.0}});
+    s.rock.mass_kg = 4 * kRho * 4.0 / 3.0 * std::numbers::pi * 1e-6;
+    TiltProtocol tp;
+    tp.rate_degps = 10.0, tp.max_angle_deg = 45.0, tp.settle_s = 0.1, tp.threshold_m = 1e-3;
+    const TiltResult t = tilt_once(s, Quat{}, tp);
+    ASSERT_TRUE(t.onset_deg) << "mu " << mu;
+    // The onset is when it has slid 1 mm: a little after the angle at which it starts, 0.04 s at 10°/s.
+    EXPECT_NEAR(*t.onset_deg, std::atan(mu) * 180.0 / std::numbers::pi, 0.5) << "mu " << mu;
+  }
+}
+
+TEST(LabTests, ARockDroppedOntoTheFixedRockBouncesAndTheFixedOneStays) {
+  LabSetup s = sphere_setup(0.01, 0.6, 0.3);
+  // A two-sphere rock (a clump), so the fixed one is a body held still.
+  s.rock.shape = make_clump_template("pair", {{{-0.6, 0, 0}, 1.0}, {{0.6, 0, 0}, 1.0}});
+  s.rock.mass_kg = 2 * kRho * 4.0 / 3.0 * std::numbers::pi * 1e-6;
+  s.materials.set_pair(s.rock.material, s.rock.material, {0.6, 0.3, 0.0});
+  s.materials.finalize();
+  const DropResult d = drop_once(s, Quat{}, 0.05, true);
+  ASSERT_TRUE(d.bounced);
+  EXPECT_NEAR(d.fall_m, 0.05, 0.002);  // its lowest point fell 5 cm onto the fixed rock's top
+  EXPECT_GT(d.rebound_m, 0.0);
+  EXPECT_LT(d.rebound_m, d.fall_m);  // e < 1 and rotation: less than it fell
+}
+
+TEST(LabTests, PosturesAreTheParersStepsOrSeededRandom) {
+  const std::vector<Quat> q = lab_postures(20, false, 0);
+  ASSERT_EQ(q.size(), 20u);
+  EXPECT_NEAR(q[0].w, 1.0, 1e-15);
+  EXPECT_NE(q[1].w, 1.0);
+  const std::vector<Quat> a = lab_postures(5, true, 7), b = lab_postures(5, true, 7), c = lab_postures(5, true, 8);
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_EQ(a[k].x, b[k].x);
+    EXPECT_NEAR(norm2(a[k]), 1.0, 1e-12);
+  }
+  EXPECT_NE(a[0].x, c[0].x);
+}
+
+// 300 rocks: b/a ~ N(0.75, 0.05), c/a ~ N(0.55, 0.04), a uniform in 20-45 mm, masses from a
+// density of 2700 kg/m³ and the ellipsoid's volume.
+TEST(ShapeFit, RecoversRatiosDensityAndClasses) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> ba(0.75, 0.05), ca(0.55, 0.04);
+  std::uniform_real_distribution<double> a(20.0, 45.0);
+  const std::string path = ::testing::TempDir() + "rocks.csv";
+  std::ofstream f(path);
+  f << "# synthetic\nc,a,b,mass\n";  // columns in any order, axes in any order per rock
+  std::vector<double> masses;
+  for (int k = 0; k < 300; ++k) {
+    const double A = a(rng), B = A * ba(rng), C = A * ca(rng);
+    const double m_g = kRho * std::numbers::pi / 6.0 * A * B * C * 1e-9 * 1e3;
+    masses.push_back(m_g * 1e-3);
+    f << C << "," << B << "," << A << "," << m_g << "\n";  // a and c swapped: sorted on reading
+  }
+  f.close();
+  const std::vector<RockMeasurement> rocks = read_rocks_csv(path);
+  ASSERT_EQ(rocks.size(), 300u);
+  const ShapeFit fit = fit_shape(rocks, 5);
+  EXPECT_NEAR(fit.b_over_a, 0.75, 0.01);
+  EXPECT_NEAR(fit.c_over_a, 0.55, 0.01);
+  EXPECT_NEAR(fit.b_over_a_sd, 0.05, 0.01);
+  ASSERT_TRUE(fit.density_kgpm3);
+  EXPECT_NEAR(*fit.density_kgpm3, kRho, 1e-5 * kRho);
+  ASSERT_EQ(fit.class_mass_kg.size(), 5u);
+  std::sort(masses.begin(), masses.end());
+  double total = 0.0, frac = 0.0;
+  for (double m : masses) total += m;
+  for (int c = 0; c < 5; ++c) {  // equal-count groups of the sorted masses
+    double m = 0.0;
+    for (int q = 60 * c; q < 60 * (c + 1); ++q) m += masses[static_cast<std::size_t>(q)];
+    // The CSV holds 6 significant digits of each mass.
+    EXPECT_NEAR(fit.class_mass_kg[static_cast<std::size_t>(c)], m / 60.0, 1e-5 * m / 60.0);
+    EXPECT_NEAR(fit.class_fraction[static_cast<std::size_t>(c)], m / total, 1e-5 * m / total);
+    frac += fit.class_fraction[static_cast<std::size_t>(c)];
+    if (c) EXPECT_GT(fit.class_mass_kg[static_cast<std::size_t>(c)], fit.class_mass_kg[static_cast<std::size_t>(c - 1)]);
+  }
+  EXPECT_NEAR(frac, 1.0, 1e-12);
+}
+
+TEST(ShapeFit, BadCsvNamesTheFileLineAndColumn) {
+  const std::string path = ::testing::TempDir() + "bad_rocks.csv";
+  auto message = [&](const std::string& text) {
+    std::ofstream(path) << text;
+    try {
+      read_rocks_csv(path);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message("a,b\n30,20\n").find(path + ":1: no column 'c'"), std::string::npos);
+  EXPECT_NE(message("a,b,c\n30,20,15\n31,x,14\n").find(path + ":3: column 'b' = \"x\": must be a positive number (mm)"),
+            std::string::npos);
+  EXPECT_NE(message("a,b,c,mass\n30,20,15,-2\n").find(path + ":2: column 'mass' = \"-2\""), std::string::npos);
+  EXPECT_NE(message("a,b,c\n").find("a header but no rocks"), std::string::npos);
+  EXPECT_NE(message("").find("empty"), std::string::npos);
+  EXPECT_NE(message("a,b,c\n30,20\n").find(path + ":2: column 'c' = \"\""), std::string::npos);
+}
+
+}  // namespace
