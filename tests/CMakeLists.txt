@@ -57,3 +57,6 @@ add_test(NAME layers_include_graph COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOUR
 # The camera end to end on the small flume, and `talus plot` on its folder.
 add_test(NAME camera_and_plot COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/test_camera.sh $<TARGET_FILE:talus>)
 set_tests_properties(camera_and_plot PROPERTIES TIMEOUT 300)
+# `talus calibrate` end to end: shape, a rebound evaluation, bad input.
+add_test(NAME calibrate_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/test_calibrate.sh $<TARGET_FILE:talus>)
+set_tests_properties(calibrate_cli PROPERTIES TIMEOUT 300)

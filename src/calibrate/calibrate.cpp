@@ -238,7 +238,7 @@ int calibrate_rebound(const CalibrateOptions& o) {
                                       "\"rock\", drop_height_m, target_median_m, ...)", o.input));
       rd.fail_if_any("rebound");
     }
-    std::string report, trials = "test,onto,iteration,restitution,posture,rebound_m,fall_m,bounced\n", block;
+    std::string report, trials = "test,onto,iteration,restitution,posture,rebound_m,fall_m,bounced,target_median_m\n", block;
     block = fmt::format("# talus calibrate rebound {}: paste into a scenario, or extend it with these [[pairs]]\n", o.input);
     int rc = 0;
     for (std::size_t t = 0; t < tests->size(); ++t) {
@@ -278,8 +278,8 @@ int calibrate_rebound(const CalibrateOptions& o) {
         std::vector<double> h;
         for (std::size_t k = 0; k < r.size(); ++k) {
           h.push_back(r[k].rebound_m);
-          trials += fmt::format("{},{},{},{:.6g},{},{:.6g},{:.6g},{}\n", t, onto_rock ? "rock" : "board", iteration, e, k,
-                                r[k].rebound_m, r[k].fall_m, r[k].bounced ? 1 : 0);
+          trials += fmt::format("{},{},{},{:.6g},{},{:.6g},{:.6g},{},{}\n", t, onto_rock ? "rock" : "board", iteration, e, k,
+                                r[k].rebound_m, r[k].fall_m, r[k].bounced ? 1 : 0, target ? fmt::format("{:.6g}", *target) : "");
         }
         const double m = median(h);
         report += fmt::format("  e = {:.4f}: median {:.2f} mm; by posture (mm):{}\n", e, 1e3 * m, posture_line(h, 1e3));
@@ -330,6 +330,9 @@ int calibrate_rebound(const CalibrateOptions& o) {
     return rc;
   } catch (const InputError& e) {
     return report_input_error(e);
+  } catch (const PhysicsFault& f) {
+    std::fprintf(stderr, "error: a simulated trial stopped: %s\ntalus calibrate: nothing was written\n", f.what());
+    return kExitPhysicsFault;
   }
 }
 
@@ -376,7 +379,7 @@ int calibrate_tilt(const CalibrateOptions& o) {
     const double mu_given = rd.number(*sec, path, "friction", now.friction, 0.0, 10.0, true, "");
     rd.fail_if_any("tilt");
     const std::vector<Quat> postures = lab_postures(n, random, seed);
-    std::string report, trials = "iteration,friction,posture,onset_deg,tan_onset\n";
+    std::string report, trials = "iteration,friction,posture,onset_deg,tan_onset,static_friction\n";
     int iteration = 0;
     auto median_tan = [&](double mu) {
       const std::vector<TiltResult> r = tilt_all(with_pair(lab.setup, a, b, now.restitution, mu), postures, tp);
@@ -388,8 +391,8 @@ int calibrate_tilt(const CalibrateOptions& o) {
         none += !r[k].onset_deg;
         deg.push_back(d);
         tans.push_back(std::tan(d * std::numbers::pi / 180.0));
-        trials += fmt::format("{},{:.6g},{},{},{}\n", iteration, mu, k, r[k].onset_deg ? fmt::format("{:.4f}", d) : "",
-                              r[k].onset_deg ? fmt::format("{:.5f}", tans.back()) : "");
+        trials += fmt::format("{},{:.6g},{},{},{},{}\n", iteration, mu, k, r[k].onset_deg ? fmt::format("{:.4f}", d) : "",
+                              r[k].onset_deg ? fmt::format("{:.5f}", tans.back()) : "", target ? fmt::format("{:.6g}", *target) : "");
       }
       const double m = median(tans);
       const double mean = std::accumulate(tans.begin(), tans.end(), 0.0) / static_cast<double>(tans.size());
@@ -437,6 +440,9 @@ int calibrate_tilt(const CalibrateOptions& o) {
     return rc;
   } catch (const InputError& e) {
     return report_input_error(e);
+  } catch (const PhysicsFault& f) {
+    std::fprintf(stderr, "error: a simulated trial stopped: %s\ntalus calibrate: nothing was written\n", f.what());
+    return kExitPhysicsFault;
   }
 }
 
@@ -496,14 +502,26 @@ int calibrate_shape(const CalibrateOptions& o) {
         "sphere_count = {}\n\n# the classes, for the [[insert]] of these rocks (its material and region stay yours)\n"
         "[[insert]]\n",
         o.input, f.rocks, f.b_over_a, f.c_over_a, o.sphere_count);
-    block += masses ? fmt::format("class_masses_kg = {}\nfractions = {}\nfraction_basis = \"mass\"\n", list(f.class_mass_kg),
-                                  list(f.class_fraction))
-                    : fmt::format("class_sizes_m = {}\nfractions = {}\nfraction_basis = \"number\"\n", list(f.class_size_m),
-                                  list(f.class_fraction));
+    if (masses) {
+      // Each class's mass as the fitted ellipsoid's size at --density (the ellipsoid mass rule,
+      // the default): V = (π/6) a b c with a = b / β, c = b γ / β gives b = cbrt(6 m β² / (π ρ γ)).
+      // Sizes, not masses, so that the block also goes over a scenario that gives sizes.
+      std::vector<double> sizes;
+      for (double m : f.class_mass_kg)
+        sizes.push_back(std::cbrt(6.0 * m * f.b_over_a * f.b_over_a / (std::numbers::pi * o.density_kgpm3 * f.c_over_a)));
+      block += fmt::format("# class masses {} kg at {} kg/m³\nclass_sizes_m = {}\nfractions = {}\nfraction_basis = \"mass\"\n",
+                           list(f.class_mass_kg), o.density_kgpm3, list(sizes), list(f.class_fraction));
+    } else {
+      block += fmt::format("class_sizes_m = {}\nfractions = {}\nfraction_basis = \"number\"\n", list(f.class_size_m),
+                           list(f.class_fraction));
+    }
     write_outputs(o.out_dir, "shape", r, csv, block, o.quiet);
     return 0;
   } catch (const InputError& e) {
     return report_input_error(e);
+  } catch (const PhysicsFault& f) {
+    std::fprintf(stderr, "error: a simulated trial stopped: %s\ntalus calibrate: nothing was written\n", f.what());
+    return kExitPhysicsFault;
   }
 }
 

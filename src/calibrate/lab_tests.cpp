@@ -7,6 +7,11 @@
 
 #include <omp.h>
 
+#include <atomic>
+#include <exception>
+#include <mutex>
+#include <thread>
+
 #include "core/rng.hpp"
 #include "engine/simulation.hpp"
 #include "geometry/mesh.hpp"
@@ -100,20 +105,34 @@ Wall board_plane(std::uint16_t material) {
   return w;
 }
 
-// Trials in parallel, one per thread, each Simulation inside on that thread alone: its own
-// parallel regions then run as teams of one (max_active_levels 1), which cost no wake-ups.
+// Trials in parallel, one per thread, each Simulation inside on that thread alone. Plain
+// threads, not an OpenMP team: each is then an initial thread of its own, and the engine's
+// passes run with no region at all (a region costs a futex wake per pass, engine/forces.cpp).
 template <class F>
 void for_each_trial(std::size_t n, F&& f) {
-  const int threads = omp_get_max_threads();
-  if (threads <= 1 || n <= 1) {
+  const auto threads = std::min<std::size_t>(static_cast<std::size_t>(std::max(1, omp_get_max_threads())), n);
+  if (threads <= 1) {
     for (std::size_t k = 0; k < n; ++k) f(k);
     return;
   }
-  const int levels = omp_get_max_active_levels();
-  omp_set_max_active_levels(1);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(std::min<int>(threads, static_cast<int>(n)))
-  for (std::size_t k = 0; k < n; ++k) f(k);
-  omp_set_max_active_levels(levels);
+  std::atomic<std::size_t> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  std::vector<std::thread> pool;
+  for (std::size_t t = 0; t < threads; ++t)
+    pool.emplace_back([&] {
+      omp_set_num_threads(1);  // this thread's own regions, if a trial makes any, stay serial
+      for (std::size_t k = next++; k < n; k = next++) {
+        try {
+          f(k);
+        } catch (...) {
+          const std::lock_guard<std::mutex> lock(error_mutex);
+          if (!error) error = std::current_exception();
+        }
+      }
+    });
+  for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
 }
 
 }  // namespace

@@ -135,7 +135,7 @@ ShapeFit fit_shape(const std::vector<RockMeasurement>& rocks, int classes) {
       const RockMeasurement& r = rocks[order[q]];
       f.class_of[order[q]] = static_cast<int>(c);
       m += masses ? *r.mass_kg : 1.0;
-      size += 2.0 * r.b_m;
+      size += r.b_m;  // the intermediate axis, its full length (the scenario's class size, 2b)
     }
     const double cnt = static_cast<double>(hi - lo);
     if (masses) f.class_mass_kg.push_back(m / cnt);

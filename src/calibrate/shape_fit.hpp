@@ -8,7 +8,7 @@
 namespace talus {
 
 struct RockMeasurement {
-  double a_m = 0, b_m = 0, c_m = 0;  ///< longest, intermediate, shortest (sorted on reading)
+  double a_m = 0, b_m = 0, c_m = 0;  ///< axis lengths: longest, intermediate, shortest (sorted on reading)
   std::optional<double> mass_kg;
   int line = 0;  ///< in the CSV
 };
@@ -23,7 +23,7 @@ struct ShapeFit {
   /// Classes: the rocks sorted by mass (by 2b without masses) in equal-count groups.
   std::vector<double> class_mass_kg;     ///< mean mass of each class (empty without masses)
   std::vector<double> class_fraction;    ///< its share of the total mass (of the number without masses)
-  std::vector<double> class_size_m;      ///< mean intermediate axis 2b of each class
+  std::vector<double> class_size_m;      ///< mean intermediate axis (its length, the ellipsoid's 2b) of each class
   std::vector<int> class_of;             ///< per rock, in the order read
   std::optional<double> density_kgpm3;   ///< Σ mass / Σ (π/6) a b c, with masses
 };

@@ -32,12 +32,21 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
   contact_speeds_.update(static_cast<std::size_t>(omp_get_max_threads()));
   const ContactScene scene = contact_scene();
   bool too_deep = false;
-#pragma omp parallel reduction(|| : too_deep) if (n >= kMinParallelItems)
-  {
+  auto pass = [&](bool& deep) {
     const double t_start = omp_get_wtime();
     const auto [i_begin, i_end] = balanced_block(n, work, &contact_speeds_.speed);
-    too_deep = contact_pass(scene, s.law, s.pairs.data(), i_begin, i_end);
+    deep = contact_pass(scene, s.law, s.pairs.data(), i_begin, i_end);
     contact_speeds_.record(omp_get_wtime() - t_start, work(i_end) - work(i_begin));
+  };
+  // Below the threshold no region at all: even a team of one costs a futex wake at its end
+  // (about 5 per step of a one-rock scene, most of its time: bench/JOURNAL.md, twelfth session).
+  // Inside someone else's parallel region a region of our own is kept, so that the orphaned
+  // barriers and loops in the passes bind to it and not to theirs.
+  if (n >= kMinParallelItems || omp_in_parallel()) {
+#pragma omp parallel reduction(|| : too_deep)
+    pass(too_deep);
+  } else {
+    pass(too_deep);
   }
   return too_deep;
 }
@@ -53,14 +62,18 @@ DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
   gather_speeds_.update(static_cast<std::size_t>(omp_get_max_threads()));
   double disp2 = 0.0, finite_check = 0.0;
   bool left = false;
-#pragma omp parallel reduction(|| : left) reduction(max : disp2) reduction(+ : finite_check) \
-    if (free_spheres && n >= kMinParallelItems)
-  {
+  auto pass = [&](double& d2, bool& out, double& finite) {
     const double t_start = omp_get_wtime();
     const auto [k_begin, k_end] =
         free_spheres ? balanced_block(n, work, &gather_speeds_.speed) : std::pair<std::size_t, std::size_t>{0, 0};
-    gather_pass(k_begin, k_end, kick_dt, drift_next, disp2, left, finite_check);
+    gather_pass(k_begin, k_end, kick_dt, drift_next, d2, out, finite);
     gather_speeds_.record(omp_get_wtime() - t_start, work(k_end) - work(k_begin));
+  };
+  if ((free_spheres && n >= kMinParallelItems) || omp_in_parallel()) {  // below it no region: see contact_forces
+#pragma omp parallel reduction(|| : left) reduction(max : disp2) reduction(+ : finite_check)
+    pass(disp2, left, finite_check);
+  } else {
+    pass(disp2, left, finite_check);
   }
   bool bad = !std::isfinite(finite_check);
   if (b_.size()) {
@@ -140,14 +153,19 @@ DriftReport Simulation::body_forces(double kick_dt, bool drift_next, bool& bad, 
   bool left = false, nonfinite = false;
   // One thread team: unless the gather did it, the spheres' second-partner slots (blocks of
   // equal work, as in the gather), then the bodies in runs (static schedule).
-#pragma omp parallel if (clump_spheres_ >= kMinParallelItems)
-  {
+  auto pass = [&] {
     if (!slots_added) {
       const auto [k_begin, k_end] = balanced_block(n, work);
       slots.add_range(k_begin, k_end, fs, ts);  // now each sphere's total, kept for output
 #pragma omp barrier
     }
     body_pass(b_, p_, body_f_, body_t_, step, disp2, left, nonfinite);
+  };
+  if (clump_spheres_ >= kMinParallelItems || omp_in_parallel()) {  // below it no region: see contact_forces
+#pragma omp parallel
+    pass();
+  } else {
+    pass();
   }
   // A non-finite sphere force makes its body's sum non-finite (inf − inf is NaN).
   bad = bad || nonfinite;

@@ -1,5 +1,7 @@
 #include "integrate/body_pass.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 
 #include "core/lanes.hpp"
@@ -65,8 +67,7 @@ void body_kick_drift(Bodies& bd, Particles& p, const std::vector<Vec3>& body_f, 
   bool left = false;
   constexpr std::size_t kRun = 64;
   const std::size_t nrun = (nb + kRun - 1) / kRun;
-#pragma omp parallel if (parallel)
-  {
+  auto pass = [&] {
 #pragma omp for schedule(static)
     for (std::size_t b = 0; b < nb; ++b) {
       kick_body(bd, b, body_f[b], body_t[b], step.half_dt);
@@ -81,6 +82,14 @@ void body_kick_drift(Bodies& bd, Particles& p, const std::vector<Vec3>& body_f, 
 #pragma omp for schedule(static) reduction(max : disp2) reduction(|| : left)
     for (std::size_t b = 0; b < nb; ++b)
       place_spheres(bd, b, p, step.domain_min_m, step.domain_max_m, disp2, left);
+  };
+  // No region when serial: a team of one still costs a futex wake (engine/forces.cpp); inside
+  // another parallel region one is kept, for the orphaned loops to bind to.
+  if (parallel || omp_in_parallel()) {
+#pragma omp parallel
+    pass();
+  } else {
+    pass();
   }
   disp2_out = std::max(disp2_out, disp2);
   left_out = left_out || left;

@@ -117,10 +117,12 @@ TEST(ShapeFit, RecoversRatiosDensityAndClasses) {
   std::ofstream f(path);
   f << "# synthetic\nc,a,b,mass\n";  // columns in any order, axes in any order per rock
   std::vector<double> masses;
+  std::vector<std::pair<double, double>> mass_b;  // (mass, intermediate axis) per rock
   for (int k = 0; k < 300; ++k) {
     const double A = a(rng), B = A * ba(rng), C = A * ca(rng);
     const double m_g = kRho * std::numbers::pi / 6.0 * A * B * C * 1e-9 * 1e3;
     masses.push_back(m_g * 1e-3);
+    mass_b.push_back({m_g * 1e-3, B * 1e-3});
     f << C << "," << B << "," << A << "," << m_g << "\n";  // a and c swapped: sorted on reading
   }
   f.close();
@@ -134,6 +136,7 @@ TEST(ShapeFit, RecoversRatiosDensityAndClasses) {
   EXPECT_NEAR(*fit.density_kgpm3, kRho, 1e-5 * kRho);
   ASSERT_EQ(fit.class_mass_kg.size(), 5u);
   std::sort(masses.begin(), masses.end());
+  std::sort(mass_b.begin(), mass_b.end());
   double total = 0.0, frac = 0.0;
   for (double m : masses) total += m;
   for (int c = 0; c < 5; ++c) {  // equal-count groups of the sorted masses
@@ -143,6 +146,9 @@ TEST(ShapeFit, RecoversRatiosDensityAndClasses) {
     EXPECT_NEAR(fit.class_mass_kg[static_cast<std::size_t>(c)], m / 60.0, 1e-5 * m / 60.0);
     EXPECT_NEAR(fit.class_fraction[static_cast<std::size_t>(c)], m / total, 1e-5 * m / total);
     frac += fit.class_fraction[static_cast<std::size_t>(c)];
+    double b = 0.0;  // the class size: the mean intermediate axis (its length) of the group
+    for (int q = 60 * c; q < 60 * (c + 1); ++q) b += mass_b[static_cast<std::size_t>(q)].second;
+    EXPECT_NEAR(fit.class_size_m[static_cast<std::size_t>(c)], b / 60.0, 1e-5 * b / 60.0);
     if (c) EXPECT_GT(fit.class_mass_kg[static_cast<std::size_t>(c)], fit.class_mass_kg[static_cast<std::size_t>(c - 1)]);
   }
   EXPECT_NEAR(frac, 1.0, 1e-12);
