@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "io/atomic_file.hpp"
+#include "run/camera.hpp"
 
 namespace talus {
 
@@ -24,11 +25,9 @@ void FrameWriter::write(const Simulation& sim) {
   walls_.push_back({sim.time_s(), wname});
   series("walls.pvd", walls_);
   if (forces_) {
-    const Particles& p = sim.particles();
-    auto centre = [&](std::uint32_t k) { return p.body[k] == kNoBody ? p.x[k] : sim.bodies().x[p.body[k]]; };
     std::vector<ContactLine> lines;
-    for (const ContactForce& c : sim.contact_force_list())
-      lines.push_back({centre(c.i), c.point_m, c.wall ? c.point_m : centre(c.partner), c.normal, c.force_n, c.wall});
+    for (const FieldContact& c : field_contacts(sim, sim.contact_force_list()))
+      lines.push_back({c.centre_i_m, c.point_m, c.wall ? c.point_m : c.centre_j_m, c.normal, c.force_n, c.wall});
     const std::string fname = fmt::format("forces_{:06d}.vtp", forces_series_.size());
     write_file_atomic((out_ / fname).string(), vtp_contact_lines(lines));
     forces_series_.push_back({sim.time_s(), fname});
