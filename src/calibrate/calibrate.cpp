@@ -350,20 +350,16 @@ int calibrate_tilt(const CalibrateOptions& o) {
     }
     const std::string path = "tilt";
     rd.unknown_keys(*sec, path, {"static_friction", "postures", "posture", "seed", "class", "board_material", "rate_degps",
-                                 "max_angle_deg", "threshold_m", "start_m", "settle_s", "friction", "tolerance", "dynamic_ratio"});
+                                 "max_angle_deg", "threshold_m", "settle_max_s", "friction", "tolerance", "dynamic_ratio"});
     const auto n = static_cast<int>(rd.integer(*sec, path, "postures", 20, 1, 10000));
-    const bool random = rd.choice(*sec, path, "posture", "steps", {"steps", "random"}) == "random";
+    const std::string posture = rd.choice(*sec, path, "posture", "lying", {"lying", "steps", "random"});
+    const bool random = posture == "random";
     const auto seed = static_cast<std::uint64_t>(rd.integer(*sec, path, "seed", 1, 0, INT64_MAX));
     TiltProtocol tp;
     tp.rate_degps = rd.number(*sec, path, "rate_degps", tp.rate_degps, 0.0, 90.0, true, "°/s");
     tp.max_angle_deg = rd.number(*sec, path, "max_angle_deg", tp.max_angle_deg, 0.0, 89.0, true, "°");
     tp.threshold_m = rd.number(*sec, path, "threshold_m", tp.threshold_m, 0.0, 1.0, true, "m");
-    tp.settle_s = rd.number(*sec, path, "settle_s", tp.settle_s, 0.0, 10.0, false, "s");
-    tp.start_m = rd.number(*sec, path, "start_m", tp.start_m, 0.0, 1.0, true, "m");
-    if (tp.start_m >= tp.threshold_m)
-      rd.errors.push_back(fmt::format("error: {}: tilt.start_m = {} m must be below tilt.threshold_m = {} m (the motion "
-                                      "that marks the start, and the motion that shows it slid)", o.input, tp.start_m,
-                                      tp.threshold_m));
+    tp.settle_max_s = rd.number(*sec, path, "settle_max_s", tp.settle_max_s, 0.0, 60.0, false, "s");
     std::optional<double> target;
     if (sec->contains("static_friction")) target = rd.number(*sec, path, "static_friction", 0.6, 0.0, 10.0, true, "");
     const double ratio = rd.number(*sec, path, "dynamic_ratio", 0.52, 0.0, 1.0, true, "");
@@ -378,7 +374,7 @@ int calibrate_tilt(const CalibrateOptions& o) {
     const PairCoefficients now = lab.setup.materials.coefficients(a, b);
     const double mu_given = rd.number(*sec, path, "friction", now.friction, 0.0, 10.0, true, "");
     rd.fail_if_any("tilt");
-    const std::vector<Quat> postures = lab_postures(n, random, seed);
+    const std::vector<Quat> postures = posture == "lying" ? lab_lying_postures(n) : lab_postures(n, random, seed);
     std::string report, trials = "iteration,friction,posture,onset_deg,tan_onset,static_friction\n";
     int iteration = 0;
     auto median_tan = [&](double mu) {
@@ -406,11 +402,13 @@ int calibrate_tilt(const CalibrateOptions& o) {
       ++iteration;
       return m;
     };
-    report += fmt::format("tilt test: class {} of {} ({:.1f} g) on a board of '{}' tilting at {:.3g}°/s after {:.3g} s at "
-                          "rest ({} postures, {}); onset: the last angle with the centre within {:.3g} mm of where it was, once it has moved {:.3g} mm relative to the board; {} / {}\n",
+    report += fmt::format("tilt test: class {} of {} ({:.1f} g) on a board of '{}' tilting at {:.3g}°/s once it lay still (at most {:.3g} s "
+                          "settling ({} postures, {}); onset: extrapolated from the times it had slid {:.3g} and {:.3g} mm relative to the board; {} / {}\n",
                           lab.class_index, lab.scenario_name, 1e3 * lab.setup.rock.mass_kg, lab.board_material,
-                          tp.rate_degps, tp.settle_s, n, random ? fmt::format("random, seed {}", seed) : "18° steps",
-                          1e3 * tp.start_m, 1e3 * tp.threshold_m, lab.sc.contact_model, lab.sc.tangential);
+                          tp.rate_degps, tp.settle_max_s, n,
+                          posture == "lying" ? std::string("lying flat, turned 18° at a time")
+                                             : random ? fmt::format("random, seed {}", seed) : std::string("18° steps"),
+                          1e3 * tp.threshold_m, 8e3 * tp.threshold_m, lab.sc.contact_model, lab.sc.tangential);
     double mu_out = mu_given;
     int rc = 0;
     if (!target) {

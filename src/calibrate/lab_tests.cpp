@@ -76,6 +76,7 @@ SimulationConfig lab_config(const LabSetup& s) {
 struct RockState {
   Vec3 x, v;
   bool touching = false;
+  double fastest_mps = 0.0;  ///< the fastest of its spheres
 };
 RockState rock_state(const Simulation& sim, bool sphere, std::uint32_t tag) {
   const Particles& p = sim.particles();
@@ -84,13 +85,17 @@ RockState rock_state(const Simulation& sim, bool sphere, std::uint32_t tag) {
   RockState r;
   if (sphere) {
     for (std::size_t k = 0; k < p.size(); ++k)
-      if (p.body[k] == kNoBody && p.tag[k] == tag) return {p.x[k], p.v[k], counts[k] > 0};
+      if (p.body[k] == kNoBody && p.tag[k] == tag) return {p.x[k], p.v[k], counts[k] > 0, norm(p.v[k]) + p.radius[k] * norm(p.w[k])};
     return r;
   }
   for (std::size_t k = 0; k < b.size(); ++k) {
     if (b.tag[k] != tag) continue;
     r.x = b.x[k], r.v = b.v[k];
-    for (std::uint32_t q = b.sphere_begin[k]; q < b.sphere_begin[k + 1]; ++q) r.touching |= counts[b.sphere_index[q]] > 0;
+    for (std::uint32_t q = b.sphere_begin[k]; q < b.sphere_begin[k + 1]; ++q) {
+      const std::uint32_t i = b.sphere_index[q];
+      r.touching |= counts[i] > 0;
+      r.fastest_mps = std::max(r.fastest_mps, norm(p.v[i]));
+    }
   }
   return r;
 }
@@ -136,6 +141,15 @@ void for_each_trial(std::size_t n, F&& f) {
 }
 
 }  // namespace
+
+std::vector<Quat> lab_lying_postures(int n) {
+  std::vector<Quat> q;
+  for (int k = 0; k < n; ++k) {
+    const Quat turn = axis_angle({0, 0, 1}, 18.0 * k * kDeg);
+    q.push_back(normalized(k % 2 ? turn * axis_angle({1, 0, 0}, std::numbers::pi) : turn));
+  }
+  return q;
+}
 
 std::vector<Quat> lab_postures(int n, bool random, std::uint64_t seed) {
   std::vector<Quat> q;
@@ -224,27 +238,39 @@ TiltResult tilt_once(const LabSetup& s, const Quat& q, const TiltProtocol& tp) {
   board.motion.axis_point_m = {0, 0, 0};
   board.motion.axis_direction = {0, 1, 0};
   const double tilt_s = tp.max_angle_deg / tp.rate_degps;
-  board.motion.time_s = {0.0, tp.settle_s, tp.settle_s + tilt_s};
-  board.motion.angle_rad = {0.0, 0.0, tp.max_angle_deg * kDeg};
+  board.motion.time_s = {0.0, tilt_s};
+  board.motion.angle_rad = {0.0, tp.max_angle_deg * kDeg};
   MeshSet meshes;
   meshes.meshes.push_back(board);
   Simulation sim(lab_config(s), s.materials, s.model, {}, std::move(p), std::move(b), std::move(meshes));
-  auto in_board_frame = [&](const Vec3& x) {
-    const double th = board.motion.angle_at(sim.time_s());
-    return rotate_about(x, {0, 1, 0}, -th);
-  };
+  // Settle with the board held (its schedule's origin at +inf) until the rock has lain still,
+  // every sphere slower than 1 mm/s, for 50 ms (a rock put down in any posture first rolls to
+  // one it can rest in), or for settle_max_s; then the tilt starts.
+  sim.set_schedule_origin(std::numeric_limits<double>::infinity());
   const auto check = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1e-3 / s.dt_s)));
-  while (sim.time_s() < tp.settle_s - 0.5 * s.dt_s) sim.step(check);
+  int still = 0;
+  while (still < 50 && sim.time_s() < tp.settle_max_s) {
+    sim.step(check);
+    still = rock_state(sim, sphere, tag).fastest_mps < 1e-3 ? still + 1 : 0;
+  }
+  sim.set_schedule_origin(sim.time_s());
+  auto angle = [&] { return board.motion.angle_at(sim.time_s() - sim.schedule_origin()); };
+  auto in_board_frame = [&](const Vec3& x) { return rotate_about(x, {0, 1, 0}, -angle()); };
   const Vec3 start = in_board_frame(rock_state(sim, sphere, tag).x);
+  const double end_s = sim.time_s() + tilt_s;
+  // Sliding under g (sin θ − μ cos θ), which grows in proportion to the time since the onset t0
+  // as the board turns, goes as (t − t0)³: from the times it has slid d and 8 d (d =
+  // threshold_m, beyond the wobble of a settled clump), t0 = (t8 − 2 t1) / (1 − 2).
   TiltResult t;
-  double still_deg = 0.0;  // the board's angle when the rock had last moved no more than start_m
-  while (sim.time_s() < tp.settle_s + tilt_s) {
+  std::optional<double> t1;
+  while (sim.time_s() < end_s) {
     sim.step(check);
     const Vec3 now = in_board_frame(rock_state(sim, sphere, tag).x);
     const double moved = std::hypot(now.x - start.x, now.y - start.y);
-    if (moved <= tp.start_m) still_deg = board.motion.angle_at(sim.time_s()) / kDeg;
-    if (moved > tp.threshold_m) {
-      t.onset_deg = still_deg;
+    if (!t1 && moved > tp.threshold_m) t1 = sim.time_s();
+    if (t1 && moved > 8.0 * tp.threshold_m) {
+      const double t0 = std::max(sim.schedule_origin(), std::min(*t1, 2.0 * *t1 - sim.time_s()));
+      t.onset_deg = board.motion.angle_at(t0 - sim.schedule_origin()) / kDeg;
       break;
     }
   }

@@ -40,6 +40,9 @@ struct LabSetup {
 /// Posture k of n: rotated 18° k about x, then 18° k about y (the paper's 20 postures), or
 /// uniformly random (seeded) when `random`.
 std::vector<Quat> lab_postures(int n, bool random, std::uint64_t seed);
+/// Tilt-test postures: lying flat (the shortest axis vertical, as a rock is put down on a
+/// board), turned 18° k about the vertical, odd k upside down.
+std::vector<Quat> lab_lying_postures(int n);
 
 /// Rebound test: the rock's lowest point `height_m` above the board (onto_rock: above the
 /// highest point of a second, fixed rock of the same size lying on the board, centred under
@@ -54,17 +57,19 @@ DropResult drop_once(const LabSetup& s, const Quat& posture, double height_m, bo
 std::vector<DropResult> drop_all(const LabSetup& s, const std::vector<Quat>& postures, double height_m,
                                  bool onto_rock);
 
-/// Sliding test: the rock settles on a flat board for settle_s, then the board tilts about a
-/// horizontal axis through the rock's contact at rate_degps up to max_angle_deg. The rock has
-/// slid once its centre has moved threshold_m relative to the board (1 mm: beyond any elastic
-/// creep); the onset is the board angle when it last had moved no more than start_m (10 µm).
-/// (Moving 1 mm from rest under g (sin θ − μ cos θ), growing as the board turns, takes 1.5° at
-/// 10°/s; 10 µm takes 0.3°.)
+/// Sliding test: the rock settles on a flat board until it lies still (every sphere slower than
+/// 1 mm/s for 50 ms) or settle_max_s, then the board tilts about a horizontal axis through
+/// where the rock was put down at rate_degps up to max_angle_deg. The rock has
+/// slid once its centre has moved threshold_m relative to the board (1 mm: beyond the wobble of
+/// a settled clump) and then 8 times that; the onset is the board's angle at the time these two
+/// extrapolate to by the cubic law of sliding from rest under a force growing as the board turns
+/// (x ∝ (t − t0)³). (Moving 1 mm from rest takes 1.5° at 10°/s: reporting the angle at 1 mm
+/// would overestimate the friction angle by that much.)
 struct TiltResult {
   std::optional<double> onset_deg;
 };
 struct TiltProtocol {
-  double rate_degps = 5.0, max_angle_deg = 60.0, settle_s = 0.2, threshold_m = 0.001, start_m = 1e-5;
+  double rate_degps = 5.0, max_angle_deg = 60.0, settle_max_s = 2.0, threshold_m = 0.001;
 };
 TiltResult tilt_once(const LabSetup& s, const Quat& posture, const TiltProtocol& p);
 std::vector<TiltResult> tilt_all(const LabSetup& s, const std::vector<Quat>& postures, const TiltProtocol& p);

@@ -72,7 +72,7 @@ TEST(LabTests, AFlatBottomedRockSlidesAtTheFrictionAngle) {
     s.rock.shape = make_clump_template("table", {{{-3, -3, 0}, 1.0}, {{3, -3, 0}, 1.0}, {{3, 3, 0}, 1.0}, {{-3, 3, 0}, 1.0}});
     s.rock.mass_kg = 4 * kRho * 4.0 / 3.0 * std::numbers::pi * 1e-6;
     TiltProtocol tp;
-    tp.rate_degps = 10.0, tp.max_angle_deg = 45.0, tp.settle_s = 0.1, tp.threshold_m = 1e-3;
+    tp.rate_degps = 10.0, tp.max_angle_deg = 45.0, tp.settle_max_s = 0.5, tp.threshold_m = 1e-3;
     const TiltResult t = tilt_once(s, Quat{}, tp);
     ASSERT_TRUE(t.onset_deg) << "mu " << mu;
     // The onset is when it has slid 1 mm: a little after the angle at which it starts, 0.04 s at 10°/s.
