@@ -305,6 +305,7 @@ def calibration(run, out):
             ax.set_ylabel("rebound of the centre of mass (mm)")
             ax.set_title(f"drop test {k}: onto the {t['onto'][sel][0]}")
             ax.set_yscale("symlog", linthresh=1.0)
+            ax.set_ylim(bottom=0.0)
             ax.legend(fontsize=8)
         fig.tight_layout()
         save(fig, out, "rebound.png")
