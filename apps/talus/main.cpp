@@ -58,14 +58,14 @@ int main(int argc, char** argv) {
                   "Scenario file (TOML); none: the paper's base case (45°, H = 800 mm, 80 kg of clumps)");
   run->add_option("--out,-o", opt.out_dir, "Output folder (default out/base_case)");
   run->add_option("--set", opt.overrides, "Override a scenario key: dotted.key=value (repeatable)");
-  run->add_option("--threads,-j", opt.threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  run->add_option("--threads,-j", opt.threads, "OpenMP threads (default: all cores)")->check(CLI::Range(0, 1024));
   run->add_flag("--quiet,-q", opt.quiet, "No log or progress on the terminal");
 
   talus::RunOptions copt;
   auto* check = app.add_subcommand("check", "Validate a scenario and print what the run would be, without running");
   check->add_option("scenario", copt.scenario_path, "Scenario file (TOML)")->required();
   check->add_option("--set", copt.overrides, "Override a scenario key: dotted.key=value (repeatable)");
-  check->add_option("--threads,-j", copt.threads, "OpenMP threads the run would use")->check(CLI::NonNegativeNumber);
+  check->add_option("--threads,-j", copt.threads, "OpenMP threads the run would use")->check(CLI::Range(0, 1024));
 
   auto* keys = app.add_subcommand("keys", "Print every scenario key as Markdown (docs/scenario.md)");
 
@@ -102,13 +102,19 @@ int main(int argc, char** argv) {
     std::fputs(talus::schema_markdown().c_str(), stdout);
     return 0;
   }
-  if (*check) return talus::check_scenario(copt);
-  if (*plotc) return plot(plotc->remaining());
-  if (*calib) {
-    if (cal_threads > 0) omp_set_num_threads(cal_threads);
-    if (*cal_shape) return talus::calibrate_shape(cal);
-    if (*cal_rebound) return talus::calibrate_rebound(cal);
-    return talus::calibrate_tilt(cal);
+  try {
+    if (*check) return talus::check_scenario(copt);
+    if (*run) return talus::run_scenario(opt);
+    if (*plotc) return plot(plotc->remaining());
+    if (*calib) {
+      if (cal_threads > 0) omp_set_num_threads(cal_threads);
+      if (*cal_shape) return talus::calibrate_shape(cal);
+      if (*cal_rebound) return talus::calibrate_rebound(cal);
+      return talus::calibrate_tilt(cal);
+    }
+  } catch (const std::exception& e) {  // never an abort: what went wrong, and an exit code of its own
+    std::fprintf(stderr, "talus: error: %s\n", e.what());
+    return talus::kExitRuntimeError;
   }
-  return talus::run_scenario(opt);
+  return 0;
 }

@@ -28,6 +28,7 @@ class PhysicsFault : public std::runtime_error {
 
 inline constexpr int kExitInputError = 2;
 inline constexpr int kExitPhysicsFault = 3;
+inline constexpr int kExitRuntimeError = 4;  ///< neither input nor physics: out of memory, a full disk, ...
 inline constexpr int kExitInterrupted = 130;  ///< 128 + SIGINT, as shells report it
 
 }  // namespace talus

@@ -4,11 +4,13 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -95,9 +97,31 @@ int check_scenario(const RunOptions& opt) {
 
 namespace {
 
-// The output folder, the resolved scenario.toml and, with [flume], the generated geometry; an
-// empty path when the folder cannot be made.
-std::optional<std::filesystem::path> prepare_output(const RunOptions& opt, const Scenario& sc, const Simulation& sim) {
+// Whether a file in the output folder is one talus writes (or its .tmp): an earlier run's,
+// removed before this one writes, so that no old frame or lost.csv stands beside a new summary.
+bool is_talus_output(const std::string& name) {
+  static const char* kFiles[] = {"scenario.toml", "summary.json", "run.log", "lost.csv", "clumps.csv", "flume.stl",
+                                 "deposition_profile.csv", "deposition_map.csv", "camera.csv", "camera.json",
+                                 "front.csv", "wall_loads.csv", "sections.csv", "dead_zone.csv", "particles.pvd",
+                                 "walls.pvd", "clumps.pvd", "forces.pvd"};
+  std::string n = name;
+  if (n.size() > 4 && n.compare(n.size() - 4, 4, ".tmp") == 0) n.resize(n.size() - 4);
+  for (const char* f : kFiles)
+    if (n == f) return true;
+  for (const char* stem : {"particles_", "walls_", "clumps_", "forces_"}) {  // STEM NNNNNN.vtp
+    const std::size_t k = std::strlen(stem);
+    if (n.size() == k + 10 && n.compare(0, k, stem) == 0 && n.compare(n.size() - 4, 4, ".vtp") == 0 &&
+        std::all_of(n.begin() + static_cast<std::ptrdiff_t>(k), n.end() - 4, [](char c) { return c >= '0' && c <= '9'; }))
+      return true;
+  }
+  return false;
+}
+
+// The output folder, emptied of an earlier run's files (others are left alone), the resolved
+// scenario.toml and, with [flume], the generated geometry; an empty path when the folder cannot
+// be made or emptied. `removed` counts the earlier run's files.
+std::optional<std::filesystem::path> prepare_output(const RunOptions& opt, const Scenario& sc, const Simulation& sim,
+                                                    std::size_t& removed) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(opt.out_dir, ec);
@@ -106,6 +130,16 @@ std::optional<std::filesystem::path> prepare_output(const RunOptions& opt, const
     return std::nullopt;
   }
   const fs::path out(opt.out_dir);
+  removed = 0;
+  for (const fs::directory_entry& e : fs::directory_iterator(out, ec)) {
+    if (!e.is_regular_file(ec) || !is_talus_output(e.path().filename().string())) continue;
+    if (!fs::remove(e.path(), ec) || ec) {
+      std::fprintf(stderr, "error: cannot remove %s, an earlier run's output: %s\n", e.path().c_str(),
+                   ec ? ec.message().c_str() : "not removed");
+      return std::nullopt;
+    }
+    ++removed;
+  }
   std::ostringstream os;
   os << "# Fully resolved scenario: " << display_name(opt) << " with overrides and defaults\n";
   for (const auto& o : opt.overrides) os << "# --set " << o << "\n";
@@ -203,6 +237,11 @@ int step_to_end(Simulation& sim, RunProtocol& protocol, FrameWriter& frames, Cam
     log.line(std::string("error: physics fault: ") + f.what());
     end.end_reason = "physics_fault";
     rc = kExitPhysicsFault;
+  } catch (const std::exception& e) {  // out of memory, a file that cannot be written: said, and summarised
+    if (tty) std::fprintf(stderr, "\n");
+    log.line(std::string("error: the run stopped: ") + e.what());
+    end.end_reason = "error";
+    rc = kExitRuntimeError;
   }
   if (tty) std::fprintf(stderr, "\n");
   std::signal(SIGINT, old_int);
@@ -219,7 +258,8 @@ int run_scenario(const RunOptions& opt) {
   BuiltRun built;
   if (!load_and_build(opt, sc, built, "; nothing was run or written.")) return kExitInputError;
   Simulation& sim = *built.sim;
-  const std::optional<std::filesystem::path> out = prepare_output(opt, sc, sim);
+  std::size_t removed = 0;
+  const std::optional<std::filesystem::path> out = prepare_output(opt, sc, sim, removed);
   if (!out) return kExitInputError;
 
   Log log(!opt.quiet);
@@ -227,6 +267,7 @@ int run_scenario(const RunOptions& opt) {
   log.line(fmt::format("talus {} run {} -> {} ({} thread{})", kVersion, display_name(opt), opt.out_dir, threads,
                        threads == 1 ? "" : "s"));
   for (const auto& o : opt.overrides) log.line("  --set " + o);
+  if (removed) log.line(fmt::format("output folder: removed {} files of an earlier run (talus' own; nothing else)", removed));
   log_run_header(log, sc, built);
 
   RunProtocol protocol(sc);

@@ -2,8 +2,8 @@
 # The camera end to end on the small flume (run/camera.hpp): its files complete (no .tmp
 # left), one frame per 1/fps from the release, every particle binned once per frame when the
 # whole width is filmed, the surfaces carrying the weight of the rock once it is at rest, the
-# summary's dead-zone and flow-mode entries, the same files for 1 and 2 threads, and
-# `talus plot` making PNGs of the expected size.
+# summary's dead-zone and flow-mode entries, the same files for 1 and 2 threads, `talus plot`
+# making PNGs of the expected size; a reused folder loses the earlier run's files only.
 set -u
 talus=$1; here=$(cd "$(dirname "$0")" && pwd); tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
@@ -66,4 +66,15 @@ for name, size in want.items():
 print("plot OK")
 PY
 "$talus" plot "$tmp/nowhere" 2>/dev/null && fail "plot of a missing folder succeeded"
+# The same folder again without the camera: the earlier run's files go, a user's file stays.
+echo "mine" > "$tmp/a/notes.txt"
+"$talus" run "$here/flume.toml" --out "$tmp/a" --quiet --set run.max_time_s=0.01 >/dev/null 2>&1 || true
+for f in camera.csv front.csv dead_zone.csv particles_000040.vtp forces_000040.vtp; do
+  [ ! -e "$tmp/a/$f" ] || fail "$f of the earlier run is still there"
+done
+test -s "$tmp/a/notes.txt" || fail "a user's file was removed"
+test -d "$tmp/a/figures" || fail "a folder of the user's was removed"
+grep -q "removed .* files of an earlier run" "$tmp/a/run.log" || fail "run.log does not say what it removed"
+out=$("$talus" run "$here/flume.toml" --out "$tmp/t" --threads 65536 2>&1) && fail "65536 threads accepted"
+grep -q "threads" <<< "$out" || fail "no message for 65536 threads: $out"
 echo PASS
