@@ -148,9 +148,20 @@ class Checker {
         error(n, fmt::format("{} = {} — must be {}{}", path, node_text(n), allowed_text(d),
                              d.unit.empty() ? "" : " " + d.unit));
     };
+    // An integer beyond 2^53 has no exact double: the extraction would read it as absent (and
+    // take the default) without a word, so it is refused here.
+    auto too_big = [&](const toml::node& e) {
+      if (const auto* i = e.as_integer(); i && (i->get() > (std::int64_t{1} << 53) || i->get() < -(std::int64_t{1} << 53))) {
+        error(n, fmt::format("{} = {}: the integer {} is beyond 2^53, where a real number cannot hold it exactly; "
+                             "write it as a real (e.g. {:.6e})", path, node_text(n), i->get(), static_cast<double>(i->get())));
+        return true;
+      }
+      return false;
+    };
     switch (d.type) {
       case KeyType::Float:
         if (!n.is_number()) return bad_type();
+        if (too_big(n)) return;
         return check_range(n.value<double>().value());
       case KeyType::Int:
         if (!n.is_integer()) return bad_type();
@@ -168,15 +179,24 @@ class Checker {
         const auto* a = n.as_array();
         if (!a || a->size() != 3 || !std::all_of(a->begin(), a->end(), [](auto& e) { return e.is_number(); }))
           return bad_type();
-        for (auto& e : *a)
+        for (auto& e : *a) {
+          if (too_big(e)) return;
           if (!std::isfinite(e.template value<double>().value()))
-            error(n, fmt::format("{} = {} — must be finite", path, node_text(n)));
+            return error(n, fmt::format("{} = {} — must be finite", path, node_text(n)));
+        }
         return;
       }
       case KeyType::FloatArray: {
         const auto* a = n.as_array();
         if (!a || !std::all_of(a->begin(), a->end(), [](auto& e) { return e.is_number(); }))
           return bad_type();
+        for (std::size_t k = 0; k < a->size(); ++k) {  // inf or nan would drop an entry or poison a sum later
+          const toml::node& e = *a->get(k);
+          if (too_big(e)) return;
+          const double v = e.template value<double>().value();
+          if (!std::isfinite(v))
+            return error(n, fmt::format("{}: entry {} is {} — every entry must be finite", path, k + 1, v));
+        }
         return;
       }
       case KeyType::StringArray: {
