@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <charconv>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -61,6 +62,10 @@ std::vector<ParticleRow> read_particle_csv(const std::string& path) {
       auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
       if (ec != std::errc() || p != s.data() + s.size()) {
         errors.push_back(fmt::format("error: {}:{}: column '{}' = '{}' is not a number", path, lineno, name, s));
+        return def;
+      }
+      if (!std::isfinite(v)) {  // an infinite spin ran to the end with a null energy
+        errors.push_back(fmt::format("error: {}:{}: column '{}' = '{}' must be finite", path, lineno, name, s));
         return def;
       }
       return v;

@@ -324,6 +324,8 @@ const BadCase kBadCases[] = {
     {"inf in a list", "",
      "[[insert]]\nmaterial = \"rock\"\nregion_min_m = [0, 0, 0.1]\nregion_max_m = [0.2, 0.2, 0.3]\ncount = 3\nradii_m = [0.01, inf]\n",
      "bad.toml:29: insert[0].radii_m: entry 2 is inf — every entry must be finite"},
+    {"extends a device", "[time]", "extends = \"/dev/zero\"\n[time]",
+     "bad.toml:1: extends /dev/zero: not a regular file (a scenario is a TOML text file)"},
     {"camera without flume", "", "[camera]\nenabled = true\n",
      "bad.toml:25: camera.enabled = true needs [flume]: the camera films from the release"},
     {"camera view", "", "[camera]\nview = \"front\"\n", "camera.view = \"front\" — must be one of \"side\", \"top\""},
@@ -368,7 +370,7 @@ TEST(ScenarioCsv, ReadsParticlesAndReportsBadRows) {
     std::ofstream f(dir + "/good.csv");
     f << "# x,y,z in m\nx,y,z,vx,vy,vz,radius,material\n0,0,0.05,1,0,0,0.01,rock\n0.1,0,0.05,0,0,0,0.02,rock\n";
     std::ofstream g(dir + "/bad.csv");
-    g << "x,y,z,radius,material\n0,0,0.05,abc,rock\n0.1,0,0.05,-0.01,rock\n";
+    g << "x,y,z,radius,material,wz\n0,0,0.05,abc,rock,0\n0.1,0,0.05,-0.01,rock,0\n0.2,0,0.05,0.01,rock,inf\n";
   }
   const std::string base = replace(kBase, "[[particles.list]]\nposition_m = [0, 0, 0.05]\nradius_m = 0.01\nmaterial = \"rock\"\n", "");
   Scenario s = load_scenario_string(base + "[particles]\ncsv = \"" + dir + "/good.csv\"\n", "csv.toml");
@@ -377,6 +379,7 @@ TEST(ScenarioCsv, ReadsParticlesAndReportsBadRows) {
   const auto m = errors_of(base + "[particles]\ncsv = \"" + dir + "/bad.csv\"\n");
   EXPECT_NE(m.find("bad.csv:2: column 'radius' = 'abc' is not a number"), std::string::npos) << m;
   EXPECT_NE(m.find("bad.csv:3: radius = -0.01 — must be > 0 m"), std::string::npos) << m;
+  EXPECT_NE(m.find("bad.csv:4: column 'wz' = 'inf' must be finite"), std::string::npos) << m;
 }
 
 void write_text(const std::string& path, const std::string& text) {
