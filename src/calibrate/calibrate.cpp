@@ -218,9 +218,18 @@ std::string posture_line(const std::vector<double>& v, double unit) {
   return s;
 }
 
-int report_input_error(const InputError& e) {
-  for (const auto& m : e.messages()) std::fprintf(stderr, "%s\n", m.c_str());
-  return kExitInputError;
+// A command's body with its failures turned into messages and exit codes.
+template <class F>
+int guarded(F&& body) {
+  try {
+    return body();
+  } catch (const InputError& e) {
+    for (const auto& m : e.messages()) std::fprintf(stderr, "%s\n", m.c_str());
+    return kExitInputError;
+  } catch (const PhysicsFault& f) {
+    std::fprintf(stderr, "error: a simulated trial stopped: %s\ntalus calibrate: nothing was written\n", f.what());
+    return kExitPhysicsFault;
+  }
 }
 
 }  // namespace
@@ -228,7 +237,7 @@ int report_input_error(const InputError& e) {
 // --- rebound -------------------------------------------------------------------------------
 
 int calibrate_rebound(const CalibrateOptions& o) {
-  try {
+  return guarded([&] {
     toml::table root = parse_measurements(o.input);
     Reader rd(o.input);
     rd.unknown_keys(root, "", {"scenario", "rebound", "tilt", "title"});
@@ -328,18 +337,13 @@ int calibrate_rebound(const CalibrateOptions& o) {
     rd.fail_if_any("rebound");
     write_outputs(o.out_dir, "rebound", report, trials, block, o.quiet);
     return rc;
-  } catch (const InputError& e) {
-    return report_input_error(e);
-  } catch (const PhysicsFault& f) {
-    std::fprintf(stderr, "error: a simulated trial stopped: %s\ntalus calibrate: nothing was written\n", f.what());
-    return kExitPhysicsFault;
-  }
+  });
 }
 
 // --- tilt ----------------------------------------------------------------------------------
 
 int calibrate_tilt(const CalibrateOptions& o) {
-  try {
+  return guarded([&] {
     toml::table root = parse_measurements(o.input);
     Reader rd(o.input);
     rd.unknown_keys(root, "", {"scenario", "rebound", "tilt", "title"});
@@ -436,18 +440,13 @@ int calibrate_tilt(const CalibrateOptions& o) {
     if (target) block += fmt::format("# the paper's rule instead: friction = {:.4f} ({:.2f} × {:.3f})\n", ratio * *target, ratio, *target);
     write_outputs(o.out_dir, "tilt", report, trials, block, o.quiet);
     return rc;
-  } catch (const InputError& e) {
-    return report_input_error(e);
-  } catch (const PhysicsFault& f) {
-    std::fprintf(stderr, "error: a simulated trial stopped: %s\ntalus calibrate: nothing was written\n", f.what());
-    return kExitPhysicsFault;
-  }
+  });
 }
 
 // --- shape ---------------------------------------------------------------------------------
 
 int calibrate_shape(const CalibrateOptions& o) {
-  try {
+  return guarded([&] {
     if (o.classes < 1 || o.classes > 100)
       throw InputError(fmt::format("error: --classes {}: from 1 to 100", o.classes));
     if (!(o.density_kgpm3 > 0.0) || !std::isfinite(o.density_kgpm3))
@@ -515,12 +514,7 @@ int calibrate_shape(const CalibrateOptions& o) {
     }
     write_outputs(o.out_dir, "shape", r, csv, block, o.quiet);
     return 0;
-  } catch (const InputError& e) {
-    return report_input_error(e);
-  } catch (const PhysicsFault& f) {
-    std::fprintf(stderr, "error: a simulated trial stopped: %s\ntalus calibrate: nothing was written\n", f.what());
-    return kExitPhysicsFault;
-  }
+  });
 }
 
 }  // namespace talus
