@@ -107,7 +107,7 @@ void Camera::on_release(const Simulation& sim, double release_time_s) {
   for (const Wall& w : sim.walls()) surfaces_.push_back(w.name);
   for (const MeshWall& m : sim.meshes().meshes) surfaces_.push_back(m.name);
   try {
-    open_files(sim);
+    open_files();
   } catch (const std::exception& e) {  // the run goes on without its camera, and says so
     error_ = e.what();
     enabled_ = false;
@@ -117,7 +117,7 @@ void Camera::on_release(const Simulation& sim, double release_time_s) {
   if (next_step_ == sim.steps()) capture(sim);
 }
 
-void Camera::open_files(const Simulation&) {
+void Camera::open_files() {
   const bool side = cfg_.side;
   field_ = std::make_unique<StreamFile>(
       out_ / "camera.csv",

@@ -47,7 +47,7 @@ class Camera {
   std::vector<std::string> log_lines() const;
 
  private:
-  void open_files(const Simulation& sim);
+  void open_files();
 
   bool enabled_, flume_;
   Scenario::Camera cfg_;
@@ -56,7 +56,7 @@ class Camera {
   FieldGrid grid_, whole_;  // the camera's, and the whole width's side view for the dead zone
   std::optional<DeadZoneTracker> dead_;
   double front_gap_m_ = 0.05;
-  std::uint64_t period_steps_ = 1, next_step_ = ~std::uint64_t{0}, last_step_ = 0, frames_ = 0;
+  std::uint64_t period_steps_ = 1, next_step_ = ~std::uint64_t{0}, frames_ = 0;
   double release_s_ = 0.0;
   double last_front_s_ = 0.0, last_t_s_ = 0.0;
   std::vector<FieldParticle> at_release_;
