@@ -50,6 +50,7 @@ add_library(talus_lib STATIC
   src/particles/clump_template.cpp
   src/neighbor/neighbor_list.cpp
   src/engine/simulation.cpp
+  src/engine/state_io.cpp
   src/engine/forces.cpp
   src/engine/team_steps.cpp
   src/engine/contact_forces.cpp
@@ -60,6 +61,7 @@ add_library(talus_lib STATIC
   src/run/frames.cpp
   src/run/report.cpp
   src/run/camera.cpp
+  src/run/checkpoint.cpp
   src/calibrate/calibrate.cpp
   src/calibrate/lab_tests.cpp
   src/calibrate/shape_fit.cpp
@@ -72,6 +74,7 @@ add_library(talus_lib STATIC
   src/io/vtk.cpp
   src/io/stl.cpp
   src/io/stream_file.cpp
+  src/io/archive.cpp
   src/geometry/mesh.cpp
   src/geometry/flume.cpp
   src/analysis/deposit.cpp

@@ -14,6 +14,7 @@ add_executable(talus_tests
   engine/test_contact_forces.cpp
   geometry/test_stl_flume.cpp
   geometry/test_triangle.cpp
+  io/test_archive.cpp
   integrate/test_rigid_block.cpp
   neighbor/test_neighbor_list.cpp
   particles/test_clump_shape.cpp
@@ -57,6 +58,9 @@ add_test(NAME layers_include_graph COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOUR
 # The camera end to end on the small flume, and `talus plot` on its folder.
 add_test(NAME camera_and_plot COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/test_camera.sh $<TARGET_FILE:talus>)
 set_tests_properties(camera_and_plot PROPERTIES TIMEOUT 300)
+# Checkpoints: SIGKILL at a random moment and --resume give the uninterrupted run's files, bit for bit.
+add_test(NAME checkpoint_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/test_checkpoint.sh $<TARGET_FILE:talus>)
+set_tests_properties(checkpoint_resume PROPERTIES TIMEOUT 300)
 # `talus calibrate` end to end: shape, a rebound evaluation, bad input.
 add_test(NAME calibrate_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/test_calibrate.sh $<TARGET_FILE:talus>)
 set_tests_properties(calibrate_cli PROPERTIES TIMEOUT 300)

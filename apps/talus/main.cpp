@@ -3,7 +3,11 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
+#include <optional>
+
+#include <fmt/format.h>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -44,6 +48,23 @@ int plot(const std::vector<std::string>& args) {
   return talus::kExitInputError;
 }
 
+// --checkpoint-every: "0.1" simulated seconds, "60s" / "10min" / "2h" wall clock, as a --set.
+std::optional<std::string> checkpoint_override(const std::string& v) {
+  std::size_t used = 0;
+  double x = 0;
+  try {
+    x = std::stod(v, &used);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (!(x > 0) || !std::isfinite(x)) return std::nullopt;
+  const std::string unit = v.substr(used);
+  if (unit.empty()) return "checkpoint.every_s=" + v;
+  const double scale = unit == "s" ? 1 : unit == "min" ? 60 : unit == "h" ? 3600 : 0;
+  if (scale == 0) return std::nullopt;
+  return fmt::format("checkpoint.every_wall_s={}", x * scale);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -60,6 +81,11 @@ int main(int argc, char** argv) {
   run->add_option("--set", opt.overrides, "Override a scenario key: dotted.key=value (repeatable)");
   run->add_option("--threads,-j", opt.threads, "OpenMP threads (default: all cores)")->check(CLI::Range(0, 1024));
   run->add_flag("--quiet,-q", opt.quiet, "No log or progress on the terminal");
+  run->add_option("--resume", opt.resume_dir,
+                  "Continue the run in this folder from its newest intact checkpoint (its scenario and overrides)");
+  std::string checkpoint_every;
+  run->add_option("--checkpoint-every", checkpoint_every,
+                  "Checkpoints every this much simulated time (0.1) or wall-clock time (60s, 10min, 2h)");
 
   talus::RunOptions copt;
   auto* check = app.add_subcommand("check", "Validate a scenario and print what the run would be, without running");
@@ -97,6 +123,20 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : talus::kExitInputError;
+  }
+  if (*run && !opt.resume_dir.empty() && (!opt.scenario_path.empty() || !opt.overrides.empty() || !checkpoint_every.empty())) {
+    std::fprintf(stderr, "talus run: --resume continues a run with its own scenario and overrides: give no scenario, "
+                 "--set or --checkpoint-every with it\n");
+    return talus::kExitInputError;
+  }
+  if (*run && !checkpoint_every.empty()) {
+    const std::optional<std::string> set = checkpoint_override(checkpoint_every);
+    if (!set) {
+      std::fprintf(stderr, "talus run: --checkpoint-every %s: give simulated seconds (0.1) or wall-clock time with a "
+                   "unit (60s, 10min, 2h), above 0\n", checkpoint_every.c_str());
+      return talus::kExitInputError;
+    }
+    opt.overrides.push_back(*set);
   }
   if (*keys) {
     std::fputs(talus::schema_markdown().c_str(), stdout);

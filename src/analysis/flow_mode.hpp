@@ -15,6 +15,7 @@
 // ("override"); |ρ| < mode_threshold: "mixed".
 #include <cstdint>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,13 @@ class DeadZoneTracker {
   double peak_mass_kg() const { return peak_kg_; }
   /// At the last frame with a dead zone: as it stood when the supply from upstream ended.
   double final_mass_kg() const { return final_kg_; }
+  /// What a checkpoint keeps (run/checkpoint.hpp): the cells' clocks and the results so far.
+  template <class Ar>
+  void transfer(Ar& ar) {
+    const std::size_t cells = slow_since_s_.size();
+    ar(slow_since_s_), ar(onset_s_), ar(peak_kg_), ar(final_kg_);
+    if (slow_since_s_.size() != cells) throw std::runtime_error("checkpoint: a dead-zone grid of another size");
+  }
 
  private:
   DeadZoneConfig cfg_;

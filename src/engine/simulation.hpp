@@ -22,6 +22,8 @@
 
 namespace talus {
 
+class ArchiveOut;  // io/archive.hpp
+class ArchiveIn;
 struct ContactScene;  // engine/contact_pass.hpp
 struct BodyStep;      // integrate/body_pass.hpp
 
@@ -120,6 +122,12 @@ class Simulation {
   std::string contact_model_name() const;
   const DeepOverlaps& deep_overlaps() const { return deep_; }
   /// Bytes held by particle storage and contact lists (including history).
+  /// The complete state between two step() calls (engine/state_io.cpp), for checkpoints:
+  /// loaded into a Simulation built from the same scenario, every later step gives the same
+  /// bits as the run that saved it (for any thread count). Throws CheckpointError when the
+  /// saved state does not fit this Simulation (another scenario).
+  void save_state(ArchiveOut& ar) const;
+  void load_state(ArchiveIn& ar);
   std::size_t memory_bytes() const {
     return p_.memory_bytes() + b_.memory_bytes() + nl_.pairs.memory_bytes() +
            nl_.wall_contacts.memory_bytes();
@@ -141,6 +149,8 @@ class Simulation {
   using LawVariant = typename LawStates<ContactModel>::type;
 
   void rebuild();
+  template <class Ar>
+  void transfer_state(Ar& ar);
   /// Step 1 on its own (the first step of a call): every free sphere and body.
   DriftReport opening_kick_drift();
   /// The clock and the wall and mesh schedules of the next step; true when they change the

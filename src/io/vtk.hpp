@@ -43,6 +43,10 @@ struct PvdEntry {
   double time_s;
   std::string file;
 };
+template <class Ar>
+void transfer(Ar& ar, PvdEntry& e) {
+  ar(e.time_s), ar(e.file);
+}
 std::string pvd_collection(const std::vector<PvdEntry>& entries);
 
 }  // namespace talus

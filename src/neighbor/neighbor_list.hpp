@@ -43,6 +43,17 @@ class NeighborList {
   WallContacts wall_contacts;
   std::uint64_t builds = 0;
 
+  /// What must survive a checkpoint (engine/state_io.cpp): the lists, their histories and
+  /// skins. The rest is the build's scratch, remade at the next build.
+  template <class Ar>
+  void transfer(Ar& ar) {
+    ar(skin_m_), ar(next_skin_m_), ar(builds);
+    ar(pairs.i), ar(pairs.j), ar(pairs.r_eff), ar(pairs.m_eff), ar(pairs.history), ar(pairs.force),
+        ar(pairs.torque_j), ar(pairs.touching), ar(pairs.i_begin), ar(pairs.j_begin), ar(pairs.j_pairs);
+    ar(wall_contacts.particle), ar(wall_contacts.wall), ar(wall_contacts.history), ar(wall_contacts.touching),
+        ar(wall_contacts.begin), ar(wall_contacts.work_begin);
+  }
+
  private:
   /// The cell grid of a build: cells at least 2 r_max + skin wide over the particles' box, and
   /// the cell order's axes, slowest first.

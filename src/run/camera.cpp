@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "io/archive.hpp"
 #include "io/atomic_file.hpp"
 
 namespace talus {
@@ -230,6 +231,34 @@ void Camera::finish(const Simulation& sim) {
   j.add("release_time_s", release_s_);
   write_file_atomic((out_ / "camera.json").string(), j.str());
 }
+
+template <class Ar>
+void Camera::transfer(Ar& ar) {
+  ar(enabled_), ar(grid_), ar(front_gap_m_), ar(next_step_), ar(frames_), ar(release_s_), ar(last_front_s_),
+      ar(last_t_s_), ar(at_release_), ar(surfaces_), ar(files_ok_), ar(error_);
+  bool tracking = dead_.has_value();
+  ar(tracking);
+  if constexpr (Ar::kReading)
+    if (tracking)
+      dead_.emplace(DeadZoneConfig{cfg_.dead_zone_speed_mps, cfg_.dead_zone_s_min_m, cfg_.dead_zone_s_max_m,
+                                   cfg_.dead_zone_hold_s, 0.05, 0.01},
+                    whole_);
+  if (tracking) dead_->transfer(ar);
+  const char* names[] = {"camera.csv", "front.csv", "wall_loads.csv", "sections.csv", "dead_zone.csv"};
+  std::unique_ptr<StreamFile>* files[] = {&field_, &front_, &loads_, &sections_, &dead_file_};
+  for (std::size_t k = 0; k < 5; ++k) {
+    bool open = static_cast<bool>(*files[k]);
+    std::uint64_t bytes = open ? (*files[k])->bytes() : 0;
+    if constexpr (!Ar::kReading)
+      if (open && !(*files[k])->sync()) throw std::runtime_error(std::string("cannot write ") + names[k] + ".tmp");
+    ar(open), ar(bytes);
+    if constexpr (Ar::kReading)
+      if (open) *files[k] = std::make_unique<StreamFile>(out_ / names[k], bytes);
+  }
+}
+
+void Camera::save(ArchiveOut& ar) { transfer(ar); }
+void Camera::load(ArchiveIn& ar) { transfer(ar); }
 
 void Camera::add_to_summary(JsonObject& j) const {
   if (mode_) {

@@ -24,6 +24,9 @@
 
 namespace talus {
 
+class ArchiveOut;  // io/archive.hpp
+class ArchiveIn;
+
 /// Every particle (free sphere or clump) as the camera sees it.
 std::vector<FieldParticle> field_particles(const Simulation& sim);
 /// Every touching contact as the camera sees it (centres of the particles, a clump's its own).
@@ -45,9 +48,15 @@ class Camera {
   void add_to_summary(JsonObject& j) const;
   /// A line or two for run.log.
   std::vector<std::string> log_lines() const;
+  /// For a checkpoint: the camera's state, its files synced and their lengths; load() takes
+  /// the files back to those lengths and goes on appending (camera.cpp).
+  void save(ArchiveOut& ar);
+  void load(ArchiveIn& ar);
 
  private:
   void open_files();
+  template <class Ar>
+  void transfer(Ar& ar);
 
   bool enabled_, flume_;
   Scenario::Camera cfg_;

@@ -21,6 +21,11 @@ class FrameWriter {
   void write(const Simulation& sim);
   /// From now on the .pvd times count from t_s.
   void set_time_origin(double t_s) { origin_s_ = t_s; }
+  /// The series so far, for a checkpoint (run/checkpoint.hpp).
+  template <class Ar>
+  void transfer(Ar& ar) {
+    ar(origin_s_), ar(last_step_), ar(particles_), ar(walls_), ar(clumps_), ar(forces_series_);
+  }
 
  private:
   void series(const char* name, const std::vector<PvdEntry>& entries) const;

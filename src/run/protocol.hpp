@@ -39,6 +39,11 @@ class RunProtocol {
   /// Translational only: a sphere spinning in place about the contact normal (twist is not
   /// resisted) is at rest for the deposit; so is the LIGGGHTS peer's criterion.
   static double ke_per_particle_j(const Simulation& sim);
+  /// Where the protocol stands, for a checkpoint (run/checkpoint.hpp).
+  template <class Ar>
+  void transfer(Ar& ar) {
+    ar(released_), ar(release_time_s_), ar(rest_since_s_), ar(settle_end_), ar(end_reason_);
+  }
 
  private:
   Scenario::Run run_;

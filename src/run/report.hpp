@@ -23,6 +23,8 @@ class Log {
     if (echo_) std::fprintf(stderr, "%s\n", s.c_str());
   }
   const std::string& text() const { return text_; }
+  /// A resumed run's log: the earlier part, as its checkpoint kept it.
+  void restore(std::string text) { text_ = std::move(text); }
 
  private:
   bool echo_;

@@ -24,6 +24,7 @@
 #include "io/json.hpp"
 #include "io/vtk.hpp"
 #include "run/camera.hpp"
+#include "run/checkpoint.hpp"
 #include "run/frames.hpp"
 #include "run/protocol.hpp"
 #include "run/report.hpp"
@@ -34,8 +35,17 @@
 namespace talus {
 namespace {
 
-std::atomic<int> g_stop{0};
-extern "C" void on_signal(int) { g_stop.store(1); }
+// SIGINT / SIGTERM: the first asks the run to stop at the end of the current slice of steps
+// (a fraction of a second) with a checkpoint and a complete folder; a third quits at once.
+std::atomic<int> g_signals{0};
+extern "C" void on_signal(int) {
+  const int n = g_signals.fetch_add(1) + 1;
+  if (n == 2) {
+    static const char m[] = "\ntalus: stopping after the current steps; signal once more to quit at once, without a summary\n";
+    [[maybe_unused]] const ssize_t w = write(STDERR_FILENO, m, sizeof m - 1);
+  }
+  if (n >= 3) _exit(kExitInterrupted);
+}
 
 // Throughput used for the wall-time estimate of `talus check`: the benchmark's lowest figure
 // per thread on the reference 2-core machine (bench/JOURNAL.md), so the estimate errs long.
@@ -108,6 +118,7 @@ bool is_talus_output(const std::string& name) {
   if (n.size() > 4 && n.compare(n.size() - 4, 4, ".tmp") == 0) n.resize(n.size() - 4);
   for (const char* f : kFiles)
     if (n == f) return true;
+  if (n.size() == 27 && n.compare(0, 11, "checkpoint_") == 0 && n.compare(23, 4, ".tcp") == 0) return true;
   for (const char* stem : {"particles_", "walls_", "clumps_", "forces_"}) {  // STEM NNNNNN.vtp
     const std::size_t k = std::strlen(stem);
     if (n.size() == k + 10 && n.compare(0, k, stem) == 0 && n.compare(n.size() - 4, 4, ".vtp") == 0 &&
@@ -185,99 +196,244 @@ class Progress {
   std::chrono::steady_clock::time_point t0_, last_;
 };
 
+// What the stepping loop reads and writes, and a checkpoint saves.
+struct RunContext {
+  const Scenario& sc;
+  Simulation& sim;
+  RunProtocol& protocol;
+  FrameWriter& frames;
+  Camera& camera;
+  Log& log;
+  std::filesystem::path out;
+  CheckpointMeta meta;  ///< version, scenario, overrides; step, time and wall time filled per checkpoint
+  double wall_before_s = 0.0;  ///< stepping time of the run before this process (resumed)
+  std::uint64_t checkpoints = 0;
+  std::string last_checkpoint;
+  double last_log_flush_s = 0.0;
+
+  void checkpoint(double wall_s) {
+    CheckpointMeta m = meta;
+    m.step = sim.steps(), m.time_s = sim.time_s(), m.wall_s = wall_before_s + wall_s;
+    ArchiveOut ar;
+    ar(m);
+    sim.save_state(ar);
+    protocol.transfer(ar);
+    frames.transfer(ar);
+    camera.save(ar);
+    ar(log.text());
+    const std::string name = checkpoint_file_name(sim.steps());
+    write_checkpoint_file((out / name).string(), ar.data());  // throws, the older ones intact
+    prune_checkpoints(out, sc.checkpoint.keep);
+    ++checkpoints;
+    last_checkpoint = name;
+  }
+  void load(const std::string& payload, const std::string& file) {
+    ArchiveIn ar(payload, file);
+    CheckpointMeta m;
+    ar(m);
+    sim.load_state(ar);
+    protocol.transfer(ar);
+    frames.transfer(ar);
+    camera.load(ar);
+    std::string text;
+    ar(text);
+    log.restore(std::move(text));
+    if (!ar.done()) throw CheckpointError(file + ": data after the end (damaged)");
+    wall_before_s = m.wall_s;
+  }
+  /// run.log as it stands, so that a run killed outright still leaves it (at most every 5 s).
+  void flush_log(double wall_s, bool now = false) {
+    if (!now && wall_s - last_log_flush_s < 5.0) return;
+    last_log_flush_s = wall_s;
+    write_file_atomic((out / "run.log").string(), log.text());
+  }
+};
+
 // Steps from frame to frame and check to check until the protocol ends the run, a physics
-// fault stops it, or Ctrl-C / SIGTERM asks (then after the current frame). Sets end_reason and
-// wall_s; returns the exit code.
-int step_to_end(Simulation& sim, RunProtocol& protocol, FrameWriter& frames, Camera& camera, Log& log, bool tty,
-                RunEnd& end, std::uint64_t frame_steps) {
+// fault stops it, or Ctrl-C / SIGTERM asks (then within a slice of steps, a quarter of a
+// second, with a checkpoint). Steps run in slices so that signals, wall-clock checkpoints and
+// the progress line are served; where a slice ends changes no bit of the run. Sets end_reason
+// and wall_s; returns the exit code.
+int step_to_end(RunContext& c, bool tty, RunEnd& end, std::uint64_t frame_steps, bool resumed) {
   constexpr std::uint64_t never = RunProtocol::kNever;
+  Simulation& sim = c.sim;
+  RunProtocol& protocol = c.protocol;
   const std::uint64_t total = protocol.total_steps(), check = protocol.check_steps();
+  const std::uint64_t every_steps =
+      c.sc.checkpoint.every_s > 0 ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(c.sc.checkpoint.every_s / c.sc.dt_s))) : 0;
+  CheckpointSchedule schedule(every_steps, c.sc.checkpoint.every_wall_s);
   int rc = 0;
-  g_stop.store(0);
+  g_signals.store(0);
   auto old_int = std::signal(SIGINT, on_signal);
   auto old_term = std::signal(SIGTERM, on_signal);
   Progress progress(tty);
-  protocol.start(sim);
+  std::uint64_t slice = 20;  // steps per call, adapted to about kSliceS of wall time
+  constexpr double kSliceS = 0.25;
   try {
-    sim.step(0);  // initial forces, so frame 0 shows contact counts
-    frames.write(sim);
+    if (!resumed) {
+      protocol.start(sim);
+      sim.step(0);  // initial forces, so frame 0 shows contact counts
+      c.frames.write(sim);
+    }
+    c.flush_log(0.0, true);
     while (sim.steps() < total) {
       const std::uint64_t st = sim.steps();
       const std::uint64_t next = std::min({st + frame_steps - st % frame_steps,
-                                           check == never ? never : st + check - st % check, camera.next_step(), total});
-      while (sim.steps() < next) {  // in slices, so the progress line stays live on long frames
-        sim.step(std::min<std::uint64_t>(next - sim.steps(), 200));
+                                           check == never ? never : st + check - st % check, c.camera.next_step(),
+                                           schedule.next_step(st), total});
+      while (sim.steps() < next) {
+        const double t0 = progress.elapsed_s();
+        const std::uint64_t n = std::min<std::uint64_t>(next - sim.steps(), slice);
+        sim.step(n);
+        const double took = progress.elapsed_s() - t0;
+        if (n == slice) slice = std::clamp<std::uint64_t>(took > 0 ? static_cast<std::uint64_t>(static_cast<double>(slice) * kSliceS / took) : 2 * slice,
+                                                          std::max<std::uint64_t>(1, slice / 2), std::max<std::uint64_t>(2, slice * 2));
         progress.show(sim, protocol);
+        if (g_signals.load() || schedule.wall_due(progress.elapsed_s())) break;
       }
-      if (sim.steps() == camera.next_step()) camera.capture(sim);
-      if (sim.steps() % frame_steps == 0 || sim.steps() == total) frames.write(sim);
+      if (sim.steps() == c.camera.next_step()) c.camera.capture(sim);
+      if (sim.steps() % frame_steps == 0 || sim.steps() == total) c.frames.write(sim);
       if (check != never && sim.steps() % check == 0) {
         const RunProtocol::Event e = protocol.check(sim);
         if (e == RunProtocol::Event::kReleased) {
-          frames.set_time_origin(protocol.release_time_s());
-          frames.write(sim);
-          camera.on_release(sim, protocol.release_time_s());
-          log.line(fmt::format("release at t = {:.4g} s ({}: {:.3g} J per particle)", protocol.release_time_s(),
-                               protocol.settle_end(), RunProtocol::ke_per_particle_j(sim)));
+          c.frames.set_time_origin(protocol.release_time_s());
+          c.frames.write(sim);
+          c.camera.on_release(sim, protocol.release_time_s());
+          c.log.line(fmt::format("release at t = {:.4g} s ({}: {:.3g} J per particle)", protocol.release_time_s(),
+                                 protocol.settle_end(), RunProtocol::ke_per_particle_j(sim)));
         } else if (e == RunProtocol::Event::kEnded) {
           end.end_reason = protocol.end_reason();
-          frames.write(sim);
+          c.frames.write(sim);
           break;
         }
       }
-      if (g_stop.load()) {
-        frames.write(sim);
+      if (g_signals.load()) {
+        // The checkpoint first: the extra frame below is the interrupted folder's, not the run's.
+        c.checkpoint(progress.elapsed_s());
+        c.log.line(fmt::format("interrupted at step {} (t = {:.6g} s): checkpoint {} written; continue with "
+                               "talus run --resume {}", sim.steps(), sim.time_s(), c.last_checkpoint, c.out.string()));
+        c.frames.write(sim);
         end.end_reason = "interrupted";
         rc = kExitInterrupted;
         break;
       }
+      if (schedule.due(sim.steps(), progress.elapsed_s())) {
+        c.checkpoint(progress.elapsed_s());
+        schedule.written(progress.elapsed_s());
+      }
+      c.flush_log(progress.elapsed_s());
     }
   } catch (const PhysicsFault& f) {
     if (tty) std::fprintf(stderr, "\n");
-    log.line(std::string("error: physics fault: ") + f.what());
+    c.log.line(std::string("error: physics fault: ") + f.what());
     end.end_reason = "physics_fault";
     rc = kExitPhysicsFault;
   } catch (const std::exception& e) {  // out of memory, a file that cannot be written: said, and summarised
     if (tty) std::fprintf(stderr, "\n");
-    log.line(std::string("error: the run stopped: ") + e.what());
+    c.log.line(std::string("error: the run stopped: ") + e.what());
     end.end_reason = "error";
     rc = kExitRuntimeError;
   }
   if (tty) std::fprintf(stderr, "\n");
   std::signal(SIGINT, old_int);
   std::signal(SIGTERM, old_term);
-  end.wall_s = progress.elapsed_s();
+  end.wall_s = c.wall_before_s + progress.elapsed_s();
   return rc;
+}
+
+// `--resume DIR`: the newest intact checkpoint there, or why there is none.
+std::optional<LoadedCheckpoint> find_checkpoint(const std::string& dir) {
+  std::vector<std::string> skipped;
+  std::optional<LoadedCheckpoint> ck = newest_checkpoint(dir, skipped);
+  for (const std::string& s : skipped) std::fprintf(stderr, "warning: %s; skipped\n", s.c_str());
+  if (!ck) {
+    std::fprintf(stderr, "error: %s has no %scheckpoint to resume from (checkpoint_*.tcp; a run that ended normally removes its own)\n",
+                 dir.c_str(), skipped.empty() ? "" : "usable ");
+    return std::nullopt;
+  }
+  if (ck->meta.talus_version != kVersion) {
+    std::fprintf(stderr, "error: %s was written by talus %s; this is talus %s, which resumes only its own checkpoints "
+                 "(run that version, or start the run again)\n", ck->file.c_str(), ck->meta.talus_version.c_str(), kVersion);
+    return std::nullopt;
+  }
+  return ck;
+}
+
+std::uint64_t scenario_hash(const Scenario& sc) {
+  std::ostringstream os;
+  os << sc.resolved;
+  return checksum64(os.str());
 }
 
 }  // namespace
 
-int run_scenario(const RunOptions& opt) {
-  if (opt.threads > 0) omp_set_num_threads(opt.threads);
+int run_scenario(const RunOptions& opt_in) {
+  namespace fs = std::filesystem;
+  if (opt_in.threads > 0) omp_set_num_threads(opt_in.threads);
+  RunOptions opt = opt_in;
+  std::optional<LoadedCheckpoint> ck;
+  if (!opt.resume_dir.empty()) {
+    ck = find_checkpoint(opt.resume_dir);
+    if (!ck) return kExitInputError;
+    opt.scenario_path = ck->meta.scenario_path;
+    opt.overrides = ck->meta.overrides;
+    opt.out_dir = opt.resume_dir;
+  }
   Scenario sc;
   BuiltRun built;
   if (!load_and_build(opt, sc, built, "; nothing was run or written.")) return kExitInputError;
   Simulation& sim = *built.sim;
+  const std::uint64_t hash = scenario_hash(sc);
+  if (ck && hash != ck->meta.scenario_hash) {
+    std::fprintf(stderr, "error: %s is of another scenario: %s (or a file it reads) or the overrides changed since the "
+                 "checkpoint was written; a run resumes only with the scenario it started with\n",
+                 ck->file.c_str(), display_name(opt).c_str());
+    return kExitInputError;
+  }
   std::size_t removed = 0;
-  const std::optional<std::filesystem::path> out = prepare_output(opt, sc, sim, removed);
+  std::optional<fs::path> out;
+  if (ck) out = fs::path(opt.out_dir);
+  else out = prepare_output(opt, sc, sim, removed);
   if (!out) return kExitInputError;
 
   Log log(!opt.quiet);
   const int threads = omp_get_max_threads();
-  log.line(fmt::format("talus {} run {} -> {} ({} thread{})", kVersion, display_name(opt), opt.out_dir, threads,
-                       threads == 1 ? "" : "s"));
-  for (const auto& o : opt.overrides) log.line("  --set " + o);
-  if (removed) log.line(fmt::format("output folder: removed {} files of an earlier run (talus' own; nothing else)", removed));
-  log_run_header(log, sc, built);
-
   RunProtocol protocol(sc);
   FrameWriter frames(*out, sc.write_vtk, sc.write_vtk && sc.write_contact_forces);
   RunEnd end{display_name(opt), "end_time", 0.0, sim.total_mass_kg(), threads};
   const auto frame_steps =
       std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(sc.output_interval_s / sc.dt_s)));
   Camera camera(sc, *out);
-  const int rc =
-      step_to_end(sim, protocol, frames, camera, log, isatty(STDERR_FILENO) && !opt.quiet, end, frame_steps);
+  CheckpointMeta meta{std::string(kVersion), hash, opt.scenario_path, opt.overrides, 0, 0.0, 0.0};
+  if (!meta.scenario_path.empty()) meta.scenario_path = fs::absolute(meta.scenario_path).string();
+  RunContext ctx{sc, sim, protocol, frames, camera, log, *out, meta, 0.0, 0, {}, 0.0};
+  if (ck) {
+    try {
+      ctx.load(ck->payload, ck->file.string());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "error: cannot resume from %s: %s\n", ck->file.c_str(), e.what());
+      return kExitInputError;
+    }
+    ck->payload.clear();
+    ck->payload.shrink_to_fit();
+    log.line(fmt::format("talus {} resumed {} from {} at step {} (t = {:.6g} s) ({} thread{})", kVersion, opt.out_dir,
+                         ck->file.filename().string(), sim.steps(), sim.time_s(), threads, threads == 1 ? "" : "s"));
+  } else {
+    log.line(fmt::format("talus {} run {} -> {} ({} thread{})", kVersion, display_name(opt), opt.out_dir, threads,
+                         threads == 1 ? "" : "s"));
+    for (const auto& o : opt.overrides) log.line("  --set " + o);
+    if (removed) log.line(fmt::format("output folder: removed {} files of an earlier run (talus' own; nothing else)", removed));
+    log_run_header(log, sc, built);
+  }
+  const int rc = step_to_end(ctx, isatty(STDERR_FILENO) && !opt.quiet, end, frame_steps, ck.has_value());
+  if (ctx.checkpoints)
+    log.line(fmt::format("checkpoints: {} written, the last {}", ctx.checkpoints, ctx.last_checkpoint));
+  const bool complete = rc == 0;
+  if (complete)  // nothing left to resume: the checkpoints go (a run's state is tens of MB)
+    for (const fs::path& f : list_checkpoints(*out)) {
+      std::error_code ec;
+      fs::remove(f, ec);
+    }
   camera.finish(sim);
   for (const std::string& l : camera.log_lines()) log.line(l);
 

@@ -12,6 +12,9 @@ struct RunOptions {
   std::vector<std::string> overrides;
   int threads = 0;  ///< 0 = OpenMP's default
   bool quiet = false;
+  /// Continue the run in this folder from its newest intact checkpoint (the scenario and
+  /// overrides are the checkpoint's; out_dir is this folder).
+  std::string resume_dir;
 };
 
 /// Returns the process exit code (0, kExitInputError, kExitPhysicsFault). SIGINT/SIGTERM end

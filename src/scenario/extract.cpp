@@ -142,6 +142,12 @@ class Extract {
   auto& nb = sub(root, "neighbor");
   if (auto v = nb["skin_m"].value<double>()) s.skin_m = *v;
   s.max_overlap_ratio = get_or(sub(root, "limits"), "max_overlap_ratio", default_number("limits.max_overlap_ratio"));
+  {
+    auto& c = sub(root, "checkpoint");
+    if (auto v = c["every_s"].value<double>()) s.checkpoint.every_s = *v;
+    s.checkpoint.every_wall_s = get_or(c, "every_wall_s", default_number("checkpoint.every_wall_s"));
+    s.checkpoint.keep = static_cast<int>(get_or(c, "keep", static_cast<std::int64_t>(default_number("checkpoint.keep"))));
+  }
   s.write_vtk = get_or(sub(root, "output"), "vtk", default_bool("output.vtk"));
   s.write_contact_forces = get_or(sub(root, "output"), "contact_forces", default_bool("output.contact_forces"));
   }

@@ -124,6 +124,11 @@ struct Scenario {
     double dead_zone_speed_mps = 0, dead_zone_s_min_m = 0, dead_zone_s_max_m = 0, dead_zone_hold_s = 0;
   } camera;
   bool write_contact_forces = false;
+  struct Checkpoint {
+    double every_s = 0;         ///< simulated seconds between checkpoints; 0: none by simulated time
+    double every_wall_s = 600;  ///< wall-clock seconds between checkpoints; 0: none by wall clock
+    int keep = 2;
+  } checkpoint;
   std::vector<ParticleDef> particles;
   std::vector<ClumpDef> clumps;
   std::vector<InsertDef> inserts;

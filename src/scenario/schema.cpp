@@ -97,6 +97,16 @@ std::vector<KeyDecl> make_schema() {
         "Stop the run when an overlap exceeds this fraction of the smaller radius (1: where it "
         "has no meaning). Overlaps beyond 0.1 and 0.25 are counted and the deepest reported, in "
         "run.log and summary.json (deep_overlap_*)."),
+      T("checkpoint", K::Table, "", "", "Checkpoints of the complete state, to continue an interrupted run "
+        "with `talus run --resume DIR`: bit for bit the run that was never interrupted "
+        "(docs/checkpoints.md). SIGINT and SIGTERM always write one; a run that ends normally "
+        "removes its own."),
+      F("checkpoint.every_s", "s", "none", 0, kInf, true, false, "Every this much simulated time "
+        "(`talus run --checkpoint-every 0.1`)."),
+      F("checkpoint.every_wall_s", "s", "600", 0, kInf, false, false, "Every this much wall-clock time "
+        "(`--checkpoint-every 60s`); 0: none by wall clock."),
+      I("checkpoint.keep", "2", 1, 1000, "The newest checkpoints kept (older ones are removed once a "
+        "newer one is complete)."),
       T("output", K::Table, "", "", "What is written to the output folder."),
       T("output.vtk", K::Bool, "", "true", "Write particle snapshots as VTK PolyData (.vtp + .pvd)."),
       T("materials", K::Table, "", "", "Materials by name.", true),
