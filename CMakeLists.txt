@@ -62,6 +62,7 @@ add_library(talus_lib STATIC
   src/run/report.cpp
   src/run/camera.cpp
   src/run/checkpoint.cpp
+  src/run/thread_governor.cpp
   src/calibrate/calibrate.cpp
   src/calibrate/lab_tests.cpp
   src/calibrate/shape_fit.cpp
@@ -94,6 +95,22 @@ target_compile_definitions(talus PRIVATE TALUS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # `talus plot` runs this copy, beside the executable.
 configure_file(tools/talus_plot.py ${CMAKE_BINARY_DIR}/talus_plot.py COPYONLY)
 target_compile_options(talus PRIVATE ${TALUS_WARNINGS})
+
+# Fuzz campaigns (tools/fuzz.sh; clang only): every file of the library built with libFuzzer's
+# coverage and ASan + UBSan, one fuzz_<target> per reader in tests/fuzz.
+option(TALUS_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(TALUS_FUZZ)
+  set(TALUS_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_compile_options(talus_lib PRIVATE ${TALUS_FUZZ_FLAGS})
+  target_link_options(talus_lib INTERFACE -fsanitize=address,undefined)
+  foreach(target scenario stl multisphere particle_csv)
+    add_executable(fuzz_${target} tests/fuzz/fuzz_${target}.cpp)
+    target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_libraries(fuzz_${target} PRIVATE talus_lib)
+  endforeach()
+  target_compile_definitions(fuzz_scenario PRIVATE TALUS_FUZZ_STRUCTURED)
+endif()
 
 if(TALUS_BUILD_TESTS)
   enable_testing()

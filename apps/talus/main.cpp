@@ -81,6 +81,10 @@ int main(int argc, char** argv) {
   run->add_option("--set", opt.overrides, "Override a scenario key: dotted.key=value (repeatable)");
   run->add_option("--threads,-j", opt.threads, "OpenMP threads (default: all cores)")->check(CLI::Range(0, 1024));
   run->add_flag("--quiet,-q", opt.quiet, "No log or progress on the terminal");
+  run->add_flag("--fixed-threads", opt.fixed_threads,
+                "Keep the thread count when other processes load the cores (default: fewer threads while they do)");
+  run->add_flag("--skip-resource-check", opt.skip_resource_check,
+                "Run even when the output folder's free space is less than the run may write");
   run->add_option("--resume", opt.resume_dir,
                   "Continue the run in this folder from its newest intact checkpoint (its scenario and overrides)");
   std::string checkpoint_every;

@@ -9,15 +9,19 @@
 namespace talus {
 
 /// Everything wrong with a user's input, each message already formatted as
-/// "file:line: key = value — what is allowed".
+/// "file:line: key = value — what is allowed"; beyond 100, the rest counted in one line.
 class InputError : public std::runtime_error {
  public:
   explicit InputError(std::vector<std::string> messages);
   explicit InputError(const std::string& message) : InputError(std::vector<std::string>{message}) {}
   const std::vector<std::string>& messages() const { return messages_; }
+  /// How many problems there were (messages() holds at most 100 of them and a line more).
+  std::size_t count() const { return count_; }
 
  private:
+  InputError(std::vector<std::string> messages, std::size_t count);
   std::vector<std::string> messages_;
+  std::size_t count_ = 0;
 };
 
 /// The simulation became unphysical (NaN, overlap deeper than the time step can resolve).

@@ -31,6 +31,10 @@ std::vector<std::string> split(const std::string& line) {
 std::vector<ParticleRow> read_particle_csv(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(fmt::format("error: {}: cannot open the particle CSV file (particles.csv)", path));
+  return parse_particle_csv(in, path);
+}
+
+std::vector<ParticleRow> parse_particle_csv(std::istream& in, const std::string& path) {
   std::string line;
   std::vector<std::string> errors;
   std::map<std::string, std::size_t> col;

@@ -1,4 +1,5 @@
 #pragma once
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -17,5 +18,7 @@ struct ParticleRow {
 /// x,y,z,vx,vy,vz,wx,wy,wz,radius,material (any order; v and w columns optional).
 /// Throws InputError naming file, line and column on bad rows.
 std::vector<ParticleRow> read_particle_csv(const std::string& path);
+/// The same from a stream (`path` names it in messages).
+std::vector<ParticleRow> parse_particle_csv(std::istream& in, const std::string& path);
 
 }  // namespace talus

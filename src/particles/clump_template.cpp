@@ -202,6 +202,10 @@ std::vector<SphereShape> read_multisphere_file(const std::string& path) {
   std::ifstream in(path);
   if (!in)
     throw InputError(fmt::format("error: {}: cannot open the multisphere template file", path));
+  return parse_multisphere(in, path);
+}
+
+std::vector<SphereShape> parse_multisphere(std::istream& in, const std::string& path) {
   std::vector<SphereShape> out;
   std::string line;
   int ln = 0;
@@ -222,6 +226,8 @@ std::vector<SphereShape> read_multisphere_file(const std::string& path) {
       throw InputError(fmt::format("error: {}:{}: sphere radius must be a finite number > 0, got {}",
                                    path, ln, v[3]));
     out.push_back({{v[0], v[1], v[2]}, v[3]});
+    if (out.size() > kMaxMultisphereSpheres)
+      throw InputError(fmt::format("error: {}:{}: more than {} spheres in one template", path, ln, kMaxMultisphereSpheres));
   }
   if (out.empty())
     throw InputError(fmt::format("error: {}: the multisphere template file has no spheres", path));

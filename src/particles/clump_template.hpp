@@ -3,6 +3,7 @@
 // centroid at the origin, principal axes along x, y, z with x the longest (smallest moment)
 // and z the shortest. Classes of one template differ only by a scale factor, so the mass
 // properties are computed once per template (volume ∝ s³, inertia ∝ s⁵).
+#include <istream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -49,6 +50,10 @@ ClumpTemplate generate_ellipsoid_clump(const std::string& name, const Vec3& semi
 /// LIGGGHTS' multisphere template format: one sphere per line, `x y z r`, `#` comments.
 /// Throws InputError naming the file and line.
 std::vector<SphereShape> read_multisphere_file(const std::string& path);
+/// The same from a stream (`path` names it in messages).
+std::vector<SphereShape> parse_multisphere(std::istream& in, const std::string& path);
+/// More spheres than any rock needs: a file beyond it is not a template.
+inline constexpr std::size_t kMaxMultisphereSpheres = 10000;
 
 ShapeReport compare_to_ellipsoid(const ClumpTemplate& t);
 

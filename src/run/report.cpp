@@ -162,6 +162,13 @@ void write_summary(const RunEnd& end, const Scenario& sc, const BuiltRun& built,
   j.add("sim_time_s", sim.time_s());
   j.add("wall_time_s", wall);
   j.add("threads", static_cast<std::int64_t>(end.threads));
+  j.add("threads_min", static_cast<std::int64_t>(end.threads_min));
+  j.add("thread_changes", end.thread_changes);
+  j.add("checkpoints_written", end.checkpoints);
+  j.add("checkpoint_write_s", end.checkpoint_write_s);
+  j.add("checkpoint_bytes", end.checkpoint_bytes);
+  if (end.resumed_from.empty()) j.add_null("resumed_from");
+  else j.add("resumed_from", end.resumed_from);
   j.add("sphere_steps_per_s", wall > 0 ? static_cast<double>(n) * static_cast<double>(sim.steps()) / wall : 0.0);
   j.add("kinetic_energy_j", ke.total());
   j.add("translational_kinetic_energy_j", ke.translational_j);

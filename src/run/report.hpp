@@ -45,6 +45,12 @@ struct RunEnd {
   std::string scenario, end_reason;
   double wall_s = 0.0, initial_mass_kg = 0.0;
   int threads = 1;
+  int threads_min = 1;                ///< the fewest the governor ran on (the load)
+  std::uint64_t thread_changes = 0;
+  std::uint64_t checkpoints = 0;      ///< written by this process
+  double checkpoint_write_s = 0.0;    ///< their wall time, all together
+  double checkpoint_bytes = 0.0;      ///< the last one's size
+  std::string resumed_from;           ///< the checkpoint this process started from, if any
 };
 /// summary.json, and the final lines of the log (the runout last: the answer a user waits for).
 void write_summary(const RunEnd& end, const Scenario& sc, const BuiltRun& built, const RunProtocol& protocol,

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <omp.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -25,6 +26,7 @@
 #include "io/vtk.hpp"
 #include "run/camera.hpp"
 #include "run/checkpoint.hpp"
+#include "run/thread_governor.hpp"
 #include "run/frames.hpp"
 #include "run/protocol.hpp"
 #include "run/report.hpp"
@@ -63,11 +65,43 @@ bool load_and_build(const RunOptions& opt, Scenario& sc, BuiltRun& built, const 
     built = build_simulation(sc);
   } catch (const InputError& e) {
     for (const auto& m : e.messages()) std::fprintf(stderr, "%s\n", m.c_str());
-    std::fprintf(stderr, "talus: %zu problem(s) in %s%s\n", e.messages().size(), display_name(opt).c_str(),
+    std::fprintf(stderr, "talus: %zu problem(s) in %s%s\n", e.count(), display_name(opt).c_str(),
                  consequence);
     return false;
   }
   return true;
+}
+
+// The most a run can write, bytes: every snapshot up to its longest (a flume's settling and
+// flow at their limits), the camera's files, the checkpoints kept. Per item, what the base
+// case's files measure (bench/JOURNAL.md), rounded up.
+double estimate_output_bytes(const Scenario& sc, const Simulation& sim) {
+  const double spheres = static_cast<double>(sim.particles().size()), clumps = static_cast<double>(sim.bodies().size());
+  const double sim_s = sc.run.flume ? sc.run.settle_max_s + sc.run.max_time_s : sc.end_time_s;
+  double bytes = 0;
+  if (sc.write_vtk) {
+    const double frames = std::floor(sim_s / sc.output_interval_s) + 3;
+    const double per_frame = 130.0 * spheres + 160.0 * clumps + (sc.write_contact_forces ? 45.0 * spheres : 0.0) +
+                             200.0 * static_cast<double>(sim.meshes().size()) + 300.0 * static_cast<double>(sim.walls().size());
+    bytes += frames * per_frame;
+  }
+  if (sc.camera.enabled && sc.flume) {
+    const double film_s = std::max(0.0, sc.camera.end_s.value_or(sc.run.max_time_s) - sc.camera.start_s);
+    bytes += sc.camera.fps * film_s * (1.5 * spheres + 4000.0);
+  }
+  bytes += (sc.checkpoint.keep + 1) * 600.0 * spheres;
+  return bytes;
+}
+
+// Free space where the output goes (the nearest folder that exists), bytes; none if unknown.
+std::optional<double> free_space_bytes(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path p = fs::absolute(dir.empty() ? "." : dir, ec);
+  while (!p.empty() && !fs::exists(p, ec)) p = p.parent_path();
+  struct statvfs st {};
+  if (p.empty() || statvfs(p.c_str(), &st) != 0) return std::nullopt;
+  return static_cast<double>(st.f_bavail) * static_cast<double>(st.f_frsize);
 }
 
 }  // namespace
@@ -100,6 +134,9 @@ int check_scenario(const RunOptions& opt) {
   std::printf("  memory           %.1f MiB for particles and contact lists at the start (%.0f bytes per sphere)\n",
               static_cast<double>(sim.memory_bytes()) / (1024.0 * 1024.0),
               ns ? static_cast<double>(sim.memory_bytes()) / static_cast<double>(ns) : 0.0);
+  const std::optional<double> free_b = free_space_bytes(opt.out_dir.empty() ? "." : opt.out_dir);
+  std::printf("  output           at most %.3g MB (snapshots, camera, checkpoints)%s\n", estimate_output_bytes(sc, sim) / 1e6,
+              free_b ? fmt::format("; {:.3g} GB free here", *free_b / 1e9).c_str() : "");
   std::printf("  wall time        %s%.0f s on %d thread%s (estimate at %.0f million sphere-steps/s per thread)\n",
               sc.run.flume ? "at most about " : "about ", est, threads, threads == 1 ? "" : "s", kEstimatedSphereStepsPerThreadPerS / 1e6);
   return 0;
@@ -209,9 +246,11 @@ struct RunContext {
   double wall_before_s = 0.0;  ///< stepping time of the run before this process (resumed)
   std::uint64_t checkpoints = 0;
   std::string last_checkpoint;
+  double checkpoint_write_s = 0.0, checkpoint_bytes = 0.0;
   double last_log_flush_s = 0.0;
 
   void checkpoint(double wall_s) {
+    const auto t0 = std::chrono::steady_clock::now();
     CheckpointMeta m = meta;
     m.step = sim.steps(), m.time_s = sim.time_s(), m.wall_s = wall_before_s + wall_s;
     ArchiveOut ar;
@@ -226,6 +265,8 @@ struct RunContext {
     prune_checkpoints(out, sc.checkpoint.keep);
     ++checkpoints;
     last_checkpoint = name;
+    checkpoint_bytes = static_cast<double>(ar.data().size());
+    checkpoint_write_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   void load(const std::string& payload, const std::string& file) {
     ArchiveIn ar(payload, file);
@@ -254,7 +295,7 @@ struct RunContext {
 // second, with a checkpoint). Steps run in slices so that signals, wall-clock checkpoints and
 // the progress line are served; where a slice ends changes no bit of the run. Sets end_reason
 // and wall_s; returns the exit code.
-int step_to_end(RunContext& c, bool tty, RunEnd& end, std::uint64_t frame_steps, bool resumed) {
+int step_to_end(RunContext& c, bool tty, RunEnd& end, std::uint64_t frame_steps, bool resumed, bool fixed_threads) {
   constexpr std::uint64_t never = RunProtocol::kNever;
   Simulation& sim = c.sim;
   RunProtocol& protocol = c.protocol;
@@ -268,6 +309,7 @@ int step_to_end(RunContext& c, bool tty, RunEnd& end, std::uint64_t frame_steps,
   auto old_term = std::signal(SIGTERM, on_signal);
   Progress progress(tty);
   std::uint64_t slice = 20;  // steps per call, adapted to about kSliceS of wall time
+  ThreadGovernor governor(omp_get_max_threads(), !fixed_threads);
   constexpr double kSliceS = 0.25;
   try {
     if (!resumed) {
@@ -289,6 +331,9 @@ int step_to_end(RunContext& c, bool tty, RunEnd& end, std::uint64_t frame_steps,
         if (n == slice) slice = std::clamp<std::uint64_t>(took > 0 ? static_cast<std::uint64_t>(static_cast<double>(slice) * kSliceS / took) : 2 * slice,
                                                           std::max<std::uint64_t>(1, slice / 2), std::max<std::uint64_t>(2, slice * 2));
         progress.show(sim, protocol);
+        const int threads = governor.threads();
+        if (governor.after_slice(sim.time_s()) != threads) omp_set_num_threads(governor.threads());
+        for (const std::string& l : governor.take_log_lines()) c.log.line(l);
         if (g_signals.load() || schedule.wall_due(progress.elapsed_s())) break;
       }
       if (sim.steps() == c.camera.next_step()) c.camera.capture(sim);
@@ -338,6 +383,11 @@ int step_to_end(RunContext& c, bool tty, RunEnd& end, std::uint64_t frame_steps,
   std::signal(SIGINT, old_int);
   std::signal(SIGTERM, old_term);
   end.wall_s = c.wall_before_s + progress.elapsed_s();
+  end.threads_min = governor.min_threads_used(), end.thread_changes = governor.changes();
+  if (governor.changes())
+    c.log.line(fmt::format("threads: {} changes with the load, between {} and {}", governor.changes(),
+                           governor.min_threads_used(), governor.max_threads()));
+  omp_set_num_threads(governor.max_threads());
   return rc;
 }
 
@@ -390,6 +440,17 @@ int run_scenario(const RunOptions& opt_in) {
                  ck->file.c_str(), display_name(opt).c_str());
     return kExitInputError;
   }
+  if (!ck && !opt.skip_resource_check) {
+    const double need = estimate_output_bytes(sc, sim);
+    const std::optional<double> free_b = free_space_bytes(opt.out_dir);
+    if (free_b && need > *free_b) {
+      std::fprintf(stderr, "error: %s: the run may write up to %.3g MB (snapshots every %g s, camera, checkpoints) and %s has "
+                   "%.3g MB free: set a longer time.output_interval_s, output.vtk = false or output.contact_forces = false, "
+                   "or free the space (--skip-resource-check runs it anyway); nothing was run or written.\n",
+                   display_name(opt).c_str(), need / 1e6, sc.output_interval_s, opt.out_dir.c_str(), *free_b / 1e6);
+      return kExitInputError;
+    }
+  }
   std::size_t removed = 0;
   std::optional<fs::path> out;
   if (ck) out = fs::path(opt.out_dir);
@@ -400,13 +461,15 @@ int run_scenario(const RunOptions& opt_in) {
   const int threads = omp_get_max_threads();
   RunProtocol protocol(sc);
   FrameWriter frames(*out, sc.write_vtk, sc.write_vtk && sc.write_contact_forces);
-  RunEnd end{display_name(opt), "end_time", 0.0, sim.total_mass_kg(), threads};
+  RunEnd end;
+  end.scenario = display_name(opt), end.end_reason = "end_time", end.initial_mass_kg = sim.total_mass_kg();
+  end.threads = threads;
   const auto frame_steps =
       std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(sc.output_interval_s / sc.dt_s)));
   Camera camera(sc, *out);
   CheckpointMeta meta{std::string(kVersion), hash, opt.scenario_path, opt.overrides, 0, 0.0, 0.0};
   if (!meta.scenario_path.empty()) meta.scenario_path = fs::absolute(meta.scenario_path).string();
-  RunContext ctx{sc, sim, protocol, frames, camera, log, *out, meta, 0.0, 0, {}, 0.0};
+  RunContext ctx{sc, sim, protocol, frames, camera, log, *out, meta, 0.0, 0, {}, 0.0, 0.0, 0.0};
   if (ck) {
     try {
       ctx.load(ck->payload, ck->file.string());
@@ -425,9 +488,15 @@ int run_scenario(const RunOptions& opt_in) {
     if (removed) log.line(fmt::format("output folder: removed {} files of an earlier run (talus' own; nothing else)", removed));
     log_run_header(log, sc, built);
   }
-  const int rc = step_to_end(ctx, isatty(STDERR_FILENO) && !opt.quiet, end, frame_steps, ck.has_value());
+  const int rc =
+      step_to_end(ctx, isatty(STDERR_FILENO) && !opt.quiet, end, frame_steps, ck.has_value(), opt.fixed_threads);
+  end.checkpoints = ctx.checkpoints, end.checkpoint_write_s = ctx.checkpoint_write_s;
+  end.checkpoint_bytes = ctx.checkpoint_bytes;
+  if (ck) end.resumed_from = ck->file.filename().string();
   if (ctx.checkpoints)
-    log.line(fmt::format("checkpoints: {} written, the last {}", ctx.checkpoints, ctx.last_checkpoint));
+    log.line(fmt::format("checkpoints: {} written ({:.1f} MB each, {:.2f} s writing them in all), the last {}{}",
+                         ctx.checkpoints, ctx.checkpoint_bytes / 1e6, ctx.checkpoint_write_s, ctx.last_checkpoint,
+                         rc == 0 ? " (removed: the run is complete)" : ""));
   const bool complete = rc == 0;
   if (complete)  // nothing left to resume: the checkpoints go (a run's state is tens of MB)
     for (const fs::path& f : list_checkpoints(*out)) {

@@ -12,6 +12,10 @@ struct RunOptions {
   std::vector<std::string> overrides;
   int threads = 0;  ///< 0 = OpenMP's default
   bool quiet = false;
+  /// Keep the thread count whatever the load (else run/thread_governor.hpp adapts it).
+  bool fixed_threads = false;
+  /// Run even when the output may not fit the free space.
+  bool skip_resource_check = false;
   /// Continue the run in this folder from its newest intact checkpoint (the scenario and
   /// overrides are the checkpoint's; out_dir is this folder).
   std::string resume_dir;

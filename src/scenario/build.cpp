@@ -3,11 +3,13 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <limits>
 #include <array>
 #include <numbers>
 #include <unordered_map>
 
 #include "core/error.hpp"
+#include "core/memory.hpp"
 #include "core/rng.hpp"
 #include "geometry/triangle.hpp"
 #include "io/stl.hpp"
@@ -277,6 +279,11 @@ ClumpTemplate make_template(const ClumpDef& d) {
 
 // build_simulation(): the scenario's structs into runtime objects, step by step; each step
 // collects every problem it finds and stops the build with all of them (InputError).
+// Bytes a sphere needs in a run: its arrays, its share of the contact lists in a dense pile
+// and of a checkpoint being written (measured on the base case with `talus check`, then twice
+// that for the flow's denser contact lists; bench/JOURNAL.md).
+constexpr double kBytesPerSphere = 2000.0;
+
 class Builder {
  public:
   explicit Builder(Scenario& scenario) : s(scenario) {}
@@ -286,6 +293,7 @@ class Builder {
     boards();
     clump_classes();
     size_range();
+    memory_guard();
     explicit_particles();
     random_insertion();
     return finish();
@@ -472,6 +480,49 @@ class Builder {
       grid->insert(d.position_m, p.add(q));
     }
     stop_on_errors();
+  }
+
+  // Before anything is allocated: the spheres every insertion can create at most (its count,
+  // or its mass over the lightest particle's; never more than fill its region at close
+  // packing) at kBytesPerSphere, against the memory this machine has left. A scenario that
+  // cannot fit is refused with the figures, not killed by the OS halfway through.
+  void memory_guard() {
+    double spheres = static_cast<double>(s.particles.size());
+    std::vector<std::string> lines;
+    for (std::size_t ii = 0; ii < s.inserts.size(); ++ii) {
+      const InsertDef& d = s.inserts[ii];
+      const double rho = mt.material(mat_index(d.material)).density_kgpm3;
+      double lightest = std::numeric_limits<double>::infinity(), each = 1;  // kg, spheres per particle
+      if (!d.clump.empty()) {
+        for (std::size_t k : insert_classes[ii]) {
+          lightest = std::min(lightest, out.classes[k].mass_kg);
+          each = std::max(each, static_cast<double>(out.templates[out.classes[k].template_index].spheres.size()));
+        }
+      } else if (!d.radii_m.empty()) {
+        for (double r : d.radii_m) lightest = std::min(lightest, sphere_mass(r, rho));
+      } else if (d.radius_min_m) {
+        lightest = sphere_mass(*d.radius_min_m, rho);
+      }
+      const double inf = std::numeric_limits<double>::infinity();
+      double n = d.count ? static_cast<double>(*d.count) : !d.mass_kg ? 0.0 : lightest > 0 ? *d.mass_kg / lightest : inf;
+      std::vector<std::string> ignored;
+      const std::array<double, 3> lens = region_lengths(s, d, ii, ignored);
+      if (ignored.empty() && lightest > 0 && rho > 0)
+        n = std::min(n, 0.74 * lens[0] * lens[1] * lens[2] / (lightest / rho) + 1.0);
+      if (!(n >= 0)) n = std::numeric_limits<double>::infinity();  // a class of no mass: without end
+      spheres += n * each;
+      lines.push_back(fmt::format("insert[{}]: up to {:.3g} particles of {} sphere{}", ii, n, each, each == 1 ? "" : "s"));
+    }
+    const std::optional<double> avail = available_memory_bytes();
+    const double need = spheres * kBytesPerSphere;
+    if (!avail || need <= 0.9 * *avail) return;
+    std::string detail;
+    for (const std::string& l : lines) detail += "; " + l;
+    throw InputError(fmt::format(
+        "error: {}: the scenario asks for up to {:.3g} spheres, about {:.3g} GB at {:.0f} bytes each with their "
+        "contact lists, and this machine has {:.3g} GB available{}: give fewer (count), less mass (mass_kg), "
+        "larger particles (class_sizes_m, radius_min_m) or a smaller region",
+        s.file, spheres, need / 1e9, kBytesPerSphere, *avail / 1e9, detail));
   }
 
   // Random insertion, insertion by insertion, each with its own seed: spheres here, clump

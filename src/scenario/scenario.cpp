@@ -73,7 +73,41 @@ void apply_override(toml::table& root, const std::string& spec, std::vector<std:
   tbl->insert_or_assign(tokens.back(), *parsed.get("v"));
 }
 
+// toml++ nests a table per dotted key part by recursion: a key of 50,000 parts overflows the
+// stack. Values it limits itself (TOML_MAX_NESTED_VALUES); keys are checked here first: at most
+// kMaxKeyParts parts in a key or a table header, counted outside strings and comments.
+constexpr int kMaxKeyParts = 32;
+void check_key_depth(const std::string& text, const std::string& name) {
+  int line = 1, parts = 1, depth = 0;  // depth: inside [ ] or { } of a value (after '=')
+  bool in_key = true, comment = false;
+  char quote = 0;
+  for (std::size_t k = 0; k < text.size(); ++k) {
+    const char c = text[k];
+    if (c == '\n') {
+      ++line, comment = false;
+      if (!quote && depth == 0) in_key = true, parts = 1;
+      continue;
+    }
+    if (comment) continue;
+    if (quote) {
+      if (c == '\\' && quote == '"') ++k;
+      else if (c == quote) quote = 0;
+      continue;
+    }
+    if (c == '"' || c == '\'') quote = c;
+    else if (c == '#') comment = true;
+    else if (c == '=' && depth == 0) in_key = false;
+    else if (!in_key && (c == '[' || c == '{')) ++depth;
+    else if (!in_key && (c == ']' || c == '}')) depth = std::max(0, depth - 1);
+    else if (in_key && c == '.' && ++parts > kMaxKeyParts)
+      throw InputError(fmt::format("error: {}:{}: a key or table name of more than {} dotted parts; a scenario's keys "
+                                   "have at most four (docs/scenario.md)", name, line, kMaxKeyParts));
+    if (!in_key && depth == 0 && c == '{') in_key = false;
+  }
+}
+
 toml::table parse_scenario_text(const std::string& text, const std::string& name) {
+  check_key_depth(text, name);
   try {
     return toml::parse(text, name);
   } catch (const toml::parse_error& e) {

@@ -29,7 +29,8 @@ same_outputs() {
   /usr/bin/python3 - "$a/summary.json" "$b/summary.json" <<'PY' || fail "$b/summary.json differs from $a's"
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:3])
-for k in ("wall_time_s", "sphere_steps_per_s", "threads", "peak_memory_mib"):
+for k in ("wall_time_s", "sphere_steps_per_s", "threads", "threads_min", "thread_changes", "peak_memory_mib", "checkpoints_written",
+          "checkpoint_write_s", "checkpoint_bytes", "resumed_from"):
     a.pop(k, None); b.pop(k, None)
 diff = [k for k in set(a) | set(b) if a.get(k) != b.get(k)]
 assert not diff, [(k, a.get(k), b.get(k)) for k in diff]
@@ -59,13 +60,14 @@ test -s "$tmp/s/run.log" || fail "a killed run left no run.log (it is kept curre
 grep -q "resumed" "$tmp/s/run.log" || fail "run.log does not say the run was resumed"
 same_outputs "$tmp/s_full" "$tmp/s"
 
-# 2. Clumps and the hinged gate: killed, the newest checkpoint truncated, resumed from the one before.
+# 2. Clumps and the hinged gate: killed, the newest checkpoint truncated, resumed from the one
+# before with the thread count changing between every slice of steps (the governor's path).
 "$talus" run "${clumps[@]}" --out "$tmp/c_full" --threads 2 || fail "c_full rc $?"
 "$talus" run "${clumps[@]}" --out "$tmp/c" --threads 2 --checkpoint-every 0.04 & pid=$!
 kill_after "$tmp/c" 2 $pid
 newest=$(ls "$tmp/c"/checkpoint_*.tcp | sort | tail -1)
 head -c $(( $(stat -c %s "$newest") / 2 )) "$newest" > "$tmp/half" && mv "$tmp/half" "$newest"
-"$talus" run --resume "$tmp/c" --threads 2 --quiet 2> "$tmp/c.err" || fail "resume c rc $?: $(cat "$tmp/c.err")"
+TALUS_TEST_THREAD_CYCLE=1 "$talus" run --resume "$tmp/c" --threads 2 --quiet 2> "$tmp/c.err" || fail "resume c rc $?: $(cat "$tmp/c.err")"
 grep -q "truncated.*skipped" "$tmp/c.err" || fail "the truncated checkpoint was not reported: $(cat "$tmp/c.err")"
 same_outputs "$tmp/c_full" "$tmp/c"
 
