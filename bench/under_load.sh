@@ -1,6 +1,6 @@
 #!/bin/bash
-# Speed under load (run/thread_governor.hpp): examples 02 (free spheres) and 03 (the peer's
-# clumps) for END_S simulated seconds, on 2 threads as talus runs by default (the governor
+# Speed under load (run/thread_governor.hpp): examples 02 (free spheres, END_S × 4 simulated
+# seconds) and 03 (the peer's clumps, END_S), on 2 threads as talus runs by default (the governor
 # adapting the thread count), on 2 threads held fixed (--fixed-threads: talus before the
 # governor) and on 1 thread, alone and beside 1 and 2 busy single-thread processes (shell
 # loops). Every run's sphere-steps/s and whole-process wall time into OUT_CSV; the state hash
@@ -20,8 +20,9 @@ for ex in 02_flume_spheres 03_flume_clumps; do
     for cfg in adaptive_2 fixed_2 one; do
       case $cfg in adaptive_2) a=(--threads 2);; fixed_2) a=(--threads 2 --fixed-threads);; one) a=(--threads 1);; esac
       t0=$(date +%s.%N)
+      e=$end_s; [ $ex = 02_flume_spheres ] && e=$(/usr/bin/python3 -c "print($end_s * 4)")
       "$build/talus" run "$here/examples/$ex/scenario.toml" --out "$tmp/r" --quiet "${a[@]}" \
-        --set time.end_time_s="$end_s" --set output.vtk=false
+        --set time.end_time_s="$e" --set output.vtk=false
       t1=$(date +%s.%N)
       /usr/bin/python3 - "$tmp/r/summary.json" "$ex" "$load" "$cfg" "${a[1]}" "$(echo "$t1 - $t0" | bc)" >> "$csv" <<'PY'
 import json, sys

@@ -295,7 +295,7 @@ struct RunContext {
 // second, with a checkpoint). Steps run in slices so that signals, wall-clock checkpoints and
 // the progress line are served; where a slice ends changes no bit of the run. Sets end_reason
 // and wall_s; returns the exit code.
-int step_to_end(RunContext& c, bool tty, RunEnd& end, std::uint64_t frame_steps, bool resumed, bool fixed_threads) {
+int step_to_end(RunContext& c, bool tty, RunEnd& end, std::uint64_t frame_steps, bool resumed, ThreadGovernor& governor) {
   constexpr std::uint64_t never = RunProtocol::kNever;
   Simulation& sim = c.sim;
   RunProtocol& protocol = c.protocol;
@@ -309,7 +309,6 @@ int step_to_end(RunContext& c, bool tty, RunEnd& end, std::uint64_t frame_steps,
   auto old_term = std::signal(SIGTERM, on_signal);
   Progress progress(tty);
   std::uint64_t slice = 20;  // steps per call, adapted to about kSliceS of wall time
-  ThreadGovernor governor(omp_get_max_threads(), !fixed_threads);
   constexpr double kSliceS = 0.25;
   try {
     if (!resumed) {
@@ -421,6 +420,9 @@ int run_scenario(const RunOptions& opt_in) {
   namespace fs = std::filesystem;
   if (opt_in.threads > 0) omp_set_num_threads(opt_in.threads);
   RunOptions opt = opt_in;
+  // From here: its first window measures the load while the scenario is built (one thread),
+  // so that a loaded machine is seen before the first step.
+  ThreadGovernor governor(omp_get_max_threads(), !opt.fixed_threads);
   std::optional<LoadedCheckpoint> ck;
   if (!opt.resume_dir.empty()) {
     ck = find_checkpoint(opt.resume_dir);
@@ -489,7 +491,7 @@ int run_scenario(const RunOptions& opt_in) {
     log_run_header(log, sc, built);
   }
   const int rc =
-      step_to_end(ctx, isatty(STDERR_FILENO) && !opt.quiet, end, frame_steps, ck.has_value(), opt.fixed_threads);
+      step_to_end(ctx, isatty(STDERR_FILENO) && !opt.quiet, end, frame_steps, ck.has_value(), governor);
   end.checkpoints = ctx.checkpoints, end.checkpoint_write_s = ctx.checkpoint_write_s;
   end.checkpoint_bytes = ctx.checkpoint_bytes;
   if (ck) end.resumed_from = ck->file.filename().string();

@@ -14,9 +14,9 @@
 
 namespace talus {
 namespace {
-constexpr double kWindowS = 1.0;        // one decision a second: a few time slices of the OS
+constexpr double kWindowS = 0.3;        // a decision every 0.3 s: some 30 jiffies per core, a few OS time slices
 constexpr double kRoundUp = 0.3;        // 1.7 free cores → 2 threads: spinning partners cost little
-constexpr int kWindowsBeforeMore = 2;   // fewer at once (the collapse is steep), more after two windows
+constexpr int kWindowsBeforeMore = 3;   // fewer at once (the collapse is steep), more after three windows
 constexpr std::size_t kMaxLogLines = 20;
 }  // namespace
 

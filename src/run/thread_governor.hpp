@@ -3,7 +3,7 @@
 // wait at a barrier for a partner the OS has descheduled (another process took its core) make
 // the whole team wait a time slice: beside one busy process on a 2-core machine, 2 threads ran
 // at a quarter of their speed alone, below 1 thread's. So between slices of steps the governor
-// measures, once a second, how much of the cores other processes use (the cores' busy time
+// measures, every 0.3 s, how much of the cores other processes use (the cores' busy time
 // from /proc/stat less this process's CPU time) and runs on the cores left: fewer threads when
 // others take cores, more again when they leave, never more than asked for. Results do not
 // change: they are the same bits for any thread count (ARCHITECTURE.md, "Determinism").
