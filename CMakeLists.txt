@@ -11,6 +11,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(TALUS_BUILD_TESTS "Build the test suite" ON)
 option(TALUS_BUILD_BENCH "Build the benchmarks" ON)
+option(TALUS_FUZZ "Build the libFuzzer targets (clang; tools/fuzz.sh)" OFF)
 option(TALUS_NATIVE "Optimise for the build machine's CPU (-march=native)" OFF)
 
 find_package(OpenMP REQUIRED)
@@ -87,7 +88,16 @@ add_library(talus_lib STATIC
 set_target_properties(talus_lib PROPERTIES OUTPUT_NAME talus)
 target_include_directories(talus_lib PUBLIC include src ${CMAKE_BINARY_DIR}/generated)
 target_compile_options(talus_lib PUBLIC ${TALUS_FP} PRIVATE ${TALUS_WARNINGS})
-target_link_libraries(talus_lib PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus fmt::fmt Eigen3::Eigen)
+target_link_libraries(talus_lib PUBLIC tomlplusplus::tomlplusplus fmt::fmt Eigen3::Eigen)
+if(TALUS_FUZZ)
+  # A fuzz campaign runs one thread: the omp_* runtime only, no pragmas (clang reads gcc's
+  # orphaned worksharing reductions more strictly; tools/fuzz.sh).
+  find_library(TALUS_LIBOMP omp PATHS /usr/lib/llvm-14/lib REQUIRED)
+  target_link_libraries(talus_lib PUBLIC ${TALUS_LIBOMP})
+  target_compile_options(talus_lib PUBLIC -Wno-unknown-pragmas)
+else()
+  target_link_libraries(talus_lib PUBLIC OpenMP::OpenMP_CXX)
+endif()
 
 add_executable(talus apps/talus/main.cpp)
 target_link_libraries(talus PRIVATE talus_lib CLI11::CLI11)
@@ -98,7 +108,6 @@ target_compile_options(talus PRIVATE ${TALUS_WARNINGS})
 
 # Fuzz campaigns (tools/fuzz.sh; clang only): every file of the library built with libFuzzer's
 # coverage and ASan + UBSan, one fuzz_<target> per reader in tests/fuzz.
-option(TALUS_FUZZ "Build the libFuzzer targets (clang)" OFF)
 if(TALUS_FUZZ)
   set(TALUS_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_compile_options(talus_lib PRIVATE ${TALUS_FUZZ_FLAGS})
@@ -109,7 +118,12 @@ if(TALUS_FUZZ)
     target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_libraries(fuzz_${target} PRIVATE talus_lib)
   endforeach()
+  add_executable(fuzz_scenario_build tests/fuzz/fuzz_scenario.cpp)
+  target_compile_options(fuzz_scenario_build PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_scenario_build PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_scenario_build PRIVATE talus_lib)
   target_compile_definitions(fuzz_scenario PRIVATE TALUS_FUZZ_STRUCTURED)
+  target_compile_definitions(fuzz_scenario_build PRIVATE TALUS_FUZZ_STRUCTURED TALUS_FUZZ_BUILD)
 endif()
 
 if(TALUS_BUILD_TESTS)

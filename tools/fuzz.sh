@@ -2,8 +2,9 @@
 # A fuzz campaign with libFuzzer (Debian's clang) on one target: builds build-fuzz (clang,
 # ASan + UBSan + libFuzzer), runs the target for SECONDS on the committed corpus plus seeds,
 # then merges what it found into tests/fuzz/corpus/TARGET (the smallest inputs that keep the
-# coverage), which ctest replays. Crashes are written to build-fuzz/crashes/TARGET.
-#   tools/fuzz.sh scenario|stl|multisphere|particle_csv [SECONDS=600] [JOBS=1]
+# coverage), which ctest replays. Crashes, hangs and runaway allocations are written to
+# build-fuzz/crashes/TARGET.
+#   tools/fuzz.sh scenario|scenario_build|stl|multisphere|particle_csv [SECONDS=600] [JOBS=1]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 target=$1; seconds=${2:-600}; jobs=${3:-1}
@@ -16,9 +17,12 @@ CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo 
 cmake --build build-fuzz -j"$(nproc)" --target "fuzz_$target"
 corpus=tests/fuzz/corpus/$target
 mkdir -p "$corpus" build-fuzz/new/"$target" build-fuzz/crashes/"$target"
-seeds=(); [ -d "tests/fuzz/seeds/$target" ] && seeds=("tests/fuzz/seeds/$target")
+# One job: one process, stopping at the first finding (fix it, run again); more: forked jobs
+# that go on past crashes, hangs and runaway allocations, collecting them all.
+mode=(); [ "$jobs" -gt 1 ] && mode=(-fork="$jobs" -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1)
+seeds=(); [ $target = scenario_build ] && seeds=(tests/fuzz/corpus/scenario)
 # -rss_limit_mb: an input may not make talus allocate without bound; -timeout: nor hang.
 build-fuzz/fuzz_"$target" build-fuzz/new/"$target" "$corpus" "${seeds[@]}" -max_total_time="$seconds" \
-  -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 -jobs="$jobs" -workers="$jobs" \
+  -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 "${mode[@]}" \
   -artifact_prefix=build-fuzz/crashes/"$target"/ 2>&1 | tail -25
 build-fuzz/fuzz_"$target" -merge=1 "$corpus" build-fuzz/new/"$target" 2>&1 | tail -2

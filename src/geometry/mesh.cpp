@@ -6,6 +6,8 @@
 #include <cmath>
 #include <map>
 
+#include "core/error.hpp"
+
 namespace talus {
 
 std::vector<std::string> mesh_problems(const TriangleMesh& m) {
@@ -85,8 +87,16 @@ std::vector<std::uint8_t> flat_interior_triangles(const TriangleMesh& m) {
 }
 
 void append_rectangle(TriangleMesh& m, const Vec3& o, const Vec3& e1, const Vec3& e2, double h) {
-  const int n1 = std::max(1, static_cast<int>(std::ceil(norm(e1) / h - 1e-9)));
-  const int n2 = std::max(1, static_cast<int>(std::ceil(norm(e2) / h - 1e-9)));
+  // Counted in doubles first: a board of 1e9 m (or an edge length of 1e-300) is refused, not
+  // converted to an int it does not fit or allocated.
+  const double c1 = std::ceil(norm(e1) / h - 1e-9), c2 = std::ceil(norm(e2) / h - 1e-9);
+  constexpr double kMaxTriangles = 4e6;
+  if (!(std::max(c1, 1.0) * std::max(c2, 1.0) * 2.0 <= kMaxTriangles))
+    throw InputError(fmt::format("error: a board of {:.4g} × {:.4g} m cut into triangles of edges up to {:.4g} m "
+                                 "would be {:.3g} triangles (at most {:.0g}): check the flume's sizes (flume.*_m)",
+                                 norm(e1), norm(e2), h, 2.0 * c1 * c2, kMaxTriangles));
+  const int n1 = std::max(1, static_cast<int>(c1));
+  const int n2 = std::max(1, static_cast<int>(c2));
   const auto base = static_cast<std::uint32_t>(m.vertices.size());
   for (int j = 0; j <= n2; ++j)
     for (int i = 0; i <= n1; ++i)

@@ -38,8 +38,13 @@ void place_spheres(const Bodies& bd, std::size_t b, Particles& p, const Vec3& lo
     const Lanes4 r = (c0 * a[0] + c1 * a[1]) + c2 * a[2];
     const Lanes4 px = X + r;
     store3(x + s, px);
+#if defined(__clang__)  // the fuzz build (tools/fuzz.sh): the same lanes, clang's spelling
+    const Lanes4 r_zxy = __builtin_shufflevector(r, r, 2, 0, 1, 3);
+    const Lanes4 r_yzx = __builtin_shufflevector(r, r, 1, 2, 0, 3);
+#else
     const Lanes4 r_zxy = __builtin_shuffle(r, Lanes4i{2, 0, 1, 3});
     const Lanes4 r_yzx = __builtin_shuffle(r, Lanes4i{1, 2, 0, 3});
+#endif
     store3(v + s, V + (om_yzx * r_zxy - om_zxy * r_yzx));
     store3(w + s, om);
     const Lanes4 d = px - load3(xb + s);

@@ -178,6 +178,17 @@ std::optional<std::filesystem::path> prepare_output(const RunOptions& opt, const
     return std::nullopt;
   }
   const fs::path out(opt.out_dir);
+  // The user's own files are never talus' to replace: a scenario kept as scenario.toml in the
+  // folder given as --out would be overwritten by the resolved copy.
+  for (const fs::directory_entry& e : fs::directory_iterator(out, ec)) {
+    if (!is_talus_output(e.path().filename().string()) || opt.scenario_path.empty()) continue;
+    if (fs::equivalent(e.path(), opt.scenario_path, ec)) {
+      std::fprintf(stderr, "error: the output folder %s holds the scenario itself (%s), which the run would replace "
+                   "with its resolved copy: give another --out; nothing was run or written.\n",
+                   opt.out_dir.c_str(), e.path().filename().c_str());
+      return std::nullopt;
+    }
+  }
   removed = 0;
   for (const fs::directory_entry& e : fs::directory_iterator(out, ec)) {
     if (!e.is_regular_file(ec) || !is_talus_output(e.path().filename().string())) continue;

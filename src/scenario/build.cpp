@@ -83,7 +83,8 @@ class TriangleGrid {
     for (std::uint32_t t = 0; t < m.size(); ++t) {
       const Vec3 lo = cmin(cmin(m.a[t], m.b[t]), m.c[t]), hi = cmax(cmax(m.a[t], m.b[t]), m.c[t]);
       const auto l = coords(lo), h = coords(hi);
-      if ((h[0] - l[0] + 1) * (h[1] - l[1] + 1) * (h[2] - l[2] + 1) > 1000000) {
+      if (static_cast<double>(h[0] - l[0] + 1) * static_cast<double>(h[1] - l[1] + 1) *
+              static_cast<double>(h[2] - l[2] + 1) > 1e6) {
         big_.push_back(t);  // huge triangles are tested always
         continue;
       }
@@ -104,6 +105,14 @@ class TriangleGrid {
     };
     for (std::uint32_t t : big_) test(t);
     const auto l = coords(x - Vec3{r, r, r}), h = coords(x + Vec3{r, r, r});
+    // A sphere far larger than the cells (or a position beyond them): every triangle, once,
+    // rather than a walk over more cells than there are triangles.
+    const double span = static_cast<double>(h[0] - l[0] + 1) * static_cast<double>(h[1] - l[1] + 1) *
+                        static_cast<double>(h[2] - l[2] + 1);
+    if (!(span <= static_cast<double>(map_.size()) + 64.0)) {
+      for (std::uint32_t t = 0; t < m_.size(); ++t) test(t);
+      return worst;
+    }
     for (auto z = l[2]; z <= h[2]; ++z)
       for (auto y = l[1]; y <= h[1]; ++y)
         for (auto xx = l[0]; xx <= h[0]; ++xx) {
@@ -116,8 +125,12 @@ class TriangleGrid {
 
  private:
   std::array<std::int64_t, 3> coords(const Vec3& x) const {
-    return {static_cast<std::int64_t>(std::floor(x.x / cell_)), static_cast<std::int64_t>(std::floor(x.y / cell_)),
-            static_cast<std::int64_t>(std::floor(x.z / cell_))};
+    // Clamped (NaN to the low end) before the conversion, which is undefined beyond int64.
+    auto c = [&](double v) {
+      const double q = std::floor(v / cell_);
+      return static_cast<std::int64_t>(q < 1e15 ? (q > -1e15 ? q : -1e15) : 1e15);
+    };
+    return {c(x.x), c(x.y), c(x.z)};
   }
   static std::uint64_t key(std::int64_t a, std::int64_t b, std::int64_t c) {
     return (static_cast<std::uint64_t>(a & 0x1fffff) << 42) | (static_cast<std::uint64_t>(b & 0x1fffff) << 21) |

@@ -166,8 +166,12 @@ void resolve_extends(toml::table& root, const std::string& file, std::vector<std
   if (!e->is_string())
     throw InputError(fmt::format("error: {}: extends: expected the base scenario's file name (a string)", here));
   const std::string base_file = relative_to_source(e, file, **e->as_string());
-  chain.push_back(std::filesystem::weakly_canonical(file.empty() ? "." : file).string());
-  const std::string canon = std::filesystem::weakly_canonical(base_file).string();
+  // The error_code forms: a name too long for the file system is an input error, not a throw.
+  std::error_code ec;
+  chain.push_back(std::filesystem::weakly_canonical(file.empty() ? "." : file, ec).string());
+  const std::string canon = std::filesystem::weakly_canonical(base_file, ec).string();
+  if (ec)
+    throw InputError(fmt::format("error: {}: extends: {}: {}", here, base_file.substr(0, 200), ec.message()));
   if (std::find(chain.begin(), chain.end(), canon) != chain.end())
     throw InputError(fmt::format("error: {}: extends: {} extends itself (through a loop of extends)", here, base_file));
   if (chain.size() > 16)

@@ -1,5 +1,7 @@
-// Fuzz target: the scenario's front door, as `talus check` walks it: TOML text → parse, extends,
-// validation, extraction → build (insertion behind the memory guard) → the first forces. Any
+// Fuzz targets: the scenario's front door, as `talus check` walks it: TOML text → parse,
+// extends, validation, extraction (fuzz_scenario, some 10,000 inputs a second); with
+// TALUS_FUZZ_BUILD also → build (insertion behind the memory guard) → the first forces
+// (fuzz_scenario_build, a few hundred a second: it fills the scenario's regions). Any
 // input must end in InputError (or PhysicsFault for a state that starts unphysical), never a
 // crash, a hang or an allocation without bound. With libFuzzer, a structure-aware mutator
 // (TALUS_FUZZ_STRUCTURED) also replaces values of well-formed files by extremes, since most
@@ -18,8 +20,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
     talus::Scenario sc = talus::load_scenario_string(text, "fuzz.toml");
+#ifdef TALUS_FUZZ_BUILD
     talus::BuiltRun built = talus::build_simulation(sc);
     if (built.sim->particles().size() <= 20000) built.sim->step(1);
+#endif
   } catch (const talus::InputError&) {
   } catch (const talus::PhysicsFault&) {
   }
@@ -49,13 +53,15 @@ void collect(toml::node& n, std::vector<toml::node*>& out) {
 extern "C" std::size_t LLVMFuzzerCustomMutator(std::uint8_t* data, std::size_t size, std::size_t max_size,
                                                unsigned int seed) {
   std::mt19937_64 rng(seed);
+  // One mutation in eight: parsing and writing the file back costs far more than a byte
+  // mutation, which keeps exploring the parser itself.
+  if (rng() % 8 != 0) return LLVMFuzzerMutate(data, size, max_size);
   toml::table root;
   try {
     root = toml::parse(std::string_view(reinterpret_cast<const char*>(data), size));
   } catch (const toml::parse_error&) {
     return LLVMFuzzerMutate(data, size, max_size);
   }
-  if (rng() % 4 == 0) return LLVMFuzzerMutate(data, size, max_size);
   std::vector<toml::node*> nodes;
   collect(root, nodes);
   nodes.pop_back();  // the root itself
@@ -79,7 +85,7 @@ extern "C" std::size_t LLVMFuzzerCustomMutator(std::uint8_t* data, std::size_t s
     case 1: replace(kInts[rng() % std::size(kInts)]); break;
     case 2:
       if (auto* a = n.as_array()) {  // a huge array
-        const std::size_t k = 1 + rng() % 100000;
+        const std::size_t k = 1 + rng() % 10000;  // within -max_len once written
         for (std::size_t q = 0; q < k; ++q) a->push_back(1.0);
       } else if (auto* f = n.as_floating_point()) {
         *f = kReals[rng() % std::size(kReals)];

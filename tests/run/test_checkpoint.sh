@@ -5,7 +5,8 @@
 # flume, camera on) and for clumps with the hinged gate (the base case, small). A truncated
 # newest checkpoint is skipped for the one before. SIGTERM stops within a second with a
 # checkpoint, exit 130 and a complete folder. A folder without checkpoints, a changed
-# scenario and --resume with --set are refused; a complete run leaves no checkpoint behind.
+# scenario and --resume with --set are refused; a complete run leaves no checkpoint behind; an
+# output folder holding the scenario itself is refused before anything is written.
 set -u
 talus=$1; here=$(cd "$(dirname "$0")" && pwd); tmp=$(mktemp -d); trap 'kill -9 $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
@@ -93,4 +94,8 @@ sed -i 's/^title = .*/title = "edited"/' "$tmp/edit.toml"
 grep -q edited "$tmp/edit.toml" || echo 'title = "edited"' | cat - "$tmp/edit.toml" > "$tmp/x" && mv "$tmp/x" "$tmp/edit.toml"
 "$talus" run --resume "$tmp/e" --quiet 2> "$tmp/e.err"; [ $? -eq 2 ] || fail "resume of an edited scenario: not exit 2"
 grep -q "another scenario" "$tmp/e.err" || fail "edited scenario: $(cat "$tmp/e.err")"
+# 5. The user's scenario named scenario.toml in the folder given as --out: refused, kept.
+mkdir -p "$tmp/own" && cp "$here/flume.toml" "$tmp/own/scenario.toml"
+"$talus" run "$tmp/own/scenario.toml" --out "$tmp/own" --quiet 2> "$tmp/e.err"; [ $? -eq 2 ] || fail "--out holding the scenario: not exit 2"
+cmp -s "$here/flume.toml" "$tmp/own/scenario.toml" || fail "the user's scenario.toml was changed"
 echo PASS
