@@ -67,6 +67,7 @@ add_library(talus_lib STATIC
   src/calibrate/calibrate.cpp
   src/calibrate/lab_tests.cpp
   src/calibrate/shape_fit.cpp
+  src/study/study.cpp
   src/scenario/schema.cpp
   src/scenario/scenario.cpp
   src/scenario/extract.cpp

@@ -16,6 +16,7 @@
 #include <omp.h>
 
 #include "calibrate/calibrate.hpp"
+#include "study/study.hpp"
 #include "core/error.hpp"
 #include "scenario/schema.hpp"
 #include "talus/talus.hpp"
@@ -119,6 +120,17 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(0, 1024));
   }
 
+  talus::StudyOptions sopt;
+  auto* study = app.add_subcommand("study", "Sweeps, case matrices and seed replicates as runs side by side (docs/studies.md)");
+  study->add_option("study", sopt.study_path, "Study file (TOML): base, [[sweep]], [matrix], seeds")->required();
+  study->add_option("--out,-o", sopt.out_dir, "Output folder (default out/<study file's name>)");
+  study->add_flag("--dry-run", sopt.dry_run, "List the runs and their estimated time; run nothing");
+  study->add_option("--processes,-p", sopt.processes, "Runs side by side (default: cores / threads per run)")
+      ->check(CLI::Range(0, 1024));
+  study->add_option("--threads-per-run", sopt.threads_per_run, "Threads of each run (default: the study's, else 1)")
+      ->check(CLI::Range(0, 1024));
+  study->add_flag("--quiet,-q", sopt.quiet, "No progress on the terminal");
+
   auto* plotc = app.add_subcommand("plot", "Figures of a run's folder as PNG (talus plot --help after the folder for all options)");
   plotc->prefix_command();  // everything after `plot` goes to the script as it is
   plotc->set_help_flag();
@@ -150,6 +162,11 @@ int main(int argc, char** argv) {
     if (*check) return talus::check_scenario(copt);
     if (*run) return talus::run_scenario(opt);
     if (*plotc) return plot(plotc->remaining());
+    if (*study) {
+      std::error_code ec;
+      const std::string exe = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+      return talus::run_study(sopt, ec ? argv[0] : exe.c_str());
+    }
     if (*calib) {
       if (cal_threads > 0) omp_set_num_threads(cal_threads);
       if (*cal_shape) return talus::calibrate_shape(cal);

@@ -106,6 +106,13 @@ std::optional<double> free_space_bytes(const std::string& dir) {
 
 }  // namespace
 
+double estimate_wall_s(const Scenario& sc, const Simulation& sim, int threads) {
+  const double sim_s = sc.run.flume ? sc.run.settle_max_s + sc.run.max_time_s : sc.end_time_s;
+  const double steps = std::round(sim_s / sc.dt_s);
+  return static_cast<double>(sim.particles().size()) * steps /
+         (kEstimatedSphereStepsPerThreadPerS * std::min(threads, 2) * (threads > 1 ? 0.8 : 1.0));
+}
+
 int check_scenario(const RunOptions& opt) {
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
   Scenario sc;
@@ -118,8 +125,7 @@ int check_scenario(const RunOptions& opt) {
   const double sim_s = sc.run.flume ? sc.run.settle_max_s + sc.run.max_time_s : sc.end_time_s;
   const auto steps = static_cast<std::uint64_t>(std::llround(sim_s / sc.dt_s));
   const int threads = omp_get_max_threads();
-  const double est = static_cast<double>(ns) * static_cast<double>(steps) /
-                     (kEstimatedSphereStepsPerThreadPerS * std::min(threads, 2) * (threads > 1 ? 0.8 : 1.0));
+  const double est = estimate_wall_s(sc, sim, threads);
   std::printf("%s: OK\n", opt.scenario_path.c_str());
   std::printf("  particles        %zu (%zu clumps, %zu free spheres), %zu spheres in all, %.4g kg\n",
               sim.particle_count(), sim.bodies().size(), sim.particle_count() - sim.bodies().size(),

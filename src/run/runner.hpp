@@ -6,6 +6,9 @@
 
 namespace talus {
 
+struct Scenario;  // scenario/scenario.hpp
+class Simulation;  // engine/simulation.hpp
+
 struct RunOptions {
   std::string scenario_path;  ///< empty: the built-in base case (the paper's 45°, 800 mm, 80 kg)
   std::string out_dir;
@@ -24,6 +27,10 @@ struct RunOptions {
 /// Returns the process exit code (0, kExitInputError, kExitPhysicsFault). SIGINT/SIGTERM end
 /// the run after the current frame with end_reason = "interrupted" and a complete folder.
 int run_scenario(const RunOptions& opt);
+
+/// The wall time a run may take at most (a flume's settling and flow at their limits), from
+/// the reference machine's lowest throughput per thread: an estimate that errs long.
+double estimate_wall_s(const Scenario& sc, const Simulation& sim, int threads);
 
 /// `talus check`: validates and builds the scenario and prints what the run would be (counts,
 /// memory, time-step safety, estimated wall time) without running or writing anything.

@@ -14,6 +14,7 @@ LAYERS = [
     ["engine"],
     ["scenario"],
     ["run", "calibrate"],
+    ["study"],
 ]
 RANK = {folder: r for r, folders in enumerate(LAYERS) for folder in folders}
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([a-z_]+)/[^"]+"', re.M)

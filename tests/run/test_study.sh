@@ -1,0 +1,73 @@
+#!/bin/bash
+# `talus study` end to end on the small flume (study/study.hpp): a 2 × 2 matrix with 2 seeds
+# and a sweep point whose runs fail (a time step the build refuses): results.csv has a row per
+# run with the varied values, the failed runs recorded with their exit code while the others
+# finish, summary.csv a row per point; a study killed outright (SIGKILL to it and its runs)
+# and started again does not redo the runs that had completed and ends with the same
+# results.csv (wall times aside) as the uninterrupted one; --dry-run lists the runs.
+set -u
+talus=$1; here=$(cd "$(dirname "$0")" && pwd); tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+cat > "$tmp/s.toml" <<TOML
+base = "$here/flume.toml"
+seeds = 2
+seed_keys = ["insert[0].seed"]
+set = ['run.mode="flume"', "run.settle_max_s=0.2", "run.max_time_s=1.5", "insert[0].count=60", "output.vtk=false",
+       "pairs[0].rolling_friction=0.1", "pairs[1].rolling_friction=0.1"]
+processes = 2
+[matrix]
+"pairs[0].friction" = [0.3, 0.6]
+"materials.rock.youngs_modulus_pa" = [5e7, 1e8]
+[[sweep]]
+key = "time.dt_s"
+values = [1e-3]
+TOML
+"$talus" study "$tmp/s.toml" --dry-run > "$tmp/dry.txt" || fail "dry run rc $?"
+grep -q "10 runs (5 points" "$tmp/dry.txt" || fail "dry run: $(head -1 "$tmp/dry.txt")"
+"$talus" study "$tmp/s.toml" --out "$tmp/a" --quiet; rc=$?
+[ $rc -eq 4 ] || fail "a study with failed runs: exit $rc, not 4"
+/usr/bin/python3 - "$tmp/a" <<'PY' || fail "results checks"
+import csv, sys
+d = sys.argv[1]
+rows = list(csv.DictReader(open(f"{d}/results.csv")))
+assert len(rows) == 10, len(rows)
+ok = [r for r in rows if r["exit_code"] == "0"]
+bad = [r for r in rows if r["exit_code"] != "0"]
+assert len(ok) == 8 and len(bad) == 2, ([r["exit_code"] for r in rows])
+assert all(r["end_reason"] in ("at_rest", "max_time") for r in ok), [r["end_reason"] for r in ok]
+assert all(r["exit_code"] == "2" and r["time.dt_s"] == "0.001" for r in bad), bad
+combos = {(r["pairs[0].friction"], r["materials.rock.youngs_modulus_pa"], r["seed"]) for r in ok}
+assert combos == {(f, e, s) for f in ("0.3", "0.6") for e in ("50000000", "100000000") for s in ("1", "2")}, combos
+assert len({r["state_hash"] for r in ok}) == 8, "every run its own state"
+summ = list(csv.DictReader(open(f"{d}/summary.csv")))
+assert [s["runs_complete"] for s in summ] == ["2", "2", "2", "2", "0"], [s["runs_complete"] for s in summ]
+for s in summ[:4]:
+    assert float(s["max_runout_m_min"]) <= float(s["max_runout_m_mean"]) <= float(s["max_runout_m_max"]), s
+PY
+# Killed outright once three runs are complete, then started again.
+setsid "$talus" study "$tmp/s.toml" --out "$tmp/b" --quiet & pid=$!
+for _ in $(seq 1 600); do
+  [ "$(ls "$tmp"/b/runs/*/summary.json 2>/dev/null | wc -l)" -ge 3 ] && break
+  sleep 0.05
+done
+kill -9 -- -$pid 2>/dev/null; wait $pid 2>/dev/null
+done_before=$(ls "$tmp"/b/runs/*/summary.json | wc -l)
+[ "$done_before" -lt 10 ] || fail "the study ended before it was killed: nothing tested"
+stat -c '%n %Y.%y' "$tmp"/b/runs/*/summary.json | sort > "$tmp/before.txt"
+"$talus" study "$tmp/s.toml" --out "$tmp/b" 2> "$tmp/b.err"; rc=$?
+[ $rc -eq 4 ] || fail "restarted study: exit $rc: $(cat "$tmp/b.err")"
+grep -q "runs complete and" "$tmp/b.err" || fail "the restarted study did not count the completed runs: $(head -3 "$tmp/b.err")"
+while read -r f stamp; do
+  [ "$(stat -c '%Y.%y' "$f")" = "$stamp" ] || fail "$f was run again"
+done < "$tmp/before.txt"
+/usr/bin/python3 - "$tmp/a/results.csv" "$tmp/b/results.csv" <<'PY' || fail "results differ after the restart"
+import csv, sys
+a, b = ([{k: v for k, v in r.items() if k != "wall_time_s"} for r in csv.DictReader(open(p))] for p in sys.argv[1:3])
+assert a == b, [(x, y) for x, y in zip(a, b) if x != y][:2]
+PY
+# A bad study file: its line and key, exit 2, nothing run.
+printf 'seeds = 0\nbogus = 1\n' > "$tmp/bad.toml"
+"$talus" study "$tmp/bad.toml" --out "$tmp/c" 2> "$tmp/c.err"; [ $? -eq 2 ] || fail "bad study: not exit 2"
+grep -q "bad.toml:1: seeds" "$tmp/c.err" && grep -q "bad.toml:2: unknown key 'bogus'" "$tmp/c.err" || fail "bad study: $(cat "$tmp/c.err")"
+[ -e "$tmp/c" ] && fail "a bad study created its folder"
+echo PASS
