@@ -10,15 +10,16 @@ namespace fs = std::filesystem;
 
 std::string checkpoint_file_name(std::uint64_t step) { return fmt::format("checkpoint_{:012d}.tcp", step); }
 
+bool is_checkpoint_file_name(const std::string& n) {
+  return n.size() == 27 && n.compare(0, 11, "checkpoint_") == 0 && n.compare(23, 4, ".tcp") == 0 &&
+         std::all_of(n.begin() + 11, n.begin() + 23, [](char c) { return c >= '0' && c <= '9'; });
+}
+
 std::vector<fs::path> list_checkpoints(const fs::path& dir) {
   std::vector<fs::path> out;
   std::error_code ec;
-  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
-    const std::string n = e.path().filename().string();
-    if (n.size() == 27 && n.compare(0, 11, "checkpoint_") == 0 && n.compare(23, 4, ".tcp") == 0 &&
-        std::all_of(n.begin() + 11, n.begin() + 23, [](char c) { return c >= '0' && c <= '9'; }))
-      out.push_back(e.path());
-  }
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec))
+    if (is_checkpoint_file_name(e.path().filename().string())) out.push_back(e.path());
   std::sort(out.begin(), out.end(), [](const fs::path& a, const fs::path& b) { return a.filename() > b.filename(); });
   return out;
 }

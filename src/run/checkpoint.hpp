@@ -33,6 +33,8 @@ void transfer(Ar& ar, CheckpointMeta& m) {
 
 /// checkpoint_<step, 12 digits>.tcp
 std::string checkpoint_file_name(std::uint64_t step);
+/// Whether a file name is one checkpoint_file_name makes.
+bool is_checkpoint_file_name(const std::string& name);
 /// The checkpoint files in `dir`, newest (highest step) first.
 std::vector<std::filesystem::path> list_checkpoints(const std::filesystem::path& dir);
 /// Removes all but the newest `keep`.

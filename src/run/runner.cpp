@@ -161,7 +161,7 @@ bool is_talus_output(const std::string& name) {
   if (n.size() > 4 && n.compare(n.size() - 4, 4, ".tmp") == 0) n.resize(n.size() - 4);
   for (const char* f : kFiles)
     if (n == f) return true;
-  if (n.size() == 27 && n.compare(0, 11, "checkpoint_") == 0 && n.compare(23, 4, ".tcp") == 0) return true;
+  if (is_checkpoint_file_name(n)) return true;
   for (const char* stem : {"particles_", "walls_", "clumps_", "forces_"}) {  // STEM NNNNNN.vtp
     const std::size_t k = std::strlen(stem);
     if (n.size() == k + 10 && n.compare(0, k, stem) == 0 && n.compare(n.size() - 4, 4, ".vtp") == 0 &&

@@ -38,6 +38,17 @@ Wall make_wall(const WallDef& d, std::uint16_t material) {
   return w;
 }
 
+// The cell of x in a grid of `cell` (the insertion grids below), clamped to ±1e15 (NaN to the
+// low end) before the conversion, which is undefined beyond int64: a position of 1e300 or inf
+// from an extreme region lands in an edge cell, not in undefined behaviour.
+std::array<std::int64_t, 3> cell_coords(const Vec3& x, double cell) {
+  auto c = [&](double v) {
+    const double q = std::floor(v / cell);
+    return static_cast<std::int64_t>(q < 1e15 ? (q > -1e15 ? q : -1e15) : 1e15);
+  };
+  return {c(x.x), c(x.y), c(x.z)};
+}
+
 // Hash grid of placed spheres for the no-overlap test at insertion. Lookups only: the result
 // does not depend on the map's iteration order.
 class PlacementGrid {
@@ -63,11 +74,7 @@ class PlacementGrid {
   }
 
  private:
-  std::array<std::int64_t, 3> coords(const Vec3& x) const {
-    return {static_cast<std::int64_t>(std::floor(x.x / cell_)),
-            static_cast<std::int64_t>(std::floor(x.y / cell_)),
-            static_cast<std::int64_t>(std::floor(x.z / cell_))};
-  }
+  std::array<std::int64_t, 3> coords(const Vec3& x) const { return cell_coords(x, cell_); }
   static std::uint64_t key(std::int64_t a, std::int64_t b, std::int64_t c) {
     return (static_cast<std::uint64_t>(a & 0x1fffff) << 42) |
            (static_cast<std::uint64_t>(b & 0x1fffff) << 21) | static_cast<std::uint64_t>(c & 0x1fffff);
@@ -124,14 +131,7 @@ class TriangleGrid {
   }
 
  private:
-  std::array<std::int64_t, 3> coords(const Vec3& x) const {
-    // Clamped (NaN to the low end) before the conversion, which is undefined beyond int64.
-    auto c = [&](double v) {
-      const double q = std::floor(v / cell_);
-      return static_cast<std::int64_t>(q < 1e15 ? (q > -1e15 ? q : -1e15) : 1e15);
-    };
-    return {c(x.x), c(x.y), c(x.z)};
-  }
+  std::array<std::int64_t, 3> coords(const Vec3& x) const { return cell_coords(x, cell_); }
   static std::uint64_t key(std::int64_t a, std::int64_t b, std::int64_t c) {
     return (static_cast<std::uint64_t>(a & 0x1fffff) << 42) | (static_cast<std::uint64_t>(b & 0x1fffff) << 21) |
            static_cast<std::uint64_t>(c & 0x1fffff);

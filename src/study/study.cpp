@@ -22,6 +22,7 @@
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "run/checkpoint.hpp"
 #include "run/runner.hpp"
 #include "scenario/build.hpp"
 #include "scenario/scenario.hpp"
@@ -249,12 +250,7 @@ bool is_complete(const std::string& end_reason) {
   return end_reason == "at_rest" || end_reason == "end_time" || end_reason == "max_time";
 }
 
-bool has_checkpoint(const fs::path& dir) {
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec))
-    if (e.path().extension() == ".tcp" && e.path().filename().string().rfind("checkpoint_", 0) == 0) return true;
-  return false;
-}
+bool has_checkpoint(const fs::path& dir) { return !list_checkpoints(dir).empty(); }
 
 RunState state_of(const fs::path& dir) {
   std::error_code ec;
