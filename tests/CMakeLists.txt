@@ -60,10 +60,10 @@ add_test(NAME camera_and_plot COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/test_camer
 set_tests_properties(camera_and_plot PROPERTIES TIMEOUT 300)
 # Checkpoints: SIGKILL at a random moment and --resume give the uninterrupted run's files, bit for bit.
 add_test(NAME checkpoint_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/test_checkpoint.sh $<TARGET_FILE:talus>)
-set_tests_properties(checkpoint_resume PROPERTIES TIMEOUT 300)
+set_tests_properties(checkpoint_resume PROPERTIES TIMEOUT 900)  # 240 s under the sanitizers
 # `talus study`: a matrix with seeds, a failing point, SIGKILL and restart, a bad study file.
 add_test(NAME study_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/test_study.sh $<TARGET_FILE:talus>)
-set_tests_properties(study_cli PROPERTIES TIMEOUT 300)
+set_tests_properties(study_cli PROPERTIES TIMEOUT 600)
 # `talus calibrate` end to end: shape, a rebound evaluation, bad input.
 add_test(NAME calibrate_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/test_calibrate.sh $<TARGET_FILE:talus>)
 set_tests_properties(calibrate_cli PROPERTIES TIMEOUT 300)

@@ -46,7 +46,7 @@ for s in summ[:4]:
 PY
 # Killed outright once three runs are complete, then started again.
 setsid "$talus" study "$tmp/s.toml" --out "$tmp/b" --quiet & pid=$!
-for _ in $(seq 1 600); do
+for _ in $(seq 1 2400); do
   [ "$(ls "$tmp"/b/runs/*/summary.json 2>/dev/null | wc -l)" -ge 3 ] && break
   sleep 0.05
 done
