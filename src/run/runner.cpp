@@ -522,16 +522,31 @@ int run_scenario(const RunOptions& opt_in) {
       std::error_code ec;
       fs::remove(f, ec);
     }
-  camera.finish(sim);
+  // The run's results, each written on its own: one that cannot be (a full disk) is said and
+  // does not keep the summary and the log from being tried.
+  int out_rc = rc;
+  auto attempt = [&](const char* what, auto&& write) {
+    try {
+      write();
+    } catch (const std::exception& e) {
+      const std::string m = fmt::format("error: cannot write {}: {}{}", what, e.what(),
+                                        ctx.checkpoints || ck ? "; the checkpoints are intact: free space, then "
+                                                                "talus run --resume " + opt.out_dir : "");
+      log.line(m);
+      if (opt.quiet) std::fprintf(stderr, "%s\n", m.c_str());
+      if (out_rc == 0) out_rc = kExitRuntimeError;
+    }
+  };
+  attempt("the camera's files", [&] { camera.finish(sim); });
   for (const std::string& l : camera.log_lines()) log.line(l);
-
   if (sim.bodies().size() || !built.templates.empty())
-    write_file_atomic((*out / "clumps.csv").string(), clumps_csv(sim.bodies()));
-  report_losses(sim, protocol, *out, log);
-  const std::optional<DepositResult> deposit = analyse_deposit_of(sc, sim, *out);
-  write_summary(end, sc, built, protocol, deposit, camera, *out, log);
-  write_file_atomic((*out / "run.log").string(), log.text());
-  return rc;
+    attempt("clumps.csv", [&] { write_file_atomic((*out / "clumps.csv").string(), clumps_csv(sim.bodies())); });
+  attempt("lost.csv", [&] { report_losses(sim, protocol, *out, log); });
+  std::optional<DepositResult> deposit;
+  attempt("the deposit's files", [&] { deposit = analyse_deposit_of(sc, sim, *out); });
+  attempt("summary.json", [&] { write_summary(end, sc, built, protocol, deposit, camera, *out, log); });
+  attempt("run.log", [&] { write_file_atomic((*out / "run.log").string(), log.text()); });
+  return out_rc;
 }
 
 }  // namespace talus

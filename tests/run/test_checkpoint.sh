@@ -6,7 +6,8 @@
 # newest checkpoint is skipped for the one before. SIGTERM stops within a second with a
 # checkpoint, exit 130 and a complete folder. A folder without checkpoints, a changed
 # scenario and --resume with --set are refused; a complete run leaves no checkpoint behind; an
-# output folder holding the scenario itself is refused before anything is written.
+# output folder holding the scenario itself is refused before anything is written; the memory
+# and disk guards, and a disk that fills during a run.
 set -u
 talus=$1; here=$(cd "$(dirname "$0")" && pwd); tmp=$(mktemp -d); trap 'kill -9 $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
@@ -98,4 +99,24 @@ grep -q "another scenario" "$tmp/e.err" || fail "edited scenario: $(cat "$tmp/e.
 mkdir -p "$tmp/own" && cp "$here/flume.toml" "$tmp/own/scenario.toml"
 "$talus" run "$tmp/own/scenario.toml" --out "$tmp/own" --quiet 2> "$tmp/e.err"; [ $? -eq 2 ] || fail "--out holding the scenario: not exit 2"
 cmp -s "$here/flume.toml" "$tmp/own/scenario.toml" || fail "the user's scenario.toml was changed"
+# 6. Resource guards: more memory asked for than there is, refused with the figures before
+# anything is allocated; on a 300 KB tmpfs (where mount is allowed) a run that may write more
+# is refused before anything is written, and one let through fills the disk and stops with
+# exit 4, end_reason "error", its summary and no half-written file.
+TALUS_MEMORY_LIMIT_BYTES=100000 "$talus" check "$here/flume.toml" 2> "$tmp/m.err"; [ $? -eq 2 ] || fail "memory guard: not exit 2"
+grep -q "this machine has .* GB available" "$tmp/m.err" || fail "memory guard: $(cat "$tmp/m.err")"
+mkdir -p "$tmp/tiny"
+if mount -t tmpfs -o size=300k tmpfs "$tmp/tiny" 2>/dev/null; then
+  trap 'umount "$tmp/tiny" 2>/dev/null; kill -9 $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
+  "$talus" run "$here/flume.toml" --out "$tmp/tiny/a" --quiet 2> "$tmp/d.err"; [ $? -eq 2 ] || fail "disk guard: not exit 2"
+  grep -q "MB free" "$tmp/d.err" || fail "disk guard: $(cat "$tmp/d.err")"
+  [ -e "$tmp/tiny/a" ] && fail "disk guard: the folder was created"
+  "$talus" run "$here/flume.toml" --out "$tmp/tiny/b" --quiet --skip-resource-check 2> /dev/null; rc=$?
+  [ $rc -eq 4 ] || fail "full disk: exit $rc, not 4"
+  grep -q '"end_reason": "error"' "$tmp/tiny/b/summary.json" || fail "full disk: no summary saying error"
+  ls "$tmp/tiny/b" | grep -q '\.tmp$' && fail "full disk: a .tmp was left: $(ls "$tmp/tiny/b")"
+  umount "$tmp/tiny"
+else
+  echo "(no tmpfs here: the disk guard and a full disk not tested)"
+fi
 echo PASS
