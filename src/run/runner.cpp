@@ -72,12 +72,17 @@ bool load_and_build(const RunOptions& opt, Scenario& sc, BuiltRun& built, const 
   return true;
 }
 
+// The longest a run can simulate: a flume's settling and flow at their limits, else end_time_s.
+double longest_sim_s(const Scenario& sc) {
+  return sc.run.flume ? sc.run.settle_max_s + sc.run.max_time_s : sc.end_time_s;
+}
+
 // The most a run can write, bytes: every snapshot up to its longest (a flume's settling and
 // flow at their limits), the camera's files, the checkpoints kept. Per item, what the base
 // case's files measure (bench/JOURNAL.md), rounded up.
 double estimate_output_bytes(const Scenario& sc, const Simulation& sim) {
   const double spheres = static_cast<double>(sim.particles().size()), clumps = static_cast<double>(sim.bodies().size());
-  const double sim_s = sc.run.flume ? sc.run.settle_max_s + sc.run.max_time_s : sc.end_time_s;
+  const double sim_s = longest_sim_s(sc);
   double bytes = 0;
   if (sc.write_vtk) {
     const double frames = std::floor(sim_s / sc.output_interval_s) + 3;
@@ -107,7 +112,7 @@ std::optional<double> free_space_bytes(const std::string& dir) {
 }  // namespace
 
 double estimate_wall_s(const Scenario& sc, const Simulation& sim, int threads) {
-  const double sim_s = sc.run.flume ? sc.run.settle_max_s + sc.run.max_time_s : sc.end_time_s;
+  const double sim_s = longest_sim_s(sc);
   const double steps = std::round(sim_s / sc.dt_s);
   return static_cast<double>(sim.particles().size()) * steps /
          (kEstimatedSphereStepsPerThreadPerS * std::min(threads, 2) * (threads > 1 ? 0.8 : 1.0));
@@ -122,7 +127,7 @@ int check_scenario(const RunOptions& opt) {
   sim.step(0);  // builds the contact lists: the memory figure includes them
   const std::size_t ns = sim.particles().size();
   // Flume mode ends at rest; the bound is settling and flow at their longest.
-  const double sim_s = sc.run.flume ? sc.run.settle_max_s + sc.run.max_time_s : sc.end_time_s;
+  const double sim_s = longest_sim_s(sc);
   const auto steps = static_cast<std::uint64_t>(std::llround(sim_s / sc.dt_s));
   const int threads = omp_get_max_threads();
   const double est = estimate_wall_s(sc, sim, threads);

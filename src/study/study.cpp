@@ -2,7 +2,6 @@
 
 #include <fcntl.h>
 #include <fmt/format.h>
-#include <omp.h>
 #include <sys/wait.h>
 #include <toml++/toml.h>
 #include <unistd.h>
