@@ -19,6 +19,12 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# MPI only for studies over many machines (study/ranks.cpp); without it a study runs on one.
+option(TALUS_MPI "Studies across machines with MPI (mpirun -np N talus study), when MPI is found" ON)
+if(TALUS_MPI AND NOT TALUS_FUZZ)
+  set(MPI_CXX_SKIP_MPICXX ON)  # the C API only
+  find_package(MPI COMPONENTS CXX QUIET)
+endif()
 
 # Bitwise reproducibility across thread counts and builds: no fused multiply-add contraction,
 # no fast-math reassociation.
@@ -67,6 +73,8 @@ add_library(talus_lib STATIC
   src/calibrate/calibrate.cpp
   src/calibrate/lab_tests.cpp
   src/calibrate/shape_fit.cpp
+  src/study/plan.cpp
+  src/study/results.cpp
   src/study/study.cpp
   src/scenario/schema.cpp
   src/scenario/scenario.cpp
@@ -83,10 +91,25 @@ add_library(talus_lib STATIC
   src/analysis/deposit.cpp
   src/analysis/field.cpp
   src/analysis/flow_mode.cpp
+  src/analysis/profile_compare.cpp
   src/io/json.cpp
   src/io/particle_csv.cpp
 )
 set_target_properties(talus_lib PROPERTIES OUTPUT_NAME talus)
+if(MPI_CXX_FOUND)
+  # Only ranks.cpp sees mpi.h; the rest of the library compiles as without MPI.
+  add_library(talus_ranks OBJECT src/study/ranks.cpp)
+  target_include_directories(talus_ranks PRIVATE include src ${CMAKE_BINARY_DIR}/generated)
+  target_compile_options(talus_ranks PRIVATE ${TALUS_FP} ${TALUS_WARNINGS})
+  target_compile_definitions(talus_ranks PRIVATE TALUS_HAVE_MPI)
+  target_link_libraries(talus_ranks PRIVATE MPI::MPI_CXX)
+  target_sources(talus_lib PRIVATE $<TARGET_OBJECTS:talus_ranks>)
+  target_link_libraries(talus_lib PRIVATE $<LINK_ONLY:MPI::MPI_CXX>)
+  message(STATUS "talus: studies across machines with MPI ${MPI_CXX_VERSION}")
+else()
+  target_sources(talus_lib PRIVATE src/study/ranks.cpp)
+  message(STATUS "talus: no MPI found (libopenmpi-dev): studies run on one machine")
+endif()
 target_include_directories(talus_lib PUBLIC include src ${CMAKE_BINARY_DIR}/generated)
 target_compile_options(talus_lib PUBLIC ${TALUS_FP} PRIVATE ${TALUS_WARNINGS})
 target_link_libraries(talus_lib PUBLIC tomlplusplus::tomlplusplus fmt::fmt Eigen3::Eigen)

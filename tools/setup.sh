@@ -10,7 +10,7 @@ SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO=sudo
 pkgs="build-essential cmake libtomlplusplus-dev libcli11-dev libfmt-dev libeigen3-dev"
 config=(-DTALUS_BUILD_TESTS=OFF -DTALUS_BUILD_BENCH=OFF)
 if [ "$*" != "talus" ]; then
-  pkgs="$pkgs libgtest-dev libbenchmark-dev python3-vtk9 python3-numpy python3-matplotlib"
+  pkgs="$pkgs libgtest-dev libbenchmark-dev python3-vtk9 python3-numpy python3-matplotlib libopenmpi-dev openmpi-bin"
   config=(-DTALUS_BUILD_TESTS=ON -DTALUS_BUILD_BENCH=ON)
 fi
 missing=""

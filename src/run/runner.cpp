@@ -430,13 +430,13 @@ std::optional<LoadedCheckpoint> find_checkpoint(const std::string& dir) {
   return ck;
 }
 
+}  // namespace
+
 std::uint64_t scenario_hash(const Scenario& sc) {
   std::ostringstream os;
   os << sc.resolved;
   return checksum64(os.str());
 }
-
-}  // namespace
 
 int run_scenario(const RunOptions& opt_in) {
   namespace fs = std::filesystem;

@@ -1,6 +1,7 @@
 #pragma once
 // `talus run`: load, validate, build, then step with snapshots, progress and a log, and write
 // the summary. Nothing is created in the output folder until the input has been accepted.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,10 @@ int run_scenario(const RunOptions& opt);
 /// The wall time a run may take at most (a flume's settling and flow at their limits), from
 /// the reference machine's lowest throughput per thread: an estimate that errs long.
 double estimate_wall_s(const Scenario& sc, const Simulation& sim, int threads);
+
+/// A checksum of the resolved scenario (every key after extends and --set): a checkpoint
+/// resumes only the scenario it was written for; a study runs identical scenarios once.
+std::uint64_t scenario_hash(const Scenario& sc);
 
 /// `talus check`: validates and builds the scenario and prints what the run would be (counts,
 /// memory, time-step safety, estimated wall time) without running or writing anything.

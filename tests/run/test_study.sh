@@ -44,6 +44,74 @@ assert [s["runs_complete"] for s in summ] == ["2", "2", "2", "2", "0"], [s["runs
 for s in summ[:4]:
     assert float(s["max_runout_m_min"]) <= float(s["max_runout_m_mean"]) <= float(s["max_runout_m_max"]), s
 PY
+# Measured results (here: one run's own profile and maximum runout, so that its point must
+# agree exactly and rank first), a sweep value that is the base's (run once), and the same
+# study over 2 MPI ranks: the same results.csv, wall times aside.
+run0="$tmp/a/runs/p000_youngs_modulus_pa=50000000_friction=0.3_seed=1"
+/usr/bin/python3 - "$run0" "$tmp" <<'PY' || fail "making the measured profile"
+import csv, json, sys
+run, tmp = sys.argv[1:3]
+rows = [r for r in csv.reader(open(f"{run}/deposition_profile.csv")) if r and not r[0].startswith("#")]
+with open(f"{tmp}/measured.csv", "w") as f:
+    f.write("x_m,height_m\n")
+    for r in rows[1:]:
+        f.write(f"{r[0]},{r[2]}\n")
+s = json.load(open(f"{run}/summary.json"))
+open(f"{tmp}/max_runout.txt", "w").write(repr(s["max_runout_m"]))
+PY
+cat > "$tmp/m.toml" <<TOML
+base = "$here/flume.toml"
+seeds = 1
+seed_keys = ["insert[0].seed"]
+set = ['run.mode="flume"', "run.settle_max_s=0.2", "run.max_time_s=1.5", "insert[0].count=60", "output.vtk=false",
+       "pairs[0].rolling_friction=0.1", "pairs[1].rolling_friction=0.1", "materials.rock.youngs_modulus_pa=5e7",
+       "pairs[0].friction=0.3"]
+[[sweep]]
+key = "pairs[0].friction"
+values = [0.6, 0.3]
+[[sweep]]
+key = "materials.rock.youngs_modulus_pa"
+values = [5e7]
+[[measured]]
+label = "run p000 itself"
+max_runout_m = $(cat "$tmp/max_runout.txt")
+profile = "measured.csv"
+TOML
+"$talus" study "$tmp/m.toml" --out "$tmp/m" --processes 1 2> "$tmp/m.err"; rc=$?
+[ $rc -eq 0 ] || fail "measured study: exit $rc: $(cat "$tmp/m.err")"
+[ "$(ls -d "$tmp"/m/runs/*/ | wc -l)" -eq 2 ] || fail "a sweep value that is the base's was run again: $(ls "$tmp/m/runs")"
+grep -q "1. pairs\[0\].friction = 0.3: profile RMSE 0.0000 m, overlap 1.000" "$tmp/m.err" || fail "ranking: $(cat "$tmp/m.err")"
+/usr/bin/python3 - "$tmp/m" "$tmp/a" <<'PY' || fail "measured checks"
+import csv, sys
+m, a = sys.argv[1:3]
+rows = list(csv.DictReader(open(f"{m}/results.csv")))
+assert len(rows) == 3, len(rows)
+same = [r for r in rows if r["pairs[0].friction"] == "0.3"][0]
+other = [r for r in rows if r["pairs[0].friction"] == "0.6"][0]
+base = [r for r in rows if r["group"] == "materials.rock.youngs_modulus_pa"][0]
+ref = [r for r in csv.DictReader(open(f"{a}/results.csv")) if r["run"].startswith("p000_") and r["seed"] == "1"][0]
+assert same["state_hash"] == ref["state_hash"], "the same scenario, another state"
+assert float(same["profile_rmse_m"]) == 0 and float(same["profile_overlap"]) == 1 and float(same["max_runout_error_m"]) == 0, same
+assert float(other["profile_rmse_m"]) > 0 and float(other["profile_overlap"]) < 1, other
+assert base["run"] == same["run"], "the base value's run is not shared"
+summ = {s["point"]: s for s in csv.DictReader(open(f"{m}/summary.csv"))}
+assert summ["1"]["rank_in_group"] == "1" and summ["0"]["rank_in_group"] == "2", summ
+PY
+if command -v mpirun > /dev/null && ldd "$talus" | grep -q libmpi; then
+  export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
+  ASAN_OPTIONS=detect_leaks=0 timeout 300 mpirun -np 2 --oversubscribe --bind-to none "$talus" study "$tmp/m.toml" \
+      --out "$tmp/mpi" --processes 1 2> "$tmp/mpi.err"; rc=$?
+  [ $rc -eq 0 ] || fail "2 MPI ranks: exit $rc: $(tail -20 "$tmp/mpi.err")"
+  grep -q "(rank 1)" "$tmp/mpi.err" || fail "rank 1 ran nothing: $(cat "$tmp/mpi.err")"
+  /usr/bin/python3 - "$tmp/m/results.csv" "$tmp/mpi/results.csv" <<'PY' || fail "2 MPI ranks: results.csv differs from the local study's"
+import csv, sys
+a, b = ([{k: v for k, v in r.items() if k != "wall_time_s"} for r in csv.DictReader(open(p))] for p in sys.argv[1:3])
+assert a == b, [(x, y) for x, y in zip(a, b) if x != y][:2]
+PY
+  cmp -s "$tmp/m/summary.csv" "$tmp/mpi/summary.csv" || fail "2 MPI ranks: summary.csv differs"
+else
+  echo "note: talus built without MPI or no mpirun: the 2-rank study not run"
+fi
 # Killed outright once three runs are complete, then started again.
 setsid "$talus" study "$tmp/s.toml" --out "$tmp/b" --quiet & pid=$!
 for _ in $(seq 1 2400); do

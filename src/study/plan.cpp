@@ -1,0 +1,408 @@
+#include "study/plan.hpp"
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "io/archive.hpp"
+#include "run/runner.hpp"
+#include "scenario/scenario.hpp"
+#include "talus/base_case.hpp"
+
+namespace talus {
+namespace fs = std::filesystem;
+namespace {
+
+std::string where(const toml::node& n, const std::string& file) {
+  return fmt::format("{}:{}", file, n.source().begin.line);
+}
+
+// A TOML value as results.csv and folder names write it (45.0 as 45).
+std::optional<std::string> set_value(const toml::node& n) {
+  if (auto v = n.value_exact<std::int64_t>()) return fmt::format("{}", *v);
+  if (auto v = n.value_exact<double>()) return fmt::format("{}", *v);
+  if (auto v = n.value_exact<bool>()) return std::string(*v ? "true" : "false");
+  if (auto v = n.value_exact<std::string>()) {
+    std::ostringstream os;
+    os << toml::value<std::string>(*v);
+    return os.str();
+  }
+  return std::nullopt;
+}
+
+// The same value as `--set` takes it: a float stays a float (45.0, not 45), so that a sweep's
+// value equal to the base's gives the very same resolved scenario.
+std::optional<std::string> set_text(const toml::node& n) {
+  if (auto v = n.value_exact<double>()) {
+    std::string s = fmt::format("{}", *v);
+    if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // not for inf, nan
+    return s;
+  }
+  return set_value(n);
+}
+
+// The last part of a dotted key and a value, as a folder name can hold them.
+std::string name_part(const std::string& key, const std::string& value) {
+  std::string k = key.substr(key.find_last_of('.') == std::string::npos ? 0 : key.find_last_of('.') + 1);
+  std::string s = k + "=" + value;
+  for (char& c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '=' || c == '-' || c == '+' || c == '_')) c = '_';
+  return s.substr(0, 60);
+}
+
+std::vector<std::string> strings_of(const toml::node* n, const std::string& key, const std::string& file,
+                                    std::vector<std::string>& errors) {
+  std::vector<std::string> out;
+  if (!n) return out;
+  const toml::array* a = n->as_array();
+  if (!a) {
+    errors.push_back(fmt::format("error: {}: {} must be an array of strings", where(*n, file), key));
+    return out;
+  }
+  for (const toml::node& e : *a) {
+    if (auto s = e.value_exact<std::string>()) out.push_back(*s);
+    else errors.push_back(fmt::format("error: {}: {}: every entry must be a string", where(e, file), key));
+  }
+  return out;
+}
+
+// A measured profile: two columns, x from the toe and height, in metres; a header line and
+// '#' comments allowed; x increasing.
+void read_profile(const std::string& file, const std::string& at, MeasuredCase& m, std::vector<std::string>& errors) {
+  std::ifstream in(file);
+  if (!in) {
+    errors.push_back(fmt::format("error: {}: profile: cannot open {}", at, file));
+    return;
+  }
+  std::string line;
+  int n = 0;
+  bool first = true;  // the first line that is not a comment may be a header
+  while (std::getline(in, line) && errors.size() < 100) {
+    ++n;
+    if (n > 100000) {
+      errors.push_back(fmt::format("error: {}: more than 100,000 lines; a measured profile is a few hundred points", file));
+      return;
+    }
+    const auto lead = line.find_first_not_of(" \t\r");
+    if (lead == std::string::npos || line[lead] == '#') continue;
+    for (char& c : line)
+      if (c == ';' || c == '\t') c = ',';
+    std::istringstream ls(line);
+    std::string a, b;
+    std::getline(ls, a, ',');
+    std::getline(ls, b, ',');
+    char* end_a = nullptr;
+    char* end_b = nullptr;
+    const double x = std::strtod(a.c_str(), &end_a);
+    const double h = std::strtod(b.c_str(), &end_b);
+    const bool numbers = end_a != a.c_str() && end_b != b.c_str();
+    if (!numbers && first) {
+      first = false;
+      continue;
+    }
+    first = false;
+    if (!numbers || !std::isfinite(x) || !std::isfinite(h) || h < 0 || std::abs(x) > 1e4 || h > 1e3) {
+      errors.push_back(fmt::format("error: {}:{}: a measured profile's line is x_m, height_m (finite, height ≥ 0, "
+                                   "metres): '{}'", file, n, line.substr(0, 80)));
+      continue;
+    }
+    if (!m.profile_x_m.empty() && x <= m.profile_x_m.back()) {
+      errors.push_back(fmt::format("error: {}:{}: x = {} m after {} m: x must increase", file, n, x, m.profile_x_m.back()));
+      continue;
+    }
+    m.profile_x_m.push_back(x);
+    m.profile_height_m.push_back(h);
+  }
+  if (m.profile_x_m.size() < 2) errors.push_back(fmt::format("error: {}: a measured profile needs at least two points", file));
+}
+
+std::vector<MeasuredCase> read_measured(const toml::table& t, const std::string& path,
+                                        const std::vector<std::string>& varied, std::vector<std::string>& errors) {
+  std::vector<MeasuredCase> out;
+  const toml::node* mn = t.get("measured");
+  if (!mn) return out;
+  const toml::array* a = mn->as_array();
+  if (!a || !a->is_array_of_tables()) {
+    errors.push_back(fmt::format("error: {}: measured results are [[measured]] tables", where(*mn, path)));
+    return out;
+  }
+  static const std::set<std::string> known{"label", "where", "runout_m", "max_runout_m", "profile", "profile_height"};
+  for (const toml::node& e : *a) {
+    const toml::table& mt = *e.as_table();
+    MeasuredCase m;
+    const std::string at = where(e, path);
+    for (auto&& [k, v] : mt)
+      if (!known.count(std::string(k.str())))
+        errors.push_back(fmt::format("error: {}: [[measured]]: unknown key '{}' (label, where, runout_m, max_runout_m, "
+                                     "profile, profile_height)", where(v, path), k.str()));
+    m.label = mt["label"].value_or(fmt::format("measured {}", out.size() + 1));
+    if (const toml::node* w = mt.get("where")) {
+      if (const toml::table* wt = w->as_table()) {
+        for (auto&& [k, v] : *wt) {
+          const std::string key(k.str());
+          const auto s = set_value(v);
+          if (std::find(varied.begin(), varied.end(), key) == varied.end())
+            errors.push_back(fmt::format("error: {}: [[measured]] where: '{}' is not a key this study varies", where(v, path), key));
+          else if (!s)
+            errors.push_back(fmt::format("error: {}: [[measured]] where: '{}': a number, string or boolean", where(v, path), key));
+          else
+            m.where.emplace_back(key, *s);
+        }
+      } else {
+        errors.push_back(fmt::format("error: {}: [[measured]] where = {{ \"key\" = value, ... }}", where(*w, path)));
+      }
+    }
+    for (auto [key, dst] : {std::pair{"runout_m", &m.runout_m}, std::pair{"max_runout_m", &m.max_runout_m}}) {
+      if (const toml::node* n = mt.get(key)) {
+        const auto v = n->value<double>();
+        if (!v || !std::isfinite(*v) || std::abs(*v) > 1e4)
+          errors.push_back(fmt::format("error: {}: [[measured]] {}: a distance in metres", where(*n, path), key));
+        else
+          *dst = *v;
+      }
+    }
+    if (const toml::node* h = mt.get("profile_height")) {
+      const auto s = h->value_exact<std::string>();
+      if (!s || (*s != "max" && *s != "mean"))
+        errors.push_back(fmt::format("error: {}: [[measured]] profile_height: \"max\" (across the flume: what a "
+                                     "photograph from the side shows) or \"mean\"", where(*h, path)));
+      else
+        m.profile_max = *s == "max";
+    }
+    if (const toml::node* p = mt.get("profile")) {
+      if (auto s = p->value_exact<std::string>()) {
+        m.profile_file = (fs::path(path).parent_path() / *s).lexically_normal().string();
+        read_profile(m.profile_file, where(*p, path), m, errors);
+      } else {
+        errors.push_back(fmt::format("error: {}: [[measured]] profile: a CSV file's name (x_m, height_m), relative to "
+                                     "the study", where(*p, path)));
+      }
+    }
+    if (std::isnan(m.runout_m) && std::isnan(m.max_runout_m) && m.profile_file.empty())
+      errors.push_back(fmt::format("error: {}: a [[measured]] needs runout_m, max_runout_m or profile", at));
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::size_t StudyPlan::distinct_runs() const {
+  return static_cast<std::size_t>(std::count_if(runs.begin(), runs.end(), [](const StudyRun& r) {
+    return r.same_as == StudyRun::kNone;
+  }));
+}
+
+StudyPlan plan_study(const std::string& path) {
+  toml::table t;
+  {
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) throw InputError(fmt::format("error: {}: cannot open the study file", path));
+    if (fs::file_size(path, ec) > (1u << 20)) throw InputError(fmt::format("error: {}: larger than 1 MiB; a study file is a few lines", path));
+    try {
+      t = toml::parse_file(path);
+    } catch (const toml::parse_error& e) {
+      throw InputError(fmt::format("error: {}:{}:{}: TOML syntax error: {}", path, e.source().begin.line,
+                                   e.source().begin.column, e.description()));
+    }
+  }
+  std::vector<std::string> errors;
+  static const std::set<std::string> known{"title", "base", "seeds", "seed_keys", "first_seed", "set", "threads_per_run",
+                                           "processes", "sweep", "matrix", "measured"};
+  for (auto&& [k, v] : t)
+    if (!known.count(std::string(k.str())))
+      errors.push_back(fmt::format("error: {}: unknown key '{}' (a study has: title, base, seeds, seed_keys, first_seed, "
+                                   "set, threads_per_run, processes, [[sweep]], [matrix], [[measured]])", where(v, path),
+                                   k.str()));
+  StudyPlan plan;
+  plan.study_path = path;
+  plan.title = t["title"].value_or(fs::path(path).stem().string());
+  if (const toml::node* b = t.get("base")) {
+    if (auto s = b->value_exact<std::string>())
+      plan.base = (fs::path(path).parent_path() / *s).lexically_normal().string();
+    else
+      errors.push_back(fmt::format("error: {}: base must be the base scenario's file name, relative to the study", where(*b, path)));
+  }
+  auto int_key = [&](const char* key, std::int64_t def, std::int64_t lo, std::int64_t hi) {
+    const toml::node* n = t.get(key);
+    if (!n) return def;
+    const auto v = n->value_exact<std::int64_t>();
+    if (!v || *v < lo || *v > hi) {
+      errors.push_back(fmt::format("error: {}: {} must be an integer in [{}, {}]", where(*n, path), key, lo, hi));
+      return def;
+    }
+    return *v;
+  };
+  const auto seeds = static_cast<int>(int_key("seeds", 1, 1, 1000));
+  const std::int64_t first_seed = int_key("first_seed", 1, 0, std::int64_t{1} << 52);
+  plan.threads_per_run = static_cast<int>(int_key("threads_per_run", 1, 1, 1024));
+  plan.processes = static_cast<int>(int_key("processes", 0, 0, 1024));
+  std::vector<std::string> seed_keys = strings_of(t.get("seed_keys"), "seed_keys", path, errors);
+  if (seed_keys.empty() && seeds > 1) seed_keys.push_back("insert[0].seed");
+  const std::vector<std::string> common = strings_of(t.get("set"), "set", path, errors);
+
+  // Points: the matrix's every combination (or the base alone), then each sweep's values one at a time.
+  struct Value {
+    std::string key, shown, set;  // shown in names and results.csv; set: as --set gives it
+  };
+  using Point = std::vector<Value>;
+  std::vector<Point> points;
+  if (const toml::node* m = t.get("matrix")) {
+    const toml::table* mt = m->as_table();
+    if (!mt) errors.push_back(fmt::format("error: {}: [matrix] must be a table of key = [values]", where(*m, path)));
+    points.push_back({});
+    StudyGroup g{"matrix", {}, {}};
+    if (mt)
+      for (auto&& [k, v] : *mt) {
+        const toml::array* a = v.as_array();
+        if (!a || a->empty()) {
+          errors.push_back(fmt::format("error: {}: matrix.\"{}\" must be a non-empty array of values", where(v, path), k.str()));
+          continue;
+        }
+        plan.varied_keys.emplace_back(k.str());
+        g.keys.emplace_back(k.str());
+        std::vector<Point> next;
+        for (const Point& p : points)
+          for (const toml::node& e : *a) {
+            const auto s = set_value(e);
+            if (!s) {
+              errors.push_back(fmt::format("error: {}: matrix.\"{}\": a number, string or boolean", where(e, path), k.str()));
+              continue;
+            }
+            Point q = p;
+            q.push_back({std::string(k.str()), *s, *set_text(e)});
+            next.push_back(std::move(q));
+          }
+        points = std::move(next);
+      }
+    for (std::size_t p = 0; p < points.size(); ++p) g.points.push_back(p), plan.point_group.push_back(0);
+    plan.groups.push_back(std::move(g));
+  }
+  if (const toml::node* sw = t.get("sweep")) {
+    const toml::array* a = sw->as_array();
+    if (!a || !a->is_array_of_tables()) errors.push_back(fmt::format("error: {}: sweeps are [[sweep]] tables with key and values", where(*sw, path)));
+    if (a && a->is_array_of_tables())
+      for (const toml::node& e : *a) {
+        const toml::table& st = *e.as_table();
+        // key = "a.b", or keys = ["a.b", "c.d"]: every key listed takes each value (E of the
+        // rock and of the board together).
+        std::vector<std::string> keys;
+        if (auto k = st["key"].value_exact<std::string>()) keys.push_back(*k);
+        for (const std::string& k : strings_of(st.get("keys"), "sweep keys", path, errors)) keys.push_back(k);
+        const toml::array* vals = st["values"].as_array();
+        if (keys.empty() || !vals || vals->empty()) {
+          errors.push_back(fmt::format("error: {}: a [[sweep]] needs key = \"dotted.key\" (or keys = [...]) and "
+                                       "values = [...]", where(e, path)));
+          continue;
+        }
+        for (const std::string& k : keys)
+          if (std::find(plan.varied_keys.begin(), plan.varied_keys.end(), k) == plan.varied_keys.end())
+            plan.varied_keys.push_back(k);
+        StudyGroup g{fmt::format("{}", fmt::join(keys, " + ")), keys, {}};
+        for (const toml::node& v : *vals) {
+          const auto s = set_value(v);
+          if (!s) {
+            errors.push_back(fmt::format("error: {}: sweep {}: a number, string or boolean", where(v, path), keys[0]));
+            continue;
+          }
+          Point p;
+          for (const std::string& k : keys) p.push_back({k, *s, *set_text(v)});
+          g.points.push_back(points.size());
+          plan.point_group.push_back(plan.groups.size());
+          points.push_back(std::move(p));
+        }
+        plan.groups.push_back(std::move(g));
+      }
+  }
+  if (points.empty()) {
+    points.push_back({});
+    plan.groups.push_back({"base", {}, {0}});
+    plan.point_group.push_back(0);
+  }
+  plan.measured = read_measured(t, path, plan.varied_keys, errors);
+  if (!errors.empty()) throw InputError(errors);
+
+  // Each point's measurement: the [[measured]] whose `where` it matches (one at most).
+  plan.point_measured.assign(points.size(), StudyRun::kNone);
+  for (std::size_t p = 0; p < points.size(); ++p) {
+    std::map<std::string, std::string> vals;
+    for (const Value& v : points[p]) vals[v.key] = v.shown;
+    for (std::size_t m = 0; m < plan.measured.size(); ++m) {
+      const bool match = std::all_of(plan.measured[m].where.begin(), plan.measured[m].where.end(), [&](const auto& kv) {
+        const auto it = vals.find(kv.first);
+        return it != vals.end() && it->second == kv.second;
+      });
+      if (!match) continue;
+      if (plan.point_measured[p] != StudyRun::kNone) {
+        errors.push_back(fmt::format("error: {}: point {} matches [[measured]] '{}' and '{}': give each `where` its "
+                                     "own points", path, p, plan.measured[plan.point_measured[p]].label,
+                                     plan.measured[m].label));
+        break;
+      }
+      plan.point_measured[p] = m;
+    }
+  }
+  if (!errors.empty()) throw InputError(errors);
+
+  for (std::size_t pi = 0; pi < points.size(); ++pi)
+    for (int k = 0; k < seeds; ++k) {
+      StudyRun r;
+      r.point = pi, r.seed_index = k;
+      r.overrides = common;
+      std::string name = fmt::format("p{:03d}", pi);
+      for (const Value& v : points[pi]) {
+        r.values.emplace_back(v.key, v.shown);
+        r.overrides.push_back(fmt::format("{}={}", v.key, v.set));
+        name += fmt::format("_{}", name_part(v.key, v.shown));
+      }
+      if (!seed_keys.empty()) {
+        const std::string sv = fmt::format("{}", first_seed + k);
+        for (const std::string& sk : seed_keys) r.overrides.push_back(fmt::format("{}={}", sk, sv));
+        r.values.emplace_back("seed", sv);
+        name += fmt::format("_seed={}", sv);
+      }
+      r.name = name;
+      plan.runs.push_back(std::move(r));
+    }
+  // Every run's scenario loads (the keys exist, the values are allowed) before any starts; a
+  // run whose resolved scenario an earlier one already has (a sweep's value that is the base's)
+  // shares that run's folder and results.
+  std::map<std::uint64_t, std::size_t> first_with;
+  for (std::size_t i = 0; i < plan.runs.size(); ++i) {
+    StudyRun& r = plan.runs[i];
+    try {
+      const Scenario sc = plan.base.empty() ? load_scenario_string(kBaseCaseToml, kBaseCaseName, r.overrides)
+                                            : load_scenario_file(plan.base, r.overrides);
+      r.scenario_hash = scenario_hash(sc);
+      const auto [it, fresh] = first_with.emplace(r.scenario_hash, i);
+      if (!fresh) {
+        r.same_as = it->second;
+        r.name = plan.runs[it->second].name;
+      }
+    } catch (const InputError& e) {
+      for (const std::string& m : e.messages()) errors.push_back(fmt::format("{} (run {})", m, r.name));
+      if (errors.size() > 50) break;
+    }
+  }
+  if (!errors.empty()) throw InputError(errors);
+  return plan;
+}
+
+std::uint64_t plan_fingerprint(const StudyPlan& plan) {
+  std::string s = plan.base;
+  for (const StudyRun& r : plan.runs) {
+    s += "\n" + r.name;
+    for (const std::string& o : r.overrides) s += "\t" + o;
+  }
+  return checksum64(s);
+}
+
+}  // namespace talus

@@ -1,0 +1,30 @@
+#pragma once
+// What a study's run folders hold, gathered: each run's state (to do, to resume, done,
+// failed), results.csv (a row per run), summary.csv (a row per point: mean, spread, min, max
+// over seeds; with [[measured]] the error measures and each point's rank in its group).
+#include <filesystem>
+#include <map>
+#include <string>
+
+#include "study/plan.hpp"
+
+namespace talus {
+
+/// summary.json's top-level values as text (numbers as written, strings without quotes).
+std::map<std::string, std::string> read_summary(const std::filesystem::path& file);
+
+/// Whether an end reason is a run that completed (at rest, at its end time or its time limit).
+bool is_complete_end(const std::string& end_reason);
+
+enum class RunState { kTodo, kResume, kDone, kFailed };
+/// From a run folder: done or failed by its summary, to resume when it has a checkpoint.
+RunState run_state(const std::filesystem::path& dir);
+
+/// Writes DIR/results.csv and DIR/summary.csv (atomically) from the run folders as they are.
+void write_study_results(const StudyPlan& plan, const std::filesystem::path& out);
+
+/// With [[measured]]: per group, its points from best to worst agreement (the lines printed at
+/// the study's end); empty without.
+std::string study_ranking_text(const StudyPlan& plan, const std::filesystem::path& out);
+
+}  // namespace talus
