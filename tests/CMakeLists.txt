@@ -6,6 +6,7 @@ add_executable(talus_tests
   analysis/test_deposit.cpp
   analysis/test_field.cpp
   analysis/test_flow_mode.cpp
+  analysis/test_profile_compare.cpp
   calibrate/test_lab_tests.cpp
   contact/test_contact_block.cpp
   contact/test_restitution.cpp

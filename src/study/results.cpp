@@ -13,6 +13,7 @@
 
 #include "analysis/profile_compare.hpp"
 #include "io/atomic_file.hpp"
+#include "io/json.hpp"
 #include "run/checkpoint.hpp"
 
 namespace talus {
@@ -256,6 +257,52 @@ void write_study_results(const StudyPlan& plan, const fs::path& out) {
     sum += "\n";
   }
   write_file_atomic((out / "summary.csv").string(), sum);
+}
+
+namespace {
+
+std::string jstr(const std::string& v) { return json_escape(v); }  // quoted
+std::string jnum(double v) { return std::isfinite(v) ? fmt::format("{:.17g}", v) : std::string("null"); }
+std::string jlist(const std::vector<std::string>& items) { return fmt::format("[{}]", fmt::join(items, ", ")); }
+
+}  // namespace
+
+void write_study_json(const StudyPlan& plan, const fs::path& out) {
+  std::vector<std::string> groups, points, measured, runs, keys;
+  for (const std::string& k : plan.varied_keys) keys.push_back(jstr(k));
+  for (const StudyGroup& g : plan.groups) {
+    std::vector<std::string> gk, gp;
+    for (const std::string& k : g.keys) gk.push_back(jstr(k));
+    for (std::size_t p : g.points) gp.push_back(std::to_string(p));
+    groups.push_back(fmt::format("{{\"name\": {}, \"keys\": {}, \"points\": {}}}", jstr(g.name), jlist(gk), jlist(gp)));
+  }
+  for (std::size_t p = 0; p < plan.points(); ++p) {
+    std::vector<std::string> vals;
+    for (const auto& [k, v] : point_values(plan, p))
+      if (k != "seed") vals.push_back(fmt::format("{}: {}", jstr(k), jstr(v)));
+    points.push_back(fmt::format("{{\"group\": {}, \"values\": {{{}}}, \"measured\": {}}}", plan.point_group[p],
+                                 fmt::join(vals, ", "),
+                                 plan.point_measured[p] == StudyRun::kNone ? "null" : std::to_string(plan.point_measured[p])));
+  }
+  for (const MeasuredCase& m : plan.measured) {
+    std::vector<std::string> x, h;
+    for (double v : m.profile_x_m) x.push_back(jnum(v));
+    for (double v : m.profile_height_m) h.push_back(jnum(v));
+    measured.push_back(fmt::format("{{\"label\": {}, \"runout_m\": {}, \"max_runout_m\": {}, \"profile_height\": {}, "
+                                   "\"profile_x_m\": {}, \"profile_height_m\": {}}}", jstr(m.label), jnum(m.runout_m),
+                                   jnum(m.max_runout_m), jstr(m.profile_max ? "max" : "mean"), jlist(x), jlist(h)));
+  }
+  for (const StudyRun& r : plan.runs) {
+    std::string seed;
+    for (const auto& [k, v] : r.values)
+      if (k == "seed") seed = v;
+    runs.push_back(fmt::format("{{\"folder\": {}, \"point\": {}, \"seed\": {}}}", jstr("runs/" + r.name), r.point, jstr(seed)));
+  }
+  auto block = [](const std::vector<std::string>& v) { return "[\n    " + fmt::format("{}", fmt::join(v, ",\n    ")) + "\n  ]"; };
+  write_file_atomic((out / "study.json").string(),
+                    fmt::format("{{\n  \"title\": {},\n  \"varied_keys\": {},\n  \"groups\": {},\n  \"points\": {},\n  "
+                                "\"measured\": {},\n  \"runs\": {}\n}}\n", jstr(plan.title), jlist(keys), block(groups),
+                                block(points), block(measured), block(runs)));
 }
 
 std::string study_ranking_text(const StudyPlan& plan, const fs::path& out) {

@@ -383,7 +383,10 @@ int run_study(const StudyOptions& opt, const char* talus_exe) {
   if (ec) std::fprintf(stderr, "error: cannot create %s: %s\n", (out / "runs").c_str(), ec.message().c_str());
   if (ranks && !ranks->all(!ec)) return kExitInputError;
   if (ec) return kExitInputError;
-  if (lead) write_file_atomic((out / "study.toml").string(), read_text(opt.study_path));
+  if (lead) {
+    write_file_atomic((out / "study.toml").string(), read_text(opt.study_path));
+    write_study_json(plan, out);
+  }
   if (ranks && lead && !opt.quiet)
     std::fprintf(stderr, "study: %d ranks, %d runs at a time on each (rank 0: %s)\n", ranks->size(), processes,
                  ranks->host().c_str());

@@ -2,9 +2,11 @@
 # `talus study` end to end on the small flume (study/study.hpp): a 2 × 2 matrix with 2 seeds
 # and a sweep point whose runs fail (a time step the build refuses): results.csv has a row per
 # run with the varied values, the failed runs recorded with their exit code while the others
-# finish, summary.csv a row per point; a study killed outright (SIGKILL to it and its runs)
-# and started again does not redo the runs that had completed and ends with the same
-# results.csv (wall times aside) as the uninterrupted one; --dry-run lists the runs.
+# finish, summary.csv a row per point; measured results (a run's own profile: error 0, rank 1),
+# a sweep value equal to the base run once, the figures; 2 MPI ranks give the local study's
+# results; a study killed outright (SIGKILL to it and its runs) and started again does not redo
+# the runs that had completed and ends with the same results.csv (wall times aside) as the
+# uninterrupted one; --dry-run lists the runs.
 set -u
 talus=$1; here=$(cd "$(dirname "$0")" && pwd); tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
@@ -97,6 +99,12 @@ assert base["run"] == same["run"], "the base value's run is not shared"
 summ = {s["point"]: s for s in csv.DictReader(open(f"{m}/summary.csv"))}
 assert summ["1"]["rank_in_group"] == "1" and summ["0"]["rank_in_group"] == "2", summ
 PY
+# The study's figures and table (talus plot DIR).
+"$talus" plot "$tmp/m" > "$tmp/plot.txt" 2>&1 || fail "talus plot of a study: $(cat "$tmp/plot.txt")"
+for f in sweep_0.png sweep_1.png summary.md; do
+  [ -s "$tmp/m/figures/$f" ] || fail "talus plot of a study: no $f ($(cat "$tmp/plot.txt"))"
+done
+[ "$(grep -c '^| [0-9]' "$tmp/m/figures/summary.md")" -eq 3 ] || fail "summary.md: $(cat "$tmp/m/figures/summary.md")"
 if command -v mpirun > /dev/null && ldd "$talus" | grep -q libmpi; then
   export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
   ASAN_OPTIONS=detect_leaks=0 timeout 300 mpirun -np 2 --oversubscribe --bind-to none "$talus" study "$tmp/m.toml" \
