@@ -8,7 +8,7 @@
 # the runs that had completed and ends with the same results.csv (wall times aside) as the
 # uninterrupted one; --dry-run lists the runs.
 set -u
-talus=$1; here=$(cd "$(dirname "$0")" && pwd); tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+talus=$(readlink -f "$1"); here=$(cd "$(dirname "$0")" && pwd); tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 cat > "$tmp/s.toml" <<TOML
 base = "$here/flume.toml"
@@ -117,6 +117,17 @@ a, b = ([{k: v for k, v in r.items() if k != "wall_time_s"} for r in csv.DictRea
 assert a == b, [(x, y) for x, y in zip(a, b) if x != y][:2]
 PY
   cmp -s "$tmp/m/summary.csv" "$tmp/mpi/summary.csv" || fail "2 MPI ranks: summary.csv differs"
+  # Each rank its own disk (another working folder, a relative --out): rank 0 gathers the runs' files.
+  mkdir -p "$tmp/r0" "$tmp/r1"
+  ASAN_OPTIONS=detect_leaks=0 timeout 300 mpirun --oversubscribe --bind-to none \
+      -np 1 --wdir "$tmp/r0" "$talus" study "$tmp/m.toml" --out out --processes 1 : \
+      -np 1 --wdir "$tmp/r1" "$talus" study "$tmp/m.toml" --out out --processes 1 2> "$tmp/mpi2.err"; rc=$?
+  [ $rc -eq 0 ] || fail "2 MPI ranks on their own disks: exit $rc: $(tail -20 "$tmp/mpi2.err")"
+  [ -n "$(ls "$tmp/r1/out/runs" 2>/dev/null)" ] || fail "rank 1 ran nothing in its own folder"
+  cmp -s "$tmp/m/summary.csv" "$tmp/r0/out/summary.csv" || fail "2 MPI ranks on their own disks: rank 0's summary.csv differs"
+  for f in "$tmp"/r1/out/runs/*/summary.json; do
+    cmp -s "$f" "$tmp/r0/out/runs/${f#$tmp/r1/out/runs/}" || fail "rank 0 did not gather $f"
+  done
 else
   echo "note: talus built without MPI or no mpirun: the 2-rank study not run"
 fi
