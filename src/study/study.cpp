@@ -123,7 +123,7 @@ void store_report(const RunReport& rep, const fs::path& out) {
 }
 
 int dry_run(const StudyPlan& plan, const fs::path& out, int processes, const StudyOptions& opt) {
-  std::printf("%s: %zu runs (%zu points × seeds; %zu to run, identical scenarios once), %d at a time × %d thread%s, into %s\n",
+  std::printf("%s: %zu rows (%zu points × seeds), %zu runs (identical scenarios once), %d at a time × %d thread%s, into %s\n",
               opt.study_path.c_str(), plan.runs.size(), plan.points(), plan.distinct_runs(), processes,
               plan.threads_per_run, plan.threads_per_run == 1 ? "" : "s", out.c_str());
   double total = 0;
@@ -213,6 +213,7 @@ class Scheduler {
       int status = 0;
       const pid_t pid = waitpid(-1, &status, WNOHANG);
       if (pid <= 0) {
+        if (lead) heartbeat();
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
         continue;
       }
@@ -308,6 +309,7 @@ class Scheduler {
     const bool ok = code == 0 && is_complete_end(s["end_reason"]);
     ok ? ++done_ : ++failed_;
     if (took > 0) wall_sum_ += took, ++timed_;
+    last_line_ = std::chrono::steady_clock::now();
     write_study_results(plan_, out_);
     if (opt_.quiet) return;
     const std::size_t left = plan_.distinct_runs() - std::min(plan_.distinct_runs(), done_ + failed_);
@@ -320,8 +322,22 @@ class Scheduler {
                  ranks_ ? fmt::format(" (rank {})", from).c_str() : "", how.c_str(), took);
   }
 
+  // Every minute without a run ending, a line on what is running here (runs of ten minutes
+  // and more would otherwise leave the terminal silent).
+  void heartbeat() {
+    const auto now = std::chrono::steady_clock::now();
+    if (opt_.quiet || running_.empty() || now - last_line_ < std::chrono::seconds(60)) return;
+    last_line_ = now;
+    std::string what;
+    for (const auto& [pid, r] : running_)
+      what += fmt::format("{}{} {:.0f} s", what.empty() ? "" : ", ", plan_.runs[r.first].name,
+                          std::chrono::duration<double>(now - r.second).count());
+    std::fprintf(stderr, "[%zu/%zu done, %zu failed] running here: %s\n", done_, plan_.distinct_runs(), failed_, what.c_str());
+  }
+
   const StudyPlan& plan_;
   const StudyOptions& opt_;
+  std::chrono::steady_clock::time_point last_line_ = std::chrono::steady_clock::now();
   fs::path out_;
   const char* exe_;
   StudyRanks* ranks_;

@@ -25,7 +25,7 @@ key = "time.dt_s"
 values = [1e-3]
 TOML
 "$talus" study "$tmp/s.toml" --dry-run > "$tmp/dry.txt" || fail "dry run rc $?"
-grep -q "10 runs (5 points" "$tmp/dry.txt" || fail "dry run: $(head -1 "$tmp/dry.txt")"
+grep -q "10 rows (5 points × seeds), 10 runs" "$tmp/dry.txt" || fail "dry run: $(head -1 "$tmp/dry.txt")"
 "$talus" study "$tmp/s.toml" --out "$tmp/a" --quiet; rc=$?
 [ $rc -eq 4 ] || fail "a study with failed runs: exit $rc, not 4"
 /usr/bin/python3 - "$tmp/a" <<'PY' || fail "results checks"
