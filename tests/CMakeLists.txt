@@ -71,7 +71,7 @@ set_tests_properties(calibrate_cli PROPERTIES TIMEOUT 300)
 
 # The fuzz targets (tests/fuzz) without libFuzzer: each replays its committed corpus, so every
 # input a campaign found interesting (tools/fuzz.sh) is run again, also under the sanitizers.
-foreach(target scenario stl multisphere particle_csv)
+foreach(target scenario stl multisphere particle_csv study)
   add_executable(fuzz_replay_${target} fuzz/replay_main.cpp fuzz/fuzz_${target}.cpp)
   target_link_libraries(fuzz_replay_${target} PRIVATE talus_lib)
   add_test(NAME fuzz_corpus_${target} COMMAND fuzz_replay_${target} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${target})

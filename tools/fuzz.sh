@@ -4,7 +4,7 @@
 # then merges what it found into tests/fuzz/corpus/TARGET (the smallest inputs that keep the
 # coverage), which ctest replays. Crashes, hangs and runaway allocations are written to
 # build-fuzz/crashes/TARGET.
-#   tools/fuzz.sh scenario|scenario_build|stl|multisphere|particle_csv [SECONDS=600] [JOBS=1]
+#   tools/fuzz.sh scenario|scenario_build|stl|multisphere|particle_csv|study [SECONDS=600] [JOBS=1]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 target=$1; seconds=${2:-600}; jobs=${3:-1}

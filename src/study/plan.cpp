@@ -21,6 +21,9 @@ namespace talus {
 namespace fs = std::filesystem;
 namespace {
 
+// Rows (points × seeds) a study may have: each run's scenario is loaded before any starts.
+constexpr std::size_t kMaxRows = 100000;
+
 std::string where(const toml::node& n, const std::string& file) {
   return fmt::format("{}:{}", file, n.source().begin.line);
 }
@@ -77,6 +80,11 @@ std::vector<std::string> strings_of(const toml::node* n, const std::string& key,
 // A measured profile: two columns, x from the toe and height, in metres; a header line and
 // '#' comments allowed; x increasing.
 void read_profile(const std::string& file, const std::string& at, MeasuredCase& m, std::vector<std::string>& errors) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec) || fs::file_size(file, ec) > (std::uintmax_t{16} << 20)) {
+    errors.push_back(fmt::format("error: {}: profile: {} is not a regular file of at most 16 MiB", at, file));
+    return;
+  }
   std::ifstream in(file);
   if (!in) {
     errors.push_back(fmt::format("error: {}: profile: cannot open {}", at, file));
@@ -267,6 +275,11 @@ StudyPlan plan_study(const std::string& path) {
           errors.push_back(fmt::format("error: {}: matrix.\"{}\" must be a non-empty array of values", where(v, path), k.str()));
           continue;
         }
+        if (points.size() * a->size() > kMaxRows) {
+          errors.push_back(fmt::format("error: {}: the matrix has more than {} points with matrix.\"{}\"; a study is "
+                                       "at most {} runs", where(v, path), kMaxRows, k.str(), kMaxRows));
+          break;
+        }
         plan.varied_keys.emplace_back(k.str());
         g.keys.emplace_back(k.str());
         std::vector<Point> next;
@@ -322,6 +335,9 @@ StudyPlan plan_study(const std::string& path) {
         plan.groups.push_back(std::move(g));
       }
   }
+  if (points.size() * static_cast<std::size_t>(seeds) > kMaxRows)
+    errors.push_back(fmt::format("error: {}: {} points × {} seeds: a study is at most {} runs", path, points.size(), seeds,
+                                 kMaxRows));
   if (points.empty()) {
     points.push_back({});
     plan.groups.push_back({"base", {}, {0}});

@@ -157,4 +157,12 @@ printf 'seeds = 0\nbogus = 1\n' > "$tmp/bad.toml"
 "$talus" study "$tmp/bad.toml" --out "$tmp/c" 2> "$tmp/c.err"; [ $? -eq 2 ] || fail "bad study: not exit 2"
 grep -q "bad.toml:1: seeds" "$tmp/c.err" && grep -q "bad.toml:2: unknown key 'bogus'" "$tmp/c.err" || fail "bad study: $(cat "$tmp/c.err")"
 [ -e "$tmp/c" ] && fail "a bad study created its folder"
+# Hostile sizes: a matrix of 20^4 points (refused before it is expanded), a profile that never ends.
+/usr/bin/python3 -c "
+v = ', '.join(str(0.3 + i * 0.001) for i in range(20))
+print('[matrix]')
+for k in ('pairs[0].friction', 'pairs[1].friction', 'pairs[0].restitution', 'pairs[1].restitution'): print(f'\"{k}\" = [{v}]')
+print('[[measured]]\nprofile = \"/dev/zero\"')" > "$tmp/big.toml"
+timeout 20 "$talus" study "$tmp/big.toml" --dry-run > /dev/null 2> "$tmp/big.err"; [ $? -eq 2 ] || fail "a 160,000-point study: not exit 2"
+grep -q "a study is at most 100000 runs" "$tmp/big.err" && grep -q "/dev/zero is not a regular file" "$tmp/big.err" || fail "$(cat "$tmp/big.err")"
 echo PASS
