@@ -121,17 +121,18 @@ int main(int argc, char** argv) {
   }
 
   talus::StudyOptions sopt;
-  auto* study = app.add_subcommand("study", "Sweeps, case matrices and seed replicates as runs side by side (docs/studies.md)");
-  study->add_option("study", sopt.study_path, "Study file (TOML): base, [[sweep]], [matrix], seeds")->required();
+  auto* study = app.add_subcommand("study", "Sweeps, case matrices and seed replicates as runs side by side, across machines "
+                                   "under mpirun (docs/studies.md)");
+  study->add_option("study", sopt.study_path, "Study file (TOML): base, [[sweep]], [matrix], seeds, [[measured]]")->required();
   study->add_option("--out,-o", sopt.out_dir, "Output folder (default out/<study file's name>)");
   study->add_flag("--dry-run", sopt.dry_run, "List the runs and their estimated time; run nothing");
-  study->add_option("--processes,-p", sopt.processes, "Runs side by side (default: cores / threads per run)")
+  study->add_option("--processes,-p", sopt.processes, "Runs side by side (on each MPI rank; default: cores / threads per run)")
       ->check(CLI::Range(0, 1024));
   study->add_option("--threads-per-run", sopt.threads_per_run, "Threads of each run (default: the study's, else 1)")
       ->check(CLI::Range(0, 1024));
   study->add_flag("--quiet,-q", sopt.quiet, "No progress on the terminal");
 
-  auto* plotc = app.add_subcommand("plot", "Figures of a run's folder as PNG (talus plot --help after the folder for all options)");
+  auto* plotc = app.add_subcommand("plot", "Figures of a run's or a study's folder as PNG (talus plot --help after the folder for all options)");
   plotc->prefix_command();  // everything after `plot` goes to the script as it is
   plotc->set_help_flag();
 
