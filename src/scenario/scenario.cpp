@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -41,10 +42,11 @@ void apply_override(toml::table& root, const std::string& spec, std::vector<std:
     const bool is_index = !t.empty() && std::all_of(t.begin(), t.end(), ::isdigit);
     if (is_index) {
       auto* arr = node->as_array();
-      const std::size_t idx = std::stoul(t);
+      // More digits than any array has elements: no element (std::stoul would throw past InputError).
+      const std::size_t idx = t.size() > 9 ? std::numeric_limits<std::size_t>::max() : std::stoul(t);
       if (!arr || idx >= arr->size()) {
         errors.push_back(fmt::format("error: --set '{}': '{}' has no element {}", spec,
-                                     i ? tokens[i - 1] : key, idx));
+                                     i ? tokens[i - 1] : key, t));
         return;
       }
       node = arr->get(idx);

@@ -106,6 +106,9 @@ grep -q "box_foot_height_m = 0.8" "$tmp/base/scenario.toml" || fail "base case s
 grep -q "particles        70 (70 clumps, 0 free spheres), 390 spheres in all" "$tmp/check.txt" || fail "check: $(cat "$tmp/check.txt")"
 grep -q "wall time        about" "$tmp/check.txt" || fail "check: no estimate"
 "$talus" check "$here/bad.toml" 2> /dev/null; [ $? -eq 2 ] || fail "check of a bad scenario must exit 2"
+# An index of more digits than any array has elements (found by fuzzing the study file).
+"$talus" check "$here/small.toml" --set "pairs[99999999999999999999999].friction=0.3" 2> "$tmp/idx.txt"; rc=$?
+[ $rc -eq 2 ] && grep -q "'pairs' has no element 99999999999999999999999" "$tmp/idx.txt" || fail "huge index: rc $rc: $(cat "$tmp/idx.txt")"
 # Ctrl-C: the run stops after the current frame with a complete, readable folder.
 "$talus" run "$here/small.toml" --out "$tmp/int" --quiet --set time.end_time_s=1000 --set time.output_interval_s=0.01 &
 pid=$!; sleep 3; kill -INT $pid; wait $pid; rc=$?
