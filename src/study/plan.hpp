@@ -4,6 +4,7 @@
 // results a point is compared with. Every run's scenario is loaded before any starts; runs
 // whose resolved scenarios are identical (a sweep's value that is the base's) are run once.
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <utility>
