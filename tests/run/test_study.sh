@@ -105,8 +105,10 @@ for f in sweep_0.png sweep_1.png summary.md; do
   [ -s "$tmp/m/figures/$f" ] || fail "talus plot of a study: no $f ($(cat "$tmp/plot.txt"))"
 done
 [ "$(grep -c '^| [0-9]' "$tmp/m/figures/summary.md")" -eq 3 ] || fail "summary.md: $(cat "$tmp/m/figures/summary.md")"
-if command -v mpirun > /dev/null && ldd "$talus" | grep -q libmpi; then
-  export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
+# MPI's part needs a talus built with it and an mpirun that can start two processes here.
+if command -v mpirun > /dev/null && ldd "$talus" | grep -q libmpi \
+   && timeout 60 mpirun -np 2 --oversubscribe --bind-to none true > "$tmp/probe.txt" 2>&1; then
   ASAN_OPTIONS=detect_leaks=0 timeout 300 mpirun -np 2 --oversubscribe --bind-to none "$talus" study "$tmp/m.toml" \
       --out "$tmp/mpi" --processes 1 2> "$tmp/mpi.err"; rc=$?
   [ $rc -eq 0 ] || fail "2 MPI ranks: exit $rc: $(tail -20 "$tmp/mpi.err")"
@@ -129,7 +131,7 @@ PY
     cmp -s "$f" "$tmp/r0/out/runs/${f#$tmp/r1/out/runs/}" || fail "rank 0 did not gather $f"
   done
 else
-  echo "note: talus built without MPI or no mpirun: the 2-rank study not run"
+  echo "note: talus built without MPI, or no mpirun that starts here ($(head -3 "$tmp/probe.txt" 2>/dev/null)): the 2-rank studies not run"
 fi
 # Killed outright once three runs are complete, then started again.
 setsid "$talus" study "$tmp/s.toml" --out "$tmp/b" --quiet & pid=$!
