@@ -159,6 +159,25 @@ printf 'seeds = 0\nbogus = 1\n' > "$tmp/bad.toml"
 "$talus" study "$tmp/bad.toml" --out "$tmp/c" 2> "$tmp/c.err"; [ $? -eq 2 ] || fail "bad study: not exit 2"
 grep -q "bad.toml:1: seeds" "$tmp/c.err" && grep -q "bad.toml:2: unknown key 'bogus'" "$tmp/c.err" || fail "bad study: $(cat "$tmp/c.err")"
 [ -e "$tmp/c" ] && fail "a bad study created its folder"
+# A [[measured]] that cannot be used: each mistake named with its line.
+printf 'x_m,height_m\n0.0,0.1\n0.5,0.2\n0.4,0.0\n' > "$tmp/back.csv"
+cat > "$tmp/meas_bad.toml" <<TOML
+[[sweep]]
+key = "pairs[0].friction"
+values = [0.3]
+[[measured]]
+where = { "pairs[1].friction" = 0.3 }
+profile = "back.csv"
+colour = "red"
+[[measured]]
+label = "nothing measured"
+TOML
+"$talus" study "$tmp/meas_bad.toml" --dry-run > /dev/null 2> "$tmp/mb.err"; [ $? -eq 2 ] || fail "bad [[measured]]: not exit 2"
+for m in "meas_bad.toml:5: \[\[measured\]\] where: 'pairs\[1\].friction' is not a key this study varies" \
+         "back.csv:4: x = 0.4 m after 0.5 m: x must increase" "unknown key 'colour'" \
+         "meas_bad.toml:8: a \[\[measured\]\] needs runout_m, max_runout_m or profile"; do
+  grep -q "$m" "$tmp/mb.err" || fail "bad [[measured]]: no '$m' in: $(cat "$tmp/mb.err")"
+done
 # Hostile sizes: a matrix of 20^4 points (refused before it is expanded), a profile that never ends.
 /usr/bin/python3 -c "
 v = ', '.join(str(0.3 + i * 0.001) for i in range(20))
