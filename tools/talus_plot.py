@@ -424,7 +424,8 @@ def study_figures(d, out):
         a.set_xlabel("x from the toe along the ground (m)")
         a.set_ylabel(hlabel)
         a.set_title(f"Final deposition: {g['name']}")
-        a.legend(fontsize=8, title=key.split(".")[-1], title_fontsize=8)
+        if a.get_legend_handles_labels()[0]:
+            a.legend(fontsize=8, title=key.split(".")[-1], title_fontsize=8)
         xs, mean, sd, lo, hi, maxr = map(np.array, (xs, mean, sd, lo, hi, maxr))
         numeric = np.all(np.isfinite(xs))
         pos = xs if numeric else np.arange(len(xs))
@@ -443,7 +444,8 @@ def study_figures(d, out):
         b.set_xlabel(key)
         b.set_ylabel("distance from the toe (m)")
         b.set_title("Runout against the value")
-        b.legend(fontsize=8)
+        if b.get_legend_handles_labels()[0]:
+            b.legend(fontsize=8)
         fig.tight_layout()
         save(fig, out, f"sweep_{gi}.png")
         made += 1
@@ -476,7 +478,10 @@ def study_matrix(d, out, info, g, runs_of, summ, use_max, hlabel):
         ax.set_title(title, fontsize=8)
         ax.axhline(0, color="0.25", lw=1)
         ax.axvline(0, color="0.6", lw=0.6, ls=":")
-        ax.legend(fontsize=7, loc="upper right")
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7, loc="upper right")
+        else:
+            ax.text(0.5, 0.5, "no complete run yet", transform=ax.transAxes, ha="center", va="center", color="0.4")
         if k % cols == 0:
             ax.set_ylabel(hlabel, fontsize=8)
     for k in range(n, rows_n * cols):
