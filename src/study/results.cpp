@@ -194,9 +194,36 @@ std::map<std::string, std::string> point_values(const StudyPlan& plan, std::size
   return {};
 }
 
+// Per group, its ranked points from best to worst agreement.
+std::string ranking_text(const StudyPlan& plan, const std::vector<PointResult>& pr) {
+  if (plan.measured.empty()) return {};
+  std::string s;
+  for (const StudyGroup& g : plan.groups) {
+    std::vector<std::size_t> ranked;
+    for (std::size_t p : g.points)
+      if (pr[p].rank) ranked.push_back(p);
+    if (ranked.empty()) continue;
+    std::sort(ranked.begin(), ranked.end(), [&](std::size_t a, std::size_t b) { return pr[a].rank < pr[b].rank; });
+    s += fmt::format("agreement with the measurements, {} (best first):\n", g.name);
+    for (std::size_t p : ranked) {
+      auto vals = point_values(plan, p);
+      std::string what;
+      for (const std::string& k : g.keys) what += fmt::format("{}{} = {}", what.empty() ? "" : ", ", k, vals[k]);
+      if (g.keys.empty()) what = fmt::format("point {}", p);
+      s += fmt::format("  {}. {}: ", pr[p].rank, what);
+      if (std::isfinite(pr[p].err_mean[2]))
+        s += fmt::format("profile RMSE {:.4f} m, overlap {:.3f}; ", pr[p].err_mean[2], pr[p].err_mean[3]);
+      if (std::isfinite(pr[p].err_mean[0])) s += fmt::format("runout {:+.3f} m; ", pr[p].err_mean[0]);
+      if (std::isfinite(pr[p].err_mean[1])) s += fmt::format("max runout {:+.3f} m; ", pr[p].err_mean[1]);
+      s += fmt::format("{} run{}\n", pr[p].complete, pr[p].complete == 1 ? "" : "s");
+    }
+  }
+  return s;
+}
+
 }  // namespace
 
-void write_study_results(const StudyPlan& plan, const fs::path& out) {
+std::string write_study_results(const StudyPlan& plan, const fs::path& out) {
   const bool measured = !plan.measured.empty();
   std::vector<RunMeasures> runs;
   for (const StudyRun& r : plan.runs) runs.push_back(measure(plan, r, out));
@@ -257,6 +284,7 @@ void write_study_results(const StudyPlan& plan, const fs::path& out) {
     sum += "\n";
   }
   write_file_atomic((out / "summary.csv").string(), sum);
+  return ranking_text(plan, pr);
 }
 
 namespace {
@@ -303,35 +331,6 @@ void write_study_json(const StudyPlan& plan, const fs::path& out) {
                     fmt::format("{{\n  \"title\": {},\n  \"varied_keys\": {},\n  \"groups\": {},\n  \"points\": {},\n  "
                                 "\"measured\": {},\n  \"runs\": {}\n}}\n", jstr(plan.title), jlist(keys), block(groups),
                                 block(points), block(measured), block(runs)));
-}
-
-std::string study_ranking_text(const StudyPlan& plan, const fs::path& out) {
-  if (plan.measured.empty()) return {};
-  std::vector<RunMeasures> runs;
-  for (const StudyRun& r : plan.runs) runs.push_back(measure(plan, r, out));
-  const std::vector<PointResult> pr = point_results(plan, runs);
-  std::string s;
-  for (const StudyGroup& g : plan.groups) {
-    std::vector<std::size_t> ranked;
-    for (std::size_t p : g.points)
-      if (pr[p].rank) ranked.push_back(p);
-    if (ranked.empty()) continue;
-    std::sort(ranked.begin(), ranked.end(), [&](std::size_t a, std::size_t b) { return pr[a].rank < pr[b].rank; });
-    s += fmt::format("agreement with the measurements, {} (best first):\n", g.name);
-    for (std::size_t p : ranked) {
-      auto vals = point_values(plan, p);
-      std::string what;
-      for (const std::string& k : g.keys) what += fmt::format("{}{} = {}", what.empty() ? "" : ", ", k, vals[k]);
-      if (g.keys.empty()) what = fmt::format("point {}", p);
-      s += fmt::format("  {}. {}: ", pr[p].rank, what);
-      if (std::isfinite(pr[p].err_mean[2]))
-        s += fmt::format("profile RMSE {:.4f} m, overlap {:.3f}; ", pr[p].err_mean[2], pr[p].err_mean[3]);
-      if (std::isfinite(pr[p].err_mean[0])) s += fmt::format("runout {:+.3f} m; ", pr[p].err_mean[0]);
-      if (std::isfinite(pr[p].err_mean[1])) s += fmt::format("max runout {:+.3f} m; ", pr[p].err_mean[1]);
-      s += fmt::format("{} run{}\n", pr[p].complete, pr[p].complete == 1 ? "" : "s");
-    }
-  }
-  return s;
 }
 
 }  // namespace talus

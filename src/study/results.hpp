@@ -21,14 +21,12 @@ enum class RunState { kTodo, kResume, kDone, kFailed };
 RunState run_state(const std::filesystem::path& dir);
 
 /// Writes DIR/results.csv and DIR/summary.csv (atomically) from the run folders as they are.
-void write_study_results(const StudyPlan& plan, const std::filesystem::path& out);
+/// Returns, with [[measured]], per group its points from best to worst agreement (the lines
+/// printed at the study's end); empty without.
+std::string write_study_results(const StudyPlan& plan, const std::filesystem::path& out);
 
 /// DIR/study.json: the plan as `talus plot DIR` reads it (groups and their points, each point's
 /// values, the measurements with their profiles, the runs' folders).
 void write_study_json(const StudyPlan& plan, const std::filesystem::path& out);
-
-/// With [[measured]]: per group, its points from best to worst agreement (the lines printed at
-/// the study's end); empty without.
-std::string study_ranking_text(const StudyPlan& plan, const std::filesystem::path& out);
 
 }  // namespace talus

@@ -229,9 +229,9 @@ class Scheduler {
     std::signal(SIGINT, old_int);
     std::signal(SIGTERM, old_term);
     if (lead) {
-      write_study_results(plan_, out_);
+      const std::string ranking = write_study_results(plan_, out_);
       if (!opt_.quiet) {
-        std::fputs(study_ranking_text(plan_, out_).c_str(), stderr);
+        std::fputs(ranking.c_str(), stderr);
         std::fprintf(stderr, "study: %zu of %zu runs complete, %zu failed; %s\n", done_, plan_.distinct_runs(), failed_,
                      (out_ / "results.csv").c_str());
       }
