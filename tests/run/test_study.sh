@@ -130,6 +130,13 @@ PY
   for f in "$tmp"/r1/out/runs/*/summary.json; do
     cmp -s "$f" "$tmp/r0/out/runs/${f#$tmp/r1/out/runs/}" || fail "rank 0 did not gather $f"
   done
+  # Ranks that read other studies: refused on every rank before anything runs.
+  sed 's/values = \[0.6, 0.3\]/values = [0.6, 0.4]/' "$tmp/m.toml" > "$tmp/m_other.toml"
+  ASAN_OPTIONS=detect_leaks=0 timeout 120 mpirun --oversubscribe --bind-to none \
+      -np 1 "$talus" study "$tmp/m.toml" --out "$tmp/mix" : -np 1 "$talus" study "$tmp/m_other.toml" --out "$tmp/mix" \
+      2> "$tmp/mix.err"; rc=$?
+  [ $rc -ne 0 ] && grep -q "lists other runs here than on rank 0" "$tmp/mix.err" || fail "mismatched ranks: rc $rc: $(tail -5 "$tmp/mix.err")"
+  [ -e "$tmp/mix/runs" ] && fail "mismatched ranks started runs"
 else
   echo "note: talus built without MPI, or no mpirun that starts here ($(head -3 "$tmp/probe.txt" 2>/dev/null)): the 2-rank studies not run"
 fi
