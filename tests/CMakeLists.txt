@@ -20,6 +20,7 @@ add_executable(talus_tests
   neighbor/test_neighbor_list.cpp
   particles/test_clump_shape.cpp
   scenario/test_clump_insert.cpp
+  study/test_foreign_run.cpp
   scenario/test_scenario_errors.cpp
   scenario/test_schema_defaults.cpp
   determinism/test_threads.cpp

@@ -136,6 +136,7 @@ void write_summary(const RunEnd& end, const Scenario& sc, const BuiltRun& built,
   JsonObject j;
   j.add("talus_version", kVersion);
   j.add("scenario", end.scenario);
+  j.add("scenario_hash", fmt::format("{:016x}", sc.loaded_hash));  // which scenario made these results (a study checks it)
   j.add("end_reason", end.end_reason);
   j.add("n_particles", static_cast<std::uint64_t>(sim.particle_count()));
   j.add("n_clumps", static_cast<std::uint64_t>(sim.bodies().size()));

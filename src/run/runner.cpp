@@ -62,6 +62,7 @@ bool load_and_build(const RunOptions& opt, Scenario& sc, BuiltRun& built, const 
   try {
     sc = opt.scenario_path.empty() ? load_scenario_string(kBaseCaseToml, kBaseCaseName, opt.overrides)
                                    : load_scenario_file(opt.scenario_path, opt.overrides);
+    sc.loaded_hash = scenario_hash(sc);
     built = build_simulation(sc);
   } catch (const InputError& e) {
     for (const auto& m : e.messages()) std::fprintf(stderr, "%s\n", m.c_str());

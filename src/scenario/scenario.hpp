@@ -85,6 +85,9 @@ struct InsertDef {
 
 struct Scenario {
   std::string file;     ///< path as given
+  /// run/runner.hpp scenario_hash as loaded, before the build writes its derived values into
+  /// `resolved` (a study plans runs without building them; summary.json records this one).
+  std::uint64_t loaded_hash = 0;
   std::string title;
   double dt_s = 0, end_time_s = 0, output_interval_s = 0;
   struct Run {

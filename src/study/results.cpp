@@ -15,6 +15,7 @@
 #include "io/atomic_file.hpp"
 #include "io/json.hpp"
 #include "run/checkpoint.hpp"
+#include "talus/version.hpp"
 
 namespace talus {
 namespace fs = std::filesystem;
@@ -49,6 +50,43 @@ RunState run_state(const fs::path& dir) {
   if (is_complete_end(reason)) return RunState::kDone;
   if (reason == "physics_fault" || reason == "error") return RunState::kFailed;
   return checkpoint ? RunState::kResume : RunState::kTodo;  // interrupted
+}
+
+std::optional<std::string> foreign_run(const fs::path& dir, std::uint64_t loaded_hash,
+                                       const std::function<std::uint64_t()>& built_hash) {
+  const std::string want = fmt::format("{:016x}", loaded_hash);
+  std::error_code ec;
+  if (fs::exists(dir / "summary.json", ec)) {
+    const auto s = read_summary(dir / "summary.json");
+    const auto it = s.find("scenario_hash");
+    if (it != s.end() && it->second != want)
+      return fmt::format("its summary.json is of another scenario (checksum {}, this study's {})", it->second, want);
+  }
+  if (run_state(dir) != RunState::kResume) return std::nullopt;
+  std::vector<std::string> skipped;
+  const std::optional<LoadedCheckpoint> ck = newest_checkpoint(dir, skipped);
+  if (!ck) return std::nullopt;  // none intact: the run starts afresh
+  if (ck->meta.talus_version != kVersion)
+    return fmt::format("its checkpoint {} was written by talus {}; this talus {} resumes only its own",
+                       ck->file.filename().string(), ck->meta.talus_version, kVersion);
+  const std::uint64_t built = built_hash();
+  if (ck->meta.scenario_hash != built)
+    return fmt::format("its checkpoint {} is of another scenario (checksum {:016x} as built, this study's {:016x})",
+                       ck->file.filename().string(), ck->meta.scenario_hash, built);
+  return std::nullopt;
+}
+
+std::vector<fs::path> set_aside_damaged_checkpoints(const fs::path& dir) {
+  std::vector<fs::path> moved;
+  if (run_state(dir) != RunState::kResume) return moved;
+  std::vector<std::string> skipped;
+  if (newest_checkpoint(dir, skipped)) return moved;
+  for (const fs::path& f : list_checkpoints(dir)) {
+    std::error_code ec;
+    fs::rename(f, fs::path(f.string() + ".damaged"), ec);
+    if (!ec) moved.push_back(f);
+  }
+  return moved;
 }
 
 namespace {

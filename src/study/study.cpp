@@ -399,6 +399,37 @@ int run_study(const StudyOptions& opt, const char* talus_exe) {
   if (ec) std::fprintf(stderr, "error: cannot create %s: %s\n", (out / "runs").c_str(), ec.message().c_str());
   if (ranks && !ranks->all(!ec)) return kExitInputError;
   if (ec) return kExitInputError;
+  // Runs made with another scenario under these names (the base or the study changed since) are
+  // not this study's: refused, on every rank for its own folder, before anything runs.
+  std::vector<std::string> foreign;
+  for (const StudyRun& r : plan.runs) {
+    if (r.same_as != StudyRun::kNone) continue;
+    const fs::path dir = out / "runs" / r.name;
+    for (const fs::path& f : set_aside_damaged_checkpoints(dir))
+      std::fprintf(stderr, "warning: %s is damaged and the run has no other checkpoint: set aside as %s.damaged, the "
+                   "run starts afresh\n", f.c_str(), f.filename().c_str());
+    const auto built_hash = [&] {
+      try {
+        Scenario sc = plan.base.empty() ? load_scenario_string(kBaseCaseToml, kBaseCaseName, r.overrides)
+                                        : load_scenario_file(plan.base, r.overrides);
+        const BuiltRun b = build_simulation(sc);
+        return scenario_hash(sc);
+      } catch (const InputError&) {
+        return std::uint64_t{0};  // its build refuses it now: no checkpoint is of it
+      }
+    };
+    if (const auto why = foreign_run(dir, r.scenario_hash, built_hash)) foreign.push_back(r.name + ": " + *why);
+  }
+  if (!foreign.empty()) {
+    for (std::size_t i = 0; i < foreign.size() && i < 10; ++i) std::fprintf(stderr, "error: %s\n", foreign[i].c_str());
+    if (foreign.size() > 10) std::fprintf(stderr, "error: and %zu more runs\n", foreign.size() - 10);
+    std::fprintf(stderr, "talus study: %zu run%s in %s %s not this study's (the base scenario, a file it reads or "
+                 "the study's values changed since, or another talus made them); nothing was run: use another "
+                 "--out, or remove those runs' folders to run them again\n", foreign.size(),
+                 foreign.size() == 1 ? "" : "s", (out / "runs").c_str(), foreign.size() == 1 ? "is" : "are");
+  }
+  if (ranks && !ranks->all(foreign.empty())) return kExitInputError;
+  if (!foreign.empty()) return kExitInputError;
   if (lead) {
     write_file_atomic((out / "study.toml").string(), read_text(opt.study_path));
     write_study_json(plan, out);

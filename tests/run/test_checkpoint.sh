@@ -32,7 +32,8 @@ same_outputs() {
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:3])
 for k in ("wall_time_s", "sphere_steps_per_s", "threads", "threads_min", "thread_changes", "peak_memory_mib", "checkpoints_written",
-          "checkpoint_write_s", "checkpoint_bytes", "resumed_from"):
+          "checkpoint_write_s", "checkpoint_bytes", "resumed_from",
+          "scenario_hash"):  # the checkpointed run's scenario holds its checkpoint interval (as scenario.toml)
     a.pop(k, None); b.pop(k, None)
 diff = [k for k in set(a) | set(b) if a.get(k) != b.get(k)]
 assert not diff, [(k, a.get(k), b.get(k)) for k in diff]

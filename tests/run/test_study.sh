@@ -6,7 +6,8 @@
 # a sweep value equal to the base run once, the figures; 2 MPI ranks give the local study's
 # results; a study killed outright (SIGKILL to it and its runs) and started again does not redo
 # the runs that had completed and ends with the same results.csv (wall times aside) as the
-# uninterrupted one; --dry-run lists the runs.
+# uninterrupted one; Ctrl-C checkpoints the runs, which resume to the same results; runs of
+# another scenario under the same names are refused; --dry-run lists the runs.
 set -u
 talus=$(readlink -f "$1"); here=$(cd "$(dirname "$0")" && pwd); tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
@@ -160,6 +161,41 @@ done < "$tmp/before.txt"
 import csv, sys
 a, b = ([{k: v for k, v in r.items() if k != "wall_time_s"} for r in csv.DictReader(open(p))] for p in sys.argv[1:3])
 assert a == b, [(x, y) for x, y in zip(a, b) if x != y][:2]
+PY
+# The same names with another scenario (here a shorter time limit in the study's set): the
+# runs made before are not this study's; refused, nothing run or changed.
+sed 's/run.max_time_s=1.5/run.max_time_s=1.4/' "$tmp/s.toml" > "$tmp/s2.toml"
+"$talus" study "$tmp/s2.toml" --out "$tmp/b" 2> "$tmp/b2.err"; rc=$?
+[ $rc -eq 2 ] || fail "a study over runs of another scenario: exit $rc, not 2: $(tail -2 "$tmp/b2.err")"
+grep -q "summary.json is of another scenario" "$tmp/b2.err" && grep -q "runs in .* are not this study's" "$tmp/b2.err" \
+  || fail "runs of another scenario: $(cat "$tmp/b2.err")"
+while read -r f stamp; do [ "$(stat -c '%Y.%y' "$f")" = "$stamp" ] || fail "$f was run again by the refused study"; done < "$tmp/before.txt"
+# Ctrl-C mid-run (runs of a few seconds: a smaller time step): the running runs stop with
+# checkpoints, another scenario is refused on those runs, and the study started again resumes
+# them (their checkpoints' checksum, after the build, must be the study's own) and ends with
+# the results of the study never interrupted.
+sed -e 's/"output.vtk=false",/"output.vtk=false", "time.dt_s=2e-6",/' -e '/^\[matrix\]/,$d' "$tmp/s.toml" > "$tmp/long.toml"
+printf '[[sweep]]\nkey = "pairs[0].friction"\nvalues = [0.3]\n' >> "$tmp/long.toml"
+sed 's/run.max_time_s=1.5/run.max_time_s=1.4/' "$tmp/long.toml" > "$tmp/long2.toml"
+"$talus" study "$tmp/long.toml" --out "$tmp/e" --quiet || fail "the study of longer runs: exit $?"
+setsid "$talus" study "$tmp/long.toml" --out "$tmp/d" --quiet & pid=$!
+for _ in $(seq 1 2400); do
+  [ "$(ls -d "$tmp"/d/runs/*/scenario.toml 2>/dev/null | wc -l)" -ge 2 ] && break
+  sleep 0.05
+done
+sleep 0.5
+kill -INT $pid; wait $pid; rc=$?
+[ $rc -eq 130 ] || fail "Ctrl-C to a study: exit $rc, not 130"
+[ "$(ls "$tmp"/d/runs/*/checkpoint_*.tcp 2>/dev/null | wc -l)" -ge 1 ] || fail "Ctrl-C left no checkpoint: $(ls "$tmp"/d/runs/*)"
+"$talus" study "$tmp/long2.toml" --out "$tmp/d" 2> "$tmp/d2.err"; rc=$?
+[ $rc -eq 2 ] && grep -q "is of another scenario" "$tmp/d2.err" \
+  || fail "checkpoints of another scenario: exit $rc: $(cat "$tmp/d2.err")"
+"$talus" study "$tmp/long.toml" --out "$tmp/d" --quiet || fail "the study resumed after Ctrl-C: exit $?"
+[ "$(grep -l "resumed" "$tmp"/d/runs/*/run.log | wc -l)" -ge 1 ] || fail "no run was resumed from its checkpoint"
+/usr/bin/python3 - "$tmp/e/results.csv" "$tmp/d/results.csv" <<'PY' || fail "results differ after Ctrl-C and resume"
+import csv, sys
+a, b = ([{k: v for k, v in r.items() if k != "wall_time_s"} for r in csv.DictReader(open(p))] for p in sys.argv[1:3])
+assert len(a) == 2 and a == b, [(x, y) for x, y in zip(a, b) if x != y][:2]
 PY
 # A bad study file: its line and key, exit 2, nothing run.
 printf 'seeds = 0\nbogus = 1\n' > "$tmp/bad.toml"
