@@ -62,7 +62,7 @@ std::optional<std::string> foreign_run(const fs::path& dir, std::uint64_t loaded
     if (it != s.end() && it->second != want)
       return fmt::format("its summary.json is of another scenario (checksum {}, this study's {})", it->second, want);
   }
-  if (run_state(dir) != RunState::kResume) return std::nullopt;
+  if (!built_hash || run_state(dir) != RunState::kResume) return std::nullopt;
   std::vector<std::string> skipped;
   const std::optional<LoadedCheckpoint> ck = newest_checkpoint(dir, skipped);
   if (!ck) return std::nullopt;  // none intact: the run starts afresh

@@ -28,7 +28,8 @@ RunState run_state(const std::filesystem::path& dir);
 /// is `loaded_hash` (Scenario::loaded_hash): its summary or its checkpoint is of another
 /// scenario (the base, a file it reads or the study's values changed since), or its checkpoint
 /// is of another talus version. A checkpoint carries the checksum after the build, which
-/// `built_hash` gives (it builds the run's scenario: called only for a run with a checkpoint).
+/// `built_hash` gives (it builds the run's scenario: called only for a run with a checkpoint;
+/// empty: the summary alone is checked).
 /// None when it is this study's, or holds neither yet (a summary written before summaries
 /// carried the checksum is taken as it is).
 std::optional<std::string> foreign_run(const std::filesystem::path& dir, std::uint64_t loaded_hash,

@@ -22,6 +22,7 @@
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "run/checkpoint.hpp"
 #include "run/runner.hpp"
 #include "scenario/build.hpp"
 #include "scenario/scenario.hpp"
@@ -122,14 +123,19 @@ void store_report(const RunReport& rep, const fs::path& out) {
   }
 }
 
+// The study's runs and what each needs: with DIR from an earlier start, where each stands
+// (complete, failed, to resume from its checkpoint, to run, not this study's) and the time
+// left, from the completed runs' wall times where there are any.
 int dry_run(const StudyPlan& plan, const fs::path& out, int processes, const StudyOptions& opt) {
   std::printf("%s: %zu rows (%zu points × seeds), %zu runs (identical scenarios once), %d at a time × %d thread%s, into %s\n",
               opt.study_path.c_str(), plan.runs.size(), plan.points(), plan.distinct_runs(), processes,
               plan.threads_per_run, plan.threads_per_run == 1 ? "" : "s", out.c_str());
-  double total = 0;
-  std::size_t refused = 0;
-  std::map<std::size_t, double> est;       // per point: seeds change no count
+  std::size_t refused = 0, done = 0, failed = 0, resume = 0, todo = 0, foreign = 0;
+  std::map<std::size_t, double> est;       // per point, the upper bound: seeds change no count
   std::map<std::size_t, std::string> why;  // a point whose build refuses it
+  std::map<std::size_t, std::pair<double, int>> took;  // per point: completed runs' wall time, count
+  double took_all = 0, est_of_took = 0;
+  std::vector<std::pair<std::size_t, bool>> left;  // runs still to go: point, resumed
   for (const StudyRun& r : plan.runs) {
     if (!est.count(r.point) && !why.count(r.point)) {
       try {
@@ -152,12 +158,65 @@ int dry_run(const StudyPlan& plan, const fs::path& out, int processes, const Stu
       std::printf("  %-50s the same scenario as an earlier run: run once  %s\n", r.name.c_str(), sets.c_str());
       continue;
     }
-    total += est[r.point];
-    std::printf("  %-50s at most %7.1f s  %s\n", r.name.c_str(), est[r.point], sets.c_str());
+    const fs::path dir = out / "runs" / r.name;
+    std::error_code ec;
+    if (fs::exists(dir, ec)) {
+      // The summary's checksum only: building the checkpointed runs is for the study's start.
+      if (const auto other = foreign_run(dir, r.scenario_hash, {})) {
+        ++foreign;
+        std::printf("  %-50s not this study's: %s\n", r.name.c_str(), other->c_str());
+        continue;
+      }
+      const RunState s = run_state(dir);
+      auto sum = read_summary(dir / "summary.json");
+      if (s == RunState::kDone) {
+        ++done;
+        const double w = std::atof(sum["wall_time_s"].c_str());
+        took[r.point].first += w, ++took[r.point].second, took_all += w, est_of_took += est[r.point];
+        const std::string runout = sum["runout_m"].empty() || sum["runout_m"] == "null"
+                                       ? std::string()
+                                       : fmt::format(", runout {:.3f} m", std::atof(sum["runout_m"].c_str()));
+        std::printf("  %-50s complete: %s%s, %.0f s\n", r.name.c_str(), sum["end_reason"].c_str(), runout.c_str(), w);
+        continue;
+      }
+      if (s == RunState::kFailed) {
+        ++failed;
+        std::printf("  %-50s failed: %s (remove its folder to run it again)\n", r.name.c_str(), sum["end_reason"].c_str());
+        continue;
+      }
+      if (s == RunState::kResume) {
+        ++resume;
+        const std::string ck = list_checkpoints(dir).front().filename().string();
+        std::printf("  %-50s to resume from %s (step %llu)\n", r.name.c_str(), ck.c_str(),
+                    std::strtoull(ck.c_str() + 11, nullptr, 10));
+        left.emplace_back(r.point, true);
+        continue;
+      }
+    }
+    ++todo;
+    left.emplace_back(r.point, false);
+    std::printf("  %-50s at most %7.1f s  %s%s\n", r.name.c_str(), est[r.point], sets.c_str(),
+                fs::exists(dir, ec) ? "  (begun, no checkpoint yet: running now, or to run from its start)" : "");
   }
   if (refused) std::printf("%zu runs would fail at their build (above)\n", refused);
-  std::printf("at most %.0f s of runs, about %.0f s on %d processes (estimates that err long: a flume's settling "
-              "and flow at their limits)\n", total, total / processes, processes);
+  if (foreign)
+    std::printf("%zu runs in %s are not this study's (above): the study refuses to start until they are removed or "
+                "another --out is given\n", foreign, (out / "runs").c_str());
+  // Time left: a point's own completed runs, else the upper bound scaled by how the completed
+  // runs compared with theirs, else the upper bound (a resumed run counted whole).
+  const double scale = took_all > 0 && est_of_took > 0 ? took_all / est_of_took : 1.0;
+  double total = 0;
+  for (const auto& [point, resumed] : left) {
+    const auto t = took.find(point);
+    total += t != took.end() ? t->second.first / t->second.second : est[point] * scale;
+  }
+  if (done || failed || resume)
+    std::printf("%zu complete, %zu failed, %zu to resume, %zu to run; about %.0f s left on %d processes (from the "
+                "completed runs' wall times; resumed runs counted whole)\n", done, failed, resume, todo,
+                total / processes, processes);
+  else
+    std::printf("at most %.0f s of runs, about %.0f s on %d processes (estimates that err long: a flume's settling "
+                "and flow at their limits)\n", total, total / processes, processes);
   return 0;
 }
 

@@ -7,7 +7,8 @@
 # results; a study killed outright (SIGKILL to it and its runs) and started again does not redo
 # the runs that had completed and ends with the same results.csv (wall times aside) as the
 # uninterrupted one; Ctrl-C checkpoints the runs, which resume to the same results; runs of
-# another scenario under the same names are refused; --dry-run lists the runs.
+# another scenario under the same names are refused; --dry-run lists the runs, and over a
+# begun study where each stands.
 set -u
 talus=$(readlink -f "$1"); here=$(cd "$(dirname "$0")" && pwd); tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
@@ -150,6 +151,10 @@ done
 kill -9 -- -$pid 2>/dev/null; wait $pid 2>/dev/null
 done_before=$(ls "$tmp"/b/runs/*/summary.json | wc -l)
 [ "$done_before" -lt 10 ] || fail "the study ended before it was killed: nothing tested"
+# Where the killed study stands (--dry-run over its folder): its complete runs and the rest.
+"$talus" study "$tmp/s.toml" --out "$tmp/b" --dry-run > "$tmp/bdry.txt" || fail "dry run over a begun study: rc $?"
+[ "$(grep -c ' complete: ' "$tmp/bdry.txt")" -eq "$done_before" ] && grep -q "^$done_before complete, 0 failed, " "$tmp/bdry.txt" \
+  || fail "dry run over $done_before complete runs: $(grep -v 'at most' "$tmp/bdry.txt")"
 stat -c '%n %Y.%y' "$tmp"/b/runs/*/summary.json | sort > "$tmp/before.txt"
 "$talus" study "$tmp/s.toml" --out "$tmp/b" 2> "$tmp/b.err"; rc=$?
 [ $rc -eq 4 ] || fail "restarted study: exit $rc: $(cat "$tmp/b.err")"
@@ -170,6 +175,7 @@ sed 's/run.max_time_s=1.5/run.max_time_s=1.4/' "$tmp/s.toml" > "$tmp/s2.toml"
 grep -q "summary.json is of another scenario" "$tmp/b2.err" && grep -q "runs in .* are not this study's" "$tmp/b2.err" \
   || fail "runs of another scenario: $(cat "$tmp/b2.err")"
 while read -r f stamp; do [ "$(stat -c '%Y.%y' "$f")" = "$stamp" ] || fail "$f was run again by the refused study"; done < "$tmp/before.txt"
+"$talus" study "$tmp/s2.toml" --out "$tmp/b" --dry-run | grep -q "runs in .* are not this study's" || fail "the dry run did not name the runs of another scenario"
 # Ctrl-C mid-run (runs of a few seconds: a smaller time step): the running runs stop with
 # checkpoints, another scenario is refused on those runs, and the study started again resumes
 # them (their checkpoints' checksum, after the build, must be the study's own) and ends with
