@@ -395,8 +395,7 @@ StudyPlan plan_study(const std::string& path) {
   for (std::size_t i = 0; i < plan.runs.size(); ++i) {
     StudyRun& r = plan.runs[i];
     try {
-      const Scenario sc = plan.base.empty() ? load_scenario_string(kBaseCaseToml, kBaseCaseName, r.overrides)
-                                            : load_scenario_file(plan.base, r.overrides);
+      const Scenario sc = load_run_scenario(plan, r);
       r.scenario_hash = scenario_hash(sc);
       const auto [it, fresh] = first_with.emplace(r.scenario_hash, i);
       if (!fresh) {
@@ -410,6 +409,11 @@ StudyPlan plan_study(const std::string& path) {
   }
   if (!errors.empty()) throw InputError(errors);
   return plan;
+}
+
+Scenario load_run_scenario(const StudyPlan& plan, const StudyRun& r) {
+  return plan.base.empty() ? load_scenario_string(kBaseCaseToml, kBaseCaseName, r.overrides)
+                           : load_scenario_file(plan.base, r.overrides);
 }
 
 std::uint64_t plan_fingerprint(const StudyPlan& plan) {

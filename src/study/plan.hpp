@@ -10,6 +10,8 @@
 #include <utility>
 #include <vector>
 
+#include "scenario/scenario.hpp"
+
 namespace talus {
 
 /// What was measured for some of a study's points ([[measured]]): a runout, a maximum runout,
@@ -62,6 +64,9 @@ struct StudyPlan {
 /// Reads and checks a study file (InputError naming the file, line and key), lists its runs and
 /// loads each one's scenario.
 StudyPlan plan_study(const std::string& path);
+
+/// Run r's scenario, loaded (not built) as its `talus run` process loads it; InputError if refused.
+Scenario load_run_scenario(const StudyPlan& plan, const StudyRun& r);
 
 /// A fingerprint of the plan (names and overrides): every rank of an MPI study must have made
 /// the same one.

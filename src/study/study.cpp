@@ -28,7 +28,6 @@
 #include "scenario/scenario.hpp"
 #include "study/ranks.hpp"
 #include "study/results.hpp"
-#include "talus/base_case.hpp"
 
 extern char** environ;
 
@@ -139,8 +138,7 @@ int dry_run(const StudyPlan& plan, const fs::path& out, int processes, const Stu
   for (const StudyRun& r : plan.runs) {
     if (!est.count(r.point) && !why.count(r.point)) {
       try {
-        Scenario sc = plan.base.empty() ? load_scenario_string(kBaseCaseToml, kBaseCaseName, r.overrides)
-                                        : load_scenario_file(plan.base, r.overrides);
+        Scenario sc = load_run_scenario(plan, r);
         const BuiltRun b = build_simulation(sc);
         est[r.point] = estimate_wall_s(sc, *b.sim, plan.threads_per_run);
       } catch (const InputError& e) {
@@ -469,8 +467,7 @@ int run_study(const StudyOptions& opt, const char* talus_exe) {
                    "run starts afresh\n", f.c_str(), f.filename().c_str());
     const auto built_hash = [&] {
       try {
-        Scenario sc = plan.base.empty() ? load_scenario_string(kBaseCaseToml, kBaseCaseName, r.overrides)
-                                        : load_scenario_file(plan.base, r.overrides);
+        Scenario sc = load_run_scenario(plan, r);
         const BuiltRun b = build_simulation(sc);
         return scenario_hash(sc);
       } catch (const InputError&) {
