@@ -477,11 +477,13 @@ int run_study(const StudyOptions& opt, const char* talus_exe) {
     if (const auto why = foreign_run(dir, r.scenario_hash, built_hash)) foreign.push_back(r.name + ": " + *why);
   }
   if (!foreign.empty()) {
-    for (std::size_t i = 0; i < foreign.size() && i < 10; ++i) std::fprintf(stderr, "error: %s\n", foreign[i].c_str());
-    if (foreign.size() > 10) std::fprintf(stderr, "error: and %zu more runs\n", foreign.size() - 10);
-    std::fprintf(stderr, "talus study: %zu run%s in %s %s not this study's (the base scenario, a file it reads or "
+    // Rank 0 names them; another rank (its folder may be shared with rank 0's) only counts them.
+    for (std::size_t i = 0; lead && i < foreign.size() && i < 10; ++i) std::fprintf(stderr, "error: %s\n", foreign[i].c_str());
+    if (lead && foreign.size() > 10) std::fprintf(stderr, "error: and %zu more runs\n", foreign.size() - 10);
+    const std::string who = lead ? std::string("talus study") : fmt::format("talus study (rank {} on {})", ranks->rank(), ranks->host());
+    std::fprintf(stderr, "%s: %zu run%s in %s %s not this study's (the base scenario, a file it reads or "
                  "the study's values changed since, or another talus made them); nothing was run: use another "
-                 "--out, or remove those runs' folders to run them again\n", foreign.size(),
+                 "--out, or remove those runs' folders to run them again\n", who.c_str(), foreign.size(),
                  foreign.size() == 1 ? "" : "s", (out / "runs").c_str(), foreign.size() == 1 ? "is" : "are");
   }
   if (ranks && !ranks->all(foreign.empty())) return kExitInputError;
