@@ -14,6 +14,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -43,6 +44,16 @@ std::string read_text(const fs::path& p) {
   std::ostringstream os;
   os << in.rdbuf();
   return os.str();
+}
+
+// The local time of day, for a study's progress lines (a long study's log is read hours later).
+std::string clock_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char buf[16];
+  std::strftime(buf, sizeof buf, "%H:%M:%S", &tm);
+  return buf;
 }
 
 // A `talus run` process for run k (posix_spawn: no copy of the study's memory, and safe
@@ -374,7 +385,7 @@ class Scheduler {
     const std::string eta = timed_ ? fmt::format("ETA {:.0f} s", static_cast<double>(left) * wall_sum_ / static_cast<double>(timed_) / slots) : "ETA -";
     const std::string how = ok ? s["end_reason"] + (s.count("runout_m") && s["runout_m"] != "null" ? ", runout " + s["runout_m"] + " m" : "")
                                : fmt::format("failed, exit {}, {}", code, s.count("end_reason") ? s["end_reason"] : "no summary");
-    std::fprintf(stderr, "[%zu/%zu done, %zu running, %zu failed, %s] %s%s: %s (%.0f s)\n", done_, plan_.distinct_runs(),
+    std::fprintf(stderr, "%s [%zu/%zu done, %zu running, %zu failed, %s] %s%s: %s (%.0f s)\n", clock_now().c_str(), done_, plan_.distinct_runs(),
                  running_.size(), failed_, eta.c_str(), r.name.c_str(),
                  ranks_ ? fmt::format(" (rank {})", from).c_str() : "", how.c_str(), took);
   }
@@ -389,7 +400,8 @@ class Scheduler {
     for (const auto& [pid, r] : running_)
       what += fmt::format("{}{} {:.0f} s", what.empty() ? "" : ", ", plan_.runs[r.first].name,
                           std::chrono::duration<double>(now - r.second).count());
-    std::fprintf(stderr, "[%zu/%zu done, %zu failed] running here: %s\n", done_, plan_.distinct_runs(), failed_, what.c_str());
+    std::fprintf(stderr, "%s [%zu/%zu done, %zu failed] running here: %s\n", clock_now().c_str(), done_, plan_.distinct_runs(),
+                 failed_, what.c_str());
   }
 
   const StudyPlan& plan_;
