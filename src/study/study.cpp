@@ -145,7 +145,7 @@ int dry_run(const StudyPlan& plan, const fs::path& out, int processes, const Stu
   std::map<std::size_t, std::string> why;  // a point whose build refuses it
   std::map<std::size_t, std::pair<double, int>> took;  // per point: completed runs' wall time, count
   double took_all = 0, est_of_took = 0;
-  std::vector<std::pair<std::size_t, bool>> left;  // runs still to go: point, resumed
+  std::vector<std::size_t> left;  // the points of the runs still to go
   for (const StudyRun& r : plan.runs) {
     if (!est.count(r.point) && !why.count(r.point)) {
       try {
@@ -196,14 +196,14 @@ int dry_run(const StudyPlan& plan, const fs::path& out, int processes, const Stu
       if (s == RunState::kResume) {
         ++resume;
         const std::string ck = list_checkpoints(dir).front().filename().string();
-        std::printf("  %-50s to resume from %s (step %llu)\n", r.name.c_str(), ck.c_str(),
+        std::printf("  %-50s checkpoint %s (step %llu): running now, or to resume from it\n", r.name.c_str(), ck.c_str(),
                     std::strtoull(ck.c_str() + 11, nullptr, 10));
-        left.emplace_back(r.point, true);
+        left.push_back(r.point);
         continue;
       }
     }
     ++todo;
-    left.emplace_back(r.point, false);
+    left.push_back(r.point);
     std::printf("  %-50s at most %7.1f s  %s%s\n", r.name.c_str(), est[r.point], sets.c_str(),
                 fs::exists(dir, ec) ? "  (begun, no checkpoint yet: running now, or to run from its start)" : "");
   }
@@ -215,7 +215,7 @@ int dry_run(const StudyPlan& plan, const fs::path& out, int processes, const Stu
   // runs compared with theirs, else the upper bound (a resumed run counted whole).
   const double scale = took_all > 0 && est_of_took > 0 ? took_all / est_of_took : 1.0;
   double total = 0;
-  for (const auto& [point, resumed] : left) {
+  for (const std::size_t point : left) {
     const auto t = took.find(point);
     total += t != took.end() ? t->second.first / t->second.second : est[point] * scale;
   }
