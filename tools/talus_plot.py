@@ -373,6 +373,14 @@ def fnum(v):
         return float("nan")
 
 
+def pm(s, k):
+    """summary.csv's mean ± sd of k; a point with one complete run has no spread to show."""
+    m, sd = fnum(s[f"{k}_mean"]), fnum(s[f"{k}_std"])
+    if not math.isfinite(m):
+        return "–"
+    return f"{m:.3f} ± {sd:.3f}" if math.isfinite(sd) else f"{m:.3f} (one run)"
+
+
 def study_figures(d, out):
     info = json.load(open(os.path.join(d, "study.json")))
     rows, summ = study_rows(d)
@@ -431,7 +439,7 @@ def study_figures(d, out):
         pos = xs if numeric else np.arange(len(xs))
         ok = np.isfinite(mean)
         if ok.any():
-            b.errorbar(pos[ok], mean[ok], yerr=sd[ok], fmt="o-", color="C0", capsize=4, label="runout, mean ± sd over seeds")
+            b.errorbar(pos[ok], mean[ok], yerr=np.nan_to_num(sd[ok]), fmt="o-", color="C0", capsize=4, label="runout, mean ± sd over seeds")
             b.fill_between(pos[ok], lo[ok], hi[ok], color="C0", alpha=0.15, lw=0, label="min to max")
         okm = np.isfinite(maxr)
         if okm.any():
@@ -474,7 +482,7 @@ def study_matrix(d, out, info, g, runs_of, summ, use_max, hlabel):
         s = summ[p]
         vals = ", ".join(f"{k.split('.')[-1]} {v}" for k, v in info["points"][p]["values"].items())
         r = fnum(s["runout_m_mean"])
-        title = vals + (f"\nrunout {r:.3f} ± {fnum(s['runout_m_std']):.3f} m" if math.isfinite(r) else "")
+        title = vals + (f"\nrunout {pm(s, 'runout_m')} m" if math.isfinite(r) else "")
         ax.set_title(title, fontsize=8)
         ax.axhline(0, color="0.25", lw=1)
         ax.axvline(0, color="0.6", lw=0.6, ls=":")
@@ -521,10 +529,6 @@ def study_table(d, out, info, summ):
     head = ["point", "group"] + keys + ["runs", "runout (m)", "max runout (m)"]
     if has_err:
         head += ["runout error (m)", "profile RMSE (m)", "overlap", "rank"]
-
-    def pm(s, k):
-        m, sd = fnum(s[f"{k}_mean"]), fnum(s[f"{k}_std"])
-        return f"{m:.3f} ± {sd:.3f}" if math.isfinite(m) else "–"
 
     def f(v, fmt_):
         x = fnum(v)

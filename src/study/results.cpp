@@ -182,7 +182,7 @@ Stats stats_of(const std::vector<double>& v_all) {
   s.mean = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
   double var = 0;
   for (double x : v) var += (x - s.mean) * (x - s.mean);
-  s.sd = v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1)) : 0.0;
+  s.sd = v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1)) : kNaN;  // one run has no spread (an empty field)
   s.min = *std::min_element(v.begin(), v.end());
   s.max = *std::max_element(v.begin(), v.end());
   return s;

@@ -100,6 +100,8 @@ assert float(other["profile_rmse_m"]) > 0 and float(other["profile_overlap"]) < 
 assert base["run"] == same["run"], "the base value's run is not shared"
 summ = {s["point"]: s for s in csv.DictReader(open(f"{m}/summary.csv"))}
 assert summ["1"]["rank_in_group"] == "1" and summ["0"]["rank_in_group"] == "2", summ
+# One seed: a mean, and no spread (an empty sd, not 0).
+assert all(s["runs_complete"] == "1" and s["max_runout_m_mean"] and s["max_runout_m_std"] == "" for s in summ.values()), summ
 PY
 # The study's figures and table (talus plot DIR).
 "$talus" plot "$tmp/m" > "$tmp/plot.txt" 2>&1 || fail "talus plot of a study: $(cat "$tmp/plot.txt")"
@@ -107,6 +109,7 @@ for f in sweep_0.png sweep_1.png summary.md; do
   [ -s "$tmp/m/figures/$f" ] || fail "talus plot of a study: no $f ($(cat "$tmp/plot.txt"))"
 done
 [ "$(grep -c '^| [0-9]' "$tmp/m/figures/summary.md")" -eq 3 ] || fail "summary.md: $(cat "$tmp/m/figures/summary.md")"
+grep -q "(one run)" "$tmp/m/figures/summary.md" && ! grep -q "± 0.000" "$tmp/m/figures/summary.md" || fail "summary.md shows a spread of one run: $(cat "$tmp/m/figures/summary.md")"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
 # MPI's part needs a talus built with it and an mpirun that can start two processes here.
 if command -v mpirun > /dev/null && ldd "$talus" | grep -q libmpi \
