@@ -375,7 +375,7 @@ def fnum(v):
 
 def pm(s, k):
     """summary.csv's mean ± sd of k; a point with one complete run has no spread to show."""
-    m, sd = fnum(s[f"{k}_mean"]), fnum(s[f"{k}_std"])
+    m, sd = fnum(s.get(f"{k}_mean", "")), fnum(s.get(f"{k}_std", ""))  # absent: a study of an older talus
     if not math.isfinite(m):
         return "–"
     return f"{m:.3f} ± {sd:.3f}" if math.isfinite(sd) else f"{m:.3f} (one run)"
@@ -526,7 +526,7 @@ def study_matrix(d, out, info, g, runs_of, summ, use_max, hlabel):
 def study_table(d, out, info, summ):
     keys = info["varied_keys"]
     has_err = "profile_rmse_m_mean" in (summ[0] if summ else {})
-    head = ["point", "group"] + keys + ["runs", "runout (m)", "max runout (m)"]
+    head = ["point", "group"] + keys + ["runs", "runout (m)", "max runout (m)", "floor centroid (m)"]
     if has_err:
         head += ["runout error (m)", "profile RMSE (m)", "overlap", "rank"]
 
@@ -535,7 +535,7 @@ def study_table(d, out, info, summ):
         return format(x, fmt_) if math.isfinite(x) else "–"
     lines = [f"# {info['title']}", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for s in summ:
-        row = [s["point"], s["group"]] + [s.get(k, "") or "" for k in keys] + [s["runs_complete"], pm(s, "runout_m"), pm(s, "max_runout_m")]
+        row = [s["point"], s["group"]] + [s.get(k, "") or "" for k in keys] + [s["runs_complete"], pm(s, "runout_m"), pm(s, "max_runout_m"), pm(s, "floor_centroid_m")]
         if has_err:
             row += [f(s["runout_error_m_mean"], "+.3f"), f(s["profile_rmse_m_mean"], ".4f"), f(s["profile_overlap_mean"], ".3f"),
                     s["rank_in_group"] or "–"]

@@ -103,9 +103,11 @@ DepositResult analyse_deposit(const std::vector<DepositParticle>& ps, const Depo
   const int ny = std::max(1, static_cast<int>(std::ceil(cfg.width_m / cfg.bin_m - 1e-9)));
   const double by = cfg.width_m / ny;
   std::vector<std::vector<double>> top(nx, std::vector<double>(ny, 0.0));
+  double floor_m = 0, floor_mx = 0;
   for (const DepositParticle& p : ps) {
     if (p.speed_mps >= cfg.rest_speed_mps) continue;
     ++r.particles_at_rest;
+    if (const double x = frame(p.centre_m).x; x >= 0.0) floor_m += p.mass_kg, floor_mx += p.mass_kg * x;
     for (const auto& [c0, rad] : p.spheres) {
       const Vec3 c = frame(c0);
       const double front = c.x + rad;
@@ -117,6 +119,7 @@ DepositResult analyse_deposit(const std::vector<DepositParticle>& ps, const Depo
       top[ix][jy] = std::max(top[ix][jy], c.z + rad);
     }
   }
+  if (floor_m > 0) r.floor_centroid_m = floor_mx / floor_m;
   r.x_m.resize(nx);
   r.y_m.resize(ny);
   for (int j = 0; j < ny; ++j) r.y_m[j] = -0.5 * cfg.width_m + (j + 0.5) * by;

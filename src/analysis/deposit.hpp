@@ -12,6 +12,8 @@
 //   threshold, containing the bin of largest y-averaged thickness; `runout_m` is the downstream
 //   edge of its last bin. No such bin: no depositional area (runout_m absent).
 // - `max_runout_m`: the downstream extent (x + r) of the farthest particle at rest.
+// - `floor_centroid_m`: the mass-weighted mean x of the particles at rest on the floor (x >= 0),
+//   a continuous measure of where the deposit lies (runout_m moves in steps of one bin).
 #include <optional>
 #include <string>
 #include <vector>
@@ -68,6 +70,7 @@ struct DepositResult {
   double particle_size_m = 0;
   std::optional<double> runout_m;
   std::optional<double> max_runout_m;
+  std::optional<double> floor_centroid_m;  ///< none when no particle rests on the floor
   double deposit_mass_kg = 0;     ///< mass of the particles whose centre lies in the depositional area
   double mass_on_slope_kg = 0, mass_on_floor_kg = 0;
   std::size_t particles_at_rest = 0;

@@ -183,6 +183,8 @@ void write_summary(const RunEnd& end, const Scenario& sc, const BuiltRun& built,
     else j.add_null("runout_m");
     if (deposit->max_runout_m) j.add("max_runout_m", *deposit->max_runout_m);
     else j.add_null("max_runout_m");
+    if (deposit->floor_centroid_m) j.add("floor_centroid_m", *deposit->floor_centroid_m);
+    else j.add_null("floor_centroid_m");
     j.add("deposit_mass_kg", deposit->deposit_mass_kg);
     j.add("mass_on_slope_kg", deposit->mass_on_slope_kg);
     j.add("mass_on_floor_kg", deposit->mass_on_floor_kg);

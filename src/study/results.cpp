@@ -93,7 +93,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-const char* kResultKeys[] = {"end_reason", "runout_m", "max_runout_m", "mass_on_slope_kg", "mass_on_floor_kg",
+const char* kResultKeys[] = {"end_reason", "runout_m", "max_runout_m", "floor_centroid_m", "mass_on_slope_kg", "mass_on_floor_kg",
                              "lost_mass_kg", "dead_zone_onset_s", "dead_zone_peak_mass_kg", "flow_mode",
                              "flow_mode_rank_correlation", "steps", "sim_time_s", "wall_time_s", "state_hash"};
 // Error measures against [[measured]], per run and (as means) per point.
@@ -190,7 +190,7 @@ Stats stats_of(const std::vector<double>& v_all) {
 
 struct PointResult {
   std::size_t complete = 0;
-  Stats runout, max_runout;
+  Stats runout, max_runout, floor_centroid;
   double err_mean[4] = {kNaN, kNaN, kNaN, kNaN};
   double score = kNaN;  ///< lower agrees better: the profile's RMSE, else |runout error|, else |max runout error|
   std::size_t rank = 0;  ///< 1 = the best of its group; 0 = not ranked
@@ -198,7 +198,7 @@ struct PointResult {
 
 std::vector<PointResult> point_results(const StudyPlan& plan, const std::vector<RunMeasures>& runs) {
   std::vector<PointResult> pr(plan.points());
-  std::vector<std::vector<double>> runout(plan.points()), max_runout(plan.points());
+  std::vector<std::vector<double>> runout(plan.points()), max_runout(plan.points()), centroid(plan.points());
   std::vector<std::array<std::vector<double>, 4>> err(plan.points());
   for (std::size_t i = 0; i < plan.runs.size(); ++i) {
     const std::size_t p = plan.runs[i].point;
@@ -206,11 +206,13 @@ std::vector<PointResult> point_results(const StudyPlan& plan, const std::vector<
     ++pr[p].complete;
     runout[p].push_back(number(runs[i].summary, "runout_m"));
     max_runout[p].push_back(number(runs[i].summary, "max_runout_m"));
+    centroid[p].push_back(number(runs[i].summary, "floor_centroid_m"));
     for (int k = 0; k < 4; ++k) err[p][static_cast<std::size_t>(k)].push_back(runs[i].err[k]);
   }
   for (std::size_t p = 0; p < plan.points(); ++p) {
     pr[p].runout = stats_of(runout[p]);
     pr[p].max_runout = stats_of(max_runout[p]);
+    pr[p].floor_centroid = stats_of(centroid[p]);
     for (int k = 0; k < 4; ++k) pr[p].err_mean[k] = stats_of(err[p][static_cast<std::size_t>(k)]).mean;
     pr[p].score = std::isfinite(pr[p].err_mean[2]) ? pr[p].err_mean[2]
                   : std::isfinite(pr[p].err_mean[0]) ? std::abs(pr[p].err_mean[0])
@@ -298,7 +300,7 @@ std::string write_study_results(const StudyPlan& plan, const fs::path& out) {
   std::string sum = "point,group";
   for (const std::string& k : plan.varied_keys) cell(sum, csv_field(k));
   sum += ",runs_complete";
-  for (const char* m : {"runout_m", "max_runout_m"})
+  for (const char* m : {"runout_m", "max_runout_m", "floor_centroid_m"})
     for (const char* f : {"mean", "std", "min", "max"}) sum += fmt::format(",{}_{}", m, f);
   if (measured) {
     sum += ",measured";
@@ -311,7 +313,7 @@ std::string write_study_results(const StudyPlan& plan, const fs::path& out) {
     sum += fmt::format("{},{}", p, csv_field(plan.groups[plan.point_group[p]].name));
     for (const std::string& k : plan.varied_keys) cell(sum, csv_field(vals.count(k) ? vals[k] : ""));
     sum += fmt::format(",{}", pr[p].complete);
-    for (const Stats* s : {&pr[p].runout, &pr[p].max_runout})
+    for (const Stats* s : {&pr[p].runout, &pr[p].max_runout, &pr[p].floor_centroid})
       sum += fmt::format(",{},{},{},{}", num(s->mean), num(s->sd), num(s->min), num(s->max));
     if (measured) {
       const std::size_t mi = plan.point_measured[p];

@@ -64,6 +64,18 @@ TEST(Deposit, PileOfKnownShapeGivesItsEdge) {
   EXPECT_NEAR(*analyse_deposit(ps, c).runout_m, 1.0, 1e-9);
 }
 
+TEST(Deposit, FloorCentroidIsTheMassWeightedMeanOfTheParticlesAtRestOnTheFloor) {
+  std::vector<DepositParticle> ps{ball({0.3, 0.0, kR}), ball({0.3, 0.1, kR}), ball({0.9, 0.0, kR})};
+  ps[2].mass_kg = 0.04;                          // 0.01 at 0.3 twice, 0.04 at 0.9: (0.006 + 0.036) / 0.06
+  ps.push_back(ball({-0.3, 0.0, 0.3}));           // at rest on the slope: not on the floor
+  ps.push_back(ball({2.0, 0.0, kR}, 2.0));        // on the floor but moving: not at rest
+  const DepositResult r = analyse_deposit(ps, {});
+  ASSERT_TRUE(r.floor_centroid_m.has_value());
+  EXPECT_NEAR(*r.floor_centroid_m, 0.7, 1e-12);
+  // Only the slope's particle at rest: no centroid on the floor.
+  EXPECT_FALSE(analyse_deposit({ps[3], ps[4]}, {}).floor_centroid_m.has_value());
+}
+
 TEST(Deposit, HeightOnTheSlopeIsNormalToIt) {
   // Three layers stacked normal to a 45° slope between 0.3 and 0.5 m up it: a deposit on the
   // slope, its downstream edge upstream of the toe.

@@ -47,6 +47,10 @@ summ = list(csv.DictReader(open(f"{d}/summary.csv")))
 assert [s["runs_complete"] for s in summ] == ["2", "2", "2", "2", "0"], [s["runs_complete"] for s in summ]
 for s in summ[:4]:
     assert float(s["max_runout_m_min"]) <= float(s["max_runout_m_mean"]) <= float(s["max_runout_m_max"]), s
+    assert float(s["floor_centroid_m_min"]) <= float(s["floor_centroid_m_mean"]) <= float(s["floor_centroid_m_max"]), s
+# The deposit's centroid on the floor lies between the toe and the farthest particle at rest.
+assert all(0 <= float(r["floor_centroid_m"]) < float(r["max_runout_m"]) for r in ok), [(r["floor_centroid_m"], r["max_runout_m"]) for r in ok]
+assert all(r["floor_centroid_m"] == "" for r in bad), bad
 PY
 # Measured results (here: one run's own profile and maximum runout, so that its point must
 # agree exactly and rank first), a sweep value that is the base's (run once), and the same
