@@ -19,6 +19,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)  # reading JSON: summaries, manifests (writing is io/json)
 # MPI only for studies over many machines (study/ranks.cpp); without it a study runs on one.
 option(TALUS_MPI "Studies across machines with MPI (mpirun -np N talus study), when MPI is found" ON)
 if(TALUS_MPI AND NOT TALUS_FUZZ)
@@ -43,6 +44,7 @@ configure_file(src/scenario/base_case.hpp.in ${CMAKE_BINARY_DIR}/generated/talus
 
 add_library(talus_lib STATIC
   src/core/error.cpp
+  src/core/input_file.cpp
   src/contact/contact_block.cpp
   src/contact/hertz_mindlin.cpp
   src/contact/linear_spring_dashpot.cpp
@@ -64,6 +66,8 @@ add_library(talus_lib STATIC
   src/engine/faults.cpp
   src/engine/observables.cpp
   src/run/runner.cpp
+  src/run/step_loop.cpp
+  src/run/run_folder.cpp
   src/run/protocol.cpp
   src/run/frames.cpp
   src/run/report.cpp
@@ -86,6 +90,7 @@ add_library(talus_lib STATIC
   src/io/stl.cpp
   src/io/stream_file.cpp
   src/io/archive.cpp
+  src/io/folder_lock.cpp
   src/geometry/mesh.cpp
   src/geometry/flume.cpp
   src/analysis/deposit.cpp
@@ -112,7 +117,7 @@ else()
 endif()
 target_include_directories(talus_lib PUBLIC include src ${CMAKE_BINARY_DIR}/generated)
 target_compile_options(talus_lib PUBLIC ${TALUS_FP} PRIVATE ${TALUS_WARNINGS})
-target_link_libraries(talus_lib PUBLIC tomlplusplus::tomlplusplus fmt::fmt Eigen3::Eigen)
+target_link_libraries(talus_lib PUBLIC tomlplusplus::tomlplusplus fmt::fmt Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
 if(TALUS_FUZZ)
   # A fuzz campaign runs one thread: the omp_* runtime only, no pragmas (clang reads gcc's
   # orphaned worksharing reductions more strictly; tools/fuzz.sh).

@@ -66,6 +66,24 @@ set_tests_properties(checkpoint_resume PROPERTIES TIMEOUT 900)  # 240 s under th
 # `talus study`: a matrix with seeds, a failing point, SIGKILL and restart, a bad study file.
 add_test(NAME study_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/test_study.sh $<TARGET_FILE:talus>)
 set_tests_properties(study_cli PROPERTIES TIMEOUT 600)
+# Every file a user can name, as a device, a FIFO, a folder, a 20 GB sparse file, a link, a name
+# too long: a cited input error in under a second (core/input_file.hpp).
+add_test(NAME input_files_hostile COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/test_input_files.sh $<TARGET_FILE:talus>)
+set_tests_properties(input_files_hostile PROPERTIES TIMEOUT 300)
+# The run folder: one writer (a second run and a resume refused, the first untouched), the
+# manifest, every summary key declared (run/run_folder.hpp).
+add_test(NAME run_folder_one_writer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/test_run_folder.sh $<TARGET_FILE:talus>)
+set_tests_properties(run_folder_one_writer PROPERTIES TIMEOUT 300)
+# docs/run_folder.md is generated from the run folder's declaration; it must be up to date.
+add_test(NAME docs_run_folder_md_current
+         COMMAND sh -c "$<TARGET_FILE:talus> keys --run-folder | diff -u ${CMAKE_SOURCE_DIR}/docs/run_folder.md -")
+# Golden state hashes of every example and benchmark case, 1 and 2 threads: a change that must
+# not move results keeps them all (tests/regression/check_hashes.sh --regenerate to move them).
+# Release builds only: under the sanitizers the same runs take ten times as long.
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_test(NAME regression_state_hashes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/regression/check_hashes.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(regression_state_hashes PROPERTIES TIMEOUT 600)
+endif()
 # `talus calibrate` end to end: shape, a rebound evaluation, bad input.
 add_test(NAME calibrate_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/test_calibrate.sh $<TARGET_FILE:talus>)
 set_tests_properties(calibrate_cli PROPERTIES TIMEOUT 300)

@@ -5,9 +5,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO=sudo
-# `talus` alone needs only the compiler, CMake and four libraries: the first command on a fresh
+# `talus` alone needs only the compiler, CMake and five libraries: the first command on a fresh
 # machine does not wait for the test, benchmark and VTK packages.
-pkgs="build-essential cmake libtomlplusplus-dev libcli11-dev libfmt-dev libeigen3-dev"
+pkgs="build-essential cmake libtomlplusplus-dev libcli11-dev libfmt-dev libeigen3-dev nlohmann-json3-dev"
 config=(-DTALUS_BUILD_TESTS=OFF -DTALUS_BUILD_BENCH=OFF)
 if [ "$*" != "talus" ]; then
   pkgs="$pkgs libgtest-dev libbenchmark-dev python3-vtk9 python3-numpy python3-matplotlib libopenmpi-dev openmpi-bin"

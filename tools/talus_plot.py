@@ -65,7 +65,13 @@ def read_table(path, comment="#"):
 
 
 def flume_geometry(run):
-    """Slope angle, slope length and floor length from the run's scenario.toml (tomllib-free)."""
+    """Slope angle, slope length and floor length: from the run folder's manifest.json (the
+    flume as the run built it); for a folder of an older talus, from camera.json or scenario.toml."""
+    man = os.path.join(run, "manifest.json")
+    if os.path.exists(man):
+        f = json.load(open(man)).get("flume")
+        if f:
+            return {k: float(f[k]) for k in ("slope_angle_deg", "slope_length_m", "floor_length_m")}
     geo = {"slope_angle_deg": 45.0, "slope_length_m": 2.0, "floor_length_m": 3.0}
     cam = os.path.join(run, "camera.json")
     if os.path.exists(cam):
@@ -388,7 +394,9 @@ def study_figures(d, out):
     # Side view: the highest height across when a measurement is a side photograph, else the mean.
     use_max = bool(measured) and all(m["profile_height"] == "max" for m in measured)
     hlabel = "deposit height, highest across (m)" if use_max else "deposit height, mean across (m)"
-    complete = [r for r in rows if r["end_reason"] in ("at_rest", "end_time", "max_time")]
+    # What a complete run is, as the study declared it (an older study's study.json lacks it).
+    done = set(info.get("complete_end_reasons", ("at_rest", "end_time", "max_time")))
+    complete = [r for r in rows if r["end_reason"] in done]
     runs_of = {}
     for r in complete:
         runs_of.setdefault(int(r["point"]), []).append(r)

@@ -18,6 +18,7 @@
 #include "calibrate/calibrate.hpp"
 #include "study/study.hpp"
 #include "core/error.hpp"
+#include "run/run_folder.hpp"
 #include "scenario/schema.hpp"
 #include "talus/talus.hpp"
 #include "talus/version.hpp"
@@ -99,6 +100,9 @@ int main(int argc, char** argv) {
   check->add_option("--threads,-j", copt.threads, "OpenMP threads the run would use")->check(CLI::Range(0, 1024));
 
   auto* keys = app.add_subcommand("keys", "Print every scenario key as Markdown (docs/scenario.md)");
+  bool run_folder_keys = false;
+  keys->add_flag("--run-folder", run_folder_keys,
+                 "Instead: the run folder's files, end reasons and summary.json keys (docs/run_folder.md)");
 
   talus::CalibrateOptions cal;
   auto* calib = app.add_subcommand("calibrate", "From laboratory measurements to a material (docs/calibration.md)");
@@ -156,7 +160,7 @@ int main(int argc, char** argv) {
     opt.overrides.push_back(*set);
   }
   if (*keys) {
-    std::fputs(talus::schema_markdown().c_str(), stdout);
+    std::fputs(run_folder_keys ? talus::run_folder_markdown().c_str() : talus::schema_markdown().c_str(), stdout);
     return 0;
   }
   try {

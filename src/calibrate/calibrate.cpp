@@ -16,6 +16,7 @@
 #include "calibrate/lab_tests.hpp"
 #include "calibrate/shape_fit.hpp"
 #include "core/error.hpp"
+#include "core/input_file.hpp"
 #include "io/atomic_file.hpp"
 #include "scenario/build.hpp"
 #include "talus/base_case.hpp"
@@ -100,13 +101,11 @@ class Reader {
 };
 
 toml::table parse_measurements(const std::string& path) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec))
-    throw InputError(fmt::format("error: {}: no such file (a TOML of measurements: docs/calibration.md)", path));
-  if (fs::file_size(path, ec) > (1u << 20))
-    throw InputError(fmt::format("error: {}: larger than 1 MiB; a measurements file is a few lines", path));
+  static constexpr InputFileKind kMeasurements{"a TOML of measurements: docs/calibration.md", kMiB,
+                                               "a measurements file is a few lines"};
+  const std::string text = read_input_file(path, kMeasurements);
   try {
-    return toml::parse_file(path);
+    return toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     throw InputError(fmt::format("error: {}:{}: {}", path, e.source().begin.line, e.description()));
   }

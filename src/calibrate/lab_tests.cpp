@@ -12,6 +12,7 @@
 #include <mutex>
 #include <thread>
 
+#include "core/steps.hpp"
 #include "core/rng.hpp"
 #include "engine/simulation.hpp"
 #include "geometry/mesh.hpp"
@@ -247,7 +248,7 @@ TiltResult tilt_once(const LabSetup& s, const Quat& q, const TiltProtocol& tp) {
   // every sphere slower than 1 mm/s, for 50 ms (a rock put down in any posture first rolls to
   // one it can rest in), or for settle_max_s; then the tilt starts.
   sim.set_schedule_origin(std::numeric_limits<double>::infinity());
-  const auto check = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1e-3 / s.dt_s)));
+  const auto check = steps_of(1e-3, s.dt_s);
   int still = 0;
   while (still < 50 && sim.time_s() < tp.settle_max_s) {
     sim.step(check);

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/input_file.hpp"
 
 namespace talus {
 
@@ -33,8 +34,9 @@ std::vector<std::string> split(const std::string& line) {
 }  // namespace
 
 std::vector<RockMeasurement> read_rocks_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("error: {}: cannot open the measurements CSV", path));
+  static constexpr InputFileKind kRocks{"a CSV of measured rocks: a, b, c, mass", 64 * kMiB, "one short line a rock"};
+  const std::string text = read_input_file(path, kRocks);
+  TextStream in(text);
   std::vector<std::string> errors;
   std::vector<RockMeasurement> rocks;
   std::string line;

@@ -7,7 +7,11 @@
 #include <cerrno>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
+#include <cstring>
+
+#include "core/error.hpp"
+#include "core/input_file.hpp"
+#include "core/memory.hpp"
 
 namespace talus {
 namespace {
@@ -80,23 +84,39 @@ void write_checkpoint_file(const std::string& path, const std::string& payload) 
 }
 
 std::string read_checkpoint_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw CheckpointError(path + ": cannot be read");
+  // Through the one input reader: a checkpoint name that is a FIFO, a device or a folder is
+  // refused, not waited on; the header is read first, so that a 20 GB sparse file is refused
+  // by its first bytes, and a payload larger than the memory left is refused before it is read.
+  static constexpr InputFileKind kCheckpoint{"a talus checkpoint", std::uint64_t{1} << 40};
+  std::string head;
+  try {
+    head = read_input_file_head(path, kCheckpoint, sizeof(Header));
+  } catch (const InputError& e) {
+    throw CheckpointError(e.messages().front().substr(7));  // without "error: ": the caller says what follows
+  }
   Header h{};
-  in.read(reinterpret_cast<char*>(&h), sizeof h);
-  if (in.gcount() != static_cast<std::streamsize>(sizeof h)) throw CheckpointError(path + ": shorter than a header (truncated)");
+  if (head.size() < sizeof h) throw CheckpointError(path + ": shorter than a header (truncated)");
+  std::memcpy(&h, head.data(), sizeof h);
   if (std::memcmp(h.magic, kMagic, 8) != 0) throw CheckpointError(path + ": not a talus checkpoint");
   if (h.format != kFormat)
     throw CheckpointError(path + ": checkpoint format " + std::to_string(h.format) + ", this talus reads " +
                           std::to_string(kFormat));
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
-  if (ec || size != sizeof h + h.payload_bytes)
+  if (ec || h.payload_bytes > (std::uint64_t{1} << 40) || size != sizeof h + h.payload_bytes)
     throw CheckpointError(path + ": " + std::to_string(ec ? 0 : size) + " bytes, its header says " +
                           std::to_string(sizeof h + h.payload_bytes) + " (truncated or damaged)");
-  std::string payload(h.payload_bytes, '\0');
-  in.read(payload.data(), static_cast<std::streamsize>(payload.size()));
-  if (in.gcount() != static_cast<std::streamsize>(payload.size())) throw CheckpointError(path + ": truncated");
+  if (const auto avail = available_memory_bytes(); avail && static_cast<double>(h.payload_bytes) > *avail)
+    throw CheckpointError(path + ": " + std::to_string(h.payload_bytes >> 20) + " MiB, more than the memory left (" +
+                          std::to_string(static_cast<std::uint64_t>(*avail) >> 20) + " MiB)");
+  std::string payload;
+  try {
+    payload = read_input_file(path, {"a talus checkpoint", sizeof h + h.payload_bytes});
+  } catch (const InputError& e) {
+    throw CheckpointError(e.messages().front().substr(7));
+  }
+  if (payload.size() != sizeof h + h.payload_bytes) throw CheckpointError(path + ": truncated");
+  payload.erase(0, sizeof h);  // in place: a checkpoint of gigabytes is not copied
   if (checksum64(payload) != h.checksum) throw CheckpointError(path + ": checksum mismatch (damaged)");
   return payload;
 }

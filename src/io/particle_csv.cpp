@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/input_file.hpp"
 
 namespace talus {
 namespace {
@@ -28,9 +29,10 @@ std::vector<std::string> split(const std::string& line) {
 }
 }  // namespace
 
-std::vector<ParticleRow> read_particle_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("error: {}: cannot open the particle CSV file (particles.csv)", path));
+std::vector<ParticleRow> read_particle_csv(const std::string& path, const std::string& cited) {
+  static constexpr InputFileKind kCsv{"a particle CSV file", 4 * kGiB, "about 100 bytes a particle"};
+  const std::string text = read_input_file(path, kCsv, cited);
+  TextStream in(text);
   return parse_particle_csv(in, path);
 }
 

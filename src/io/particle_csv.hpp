@@ -17,7 +17,8 @@ struct ParticleRow {
 /// Reads particles from CSV: a header line naming the columns
 /// x,y,z,vx,vy,vz,wx,wy,wz,radius,material (any order; v and w columns optional).
 /// Throws InputError naming file, line and column on bad rows.
-std::vector<ParticleRow> read_particle_csv(const std::string& path);
+/// `cited`: where the file is named (file:line: key), for the messages of read_input_file.
+std::vector<ParticleRow> read_particle_csv(const std::string& path, const std::string& cited = "");
 /// The same from a stream (`path` names it in messages).
 std::vector<ParticleRow> parse_particle_csv(std::istream& in, const std::string& path);
 

@@ -11,6 +11,7 @@
 #include <tuple>
 
 #include "core/error.hpp"
+#include "core/input_file.hpp"
 
 namespace talus {
 namespace {
@@ -94,12 +95,9 @@ TriangleMesh parse_stl(const std::string& s, const std::string& name) {
   return m;
 }
 
-TriangleMesh read_stl(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("error: {}: cannot open the STL file", path));
-  std::ostringstream os;
-  os << in.rdbuf();
-  return parse_stl(os.str(), path);
+TriangleMesh read_stl(const std::string& path, const std::string& cited) {
+  static constexpr InputFileKind kStl{"an STL file", 2 * kGiB, "50 bytes a triangle in binary STL"};
+  return parse_stl(read_input_file(path, kStl, cited), path);
 }
 
 std::string stl_binary(const TriangleMesh& m, const std::string& header) {

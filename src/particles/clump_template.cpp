@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/input_file.hpp"
 
 namespace talus {
 
@@ -198,10 +199,10 @@ ClumpTemplate generate_ellipsoid_clump(const std::string& name, const Vec3& e, i
   return make_clump_template(name, spheres_for(0.5 * (a + b)), e);
 }
 
-std::vector<SphereShape> read_multisphere_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in)
-    throw InputError(fmt::format("error: {}: cannot open the multisphere template file", path));
+std::vector<SphereShape> read_multisphere_file(const std::string& path, const std::string& cited) {
+  static constexpr InputFileKind kMultisphere{"a multisphere template file", 16 * kMiB, "a template is a few spheres, one line each"};
+  const std::string text = read_input_file(path, kMultisphere, cited);
+  TextStream in(text);
   return parse_multisphere(in, path);
 }
 

@@ -49,7 +49,7 @@ ClumpTemplate generate_ellipsoid_clump(const std::string& name, const Vec3& semi
 
 /// LIGGGHTS' multisphere template format: one sphere per line, `x y z r`, `#` comments.
 /// Throws InputError naming the file and line.
-std::vector<SphereShape> read_multisphere_file(const std::string& path);
+std::vector<SphereShape> read_multisphere_file(const std::string& path, const std::string& cited = "");
 /// The same from a stream (`path` names it in messages).
 std::vector<SphereShape> parse_multisphere(std::istream& in, const std::string& path);
 /// More spheres than any rock needs: a file beyond it is not a template.

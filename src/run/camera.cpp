@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/steps.hpp"
 #include "io/archive.hpp"
 #include "io/atomic_file.hpp"
 
@@ -81,7 +82,7 @@ Camera::Camera(const Scenario& sc, std::filesystem::path out)
     whole_.b_max_m = cfg_.h_max_m.value_or(sc.flume->side_wall_height_m);
     whole_.y_min_m = -0.5 * width_m_, whole_.y_max_m = 0.5 * width_m_;
   }
-  period_steps_ = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1.0 / (cfg_.fps * dt_s_))));
+  period_steps_ = steps_of(1.0 / cfg_.fps, dt_s_);
 }
 
 void Camera::on_release(const Simulation& sim, double release_time_s) {
@@ -114,7 +115,7 @@ void Camera::on_release(const Simulation& sim, double release_time_s) {
     enabled_ = false;
     return;
   }
-  next_step_ = sim.steps() + static_cast<std::uint64_t>(std::llround(cfg_.start_s / dt_s_));
+  next_step_ = sim.steps() + steps_in(cfg_.start_s, dt_s_);
   if (next_step_ == sim.steps()) capture(sim);
 }
 

@@ -20,6 +20,7 @@
 #include "engine/simulation.hpp"
 #include "io/json.hpp"
 #include "io/stream_file.hpp"
+#include "run/step_observer.hpp"
 #include "scenario/scenario.hpp"
 
 namespace talus {
@@ -32,14 +33,19 @@ std::vector<FieldParticle> field_particles(const Simulation& sim);
 /// Every touching contact as the camera sees it (centres of the particles, a clump's its own).
 std::vector<FieldContact> field_contacts(const Simulation& sim, const std::vector<ContactForce>& cs);
 
-class Camera {
+class Camera : public StepObserver {
  public:
   Camera(const Scenario& sc, std::filesystem::path out);
   bool enabled() const { return enabled_; }
   /// At the release (step and time): the first frame's step, and the flow mode's start.
-  void on_release(const Simulation& sim, double release_time_s);
-  /// The next step at which a frame is due (RunProtocol::kNever before the release or after the end).
-  std::uint64_t next_step() const { return next_step_; }
+  void on_release(const Simulation& sim, double release_time_s) override;
+  /// The next step at which a frame is due (kNever before the release or after the end).
+  std::uint64_t next_step(std::uint64_t /*step*/) const override { return next_step_; }
+  bool due(std::uint64_t step, double /*wall_s*/) const override { return step == next_step_; }
+  StepEvent act(Simulation& sim, double /*wall_s*/) override {
+    capture(sim);
+    return StepEvent::kNone;
+  }
   /// A frame of the current state (the caller steps to next_step()).
   void capture(const Simulation& sim);
   /// At the end of the run: the flow mode from the final state, and the files closed.
@@ -50,8 +56,8 @@ class Camera {
   std::vector<std::string> log_lines() const;
   /// For a checkpoint: the camera's state, its files synced and their lengths; load() takes
   /// the files back to those lengths and goes on appending (camera.cpp).
-  void save(ArchiveOut& ar);
-  void load(ArchiveIn& ar);
+  void save(ArchiveOut& ar) override;
+  void load(ArchiveIn& ar) override;
 
  private:
   void open_files();

@@ -3,14 +3,16 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/steps.hpp"
+
 namespace talus {
 
 RunProtocol::RunProtocol(const Scenario& sc)
     : run_(sc.run), dt_s_(sc.dt_s), flume_(sc.run.flume), released_(!sc.run.flume) {
   if (flume_)
-    check_steps_ = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(run_.check_interval_s / dt_s_)));
+    check_steps_ = steps_of(run_.check_interval_s, dt_s_);
   else
-    total_steps_ = static_cast<std::uint64_t>(std::llround(sc.end_time_s / dt_s_));
+    total_steps_ = steps_in(sc.end_time_s, dt_s_);
 }
 
 void RunProtocol::start(Simulation& sim) const {
@@ -40,11 +42,11 @@ RunProtocol::Event RunProtocol::check(Simulation& sim) {
     rest_since_s_ = -1.0;
   }
   if (rest_since_s_ >= 0 && t - rest_since_s_ >= run_.rest_duration_s - 0.5 * dt_s_) {
-    end_reason_ = "at_rest";
+    end_reason_ = EndReason::kAtRest, ended_ = true;
     return Event::kEnded;
   }
   if (t - release_time_s_ >= run_.max_time_s - 0.5 * dt_s_) {
-    end_reason_ = "max_time";
+    end_reason_ = EndReason::kMaxTime, ended_ = true;
     return Event::kEnded;
   }
   return Event::kNone;

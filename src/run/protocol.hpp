@@ -9,6 +9,7 @@
 #include <string>
 
 #include "engine/simulation.hpp"
+#include "run/run_folder.hpp"
 #include "scenario/scenario.hpp"
 
 namespace talus {
@@ -34,15 +35,19 @@ class RunProtocol {
   double release_time_s() const { return release_time_s_; }
   /// Why settling ended: "settled" or "settle_max_s".
   const std::string& settle_end() const { return settle_end_; }
-  /// "at_rest" or "max_time" once check() returned kEnded.
-  const std::string& end_reason() const { return end_reason_; }
+  /// kAtRest or kMaxTime once check() returned kEnded.
+  EndReason end_reason() const { return end_reason_; }
   /// Translational only: a sphere spinning in place about the contact normal (twist is not
   /// resisted) is at rest for the deposit; so is the LIGGGHTS peer's criterion.
   static double ke_per_particle_j(const Simulation& sim);
   /// Where the protocol stands, for a checkpoint (run/checkpoint.hpp).
   template <class Ar>
   void transfer(Ar& ar) {
-    ar(released_), ar(release_time_s_), ar(rest_since_s_), ar(settle_end_), ar(end_reason_);
+    // The reason by its name, as checkpoints have always held it.
+    std::string reason = ended_ ? std::string(name(end_reason_)) : std::string();
+    ar(released_), ar(release_time_s_), ar(rest_since_s_), ar(settle_end_), ar(reason);
+    ended_ = !reason.empty();
+    end_reason_ = end_reason_named(reason).value_or(EndReason::kAtRest);
   }
 
  private:
@@ -52,7 +57,9 @@ class RunProtocol {
   std::uint64_t total_steps_ = kNever, check_steps_ = kNever;
   bool released_;
   double release_time_s_ = 0.0, rest_since_s_ = -1.0;
-  std::string settle_end_, end_reason_;
+  std::string settle_end_;
+  bool ended_ = false;
+  EndReason end_reason_ = EndReason::kAtRest;
 };
 
 }  // namespace talus

@@ -137,7 +137,7 @@ void write_summary(const RunEnd& end, const Scenario& sc, const BuiltRun& built,
   j.add("talus_version", kVersion);
   j.add("scenario", end.scenario);
   j.add("scenario_hash", fmt::format("{:016x}", sc.loaded_hash));  // which scenario made these results (a study checks it)
-  j.add("end_reason", end.end_reason);
+  j.add("end_reason", std::string(name(end.end_reason)));
   j.add("n_particles", static_cast<std::uint64_t>(sim.particle_count()));
   j.add("n_clumps", static_cast<std::uint64_t>(sim.bodies().size()));
   j.add("n_spheres", static_cast<std::uint64_t>(n));
@@ -156,7 +156,7 @@ void write_summary(const RunEnd& end, const Scenario& sc, const BuiltRun& built,
   }
   // One meaning: the run ended because the rest criterion held (docs/analysis.md); how still
   // the particles are at the end, whatever ended the run, is final_ke_per_particle_j.
-  j.add("at_rest", end.end_reason == "at_rest");
+  j.add("at_rest", end.end_reason == EndReason::kAtRest);
   j.add("final_ke_per_particle_j",
         ke.translational_j / static_cast<double>(std::max<std::size_t>(1, sim.particle_count())));
   j.add("dt_s", dt);
@@ -218,7 +218,7 @@ void write_summary(const RunEnd& end, const Scenario& sc, const BuiltRun& built,
         dov.largest_ratio, dov.largest_time_s, dov.largest_step, dov.largest_where, dov.steps_over_01,
         dov.contacts_over_01, dov.steps_over_025, dov.contacts_over_025, dov.largest_cause));
   log.line(fmt::format("{}: {} steps, t = {:.6g} s in {:.2f} s wall ({:.3g} sphere-steps/s), KE {:.4g} J, "
-                       "lost {:.4g} kg", end.end_reason, sim.steps(), sim.time_s(), wall,
+                       "lost {:.4g} kg", name(end.end_reason), sim.steps(), sim.time_s(), wall,
                        wall > 0 ? static_cast<double>(n) * static_cast<double>(sim.steps()) / wall : 0.0,
                        ke.total(), sim.lost_mass_kg()));
   if (deposit) {

@@ -42,7 +42,8 @@ std::optional<DepositResult> analyse_deposit_of(const Scenario& sc, const Simula
                                                 const std::filesystem::path& out);
 
 struct RunEnd {
-  std::string scenario, end_reason;
+  std::string scenario;
+  EndReason end_reason = EndReason::kEndTime;
   double wall_s = 0.0, initial_mass_kg = 0.0;
   int threads = 1;
   int threads_min = 1;                ///< the fewest the governor ran on (the load)

@@ -2,52 +2,38 @@
 
 #include <fmt/format.h>
 #include <omp.h>
+#include <sys/prctl.h>
 #include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
-#include <limits>
-#include <map>
 #include <optional>
 #include <sstream>
 
 #include "core/error.hpp"
-#include "io/stl.hpp"
 #include "core/memory.hpp"
+#include "core/steps.hpp"
 #include "io/atomic_file.hpp"
-#include "io/json.hpp"
-#include "io/vtk.hpp"
+#include "io/folder_lock.hpp"
+#include "io/stl.hpp"
 #include "run/camera.hpp"
 #include "run/checkpoint.hpp"
-#include "run/thread_governor.hpp"
 #include "run/frames.hpp"
 #include "run/protocol.hpp"
 #include "run/report.hpp"
+#include "run/run_folder.hpp"
+#include "run/step_loop.hpp"
+#include "run/thread_governor.hpp"
 #include "scenario/build.hpp"
 #include "talus/base_case.hpp"
 #include "talus/version.hpp"
 
 namespace talus {
 namespace {
-
-// SIGINT / SIGTERM: the first asks the run to stop at the end of the current slice of steps
-// (a fraction of a second) with a checkpoint and a complete folder; a third quits at once.
-std::atomic<int> g_signals{0};
-extern "C" void on_signal(int) {
-  const int n = g_signals.fetch_add(1) + 1;
-  if (n == 2) {
-    static const char m[] = "\ntalus: stopping after the current steps; signal once more to quit at once, without a summary\n";
-    [[maybe_unused]] const ssize_t w = write(STDERR_FILENO, m, sizeof m - 1);
-  }
-  if (n >= 3) _exit(kExitInterrupted);
-}
 
 // Throughput used for the wall-time estimate of `talus check`: the benchmark's lowest figure
 // per thread on the reference 2-core machine (bench/JOURNAL.md), so the estimate errs long.
@@ -129,7 +115,7 @@ int check_scenario(const RunOptions& opt) {
   const std::size_t ns = sim.particles().size();
   // Flume mode ends at rest; the bound is settling and flow at their longest.
   const double sim_s = longest_sim_s(sc);
-  const auto steps = static_cast<std::uint64_t>(std::llround(sim_s / sc.dt_s));
+  const auto steps = steps_in(sim_s, sc.dt_s);
   const int threads = omp_get_max_threads();
   const double est = estimate_wall_s(sc, sim, threads);
   std::printf("%s: OK\n", opt.scenario_path.c_str());
@@ -156,27 +142,6 @@ int check_scenario(const RunOptions& opt) {
 
 namespace {
 
-// Whether a file in the output folder is one talus writes (or its .tmp): an earlier run's,
-// removed before this one writes, so that no old frame or lost.csv stands beside a new summary.
-bool is_talus_output(const std::string& name) {
-  static const char* kFiles[] = {"scenario.toml", "summary.json", "run.log", "lost.csv", "clumps.csv", "flume.stl",
-                                 "deposition_profile.csv", "deposition_map.csv", "camera.csv", "camera.json",
-                                 "front.csv", "wall_loads.csv", "sections.csv", "dead_zone.csv", "particles.pvd",
-                                 "walls.pvd", "clumps.pvd", "forces.pvd"};
-  std::string n = name;
-  if (n.size() > 4 && n.compare(n.size() - 4, 4, ".tmp") == 0) n.resize(n.size() - 4);
-  for (const char* f : kFiles)
-    if (n == f) return true;
-  if (is_checkpoint_file_name(n)) return true;
-  for (const char* stem : {"particles_", "walls_", "clumps_", "forces_"}) {  // STEM NNNNNN.vtp
-    const std::size_t k = std::strlen(stem);
-    if (n.size() == k + 10 && n.compare(0, k, stem) == 0 && n.compare(n.size() - 4, 4, ".vtp") == 0 &&
-        std::all_of(n.begin() + static_cast<std::ptrdiff_t>(k), n.end() - 4, [](char c) { return c >= '0' && c <= '9'; }))
-      return true;
-  }
-  return false;
-}
-
 // The output folder, emptied of an earlier run's files (others are left alone), the resolved
 // scenario.toml and, with [flume], the generated geometry; an empty path when the folder cannot
 // be made or emptied. `removed` counts the earlier run's files.
@@ -184,16 +149,11 @@ std::optional<std::filesystem::path> prepare_output(const RunOptions& opt, const
                                                     std::size_t& removed) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  fs::create_directories(opt.out_dir, ec);
-  if (ec) {
-    std::fprintf(stderr, "error: cannot create output folder %s: %s\n", opt.out_dir.c_str(), ec.message().c_str());
-    return std::nullopt;
-  }
   const fs::path out(opt.out_dir);
   // The user's own files are never talus' to replace: a scenario kept as scenario.toml in the
   // folder given as --out would be overwritten by the resolved copy.
   for (const fs::directory_entry& e : fs::directory_iterator(out, ec)) {
-    if (!is_talus_output(e.path().filename().string()) || opt.scenario_path.empty()) continue;
+    if (!is_run_output(e.path().filename().string()) || opt.scenario_path.empty()) continue;
     if (fs::equivalent(e.path(), opt.scenario_path, ec)) {
       std::fprintf(stderr, "error: the output folder %s holds the scenario itself (%s), which the run would replace "
                    "with its resolved copy: give another --out; nothing was run or written.\n",
@@ -203,7 +163,7 @@ std::optional<std::filesystem::path> prepare_output(const RunOptions& opt, const
   }
   removed = 0;
   for (const fs::directory_entry& e : fs::directory_iterator(out, ec)) {
-    if (!e.is_regular_file(ec) || !is_talus_output(e.path().filename().string())) continue;
+    if (!e.is_regular_file(ec) || !is_run_output(e.path().filename().string())) continue;
     if (!fs::remove(e.path(), ec) || ec) {
       std::fprintf(stderr, "error: cannot remove %s, an earlier run's output: %s\n", e.path().c_str(),
                    ec ? ec.message().c_str() : "not removed");
@@ -229,188 +189,20 @@ std::optional<std::filesystem::path> prepare_output(const RunOptions& opt, const
   return out;
 }
 
-// The live progress line on a terminal, at most twice a second.
-class Progress {
- public:
-  explicit Progress(bool tty) : tty_(tty), t0_(std::chrono::steady_clock::now()), last_(t0_) {}
-  void show(const Simulation& sim, const RunProtocol& protocol) {
-    const auto now = std::chrono::steady_clock::now();
-    if (!tty_ || now - last_ <= std::chrono::milliseconds(500)) return;
-    last_ = now;
-    const double el = std::chrono::duration<double>(now - t0_).count();
-    const double sps = static_cast<double>(sim.steps()) / el;
-    if (protocol.flume())
-      std::fprintf(stderr, "\r  %s t = %.4f s   %.0f steps/s   KE %.3e J   ", protocol.released() ? "flowing" : "settling",
-                   sim.time_s() - (protocol.released() ? protocol.release_time_s() : 0.0), sps,
-                   sim.kinetic_energy().total());
-    else
-      std::fprintf(stderr, "\r  t = %.4f / %.4f s   %.0f steps/s   ETA %.0f s   KE %.3e J   ", sim.time_s(),
-                   static_cast<double>(protocol.total_steps()) * sim.config().dt_s, sps,
-                   static_cast<double>(protocol.total_steps() - sim.steps()) / std::max(sps, 1e-9),
-                   sim.kinetic_energy().total());
-  }
-  double elapsed_s() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
-
- private:
-  bool tty_;
-  std::chrono::steady_clock::time_point t0_, last_;
-};
-
-// What the stepping loop reads and writes, and a checkpoint saves.
-struct RunContext {
-  const Scenario& sc;
-  Simulation& sim;
-  RunProtocol& protocol;
-  FrameWriter& frames;
-  Camera& camera;
-  Log& log;
-  std::filesystem::path out;
-  CheckpointMeta meta;  ///< version, scenario, overrides; step, time and wall time filled per checkpoint
-  double wall_before_s = 0.0;  ///< stepping time of the run before this process (resumed)
-  std::uint64_t checkpoints = 0;
-  std::string last_checkpoint;
-  double checkpoint_write_s = 0.0, checkpoint_bytes = 0.0;
-  double last_log_flush_s = 0.0;
-
-  void checkpoint(double wall_s) {
-    const auto t0 = std::chrono::steady_clock::now();
-    CheckpointMeta m = meta;
-    m.step = sim.steps(), m.time_s = sim.time_s(), m.wall_s = wall_before_s + wall_s;
-    ArchiveOut ar;
-    ar(m);
-    sim.save_state(ar);
-    protocol.transfer(ar);
-    frames.transfer(ar);
-    camera.save(ar);
-    ar(log.text());
-    const std::string name = checkpoint_file_name(sim.steps());
-    write_checkpoint_file((out / name).string(), ar.data());  // throws, the older ones intact
-    prune_checkpoints(out, sc.checkpoint.keep);
-    ++checkpoints;
-    last_checkpoint = name;
-    checkpoint_bytes = static_cast<double>(ar.data().size());
-    checkpoint_write_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  }
-  void load(const std::string& payload, const std::string& file) {
-    ArchiveIn ar(payload, file);
-    CheckpointMeta m;
-    ar(m);
-    sim.load_state(ar);
-    protocol.transfer(ar);
-    frames.transfer(ar);
-    camera.load(ar);
-    std::string text;
-    ar(text);
-    log.restore(std::move(text));
-    if (!ar.done()) throw CheckpointError(file + ": data after the end (damaged)");
-    wall_before_s = m.wall_s;
-  }
-  /// run.log as it stands, so that a run killed outright still leaves it (at most every 5 s).
-  void flush_log(double wall_s, bool now = false) {
-    if (!now && wall_s - last_log_flush_s < 5.0) return;
-    last_log_flush_s = wall_s;
-    write_file_atomic((out / "run.log").string(), log.text());
-  }
-};
-
-// Steps from frame to frame and check to check until the protocol ends the run, a physics
-// fault stops it, or Ctrl-C / SIGTERM asks (then within a slice of steps, a quarter of a
-// second, with a checkpoint). Steps run in slices so that signals, wall-clock checkpoints and
-// the progress line are served; where a slice ends changes no bit of the run. Sets end_reason
-// and wall_s; returns the exit code.
-int step_to_end(RunContext& c, bool tty, RunEnd& end, std::uint64_t frame_steps, bool resumed, ThreadGovernor& governor) {
-  constexpr std::uint64_t never = RunProtocol::kNever;
-  Simulation& sim = c.sim;
-  RunProtocol& protocol = c.protocol;
-  const std::uint64_t total = protocol.total_steps(), check = protocol.check_steps();
-  const std::uint64_t every_steps =
-      c.sc.checkpoint.every_s > 0 ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(c.sc.checkpoint.every_s / c.sc.dt_s))) : 0;
-  CheckpointSchedule schedule(every_steps, c.sc.checkpoint.every_wall_s);
-  int rc = 0;
-  g_signals.store(0);
-  auto old_int = std::signal(SIGINT, on_signal);
-  auto old_term = std::signal(SIGTERM, on_signal);
-  Progress progress(tty);
-  std::uint64_t slice = 20;  // steps per call, adapted to about kSliceS of wall time
-  constexpr double kSliceS = 0.25;
-  try {
-    if (!resumed) {
-      protocol.start(sim);
-      sim.step(0);  // initial forces, so frame 0 shows contact counts
-      c.frames.write(sim);
-    }
-    c.flush_log(0.0, true);
-    while (sim.steps() < total) {
-      const std::uint64_t st = sim.steps();
-      const std::uint64_t next = std::min({st + frame_steps - st % frame_steps,
-                                           check == never ? never : st + check - st % check, c.camera.next_step(),
-                                           schedule.next_step(st), total});
-      while (sim.steps() < next) {
-        const double t0 = progress.elapsed_s();
-        const std::uint64_t n = std::min<std::uint64_t>(next - sim.steps(), slice);
-        sim.step(n);
-        const double took = progress.elapsed_s() - t0;
-        if (n == slice) slice = std::clamp<std::uint64_t>(took > 0 ? static_cast<std::uint64_t>(static_cast<double>(slice) * kSliceS / took) : 2 * slice,
-                                                          std::max<std::uint64_t>(1, slice / 2), std::max<std::uint64_t>(2, slice * 2));
-        progress.show(sim, protocol);
-        const int threads = governor.threads();
-        if (governor.after_slice(sim.time_s()) != threads) omp_set_num_threads(governor.threads());
-        for (const std::string& l : governor.take_log_lines()) c.log.line(l);
-        if (g_signals.load() || schedule.wall_due(progress.elapsed_s())) break;
-      }
-      if (sim.steps() == c.camera.next_step()) c.camera.capture(sim);
-      if (sim.steps() % frame_steps == 0 || sim.steps() == total) c.frames.write(sim);
-      if (check != never && sim.steps() % check == 0) {
-        const RunProtocol::Event e = protocol.check(sim);
-        if (e == RunProtocol::Event::kReleased) {
-          c.frames.set_time_origin(protocol.release_time_s());
-          c.frames.write(sim);
-          c.camera.on_release(sim, protocol.release_time_s());
-          c.log.line(fmt::format("release at t = {:.4g} s ({}: {:.3g} J per particle)", protocol.release_time_s(),
-                                 protocol.settle_end(), RunProtocol::ke_per_particle_j(sim)));
-        } else if (e == RunProtocol::Event::kEnded) {
-          end.end_reason = protocol.end_reason();
-          c.frames.write(sim);
-          break;
-        }
-      }
-      if (g_signals.load()) {
-        // The checkpoint first: the extra frame below is the interrupted folder's, not the run's.
-        c.checkpoint(progress.elapsed_s());
-        c.log.line(fmt::format("interrupted at step {} (t = {:.6g} s): checkpoint {} written; continue with "
-                               "talus run --resume {}", sim.steps(), sim.time_s(), c.last_checkpoint, c.out.string()));
-        c.frames.write(sim);
-        end.end_reason = "interrupted";
-        rc = kExitInterrupted;
-        break;
-      }
-      if (schedule.due(sim.steps(), progress.elapsed_s())) {
-        c.checkpoint(progress.elapsed_s());
-        schedule.written(progress.elapsed_s());
-      }
-      c.flush_log(progress.elapsed_s());
-    }
-  } catch (const PhysicsFault& f) {
-    if (tty) std::fprintf(stderr, "\n");
-    c.log.line(std::string("error: physics fault: ") + f.what());
-    end.end_reason = "physics_fault";
-    rc = kExitPhysicsFault;
-  } catch (const std::exception& e) {  // out of memory, a file that cannot be written: said, and summarised
-    if (tty) std::fprintf(stderr, "\n");
-    c.log.line(std::string("error: the run stopped: ") + e.what());
-    end.end_reason = "error";
-    rc = kExitRuntimeError;
-  }
-  if (tty) std::fprintf(stderr, "\n");
-  std::signal(SIGINT, old_int);
-  std::signal(SIGTERM, old_term);
-  end.wall_s = c.wall_before_s + progress.elapsed_s();
-  end.threads_min = governor.min_threads_used(), end.thread_changes = governor.changes();
-  if (governor.changes())
-    c.log.line(fmt::format("threads: {} changes with the load, between {} and {}", governor.changes(),
-                           governor.min_threads_used(), governor.max_threads()));
-  omp_set_num_threads(governor.max_threads());
-  return rc;
+// The folder's one writer: this process, for the run's life; or why not (another holds it).
+std::optional<FolderLock> lock_run_folder(const RunOptions& opt) {
+  std::string why;
+  const std::string who = lock_holder_line(
+      opt.resume_dir.empty() ? fmt::format("talus run {} --out {}", display_name(opt), opt.out_dir)
+                             : fmt::format("talus run --resume {}", opt.resume_dir));
+  std::optional<FolderLock> lock = FolderLock::acquire(opt.out_dir, who, why);
+  if (!lock && why.rfind("cannot ", 0) == 0)
+    std::fprintf(stderr, "error: %s; nothing was run or written.\n", why.c_str());
+  else if (!lock)
+    std::fprintf(stderr, "error: %s is being written by another talus process (%s): one run writes a folder at a "
+                 "time; wait for it, or give another --out; nothing was run or written.\n",
+                 opt.out_dir.c_str(), why.c_str());
+  return lock;
 }
 
 // `--resume DIR`: the newest intact checkpoint there, or why there is none.
@@ -439,20 +231,44 @@ std::uint64_t scenario_hash(const Scenario& sc) {
   return checksum64(os.str());
 }
 
+namespace {
+
+// A run started by a study dies with it (kParentPidEnv); false when the study is gone already.
+bool follow_parent() {
+  const char* p = std::getenv(kParentPidEnv);
+  if (!p || !*p) return true;
+  ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+  return std::to_string(::getppid()) == p;  // after the prctl: a study that died before it is seen here
+}
+
+}  // namespace
+
 int run_scenario(const RunOptions& opt_in) {
   namespace fs = std::filesystem;
+  if (!follow_parent()) {
+    std::fprintf(stderr, "talus run: the study that started this run has ended; not started\n");
+    return kExitInterrupted;
+  }
   if (opt_in.threads > 0) omp_set_num_threads(opt_in.threads);
   RunOptions opt = opt_in;
   // From here: its first window measures the load while the scenario is built (one thread),
   // so that a loaded machine is seen before the first step.
   ThreadGovernor governor(omp_get_max_threads(), !opt.fixed_threads);
   std::optional<LoadedCheckpoint> ck;
+  std::optional<FolderLock> lock;  // held until the run's last file is written
   if (!opt.resume_dir.empty()) {
+    std::error_code ec;
+    if (!fs::is_directory(opt.resume_dir, ec)) {
+      std::fprintf(stderr, "error: --resume %s: no such folder\n", opt.resume_dir.c_str());
+      return kExitInputError;
+    }
+    opt.out_dir = opt.resume_dir;
+    // Before the checkpoint is read: a run still writing this folder may be about to replace it.
+    if (!(lock = lock_run_folder(opt))) return kExitInputError;
     ck = find_checkpoint(opt.resume_dir);
     if (!ck) return kExitInputError;
     opt.scenario_path = ck->meta.scenario_path;
     opt.overrides = ck->meta.overrides;
-    opt.out_dir = opt.resume_dir;
   }
   Scenario sc;
   BuiltRun built;
@@ -478,19 +294,30 @@ int run_scenario(const RunOptions& opt_in) {
   }
   std::size_t removed = 0;
   std::optional<fs::path> out;
-  if (ck) out = fs::path(opt.out_dir);
-  else out = prepare_output(opt, sc, sim, removed);
+  if (ck) {
+    out = fs::path(opt.out_dir);
+  } else {
+    std::error_code ec;
+    fs::create_directories(opt.out_dir, ec);
+    if (ec) {
+      std::fprintf(stderr, "error: cannot create output folder %s: %s\n", opt.out_dir.c_str(), ec.message().c_str());
+      return kExitInputError;
+    }
+    // Before the folder is emptied: a run that writes it now keeps its files.
+    if (!(lock = lock_run_folder(opt))) return kExitInputError;
+    out = prepare_output(opt, sc, sim, removed);
+    if (out) write_manifest(out->string(), sc, std::nullopt);
+  }
   if (!out) return kExitInputError;
 
   Log log(!opt.quiet);
   const int threads = omp_get_max_threads();
   RunProtocol protocol(sc);
-  FrameWriter frames(*out, sc.write_vtk, sc.write_vtk && sc.write_contact_forces);
+  FrameWriter frames(*out, sc.write_vtk, sc.write_vtk && sc.write_contact_forces, steps_of(sc.output_interval_s, sc.dt_s),
+                     protocol.total_steps());
   RunEnd end;
-  end.scenario = display_name(opt), end.end_reason = "end_time", end.initial_mass_kg = sim.total_mass_kg();
+  end.scenario = display_name(opt), end.end_reason = EndReason::kEndTime, end.initial_mass_kg = sim.total_mass_kg();
   end.threads = threads;
-  const auto frame_steps =
-      std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(sc.output_interval_s / sc.dt_s)));
   Camera camera(sc, *out);
   CheckpointMeta meta{std::string(kVersion), hash, opt.scenario_path, opt.overrides, 0, 0.0, 0.0};
   if (!meta.scenario_path.empty()) meta.scenario_path = fs::absolute(meta.scenario_path).string();
@@ -514,7 +341,7 @@ int run_scenario(const RunOptions& opt_in) {
     log_run_header(log, sc, built);
   }
   const int rc =
-      step_to_end(ctx, isatty(STDERR_FILENO) && !opt.quiet, end, frame_steps, ck.has_value(), governor);
+      step_to_end(ctx, isatty(STDERR_FILENO) && !opt.quiet, end, ck.has_value(), governor);
   end.checkpoints = ctx.checkpoints, end.checkpoint_write_s = ctx.checkpoint_write_s;
   end.checkpoint_bytes = ctx.checkpoint_bytes;
   if (ck) end.resumed_from = ck->file.filename().string();
@@ -552,6 +379,7 @@ int run_scenario(const RunOptions& opt_in) {
   attempt("the deposit's files", [&] { deposit = analyse_deposit_of(sc, sim, *out); });
   attempt("summary.json", [&] { write_summary(end, sc, built, protocol, deposit, camera, *out, log); });
   attempt("run.log", [&] { write_file_atomic((*out / "run.log").string(), log.text()); });
+  attempt("manifest.json", [&] { write_manifest(out->string(), sc, end.end_reason); });
   return out_rc;
 }
 

@@ -25,6 +25,11 @@ struct RunOptions {
   std::string resume_dir;
 };
 
+/// Set by `talus study` in each run's environment to its own pid: the run then gets SIGTERM
+/// (checkpoint and stop) when the study ends, however it ends, and stops at once if the
+/// study is gone before the run starts.
+inline constexpr const char* kParentPidEnv = "TALUS_STUDY_PID";
+
 /// Returns the process exit code (0, kExitInputError, kExitPhysicsFault). SIGINT/SIGTERM end
 /// the run after the current frame with end_reason = "interrupted" and a complete folder.
 int run_scenario(const RunOptions& opt);

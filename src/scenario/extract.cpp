@@ -444,7 +444,7 @@ class Extract {
       if (auto csv = (*parts)["csv"].value<std::string>()) {
         const std::string cp = relative_to_source(parts->get("csv"), file, *csv);
         try {
-          for (const ParticleRow& r : read_particle_csv(cp)) {
+          for (const ParticleRow& r : read_particle_csv(cp, ck.where(*parts->get("csv")) + ": particles.csv")) {
             ParticleDef p;
             p.position_m = r.position_m, p.velocity_mps = r.velocity_mps, p.angular_velocity_radps = r.angular_velocity_radps;
             p.radius_m = r.radius_m, p.material = r.material, p.where = r.where;

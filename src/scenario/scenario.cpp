@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/input_file.hpp"
 #include "scenario/extract.hpp"
 #include "scenario/schema.hpp"
 #include "scenario/validate.hpp"
@@ -120,21 +121,9 @@ toml::table parse_scenario_text(const std::string& text, const std::string& name
 
 // cited_by: where the file is named (an `extends` line), or empty for the scenario itself.
 std::string read_scenario_text(const std::string& path, const std::string& cited_by = "") {
-  // Only a regular file of sane size: /dev/zero or a FIFO would be read for ever.
-  std::error_code ec;
-  const std::string who = cited_by.empty() ? path : cited_by + " " + path;
-  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
-    throw InputError(fmt::format("error: {}: not a regular file (a scenario is a TOML text file)", who));
-  if (std::filesystem::is_regular_file(path, ec) && std::filesystem::file_size(path, ec) > (std::uintmax_t{16} << 20))
-    throw InputError(fmt::format("error: {}: larger than 16 MiB; a scenario is a few kilobytes (particles go in a "
-                                 "CSV: particles.csv)", who));
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw InputError(cited_by.empty() ? fmt::format("error: {}: cannot open the scenario file", path)
-                                      : fmt::format("error: {}: cannot open the scenario file {}", cited_by, path));
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
+  static constexpr InputFileKind kScenario{"a scenario, a TOML text file", 16 * kMiB,
+                                           "a scenario is a few kilobytes (particles go in a CSV: particles.csv)"};
+  return read_input_file(path, kScenario, cited_by);
 }
 
 // The child's keys over the base's: tables merge key by key, arrays of tables element by

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/input_file.hpp"
 #include "io/archive.hpp"
 #include "run/runner.hpp"
 #include "scenario/scenario.hpp"
@@ -80,16 +81,16 @@ std::vector<std::string> strings_of(const toml::node* n, const std::string& key,
 // A measured profile: two columns, x from the toe and height, in metres; a header line and
 // '#' comments allowed; x increasing.
 void read_profile(const std::string& file, const std::string& at, MeasuredCase& m, std::vector<std::string>& errors) {
-  std::error_code ec;
-  if (!fs::is_regular_file(file, ec) || fs::file_size(file, ec) > (std::uintmax_t{16} << 20)) {
-    errors.push_back(fmt::format("error: {}: profile: {} is not a regular file of at most 16 MiB", at, file));
+  static constexpr InputFileKind kProfile{"a measured profile, CSV of x_m and height_m", 16 * kMiB,
+                                          "a measured profile is a few hundred points"};
+  std::string text;
+  try {
+    text = read_input_file(file, kProfile, at + ": profile");
+  } catch (const InputError& e) {
+    errors.insert(errors.end(), e.messages().begin(), e.messages().end());
     return;
   }
-  std::ifstream in(file);
-  if (!in) {
-    errors.push_back(fmt::format("error: {}: profile: cannot open {}", at, file));
-    return;
-  }
+  TextStream in(text);
   std::string line;
   int n = 0;
   bool first = true;  // the first line that is not a comment may be a header
@@ -212,11 +213,10 @@ std::size_t StudyPlan::distinct_runs() const {
 StudyPlan plan_study(const std::string& path) {
   toml::table t;
   {
-    std::error_code ec;
-    if (!fs::is_regular_file(path, ec)) throw InputError(fmt::format("error: {}: cannot open the study file", path));
-    if (fs::file_size(path, ec) > (1u << 20)) throw InputError(fmt::format("error: {}: larger than 1 MiB; a study file is a few lines", path));
+    static constexpr InputFileKind kStudy{"a study file (TOML)", kMiB, "a study file is a few lines"};
+    const std::string text = read_input_file(path, kStudy);
     try {
-      t = toml::parse_file(path);
+      t = toml::parse(text, path);
     } catch (const toml::parse_error& e) {
       throw InputError(fmt::format("error: {}:{}:{}: TOML syntax error: {}", path, e.source().begin.line,
                                    e.source().begin.column, e.description()));

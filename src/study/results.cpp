@@ -11,35 +11,53 @@
 #include <set>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "analysis/profile_compare.hpp"
+#include "core/error.hpp"
+#include "core/input_file.hpp"
 #include "io/atomic_file.hpp"
 #include "io/json.hpp"
 #include "run/checkpoint.hpp"
+#include "run/run_folder.hpp"
 #include "talus/version.hpp"
 
 namespace talus {
 namespace fs = std::filesystem;
 
+std::string read_run_text(const fs::path& file) {
+  static constexpr InputFileKind kRunFile{"a file of a run folder", 64 * kMiB};
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return {};
+  try {
+    return read_input_file(file.string(), kRunFile);
+  } catch (const InputError&) {
+    return {};
+  }
+}
+
 std::map<std::string, std::string> read_summary(const fs::path& file) {
+  // Through the one input reader (a summary.json that is a FIFO or a device is no summary) and
+  // a JSON parser; each value as its text in the file (numbers as written: %.17g, integers).
   std::map<std::string, std::string> out;
-  std::ifstream in(file);
-  std::string line;
-  while (std::getline(in, line)) {
-    const auto q1 = line.find('"');
-    const auto q2 = q1 == std::string::npos ? q1 : line.find('"', q1 + 1);
-    const auto colon = q2 == std::string::npos ? q2 : line.find(':', q2);
-    if (colon == std::string::npos) continue;
-    std::string v = line.substr(colon + 1);
-    while (!v.empty() && (v.back() == ',' || v.back() == ' ' || v.back() == '\r')) v.pop_back();
-    while (!v.empty() && v.front() == ' ') v.erase(v.begin());
-    if (v.size() >= 2 && v.front() == '"' && v.back() == '"') v = v.substr(1, v.size() - 2);
-    out[line.substr(q1 + 1, q2 - q1 - 1)] = v;
+  const std::string text = read_run_text(file);
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object()) return out;
+  for (const auto& [k, v] : j.items()) {
+    if (v.is_string()) out[k] = v.get<std::string>();
+    else if (v.is_number_float()) out[k] = fmt::format("{:.17g}", v.get<double>());
+    else if (v.is_number_unsigned()) out[k] = std::to_string(v.get<std::uint64_t>());
+    else if (v.is_number_integer()) out[k] = std::to_string(v.get<std::int64_t>());
+    else if (v.is_boolean()) out[k] = v.get<bool>() ? "true" : "false";
+    else if (v.is_null()) out[k] = "null";
+    else out[k] = v.dump();
   }
   return out;
 }
 
 bool is_complete_end(const std::string& end_reason) {
-  return end_reason == "at_rest" || end_reason == "end_time" || end_reason == "max_time";
+  const std::optional<EndReason> r = end_reason_named(end_reason);
+  return r && is_complete(*r);
 }
 
 RunState run_state(const fs::path& dir) {
@@ -48,7 +66,8 @@ RunState run_state(const fs::path& dir) {
   if (!fs::exists(dir / "summary.json", ec)) return checkpoint ? RunState::kResume : RunState::kTodo;
   const std::string reason = read_summary(dir / "summary.json")["end_reason"];
   if (is_complete_end(reason)) return RunState::kDone;
-  if (reason == "physics_fault" || reason == "error") return RunState::kFailed;
+  if (const auto r = end_reason_named(reason); r == EndReason::kPhysicsFault || r == EndReason::kError)
+    return RunState::kFailed;
   return checkpoint ? RunState::kResume : RunState::kTodo;  // interrupted
 }
 
@@ -124,7 +143,8 @@ double number(const std::map<std::string, std::string>& s, const char* key) {
 
 // deposition_profile.csv's x and one height column.
 bool read_run_profile(const fs::path& file, bool max_height, std::vector<double>& x, std::vector<double>& h) {
-  std::ifstream in(file);
+  const std::string text = read_run_text(file);
+  TextStream in(text);
   std::string line;
   int col = -1;
   while (std::getline(in, line)) {
@@ -155,7 +175,7 @@ struct RunMeasures {
 RunMeasures measure(const StudyPlan& plan, const StudyRun& r, const fs::path& out) {
   RunMeasures m;
   m.summary = read_summary(out / "runs" / r.name / "summary.json");
-  std::ifstream(out / "runs" / (r.name + ".exit")) >> m.exit_code;
+  std::istringstream(read_run_text(out / "runs" / (r.name + ".exit"))) >> m.exit_code;
   m.complete = is_complete_end(m.summary["end_reason"]);
   const std::size_t mi = plan.point_measured[r.point];
   if (!m.complete || mi == StudyRun::kNone) return m;
@@ -366,11 +386,15 @@ void write_study_json(const StudyPlan& plan, const fs::path& out) {
       if (k == "seed") seed = v;
     runs.push_back(fmt::format("{{\"folder\": {}, \"point\": {}, \"seed\": {}}}", jstr("runs/" + r.name), r.point, jstr(seed)));
   }
+  std::vector<std::string> complete;  // the end reasons of a complete run (run/run_folder.hpp)
+  for (const EndReasonInfo& i : kEndReasons)
+    if (i.complete) complete.push_back(jstr(std::string(i.name)));
   auto block = [](const std::vector<std::string>& v) { return "[\n    " + fmt::format("{}", fmt::join(v, ",\n    ")) + "\n  ]"; };
   write_file_atomic((out / "study.json").string(),
-                    fmt::format("{{\n  \"title\": {},\n  \"varied_keys\": {},\n  \"groups\": {},\n  \"points\": {},\n  "
-                                "\"measured\": {},\n  \"runs\": {}\n}}\n", jstr(plan.title), jlist(keys), block(groups),
-                                block(points), block(measured), block(runs)));
+                    fmt::format("{{\n  \"title\": {},\n  \"varied_keys\": {},\n  \"complete_end_reasons\": {},\n  "
+                                "\"groups\": {},\n  \"points\": {},\n  \"measured\": {},\n  \"runs\": {}\n}}\n",
+                                jstr(plan.title), jlist(keys), jlist(complete), block(groups), block(points),
+                                block(measured), block(runs)));
 }
 
 }  // namespace talus

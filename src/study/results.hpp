@@ -14,6 +14,10 @@
 
 namespace talus {
 
+/// A file of a run folder (talus' own, under the study's folder) through the one input
+/// reader: its text, or empty when it is missing, not a regular file or over 64 MiB.
+std::string read_run_text(const std::filesystem::path& file);
+
 /// summary.json's top-level values as text (numbers as written, strings without quotes).
 std::map<std::string, std::string> read_summary(const std::filesystem::path& file);
 

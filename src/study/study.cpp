@@ -23,7 +23,9 @@
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/folder_lock.hpp"
 #include "run/checkpoint.hpp"
+#include "run/run_folder.hpp"
 #include "run/runner.hpp"
 #include "scenario/build.hpp"
 #include "scenario/scenario.hpp"
@@ -39,12 +41,7 @@ namespace {
 std::atomic<int> g_study_stop{0};
 extern "C" void on_study_signal(int) { g_study_stop.store(1); }
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
+std::string read_text(const fs::path& p) { return read_run_text(p); }
 
 // The local time of day, for a study's progress lines (a long study's log is read hours later).
 std::string clock_now() {
@@ -77,8 +74,17 @@ pid_t launch(const char* exe, const StudyPlan& plan, const StudyRun& r, const fs
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
+  // The run dies with the study, however the study ends (run/runner.cpp reads this: a
+  // SIGTERM when its parent goes, so it checkpoints and stops).
+  std::string parent = std::string(kParentPidEnv) + "=" + std::to_string(getpid());
+  std::vector<char*> envp;
+  for (char** e = environ; *e; ++e)
+    if (std::strncmp(*e, kParentPidEnv, std::strlen(kParentPidEnv)) != 0 || (*e)[std::strlen(kParentPidEnv)] != '=')
+      envp.push_back(*e);
+  envp.push_back(parent.data());
+  envp.push_back(nullptr);
   pid_t pid = -1;
-  const int rc = posix_spawn(&pid, exe, &fa, nullptr, argv.data(), environ);
+  const int rc = posix_spawn(&pid, exe, &fa, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) {
     errno = rc;
@@ -112,10 +118,8 @@ RunReport report_of(const StudyRun& r, std::uint64_t k, int code, double wall_s,
   };
   add(r.name + ".log");
   add(r.name + ".exit");
-  for (const char* f : {"scenario.toml", "summary.json", "run.log", "lost.csv", "deposition_profile.csv",
-                        "deposition_map.csv", "camera.json", "front.csv", "dead_zone.csv", "sections.csv",
-                        "wall_loads.csv"})
-    add(r.name + "/" + f);
+  for (const RunFileInfo& f : kRunFiles)
+    if (f.to_study_lead) add(r.name + "/" + std::string(f.name));
   return rep;
 }
 
@@ -262,7 +266,8 @@ class Scheduler {
           }
         }
       }
-      while (!stopping_ && !exhausted_ && static_cast<int>(running_.size()) < processes_) {
+      start_waiting();
+      while (!stopping_ && !exhausted_ && static_cast<int>(running_.size() + waiting_.size()) < processes_) {
         const std::optional<std::size_t> k = lead ? take() : ranks_->request_run();
         if (!k) {
           exhausted_ = true;
@@ -270,7 +275,7 @@ class Scheduler {
         }
         start(*k);
       }
-      if (running_.empty() && (exhausted_ || stopping_)) {
+      if (running_.empty() && (stopping_ || (exhausted_ && waiting_.empty()))) {
         if (!lead) {
           if (!said_finished) ranks_->send_finished();
           said_finished = true;
@@ -319,10 +324,10 @@ class Scheduler {
       // A study killed between a run's end and its .exit file: the summary says how it ended.
       const fs::path exit_file = out_ / "runs" / (r.name + ".exit");
       if ((s == RunState::kDone || s == RunState::kFailed) && !fs::exists(exit_file, ec)) {
-        const std::string reason = read_summary(out_ / "runs" / r.name / "summary.json")["end_reason"];
+        const auto reason = end_reason_named(read_summary(out_ / "runs" / r.name / "summary.json")["end_reason"]);
         write_file_atomic(exit_file.string(), fmt::format("{}\n", s == RunState::kDone ? 0
-                                                                  : reason == "physics_fault" ? kExitPhysicsFault
-                                                                                              : kExitRuntimeError));
+                                                                  : reason ? info(*reason).exit_code
+                                                                           : kExitRuntimeError));
       }
       if (s == RunState::kDone) ++done_;
       else if (s == RunState::kFailed) ++failed_;
@@ -337,14 +342,36 @@ class Scheduler {
     return queue_[next_++];
   }
 
+  // Runs whose folder another process still writes (a run left by an earlier start of the
+  // study): each starts, from what that process left, once its lock is free.
+  void start_waiting() {
+    for (std::size_t i = 0; i < waiting_.size();) {
+      const std::size_t k = waiting_[i];
+      if (FolderLock::holder(out_ / "runs" / plan_.runs[k].name)) {
+        ++i;
+        continue;
+      }
+      waiting_.erase(waiting_.begin() + static_cast<std::ptrdiff_t>(i));
+      if (!stopping_) start(k);
+    }
+  }
+
   // Starts run k here: resumed from its checkpoint, afresh, or (complete already in this
-  // rank's folder, which rank 0 may not see) only reported.
+  // rank's folder, which rank 0 may not see) only reported; or, while another process holds
+  // its folder, later.
   void start(std::size_t k) {
     const StudyRun& r = plan_.runs[k];
+    if (const auto holder = FolderLock::holder(out_ / "runs" / r.name)) {
+      if (!opt_.quiet)
+        std::fprintf(stderr, "%s study: runs/%s is still being written by %s; it goes on from there when that ends\n",
+                     clock_now().c_str(), r.name.c_str(), holder->c_str());
+      waiting_.push_back(k);
+      return;
+    }
     const RunState s = run_state(out_ / "runs" / r.name);
     if (s == RunState::kDone || s == RunState::kFailed) {
       std::string code;
-      std::ifstream(out_ / "runs" / (r.name + ".exit")) >> code;
+      std::istringstream(read_run_text(out_ / "runs" / (r.name + ".exit"))) >> code;
       finish_run(k, code.empty() ? (s == RunState::kDone ? 0 : kExitRuntimeError) : std::atoi(code.c_str()), 0.0);
       return;
     }
@@ -411,7 +438,7 @@ class Scheduler {
   const char* exe_;
   StudyRanks* ranks_;
   int processes_;
-  std::vector<std::size_t> queue_;
+  std::vector<std::size_t> queue_, waiting_;
   std::size_t next_ = 0, done_ = 0, failed_ = 0, timed_ = 0;
   double wall_sum_ = 0;
   bool stopping_ = false, exhausted_ = false;
@@ -468,6 +495,18 @@ int run_study(const StudyOptions& opt, const char* talus_exe) {
   if (ec) std::fprintf(stderr, "error: cannot create %s: %s\n", (out / "runs").c_str(), ec.message().c_str());
   if (ranks && !ranks->all(!ec)) return kExitInputError;
   if (ec) return kExitInputError;
+  // One study writes a folder at a time (rank 0's lock; the runs' folders have their own).
+  std::optional<FolderLock> lock;
+  if (lead) {
+    std::string why;
+    lock = FolderLock::acquire(out, lock_holder_line(fmt::format("talus study {} --out {}", opt.study_path, out.string())), why);
+    if (!lock && why.rfind("cannot ", 0) == 0) std::fprintf(stderr, "error: %s; nothing was run\n", why.c_str());
+    else if (!lock)
+      std::fprintf(stderr, "error: %s is being written by another talus study (%s): one study writes a folder at a "
+                   "time; wait for it, or give another --out; nothing was run\n", out.c_str(), why.c_str());
+  }
+  if (ranks && !ranks->all(!lead || lock.has_value())) return kExitInputError;
+  if (lead && !lock) return kExitInputError;
   // Runs made with another scenario under these names (the base or the study changed since) are
   // not this study's: refused, on every rank for its own folder, before anything runs.
   std::vector<std::string> foreign;

@@ -76,7 +76,7 @@ TEST(Stl, BrokenFilesAreNamedWithTheProblem) {
     read_stl("/nonexistent/terrain.stl");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/terrain.stl: cannot open the STL file"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/terrain.stl: no such file (expected an STL file)"), std::string::npos);
   }
   // Three triangles on one edge, and a zero-area triangle: reported.
   TriangleMesh m;

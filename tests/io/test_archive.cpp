@@ -164,7 +164,7 @@ TEST(Checkpoint, DamagedFilesAreRefused) {
   put(later);
   expect_refused("format 9");
   fs::remove(path);
-  expect_refused("cannot be read");
+  expect_refused("no such file");
   // Inside an intact file, a length beyond the end is an error, not an allocation.
   ArchiveOut ar;
   ar(std::uint64_t{1} << 60);

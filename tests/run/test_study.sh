@@ -174,6 +174,33 @@ import csv, sys
 a, b = ([{k: v for k, v in r.items() if k != "wall_time_s"} for r in csv.DictReader(open(p))] for p in sys.argv[1:3])
 assert a == b, [(x, y) for x, y in zip(a, b) if x != y][:2]
 PY
+# SIGKILL to the study alone (not its process group): its runs die with it (they get SIGTERM,
+# checkpoint and stop), no `talus run` is left writing its folders, a second study into the
+# folder is refused while the first holds it, and the restart ends with the results of the
+# study never interrupted.
+"$talus" study "$tmp/s.toml" --out "$tmp/f" --quiet & pid=$!
+for _ in $(seq 1 2400); do
+  [ "$(ls "$tmp"/f/runs/*/manifest.json 2>/dev/null | wc -l)" -ge 2 ] && break
+  sleep 0.05
+done
+"$talus" study "$tmp/s.toml" --out "$tmp/f" 2> "$tmp/f2.err"; rc=$?
+[ $rc -eq 2 ] && grep -q "is being written by another talus study (pid $pid " "$tmp/f2.err" \
+  || fail "a second study into a folder being written: exit $rc: $(cat "$tmp/f2.err")"
+kill -9 $pid; wait $pid 2>/dev/null
+left=""
+for _ in $(seq 1 100); do
+  left=$(pgrep -f -- "--out $tmp/f/runs/" || true)
+  [ -z "$left" ] && break
+  sleep 0.05
+done
+[ -z "$left" ] || fail "runs left running 5 s after their study was killed: $(ps -o pid,args -p $left | tail -n +2)"
+"$talus" study "$tmp/s.toml" --out "$tmp/f" --quiet; rc=$?
+[ $rc -eq 4 ] || fail "the study restarted after SIGKILL: exit $rc"
+/usr/bin/python3 - "$tmp/a/results.csv" "$tmp/f/results.csv" <<'PY' || fail "results differ after SIGKILL and restart"
+import csv, sys
+a, b = ([{k: v for k, v in r.items() if k != "wall_time_s"} for r in csv.DictReader(open(p))] for p in sys.argv[1:3])
+assert a == b, [(x, y) for x, y in zip(a, b) if x != y][:2]
+PY
 # The same names with another scenario (here a shorter time limit in the study's set): the
 # runs made before are not this study's; refused, nothing run or changed.
 sed 's/run.max_time_s=1.5/run.max_time_s=1.4/' "$tmp/s.toml" > "$tmp/s2.toml"
@@ -241,5 +268,5 @@ print('[matrix]')
 for k in ('pairs[0].friction', 'pairs[1].friction', 'pairs[0].restitution', 'pairs[1].restitution'): print(f'\"{k}\" = [{v}]')
 print('[[measured]]\nprofile = \"/dev/zero\"')" > "$tmp/big.toml"
 timeout 20 "$talus" study "$tmp/big.toml" --dry-run > /dev/null 2> "$tmp/big.err"; [ $? -eq 2 ] || fail "a 160,000-point study: not exit 2"
-grep -q "a study is at most 100000 runs" "$tmp/big.err" && grep -q "/dev/zero is not a regular file" "$tmp/big.err" || fail "$(cat "$tmp/big.err")"
+grep -q "a study is at most 100000 runs" "$tmp/big.err" && grep -q "profile: /dev/zero: a character device, not a regular file" "$tmp/big.err" || fail "$(cat "$tmp/big.err")"
 echo PASS

@@ -260,7 +260,7 @@ const BadCase kBadCases[] = {
      "bad.toml:24: particle at (0.005, 0, 0.05) m overlaps an earlier particle"},
     {"density missing", "density_kgpm3 = 2700\n", "",
      "materials.rock.density_kgpm3 is required: particles use this material"},
-    {"missing csv", "", "[particles]\ncsv = \"nowhere.csv\"\n", "cannot open the particle CSV file"},
+    {"missing csv", "", "[particles]\ncsv = \"nowhere.csv\"\n", "bad.toml:25: particles.csv: nowhere.csv: no such file (expected a particle CSV file)"},
     {"unknown clump template", "",
      "[[insert]]\nmaterial = \"rock\"\nclump = \"boulder\"\nregion_min_m = [0, 0, 0.1]\nregion_max_m = [0.2, 0.2, 0.3]\ncount = 3\n",
      "bad.toml:26: insert[0].clump = \"boulder\" is not a defined clump template (defined: none)"},
@@ -282,10 +282,10 @@ const BadCase kBadCases[] = {
     {"multisphere without file", "", "[clumps.r]\nshape = \"multisphere\"\n",
      "clumps.r has shape = \"multisphere\" and needs 'file'"},
     {"multisphere file missing", "", "[clumps.r]\nshape = \"multisphere\"\nfile = \"nowhere.txt\"\n[[insert]]\nmaterial = \"rock\"\nclump = \"r\"\nregion_min_m = [0, 0, 0.1]\nregion_max_m = [0.2, 0.2, 0.3]\ncount = 3\n",
-     "nowhere.txt: cannot open the multisphere template file (clumps.r, bad.toml:24)"},
+     "nowhere.txt: no such file (expected a multisphere template file) (clumps.r, bad.toml:24)"},
     {"unknown clump key", "", "[clumps.r]\nsphere_cnt = 4\n", "did you mean 'sphere_count'?"},
     {"missing STL file", "", "[[meshes]]\nfile = \"nowhere.stl\"\nmaterial = \"rock\"\n",
-     "nowhere.stl: cannot open the STL file (meshes[].file, bad.toml:24)"},
+     "nowhere.stl: no such file (expected an STL file) (meshes[].file, bad.toml:24)"},
     {"mesh rotation without axis", "", "[[meshes]]\nfile = \"a.stl\"\nmaterial = \"rock\"\nangular_velocity_degps = 90.0\n",
      "meshes[0] rotates and needs rotation_axis_point_m and rotation_axis"},
     {"mesh axis without rotation", "", "[[meshes]]\nfile = \"a.stl\"\nmaterial = \"rock\"\nrotation_axis = [0.0, 1.0, 0.0]\n",
@@ -325,7 +325,7 @@ const BadCase kBadCases[] = {
      "[[insert]]\nmaterial = \"rock\"\nregion_min_m = [0, 0, 0.1]\nregion_max_m = [0.2, 0.2, 0.3]\ncount = 3\nradii_m = [0.01, inf]\n",
      "bad.toml:29: insert[0].radii_m: entry 2 is inf — every entry must be finite"},
     {"extends a device", "[time]", "extends = \"/dev/zero\"\n[time]",
-     "bad.toml:1: extends /dev/zero: not a regular file (a scenario is a TOML text file)"},
+     "bad.toml:1: extends: /dev/zero: a character device, not a regular file (expected a scenario"},
     {"camera without flume", "", "[camera]\nenabled = true\n",
      "bad.toml:25: camera.enabled = true needs [flume]: the camera films from the release"},
     {"camera view", "", "[camera]\nview = \"front\"\n", "camera.view = \"front\" — must be one of \"side\", \"top\""},
@@ -428,7 +428,8 @@ TEST(ScenarioExtends, ErrorsNameTheFileTheKeyCameFrom) {
   EXPECT_NE(file_errors_of(dir + "/a.toml").find("extends itself"), std::string::npos);
   write_text(dir + "/lost.toml", "extends = \"nowhere.toml\"\n");
   const std::string n = file_errors_of(dir + "/lost.toml");
-  EXPECT_NE(n.find("lost.toml:1: extends: cannot open the scenario file"), std::string::npos) << n;
+  EXPECT_NE(n.find("lost.toml:1: extends: "), std::string::npos) << n;
+  EXPECT_NE(n.find("nowhere.toml: no such file (expected a scenario"), std::string::npos) << n;
   write_text(dir + "/num.toml", "extends = 3\n");
   EXPECT_NE(file_errors_of(dir + "/num.toml").find("num.toml:1: extends: expected"), std::string::npos);
 }
