@@ -90,6 +90,7 @@ add_library(talus_lib STATIC
   src/io/stl.cpp
   src/io/stream_file.cpp
   src/io/archive.cpp
+  src/io/toml_schema.cpp
   src/io/folder_lock.cpp
   src/geometry/mesh.cpp
   src/geometry/flume.cpp

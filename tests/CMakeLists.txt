@@ -21,6 +21,7 @@ add_executable(talus_tests
   particles/test_clump_shape.cpp
   scenario/test_clump_insert.cpp
   study/test_foreign_run.cpp
+  study/test_input_schemas.cpp
   scenario/test_scenario_errors.cpp
   scenario/test_schema_defaults.cpp
   determinism/test_threads.cpp
@@ -74,9 +75,14 @@ set_tests_properties(input_files_hostile PROPERTIES TIMEOUT 300)
 # manifest, every summary key declared (run/run_folder.hpp).
 add_test(NAME run_folder_one_writer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/test_run_folder.sh $<TARGET_FILE:talus>)
 set_tests_properties(run_folder_one_writer PROPERTIES TIMEOUT 300)
-# docs/run_folder.md is generated from the run folder's declaration; it must be up to date.
-add_test(NAME docs_run_folder_md_current
-         COMMAND sh -c "$<TARGET_FILE:talus> keys --run-folder | diff -u ${CMAKE_SOURCE_DIR}/docs/run_folder.md -")
+# docs/run_folder.md, study_keys.md and calibration_keys.md are generated from the declarations
+# the run folder, the study and calibrate use; they must be up to date.
+foreach(doc run_folder study_keys calibration_keys)
+  string(REGEX REPLACE "_keys$" "" flag ${doc})
+  string(REPLACE "_" "-" flag ${flag})
+  add_test(NAME docs_${doc}_md_current
+           COMMAND sh -c "$<TARGET_FILE:talus> keys --${flag} | diff -u ${CMAKE_SOURCE_DIR}/docs/${doc}.md -")
+endforeach()
 # Golden state hashes of every example and benchmark case, 1 and 2 threads: a change that must
 # not move results keeps them all (tests/regression/check_hashes.sh --regenerate to move them).
 # Release builds only: under the sanitizers the same runs take ten times as long.

@@ -16,6 +16,7 @@
 #include <omp.h>
 
 #include "calibrate/calibrate.hpp"
+#include "study/plan.hpp"
 #include "study/study.hpp"
 #include "core/error.hpp"
 #include "run/run_folder.hpp"
@@ -100,9 +101,12 @@ int main(int argc, char** argv) {
   check->add_option("--threads,-j", copt.threads, "OpenMP threads the run would use")->check(CLI::Range(0, 1024));
 
   auto* keys = app.add_subcommand("keys", "Print every scenario key as Markdown (docs/scenario.md)");
-  bool run_folder_keys = false;
+  bool run_folder_keys = false, study_keys = false, calibration_keys = false;
   keys->add_flag("--run-folder", run_folder_keys,
                  "Instead: the run folder's files, end reasons and summary.json keys (docs/run_folder.md)");
+  keys->add_flag("--study", study_keys, "Instead: every key of a study file (docs/study_keys.md)");
+  keys->add_flag("--calibration", calibration_keys,
+                 "Instead: every key of a calibration's measurements (docs/calibration_keys.md)");
 
   talus::CalibrateOptions cal;
   auto* calib = app.add_subcommand("calibrate", "From laboratory measurements to a material (docs/calibration.md)");
@@ -160,7 +164,11 @@ int main(int argc, char** argv) {
     opt.overrides.push_back(*set);
   }
   if (*keys) {
-    std::fputs(run_folder_keys ? talus::run_folder_markdown().c_str() : talus::schema_markdown().c_str(), stdout);
+    const std::string md = run_folder_keys    ? talus::run_folder_markdown()
+                           : study_keys       ? talus::study_schema_markdown()
+                           : calibration_keys ? talus::measurements_schema_markdown()
+                                              : talus::schema_markdown();
+    std::fputs(md.c_str(), stdout);
     return 0;
   }
   try {

@@ -16,6 +16,7 @@
 #include "calibrate/lab_tests.hpp"
 #include "calibrate/shape_fit.hpp"
 #include "core/error.hpp"
+#include "io/toml_schema.hpp"
 #include "core/input_file.hpp"
 #include "io/atomic_file.hpp"
 #include "scenario/build.hpp"
@@ -29,6 +30,55 @@ namespace fs = std::filesystem;
 
 // --- reading a measurements TOML: every problem collected, named by file, line and key -----
 
+Schema make_measurements_schema() {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const TiltProtocol tp;
+  auto num = [](double v) { return fmt::format("{}", v); };
+  auto F = [](std::string p, std::string unit, std::string def, double lo, double hi, bool lo_open, std::string doc) {
+    return KeyDecl{std::move(p), KeyType::Float, std::move(unit), std::move(def), lo, hi, lo_open, false, false, {}, std::move(doc)};
+  };
+  auto I = [](std::string p, std::string def, double lo, double hi, std::string doc) {
+    return KeyDecl{std::move(p), KeyType::Int, "", std::move(def), lo, hi, false, false, false, {}, std::move(doc)};
+  };
+  auto T = [&](std::string p, KeyType t, std::string def, std::string doc, std::vector<std::string> choices = {}) {
+    return KeyDecl{std::move(p), t, "", std::move(def), -kInf, kInf, false, false, false, std::move(choices), std::move(doc)};
+  };
+  using K = KeyType;
+  return {{
+      T("title", K::String, "", "What was measured."),
+      T("scenario", K::String, "", "The scenario whose rock, materials and law are tested, relative to this file "
+                                   "(default: the paper's base case)."),
+      T("rebound", K::TableArray, "", "Drop tests (talus calibrate rebound), one table each."),
+      T("rebound[].onto", K::String, "\"board\"", "What the rock is dropped onto.", {"board", "rock"}),
+      F("rebound[].drop_height_m", "m", "0.5", 0, 100, true, "Height of the fall."),
+      I("rebound[].postures", "20", 1, 10000, "Drops, one posture each."),
+      T("rebound[].posture", K::String, "\"steps\"", "Postures rotated in steps about x then y, or at random.",
+        {"steps", "random"}),
+      I("rebound[].seed", "1", 0, 9.2e18, "Seed of the random postures."),
+      I("rebound[].class", "", 0, 1e6, "The mass class dropped (default: the middle one)."),
+      T("rebound[].board_material", K::String, "", "The board's material (default: the flume's)."),
+      F("rebound[].target_median_m", "m", "", 0, 100, false, "The measured median rebound: the restitution is searched for it."),
+      F("rebound[].tolerance_m", "m", "", 0, 100, false, "How close the median must come (default: 2 % of the target, "
+                                                       "at least 0.2 mm)."),
+      F("rebound[].restitution", "", "", 0, 1, true, "Without a target: the restitution evaluated (default: the scenario's)."),
+      T("tilt", K::Table, "", "A tilt test (talus calibrate tilt)."),
+      F("tilt.static_friction", "", "", 0, 10, true, "The measured static friction, tan of the median onset angle."),
+      I("tilt.postures", "20", 1, 10000, "Rocks tilted, one posture each."),
+      T("tilt.posture", K::String, "\"lying\"", "Lying on a face, in steps, or at random.", {"lying", "steps", "random"}),
+      I("tilt.seed", "1", 0, 9.2e18, "Seed of the random postures."),
+      I("tilt.class", "", 0, 1e6, "The mass class tilted (default: the middle one)."),
+      T("tilt.board_material", K::String, "", "The board's material (default: the flume's)."),
+      F("tilt.rate_degps", "°/s", num(tp.rate_degps), 0, 90, true, "How fast the board tilts."),
+      F("tilt.max_angle_deg", "°", num(tp.max_angle_deg), 0, 89, true, "Where a test gives up."),
+      F("tilt.threshold_m", "m", num(tp.threshold_m), 0, 1, true, "The slide that marks the onset."),
+      F("tilt.settle_max_s", "s", num(tp.settle_max_s), 0, 60, false, "Settling on the level board, at most."),
+      F("tilt.friction", "", "", 0, 10, true, "Without a target: the friction evaluated (default: the scenario's)."),
+      F("tilt.tolerance", "", "0.01", 0, 1, true, "How close the static friction must come."),
+      F("tilt.dynamic_ratio", "", "0.52", 0, 1, true, "The particle-wall friction reported beside, as this × static "
+                                                      "(the paper's rule)."),
+  }, {}};
+}
+
 class Reader {
  public:
   explicit Reader(std::string file) : file_(std::move(file)) {}
@@ -37,56 +87,22 @@ class Reader {
   std::string where(const toml::node& n) const {
     return n.source().begin ? fmt::format("{}:{}", file_, n.source().begin.line) : file_;
   }
-  void unknown_keys(const toml::table& t, const std::string& path, const std::set<std::string>& allowed) {
-    for (const auto& [k, v] : t)
-      if (!allowed.count(std::string(k.str()))) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        errors.push_back(fmt::format("error: {}: unknown key {}{} (allowed: {})", where(v), path.empty() ? "" : path + ".",
-                                     k.str(), list));
-      }
+  /// Every key, type and range of the file against its schema.
+  void check(const toml::table& root) {
+    SchemaChecker ck(file_, measurements_schema());
+    ck.walk_table(root);
+    errors.insert(errors.end(), ck.errors.begin(), ck.errors.end());
   }
-  double number(const toml::table& t, const std::string& path, const char* key, double def, double lo, double hi,
-                bool lo_open, const char* unit) {
-    const toml::node* n = t.get(key);
-    if (!n) return def;
-    const auto v = n->value<double>();
-    if (!v || !std::isfinite(*v)) {
-      errors.push_back(fmt::format("error: {}: {}.{} must be a finite number ({})", where(*n), path, key, unit));
-      return def;
-    }
-    if ((lo_open ? !(*v > lo) : !(*v >= lo)) || !(*v <= hi)) {
-      errors.push_back(fmt::format("error: {}: {}.{} = {} {} is outside {}{}, {}]", where(*n), path, key, *v, unit,
-                                   lo_open ? "(" : "[", lo, hi));
-      return def;
-    }
-    return *v;
+  double number(const toml::table& t, const std::string& path, double def) const {
+    return rd_.maybe_number(t, path).value_or(def);
   }
-  std::int64_t integer(const toml::table& t, const std::string& path, const char* key, std::int64_t def,
-                       std::int64_t lo, std::int64_t hi) {
-    const toml::node* n = t.get(key);
-    if (!n) return def;
-    const auto v = n->value_exact<std::int64_t>();
-    if (!v || *v < lo || *v > hi) {
-      errors.push_back(fmt::format("error: {}: {}.{} must be a whole number from {} to {}", where(*n), path, key, lo, hi));
-      return def;
-    }
-    return *v;
+  double number(const toml::table& t, const std::string& path) const { return rd_.number(t, path); }
+  std::optional<double> maybe_number(const toml::table& t, const std::string& path) const { return rd_.maybe_number(t, path); }
+  std::int64_t integer(const toml::table& t, const std::string& path) const { return rd_.integer(t, path); }
+  std::optional<std::int64_t> maybe_integer(const toml::table& t, const std::string& path) const {
+    return rd_.maybe_integer(t, path);
   }
-  std::string choice(const toml::table& t, const std::string& path, const char* key, const std::string& def,
-                     const std::vector<std::string>& allowed) {
-    const toml::node* n = t.get(key);
-    if (!n) return def;
-    const auto v = n->value_exact<std::string>();
-    if (!v || std::find(allowed.begin(), allowed.end(), *v) == allowed.end()) {
-      std::string list;
-      for (const auto& a : allowed) list += (list.empty() ? "\"" : ", \"") + a + "\"";
-      errors.push_back(fmt::format("error: {}: {}.{} must be one of {}", where(*n), path, key, list));
-      return def;
-    }
-    return *v;
-  }
-  std::string text(const toml::table& t, const char* key) { return t[key].value_or(std::string{}); }
+  std::string text(const toml::table& t, const std::string& path) const { return rd_.text(t, path); }
   void fail_if_any(const char* what) const {
     if (!errors.empty()) {
       std::vector<std::string> m = errors;
@@ -98,6 +114,7 @@ class Reader {
 
  private:
   std::string file_;
+  SchemaReader rd_{measurements_schema()};
 };
 
 toml::table parse_measurements(const std::string& path) {
@@ -125,7 +142,7 @@ struct Lab {
 // the rock is one class of one clump template, its material the one that class was inserted of.
 Lab make_lab(const toml::table& root, const toml::table& section, const std::string& path, Reader& rd) {
   Lab lab;
-  const std::string scen = rd.text(root, "scenario");
+  const std::string scen = rd.text(root, "scenario");  // the top-level key
   try {
     if (scen.empty()) {
       lab.sc = load_scenario_string(kBaseCaseToml, kBaseCaseName, {});
@@ -155,7 +172,12 @@ Lab make_lab(const toml::table& root, const toml::table& section, const std::str
     return lab;
   }
   const auto n_classes = static_cast<std::int64_t>(lab.built.classes.size());
-  lab.class_index = static_cast<std::size_t>(rd.integer(section, path, "class", n_classes / 2, 0, n_classes - 1));
+  const std::string at = path.rfind("rebound", 0) == 0 ? "rebound[]" : "tilt";
+  const std::int64_t cls = rd.maybe_integer(section, at + ".class").value_or(n_classes / 2);
+  if (cls >= n_classes)
+    rd.errors.push_back(fmt::format("error: {}: {}.class = {}: the scenario {} has classes 0 to {}",
+                                    rd.where(*section.get("class")), path, cls, lab.scenario_name, n_classes - 1));
+  lab.class_index = static_cast<std::size_t>(std::min(cls, n_classes - 1));
   const BuiltRun::ClumpClass& cc = lab.built.classes[lab.class_index];
   LabSetup& s = lab.setup;
   s.rock.shape = lab.built.templates[cc.template_index];
@@ -168,7 +190,7 @@ Lab make_lab(const toml::table& root, const toml::table& section, const std::str
       break;
     }
   lab.rock_material = s.materials.material(s.rock.material).name;
-  lab.board_material = rd.text(section, "board_material");
+  lab.board_material = rd.text(section, at + ".board_material");
   if (lab.board_material.empty()) lab.board_material = lab.sc.flume_material;
   const int bm = s.materials.find(lab.board_material);
   if (bm < 0) {
@@ -233,13 +255,26 @@ int guarded(F&& body) {
 
 }  // namespace
 
+const Schema& measurements_schema() {
+  static const Schema s = make_measurements_schema();
+  return s;
+}
+
+std::string measurements_schema_markdown() {
+  return schema_markdown(measurements_schema(), "Calibration measurement keys",
+                         "Generated by `talus keys --calibration` from the declaration `talus calibrate rebound` and "
+                         "`tilt` check their file against (src/calibrate/calibrate.cpp); docs/calibration.md explains "
+                         "the tests. `[]` is any element of an array of tables.");
+}
+
 // --- rebound -------------------------------------------------------------------------------
 
 int calibrate_rebound(const CalibrateOptions& o) {
   return guarded([&] {
     toml::table root = parse_measurements(o.input);
     Reader rd(o.input);
-    rd.unknown_keys(root, "", {"scenario", "rebound", "tilt", "title"});
+    rd.check(root);
+    rd.fail_if_any("rebound");
     const toml::array* tests = root["rebound"].as_array();
     if (!tests || tests->empty() || !tests->front().is_table()) {
       rd.errors.push_back(fmt::format("error: {}: no [[rebound]] entries: each is one drop test (onto = \"board\" or "
@@ -252,32 +287,24 @@ int calibrate_rebound(const CalibrateOptions& o) {
     for (std::size_t t = 0; t < tests->size(); ++t) {
       const toml::table* sec = (*tests)[t].as_table();
       const std::string path = fmt::format("rebound[{}]", t);
-      if (!sec) {
-        rd.errors.push_back(fmt::format("error: {}: {} must be a table", o.input, path));
-        continue;
-      }
-      rd.unknown_keys(*sec, path, {"onto", "drop_height_m", "postures", "posture", "seed", "class", "board_material",
-                                   "target_median_m", "tolerance_m", "restitution"});
-      const bool onto_rock = rd.choice(*sec, path, "onto", "board", {"board", "rock"}) == "rock";
-      const double height = rd.number(*sec, path, "drop_height_m", 0.5, 0.0, 100.0, true, "m");
-      const auto n = static_cast<int>(rd.integer(*sec, path, "postures", 20, 1, 10000));
-      const bool random = rd.choice(*sec, path, "posture", "steps", {"steps", "random"}) == "random";
-      const auto seed = static_cast<std::uint64_t>(rd.integer(*sec, path, "seed", 1, 0, INT64_MAX));
-      std::optional<double> target;
-      if (sec->contains("target_median_m")) {
-        target = rd.number(*sec, path, "target_median_m", 0.0, 0.0, 100.0, false, "m");
+      const bool onto_rock = rd.text(*sec, "rebound[].onto") == "rock";
+      const double height = rd.number(*sec, "rebound[].drop_height_m");
+      const auto n = static_cast<int>(rd.integer(*sec, "rebound[].postures"));
+      const bool random = rd.text(*sec, "rebound[].posture") == "random";
+      const auto seed = static_cast<std::uint64_t>(rd.integer(*sec, "rebound[].seed"));
+      const std::optional<double> target = rd.maybe_number(*sec, "rebound[].target_median_m");
+      if (target) {
         if (*target >= height)
           rd.errors.push_back(fmt::format("error: {}: {}.target_median_m = {} m is not below drop_height_m = {} m: a "
                                           "rebound cannot reach the drop height (restitution ≤ 1)",
                                           rd.where(*sec->get("target_median_m")), path, *target, height));
       }
-      const double tol = rd.number(*sec, path, "tolerance_m", target ? std::max(0.02 * *target, 2e-4) : 0.0, 0.0, 100.0,
-                                   false, "m");
+      const double tol = rd.number(*sec, "rebound[].tolerance_m", target ? std::max(0.02 * *target, 2e-4) : 0.0);
       Lab lab = make_lab(root, *sec, path, rd);
       rd.fail_if_any("rebound");
       const std::uint16_t a = lab.setup.rock.material, b = onto_rock ? lab.setup.rock.material : lab.setup.board_material;
       const PairCoefficients now = lab.setup.materials.coefficients(a, b);
-      const double e_given = rd.number(*sec, path, "restitution", now.restitution, 0.0, 1.0, true, "");
+      const double e_given = rd.number(*sec, "rebound[].restitution", now.restitution);
       rd.fail_if_any("rebound");
       const std::vector<Quat> postures = lab_postures(n, random, seed);
       int iteration = 0;
@@ -345,28 +372,26 @@ int calibrate_tilt(const CalibrateOptions& o) {
   return guarded([&] {
     toml::table root = parse_measurements(o.input);
     Reader rd(o.input);
-    rd.unknown_keys(root, "", {"scenario", "rebound", "tilt", "title"});
+    rd.check(root);
+    rd.fail_if_any("tilt");
     const toml::table* sec = root["tilt"].as_table();
     if (!sec) {
       rd.errors.push_back(fmt::format("error: {}: no [tilt] table (static_friction, postures, rate_degps, ...)", o.input));
       rd.fail_if_any("tilt");
     }
     const std::string path = "tilt";
-    rd.unknown_keys(*sec, path, {"static_friction", "postures", "posture", "seed", "class", "board_material", "rate_degps",
-                                 "max_angle_deg", "threshold_m", "settle_max_s", "friction", "tolerance", "dynamic_ratio"});
-    const auto n = static_cast<int>(rd.integer(*sec, path, "postures", 20, 1, 10000));
-    const std::string posture = rd.choice(*sec, path, "posture", "lying", {"lying", "steps", "random"});
+    const auto n = static_cast<int>(rd.integer(*sec, "tilt.postures"));
+    const std::string posture = rd.text(*sec, "tilt.posture");
     const bool random = posture == "random";
-    const auto seed = static_cast<std::uint64_t>(rd.integer(*sec, path, "seed", 1, 0, INT64_MAX));
+    const auto seed = static_cast<std::uint64_t>(rd.integer(*sec, "tilt.seed"));
     TiltProtocol tp;
-    tp.rate_degps = rd.number(*sec, path, "rate_degps", tp.rate_degps, 0.0, 90.0, true, "°/s");
-    tp.max_angle_deg = rd.number(*sec, path, "max_angle_deg", tp.max_angle_deg, 0.0, 89.0, true, "°");
-    tp.threshold_m = rd.number(*sec, path, "threshold_m", tp.threshold_m, 0.0, 1.0, true, "m");
-    tp.settle_max_s = rd.number(*sec, path, "settle_max_s", tp.settle_max_s, 0.0, 60.0, false, "s");
-    std::optional<double> target;
-    if (sec->contains("static_friction")) target = rd.number(*sec, path, "static_friction", 0.6, 0.0, 10.0, true, "");
-    const double ratio = rd.number(*sec, path, "dynamic_ratio", 0.52, 0.0, 1.0, true, "");
-    const double tol = rd.number(*sec, path, "tolerance", 0.01, 0.0, 1.0, true, "");
+    tp.rate_degps = rd.number(*sec, "tilt.rate_degps");
+    tp.max_angle_deg = rd.number(*sec, "tilt.max_angle_deg");
+    tp.threshold_m = rd.number(*sec, "tilt.threshold_m");
+    tp.settle_max_s = rd.number(*sec, "tilt.settle_max_s");
+    const std::optional<double> target = rd.maybe_number(*sec, "tilt.static_friction");
+    const double ratio = rd.number(*sec, "tilt.dynamic_ratio");
+    const double tol = rd.number(*sec, "tilt.tolerance");
     if (target && std::atan(*target) * 180.0 / std::numbers::pi >= tp.max_angle_deg)
       rd.errors.push_back(fmt::format("error: {}: tilt.static_friction = {} means sliding at {:.1f}°, beyond max_angle_deg "
                                       "= {}°", rd.where(*sec->get("static_friction")), *target,
@@ -375,7 +400,7 @@ int calibrate_tilt(const CalibrateOptions& o) {
     rd.fail_if_any("tilt");
     const std::uint16_t a = lab.setup.rock.material, b = lab.setup.board_material;
     const PairCoefficients now = lab.setup.materials.coefficients(a, b);
-    const double mu_given = rd.number(*sec, path, "friction", now.friction, 0.0, 10.0, true, "");
+    const double mu_given = rd.number(*sec, "tilt.friction", now.friction);
     rd.fail_if_any("tilt");
     const std::vector<Quat> postures = posture == "lying" ? lab_lying_postures(n) : lab_postures(n, random, seed);
     std::string report, trials = "iteration,friction,posture,onset_deg,tan_onset,static_friction\n";

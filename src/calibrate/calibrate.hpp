@@ -19,6 +19,12 @@ struct CalibrateOptions {
   bool quiet = false;
 };
 
+/// Every key a measurements TOML may hold (io/toml_schema.hpp), and its Markdown table
+/// (docs/calibration_keys.md).
+struct Schema;
+const Schema& measurements_schema();
+std::string measurements_schema_markdown();
+
 int calibrate_shape(const CalibrateOptions& o);
 int calibrate_rebound(const CalibrateOptions& o);
 int calibrate_tilt(const CalibrateOptions& o);

@@ -1,34 +1,19 @@
 #pragma once
-// The one declaration of every scenario key: type, unit, default, allowed range and meaning.
-// The validator checks against it and docs/scenario.md is generated from it (`talus keys`), so
+// The one declaration of every scenario key: type, unit, default, allowed range and meaning
+// (the machinery, shared with the study and calibration files, is io/toml_schema.hpp). The
+// validator checks against it and docs/scenario.md is generated from it (`talus keys`), so
 // the two cannot disagree.
 #include <limits>
 #include <string>
 #include <vector>
 
 #include "core/vec3.hpp"
+#include "io/toml_schema.hpp"
 
 namespace talus {
 
-enum class KeyType { Float, Int, Bool, String, Vec3, FloatArray, StringArray, Table, TableArray };
-
-struct KeyDecl {
-  std::string path;  ///< dotted; `*` any table name, `[]` any array element
-  KeyType type;
-  std::string unit;
-  std::string default_text;  ///< "" = required or no default (see `required`)
-  double min = -std::numeric_limits<double>::infinity();
-  double max = std::numeric_limits<double>::infinity();
-  bool min_open = false, max_open = false;  ///< exclusive bounds
-  bool required = false;
-  std::vector<std::string> choices;  ///< for strings
-  std::string doc;
-};
-
-const std::vector<KeyDecl>& scenario_schema();
+const Schema& scenario_schema();
 const KeyDecl* find_key(const std::string& pattern_path);
-std::string key_type_name(KeyType t);
-std::string allowed_text(const KeyDecl& k);
 /// Markdown table of every key (docs/scenario.md).
 std::string schema_markdown();
 

@@ -14,6 +14,7 @@
 #include "core/error.hpp"
 #include "core/input_file.hpp"
 #include "io/archive.hpp"
+#include "io/toml_schema.hpp"
 #include "run/runner.hpp"
 #include "scenario/scenario.hpp"
 #include "talus/base_case.hpp"
@@ -24,6 +25,42 @@ namespace {
 
 // Rows (points × seeds) a study may have: each run's scenario is loaded before any starts.
 constexpr std::size_t kMaxRows = 100000;
+
+Schema make_study_schema() {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  auto key = [](std::string p, KeyType t, std::string unit, std::string def, double lo, double hi, std::string doc,
+                std::vector<std::string> choices = {}) {
+    return KeyDecl{std::move(p), t, std::move(unit), std::move(def), lo, hi, false, false, false, std::move(choices), std::move(doc)};
+  };
+  using K = KeyType;
+  return {{
+              key("title", K::String, "", "", -kInf, kInf, "The study's name in results and figures (default: the file's name)."),
+              key("base", K::String, "", "", -kInf, kInf, "The base scenario, relative to the study (default: the paper's base case)."),
+              key("seeds", K::Int, "", "1", 1, 1000, "Runs per point, each with another seed."),
+              key("seed_keys", K::StringArray, "", "", -kInf, kInf, "The keys the seed goes to (default [\"insert[0].seed\"] with seeds > 1)."),
+              key("first_seed", K::Int, "", "1", 0, 4503599627370496.0, "The first seed; run k of a point has first_seed + k."),
+              key("set", K::StringArray, "", "", -kInf, kInf, "--set overrides of every run (\"key=value\")."),
+              key("threads_per_run", K::Int, "", "1", 1, 1024, "Threads of each run."),
+              key("processes", K::Int, "", "0", 0, 1024, "Runs at a time (0: the cores / threads_per_run)."),
+              key("matrix", K::Table, "", "", -kInf, kInf, "Every combination of the values of its keys."),
+              key("matrix.*", K::ScalarArray, "", "", -kInf, kInf, "A scenario key (dotted, quoted) and its values."),
+              key("sweep", K::TableArray, "", "", -kInf, kInf, "One key (or keys together) through its values, the rest at the base."),
+              key("sweep[].key", K::String, "", "", -kInf, kInf, "The scenario key it varies."),
+              key("sweep[].keys", K::StringArray, "", "", -kInf, kInf, "Keys that take each value together (E of rock and board)."),
+              key("sweep[].values", K::ScalarArray, "", "", -kInf, kInf, "The values."),
+              key("measured", K::TableArray, "", "", -kInf, kInf, "A measured result the runs are compared with."),
+              key("measured[].label", K::String, "", "", -kInf, kInf, "Its name in results and figures."),
+              key("measured[].where", K::Table, "", "", -kInf, kInf, "The points it belongs to: { \"key\" = value, ... } of varied keys."),
+              key("measured[].where.*", K::Scalar, "", "", -kInf, kInf, "A varied key's value."),
+              key("measured[].runout_m", K::Float, "m", "", -1e4, 1e4, "The measured runout."),
+              key("measured[].max_runout_m", K::Float, "m", "", -1e4, 1e4, "The measured farthest particle."),
+              key("measured[].profile", K::String, "", "", -kInf, kInf, "A CSV of x_m, height_m from the toe, relative to the study."),
+              key("measured[].profile_height", K::String, "", "\"max\"", -kInf, kInf,
+                  "\"max\": the highest height across the flume (what a side photograph shows), or \"mean\".",
+                  {"max", "mean"}),
+          },
+          {"matrix", "measured[].where"}};
+}
 
 std::string where(const toml::node& n, const std::string& file) {
   return fmt::format("{}:{}", file, n.source().begin.line);
@@ -62,19 +99,13 @@ std::string name_part(const std::string& key, const std::string& value) {
   return s.substr(0, 60);
 }
 
-std::vector<std::string> strings_of(const toml::node* n, const std::string& key, const std::string& file,
-                                    std::vector<std::string>& errors) {
+std::vector<std::string> strings_of(const toml::node* n) {
   std::vector<std::string> out;
   if (!n) return out;
   const toml::array* a = n->as_array();
-  if (!a) {
-    errors.push_back(fmt::format("error: {}: {} must be an array of strings", where(*n, file), key));
-    return out;
-  }
-  for (const toml::node& e : *a) {
+  if (!a) return out;  // the schema's check said so
+  for (const toml::node& e : *a)
     if (auto s = e.value_exact<std::string>()) out.push_back(*s);
-    else errors.push_back(fmt::format("error: {}: {}: every entry must be a string", where(e, file), key));
-  }
   return out;
 }
 
@@ -135,23 +166,16 @@ void read_profile(const std::string& file, const std::string& at, MeasuredCase& 
 
 std::vector<MeasuredCase> read_measured(const toml::table& t, const std::string& path,
                                         const std::vector<std::string>& varied, std::vector<std::string>& errors) {
+  const SchemaReader rd(study_schema());
   std::vector<MeasuredCase> out;
   const toml::node* mn = t.get("measured");
   if (!mn) return out;
   const toml::array* a = mn->as_array();
-  if (!a || !a->is_array_of_tables()) {
-    errors.push_back(fmt::format("error: {}: measured results are [[measured]] tables", where(*mn, path)));
-    return out;
-  }
-  static const std::set<std::string> known{"label", "where", "runout_m", "max_runout_m", "profile", "profile_height"};
+  if (!a || !a->is_array_of_tables()) return out;  // the schema's check said so
   for (const toml::node& e : *a) {
     const toml::table& mt = *e.as_table();
     MeasuredCase m;
     const std::string at = where(e, path);
-    for (auto&& [k, v] : mt)
-      if (!known.count(std::string(k.str())))
-        errors.push_back(fmt::format("error: {}: [[measured]]: unknown key '{}' (label, where, runout_m, max_runout_m, "
-                                     "profile, profile_height)", where(v, path), k.str()));
     m.label = mt["label"].value_or(fmt::format("measured {}", out.size() + 1));
     if (const toml::node* w = mt.get("where")) {
       if (const toml::table* wt = w->as_table()) {
@@ -160,39 +184,18 @@ std::vector<MeasuredCase> read_measured(const toml::table& t, const std::string&
           const auto s = set_value(v);
           if (std::find(varied.begin(), varied.end(), key) == varied.end())
             errors.push_back(fmt::format("error: {}: [[measured]] where: '{}' is not a key this study varies", where(v, path), key));
-          else if (!s)
-            errors.push_back(fmt::format("error: {}: [[measured]] where: '{}': a number, string or boolean", where(v, path), key));
-          else
+          else if (s)  // not a scalar: the schema's check said so
             m.where.emplace_back(key, *s);
         }
-      } else {
-        errors.push_back(fmt::format("error: {}: [[measured]] where = {{ \"key\" = value, ... }}", where(*w, path)));
       }
     }
-    for (auto [key, dst] : {std::pair{"runout_m", &m.runout_m}, std::pair{"max_runout_m", &m.max_runout_m}}) {
-      if (const toml::node* n = mt.get(key)) {
-        const auto v = n->value<double>();
-        if (!v || !std::isfinite(*v) || std::abs(*v) > 1e4)
-          errors.push_back(fmt::format("error: {}: [[measured]] {}: a distance in metres", where(*n, path), key));
-        else
-          *dst = *v;
-      }
-    }
-    if (const toml::node* h = mt.get("profile_height")) {
-      const auto s = h->value_exact<std::string>();
-      if (!s || (*s != "max" && *s != "mean"))
-        errors.push_back(fmt::format("error: {}: [[measured]] profile_height: \"max\" (across the flume: what a "
-                                     "photograph from the side shows) or \"mean\"", where(*h, path)));
-      else
-        m.profile_max = *s == "max";
-    }
+    if (const auto v = rd.maybe_number(mt, "measured[].runout_m")) m.runout_m = *v;
+    if (const auto v = rd.maybe_number(mt, "measured[].max_runout_m")) m.max_runout_m = *v;
+    m.profile_max = rd.text(mt, "measured[].profile_height") == "max";
     if (const toml::node* p = mt.get("profile")) {
       if (auto s = p->value_exact<std::string>()) {
         m.profile_file = (fs::path(path).parent_path() / *s).lexically_normal().string();
         read_profile(m.profile_file, where(*p, path), m, errors);
-      } else {
-        errors.push_back(fmt::format("error: {}: [[measured]] profile: a CSV file's name (x_m, height_m), relative to "
-                                     "the study", where(*p, path)));
       }
     }
     if (std::isnan(m.runout_m) && std::isnan(m.max_runout_m) && m.profile_file.empty())
@@ -203,6 +206,18 @@ std::vector<MeasuredCase> read_measured(const toml::table& t, const std::string&
 }
 
 }  // namespace
+
+const Schema& study_schema() {
+  static const Schema s = make_study_schema();
+  return s;
+}
+
+std::string study_schema_markdown() {
+  return schema_markdown(study_schema(), "Study file keys",
+                         "Generated by `talus keys --study` from the declaration `talus study` checks its file against "
+                         "(src/study/plan.cpp); docs/studies.md explains them. `*` is any name (a matrix's keys are "
+                         "scenario keys), `[]` any element of an array of tables.");
+}
 
 std::size_t StudyPlan::distinct_runs() const {
   return static_cast<std::size_t>(std::count_if(runs.begin(), runs.end(), [](const StudyRun& r) {
@@ -222,40 +237,25 @@ StudyPlan plan_study(const std::string& path) {
                                    e.source().begin.column, e.description()));
     }
   }
-  std::vector<std::string> errors;
-  static const std::set<std::string> known{"title", "base", "seeds", "seed_keys", "first_seed", "set", "threads_per_run",
-                                           "processes", "sweep", "matrix", "measured"};
-  for (auto&& [k, v] : t)
-    if (!known.count(std::string(k.str())))
-      errors.push_back(fmt::format("error: {}: unknown key '{}' (a study has: title, base, seeds, seed_keys, first_seed, "
-                                   "set, threads_per_run, processes, [[sweep]], [matrix], [[measured]])", where(v, path),
-                                   k.str()));
+  // Every key, type and range against the study's schema first; what only the whole study can
+  // say (values, measured profiles, the matrix's size) is checked below, all problems together.
+  SchemaChecker ck(path, study_schema());
+  ck.walk_table(t);
+  std::vector<std::string> errors = std::move(ck.errors);
+  const SchemaReader rd(study_schema());
   StudyPlan plan;
   plan.study_path = path;
   plan.title = t["title"].value_or(fs::path(path).stem().string());
   if (const toml::node* b = t.get("base")) {
-    if (auto s = b->value_exact<std::string>())
-      plan.base = (fs::path(path).parent_path() / *s).lexically_normal().string();
-    else
-      errors.push_back(fmt::format("error: {}: base must be the base scenario's file name, relative to the study", where(*b, path)));
+    if (auto s = b->value_exact<std::string>()) plan.base = (fs::path(path).parent_path() / *s).lexically_normal().string();
   }
-  auto int_key = [&](const char* key, std::int64_t def, std::int64_t lo, std::int64_t hi) {
-    const toml::node* n = t.get(key);
-    if (!n) return def;
-    const auto v = n->value_exact<std::int64_t>();
-    if (!v || *v < lo || *v > hi) {
-      errors.push_back(fmt::format("error: {}: {} must be an integer in [{}, {}]", where(*n, path), key, lo, hi));
-      return def;
-    }
-    return *v;
-  };
-  const auto seeds = static_cast<int>(int_key("seeds", 1, 1, 1000));
-  const std::int64_t first_seed = int_key("first_seed", 1, 0, std::int64_t{1} << 52);
-  plan.threads_per_run = static_cast<int>(int_key("threads_per_run", 1, 1, 1024));
-  plan.processes = static_cast<int>(int_key("processes", 0, 0, 1024));
-  std::vector<std::string> seed_keys = strings_of(t.get("seed_keys"), "seed_keys", path, errors);
+  const auto seeds = static_cast<int>(rd.integer(t, "seeds"));
+  const std::int64_t first_seed = rd.integer(t, "first_seed");
+  plan.threads_per_run = static_cast<int>(rd.integer(t, "threads_per_run"));
+  plan.processes = static_cast<int>(rd.integer(t, "processes"));
+  std::vector<std::string> seed_keys = strings_of(t.get("seed_keys"));
   if (seed_keys.empty() && seeds > 1) seed_keys.push_back("insert[0].seed");
-  const std::vector<std::string> common = strings_of(t.get("set"), "set", path, errors);
+  const std::vector<std::string> common = strings_of(t.get("set"));
 
   // Points: the matrix's every combination (or the base alone), then each sweep's values one at a time.
   struct Value {
@@ -265,16 +265,12 @@ StudyPlan plan_study(const std::string& path) {
   std::vector<Point> points;
   if (const toml::node* m = t.get("matrix")) {
     const toml::table* mt = m->as_table();
-    if (!mt) errors.push_back(fmt::format("error: {}: [matrix] must be a table of key = [values]", where(*m, path)));
     points.push_back({});
     StudyGroup g{"matrix", {}, {}};
     if (mt)
       for (auto&& [k, v] : *mt) {
         const toml::array* a = v.as_array();
-        if (!a || a->empty()) {
-          errors.push_back(fmt::format("error: {}: matrix.\"{}\" must be a non-empty array of values", where(v, path), k.str()));
-          continue;
-        }
+        if (!a || a->empty()) continue;  // the schema's check said so
         if (points.size() * a->size() > kMaxRows) {
           errors.push_back(fmt::format("error: {}: the matrix has more than {} points with matrix.\"{}\"; a study is "
                                        "at most {} runs", where(v, path), kMaxRows, k.str(), kMaxRows));
@@ -286,10 +282,7 @@ StudyPlan plan_study(const std::string& path) {
         for (const Point& p : points)
           for (const toml::node& e : *a) {
             const auto s = set_value(e);
-            if (!s) {
-              errors.push_back(fmt::format("error: {}: matrix.\"{}\": a number, string or boolean", where(e, path), k.str()));
-              continue;
-            }
+            if (!s) continue;  // the schema's check said so
             Point q = p;
             q.push_back({std::string(k.str()), *s, *set_text(e)});
             next.push_back(std::move(q));
@@ -301,7 +294,6 @@ StudyPlan plan_study(const std::string& path) {
   }
   if (const toml::node* sw = t.get("sweep")) {
     const toml::array* a = sw->as_array();
-    if (!a || !a->is_array_of_tables()) errors.push_back(fmt::format("error: {}: sweeps are [[sweep]] tables with key and values", where(*sw, path)));
     if (a && a->is_array_of_tables())
       for (const toml::node& e : *a) {
         const toml::table& st = *e.as_table();
@@ -309,7 +301,7 @@ StudyPlan plan_study(const std::string& path) {
         // rock and of the board together).
         std::vector<std::string> keys;
         if (auto k = st["key"].value_exact<std::string>()) keys.push_back(*k);
-        for (const std::string& k : strings_of(st.get("keys"), "sweep keys", path, errors)) keys.push_back(k);
+        for (const std::string& k : strings_of(st.get("keys"))) keys.push_back(k);
         const toml::array* vals = st["values"].as_array();
         if (keys.empty() || !vals || vals->empty()) {
           errors.push_back(fmt::format("error: {}: a [[sweep]] needs key = \"dotted.key\" (or keys = [...]) and "
@@ -322,10 +314,7 @@ StudyPlan plan_study(const std::string& path) {
         StudyGroup g{fmt::format("{}", fmt::join(keys, " + ")), keys, {}};
         for (const toml::node& v : *vals) {
           const auto s = set_value(v);
-          if (!s) {
-            errors.push_back(fmt::format("error: {}: sweep {}: a number, string or boolean", where(v, path), keys[0]));
-            continue;
-          }
+          if (!s) continue;  // the schema's check said so
           Point p;
           for (const std::string& k : keys) p.push_back({k, *s, *set_text(v)});
           g.points.push_back(points.size());

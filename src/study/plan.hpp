@@ -23,7 +23,8 @@ struct MeasuredCase {
   double max_runout_m = std::numeric_limits<double>::quiet_NaN();
   std::string profile_file;
   std::vector<double> profile_x_m, profile_height_m;
-  bool profile_max = true;  ///< compare with the run's highest height across the flume (a side photograph), else its mean
+  bool profile_max = true;  ///< compare with the run's highest height across the flume (a side photograph), else its
+                            ///< mean; measured[].profile_height, whose declared default this is (tests/study)
 };
 
 /// One run of a study: its folder name and the --set overrides over the base.
@@ -60,6 +61,11 @@ struct StudyPlan {
   /// The runs to start: each distinct scenario once.
   std::size_t distinct_runs() const;
 };
+
+/// Every key a study file may hold (io/toml_schema.hpp), and its Markdown table (docs/study_keys.md).
+struct Schema;
+const Schema& study_schema();
+std::string study_schema_markdown();
 
 /// Reads and checks a study file (InputError naming the file, line and key), lists its runs and
 /// loads each one's scenario.

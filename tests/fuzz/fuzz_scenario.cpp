@@ -5,18 +5,21 @@
 // input must end in InputError (or PhysicsFault for a state that starts unphysical), never a
 // crash, a hang or an allocation without bound. With libFuzzer, a structure-aware mutator
 // (TALUS_FUZZ_STRUCTURED) also replaces values of well-formed files by extremes, since most
-// crashes found by hand came from well-formed files with extreme values.
+// crashes found by hand came from well-formed files with extreme values, and puts names of
+// files that are no regular files (tests/fuzz/hostile_files.hpp) into string fields.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <string>
 
 #include "core/error.hpp"
+#include "hostile_files.hpp"
 #include "scenario/build.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   // A run's memory is guarded against the machine's; a fuzz campaign against a small cap.
   setenv("TALUS_MEMORY_LIMIT_BYTES", "300000000", 0);
+  (void)talus_fuzz::hostile_file_names();  // the FIFO, folder and sparse file the corpus names
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
     talus::Scenario sc = talus::load_scenario_string(text, "fuzz.toml");
@@ -77,7 +80,10 @@ extern "C" std::size_t LLVMFuzzerCustomMutator(std::uint8_t* data, std::size_t s
     else if (auto* a = n.as_array()) { a->clear(); for (int k = 0; k < 3; ++k) a->push_back(v); }
     else if (auto* f = n.as_floating_point()) { if constexpr (std::is_same_v<std::decay_t<decltype(v)>, double>) *f = v; }
     else if (auto* i = n.as_integer()) { if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::int64_t>) *i = v; }
-    else if (auto* s = n.as_string()) { *s = std::string(1 + rng() % 5000, 'a'); }
+    else if (auto* s = n.as_string()) {  // a long word, or a file name no reader may open
+      const auto& names = talus_fuzz::hostile_file_names();
+      *s = rng() % 2 ? std::string(1 + rng() % 5000, 'a') : names[rng() % names.size()];
+    }
     else if (auto* b = n.as_boolean()) { *b = !b->get(); }
   };
   switch (rng() % 4) {

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "hostile_files.hpp"
 #include "study/plan.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -17,6 +18,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const char* d = mkdtemp(tmpl);
     return std::string(d ? d : "/tmp");
   }();
+  (void)talus_fuzz::hostile_file_names();  // the FIFO, folder and sparse file the corpus names
   const std::string path = dir + "/study.toml";
   {
     std::ofstream out(path, std::ios::binary | std::ios::trunc);

@@ -33,13 +33,13 @@ expect_error() {  # file-content expected-message
   [ ! -e "$tmp/bad" ] || fail "an output folder was made for bad input"
 }
 expect_error $'[[rebound]]\ndrop_height_m = 0.5\ntarget_median_m = 0.6' "bad.toml:3: rebound[0].target_median_m = 0.6 m is not below drop_height_m = 0.5 m" rebound
-expect_error $'[[rebound]]\ndrop_height_m = -1' "bad.toml:2: rebound[0].drop_height_m = -1 m is outside (0, 100]" rebound
-expect_error $'[[rebound]]\npostures = 0' "bad.toml:2: rebound[0].postures must be a whole number from 1 to 10000" rebound
-expect_error $'[[rebound]]\nonto = "table"' "rebound[0].onto must be one of \"board\", \"rock\"" rebound
-expect_error $'[[rebound]]\nheight = 0.5' "bad.toml:2: unknown key rebound[0].height" rebound
+expect_error $'[[rebound]]\ndrop_height_m = -1' "bad.toml:2: rebound[0].drop_height_m = -1 — must be in (0, 100] m" rebound
+expect_error $'[[rebound]]\npostures = 0' "bad.toml:2: rebound[0].postures = 0 — must be in [1, 10000]" rebound
+expect_error $'[[rebound]]\nonto = "table"' "rebound[0].onto = \"table\" — must be one of \"board\", \"rock\"" rebound
+expect_error $'[[rebound]]\nheight = 0.5' "bad.toml:2: unknown key 'rebound[0].height'" rebound
 expect_error $'title = "x"' "no [[rebound]] entries" rebound
 expect_error $'[tilt]\nstatic_friction = 5.0\nmax_angle_deg = 50' "tilt.static_friction = 5 means sliding at 78.7°, beyond max_angle_deg" tilt
-expect_error $'[tilt]\nrate_degps = 0' "bad.toml:2: tilt.rate_degps = 0 °/s is outside (0, 90]" tilt
+expect_error $'[tilt]\nrate_degps = 0' "bad.toml:2: tilt.rate_degps = 0 — must be in (0, 90] °/s" tilt
 expect_error $'[[rebound]\n' "bad.toml:1:" rebound
 printf 'a,b\n30,20\n' > "$tmp/rocks.csv"
 out=$("$talus" calibrate shape "$tmp/rocks.csv" --out "$tmp/bad" -q 2>&1) && fail "a CSV without c was accepted"

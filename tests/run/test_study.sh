@@ -257,7 +257,7 @@ label = "nothing measured"
 TOML
 "$talus" study "$tmp/meas_bad.toml" --dry-run > /dev/null 2> "$tmp/mb.err"; [ $? -eq 2 ] || fail "bad [[measured]]: not exit 2"
 for m in "meas_bad.toml:5: \[\[measured\]\] where: 'pairs\[1\].friction' is not a key this study varies" \
-         "back.csv:4: x = 0.4 m after 0.5 m: x must increase" "unknown key 'colour'" \
+         "back.csv:4: x = 0.4 m after 0.5 m: x must increase" "meas_bad.toml:7: unknown key 'measured\[0\].colour'" \
          "meas_bad.toml:8: a \[\[measured\]\] needs runout_m, max_runout_m or profile"; do
   grep -q "$m" "$tmp/mb.err" || fail "bad [[measured]]: no '$m' in: $(cat "$tmp/mb.err")"
 done

@@ -14,7 +14,7 @@ using namespace talus;
 
 TEST(SchemaDefaults, LiteralDefaultsParseAsTheirKeysType) {
   int literal = 0;
-  for (const KeyDecl& k : scenario_schema()) {
+  for (const KeyDecl& k : scenario_schema().keys) {
     toml::table t;
     try {
       t = toml::parse("v = " + k.default_text);
