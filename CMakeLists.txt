@@ -82,6 +82,7 @@ add_library(talus_lib STATIC
   src/study/study.cpp
   src/scenario/schema.cpp
   src/scenario/scenario.cpp
+  src/scenario/load.cpp
   src/scenario/extract.cpp
   src/scenario/build.cpp
   src/scenario/timestep.cpp

@@ -40,6 +40,7 @@
 #include "core/memory.hpp"
 #include "engine/engine_hooks.hpp"
 #include "scenario/build.hpp"
+#include "scenario/load.hpp"
 
 using namespace talus;
 

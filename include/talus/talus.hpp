@@ -26,4 +26,4 @@
 #include "engine/simulation.hpp"  // Simulation: step, observe
 #include "run/runner.hpp"         // RunOptions, run_scenario, check_scenario
 #include "scenario/build.hpp"     // build_simulation, BuiltRun
-#include "scenario/scenario.hpp"  // load_scenario_file, load_scenario_string
+#include "scenario/load.hpp"      // load_scenario_file, load_scenario_string

@@ -21,6 +21,7 @@
 #include "io/atomic_file.hpp"
 #include "scenario/build.hpp"
 #include "talus/base_case.hpp"
+#include "scenario/load.hpp"
 
 namespace talus {
 

@@ -31,6 +31,7 @@
 #include "scenario/build.hpp"
 #include "talus/base_case.hpp"
 #include "talus/version.hpp"
+#include "scenario/load.hpp"
 
 namespace talus {
 namespace {
@@ -145,8 +146,9 @@ namespace {
 // The output folder, emptied of an earlier run's files (others are left alone), the resolved
 // scenario.toml and, with [flume], the generated geometry; an empty path when the folder cannot
 // be made or emptied. `removed` counts the earlier run's files.
-std::optional<std::filesystem::path> prepare_output(const RunOptions& opt, const Scenario& sc, const Simulation& sim,
+std::optional<std::filesystem::path> prepare_output(const RunOptions& opt, const Scenario& sc, const BuiltRun& built,
                                                     std::size_t& removed) {
+  const Simulation& sim = *built.sim;
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::path out(opt.out_dir);
@@ -174,7 +176,7 @@ std::optional<std::filesystem::path> prepare_output(const RunOptions& opt, const
   std::ostringstream os;
   os << "# Fully resolved scenario: " << display_name(opt) << " with overrides and defaults\n";
   for (const auto& o : opt.overrides) os << "# --set " << o << "\n";
-  os << sc.resolved << "\n";
+  os << built.resolved << "\n";
   write_file_atomic((out / "scenario.toml").string(), os.str());
   if (sc.flume && sc.write_flume_geometry) {
     // Every board as built at t = 0, one STL to open in ParaView or to re-use as meshes.
@@ -225,11 +227,13 @@ std::optional<LoadedCheckpoint> find_checkpoint(const std::string& dir) {
 
 }  // namespace
 
-std::uint64_t scenario_hash(const Scenario& sc) {
+std::uint64_t scenario_hash(const toml::table& resolved) {
   std::ostringstream os;
-  os << sc.resolved;
+  os << resolved;
   return checksum64(os.str());
 }
+
+std::uint64_t scenario_hash(const Scenario& sc) { return scenario_hash(sc.resolved); }
 
 namespace {
 
@@ -274,7 +278,7 @@ int run_scenario(const RunOptions& opt_in) {
   BuiltRun built;
   if (!load_and_build(opt, sc, built, "; nothing was run or written.")) return kExitInputError;
   Simulation& sim = *built.sim;
-  const std::uint64_t hash = scenario_hash(sc);
+  const std::uint64_t hash = scenario_hash(built.resolved);
   if (ck && hash != ck->meta.scenario_hash) {
     std::fprintf(stderr, "error: %s is of another scenario: %s (or a file it reads) or the overrides changed since the "
                  "checkpoint was written; a run resumes only with the scenario it started with\n",
@@ -305,7 +309,7 @@ int run_scenario(const RunOptions& opt_in) {
     }
     // Before the folder is emptied: a run that writes it now keeps its files.
     if (!(lock = lock_run_folder(opt))) return kExitInputError;
-    out = prepare_output(opt, sc, sim, removed);
+    out = prepare_output(opt, sc, built, removed);
     if (out) write_manifest(out->string(), sc, std::nullopt);
   }
   if (!out) return kExitInputError;

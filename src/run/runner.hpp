@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <toml++/toml.h>
+
 namespace talus {
 
 struct Scenario;  // scenario/scenario.hpp
@@ -41,6 +43,8 @@ double estimate_wall_s(const Scenario& sc, const Simulation& sim, int threads);
 /// A checksum of the resolved scenario (every key after extends and --set): a checkpoint
 /// resumes only the scenario it was written for; a study runs identical scenarios once.
 std::uint64_t scenario_hash(const Scenario& sc);
+/// The same of a resolved table: a built run's (BuiltRun::resolved), which checkpoints carry.
+std::uint64_t scenario_hash(const toml::table& resolved);
 
 /// `talus check`: validates and builds the scenario and prints what the run would be (counts,
 /// memory, time-step safety, estimated wall time) without running or writing anything.

@@ -299,7 +299,10 @@ constexpr double kBytesPerSphere = 2000.0;
 
 class Builder {
  public:
-  explicit Builder(Scenario& scenario) : s(scenario) {}
+  explicit Builder(const Scenario& scenario) : s(scenario) {
+    out.resolved = s.resolved;
+    out.inserts = s.inserts;
+  }
 
   BuiltRun build() {
     material_table();
@@ -329,7 +332,7 @@ class Builder {
     // Which materials particles use, and which partners they can meet.
     std::vector<char> particle_mat(mt.size(), 0), wall_mat(mt.size(), 0);
     for (const ParticleDef& d : s.particles) particle_mat[mat_index(d.material)] = 1;
-    for (const InsertDef& d : s.inserts) particle_mat[mat_index(d.material)] = 1;
+    for (const InsertDef& d : out.inserts) particle_mat[mat_index(d.material)] = 1;
     for (const WallDef& w : s.walls) wall_mat[mat_index(w.material)] = 1;
     for (const MeshDef& m : s.meshes) wall_mat[mat_index(m.material)] = 1;
     if (s.flume) wall_mat[mat_index(s.flume_material)] = 1;
@@ -393,7 +396,7 @@ class Builder {
     }
     stop_on_errors();
     meshes.init();
-    for (InsertDef& d : s.inserts)
+    for (InsertDef& d : out.inserts)  // a flume's release box, as built
       if (d.release_box && flume) {
         d.corner_m = flume->box_corner_m;
         for (int k = 0; k < 3; ++k) d.edges_m[k] = flume->box_edges_m[k];
@@ -418,9 +421,9 @@ class Builder {
       return std::size_t{0};
     };
     // Each clump insertion's classes: scale and mass of one clump of each.
-    insert_classes.assign(s.inserts.size(), {});
-    for (std::size_t ii = 0; ii < s.inserts.size(); ++ii) {
-      const InsertDef& d = s.inserts[ii];
+    insert_classes.assign(out.inserts.size(), {});
+    for (std::size_t ii = 0; ii < out.inserts.size(); ++ii) {
+      const InsertDef& d = out.inserts[ii];
       if (d.clump.empty()) continue;
       const std::size_t ti = template_of(d.clump);
       const ClumpTemplate& t = out.templates[ti];
@@ -451,7 +454,7 @@ class Builder {
       rmin = std::min(rmin, d.radius_m);
       rmax = std::max(rmax, d.radius_m);
     }
-    for (const InsertDef& d : s.inserts) {
+    for (const InsertDef& d : out.inserts) {
       for (double r : d.radii_m) rmin = std::min(rmin, r), rmax = std::max(rmax, r);
       if (d.radius_min_m) rmin = std::min(rmin, *d.radius_min_m), rmax = std::max(rmax, *d.radius_max_m);
     }
@@ -502,8 +505,8 @@ class Builder {
   void memory_guard() {
     double spheres = static_cast<double>(s.particles.size());
     std::vector<std::string> lines;
-    for (std::size_t ii = 0; ii < s.inserts.size(); ++ii) {
-      const InsertDef& d = s.inserts[ii];
+    for (std::size_t ii = 0; ii < out.inserts.size(); ++ii) {
+      const InsertDef& d = out.inserts[ii];
       const double rho = mt.material(mat_index(d.material)).density_kgpm3;
       double lightest = std::numeric_limits<double>::infinity(), each = 1;  // kg, spheres per particle
       if (!d.clump.empty()) {
@@ -541,8 +544,8 @@ class Builder {
   // Random insertion, insertion by insertion, each with its own seed: spheres here, clump
   // classes in insert_clumps.
   void random_insertion() {
-    for (std::size_t ii = 0; ii < s.inserts.size(); ++ii) {
-      const InsertDef& d = s.inserts[ii];
+    for (std::size_t ii = 0; ii < out.inserts.size(); ++ii) {
+      const InsertDef& d = out.inserts[ii];
       const std::uint16_t m = mat_index(d.material);
       const double rho = mt.material(m).density_kgpm3;
       Rng rng(d.seed);
@@ -619,7 +622,7 @@ class Builder {
       overlapping = overlapping || out.templates[c.template_index].spheres.size() > 1;
     const double skin_factor = overlapping ? 0.25 : 0.5;
     const double skin = s.skin_m.value_or(std::isfinite(rmin) ? skin_factor * rmin : 1e-3);
-    if (!s.skin_m) s.resolved["neighbor"].as_table()->insert_or_assign("skin_m", skin);
+    if (!s.skin_m) out.resolved["neighbor"].as_table()->insert_or_assign("skin_m", skin);
     double speed = 0;
     std::string speed_source = "time.expected_max_speed_mps";
     if (s.expected_max_speed_mps) {
@@ -645,7 +648,7 @@ class Builder {
       speed_source = fmt::format("a fall of {:.3g} m from the highest particle to the bottom of the domain, from "
                                  "{:.3g} m/s; time.expected_max_speed_mps sets it",
                                  h, v0);
-      s.resolved["time"].as_table()->insert_or_assign("expected_max_speed_mps", speed);
+      out.resolved["time"].as_table()->insert_or_assign("expected_max_speed_mps", speed);
     }
 
     out.timestep = check_timestep(s.dt_s, speed, p, mt, speed_source);
@@ -677,7 +680,7 @@ class Builder {
     return std::move(out);
   }
 
-  Scenario& s;
+  const Scenario& s;
   std::vector<std::string> errors;
   MaterialTable mt;
   std::vector<Wall> walls;
@@ -692,6 +695,6 @@ class Builder {
   Bodies bodies;
 };
 
-BuiltRun build_simulation(Scenario& s) { return Builder(s).build(); }
+BuiltRun build_simulation(const Scenario& s) { return Builder(s).build(); }
 
 }  // namespace talus

@@ -25,12 +25,17 @@ struct BuiltRun {
   };
   std::vector<ClumpClass> classes;
   double box_foot_height_m = 0.0;  ///< the flume's H as built (0 without a flume)
+  /// The scenario as run: Scenario::resolved with the defaults the build computed (the skin,
+  /// the expected speed) filled in; what scenario.toml echoes and a checkpoint's hash is of.
+  toml::table resolved;
+  /// The insertions as built: Scenario::inserts with a flume's release box filled in.
+  std::vector<InsertDef> inserts;
 };
 
 /// The clump template a scenario entry describes (generated, read from its file, or inline).
 ClumpTemplate make_template(const ClumpDef& d);
 
-/// Builds the run. Computed defaults (skin, expected speed) are written into s.resolved.
-BuiltRun build_simulation(Scenario& s);
+/// Builds the run; the scenario is not changed (what the build computed is in the result).
+BuiltRun build_simulation(const Scenario& s);
 
 }  // namespace talus

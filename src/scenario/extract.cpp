@@ -27,6 +27,16 @@ T get_or(toml::table& t, const char* key, T def) {
   t.insert(key, def);
   return def;
 }
+// A key by its declared path ("run.settle_max_s", "insert[].seed": named once, as the schema
+// names it): its value in `t`, the table the path's last part is in, or the schema's default,
+// written into `t` so that `resolved` shows what ran.
+std::string leaf_of(const std::string& path) { return path.substr(path.rfind('.') == std::string::npos ? 0 : path.rfind('.') + 1); }
+double number_at(toml::table& t, const std::string& path) { return get_or(t, leaf_of(path).c_str(), default_number(path)); }
+std::string text_at(toml::table& t, const std::string& path) { return get_or(t, leaf_of(path).c_str(), default_string(path)); }
+bool flag_at(toml::table& t, const std::string& path) { return get_or(t, leaf_of(path).c_str(), default_bool(path)); }
+std::int64_t integer_at(toml::table& t, const std::string& path) {
+  return get_or(t, leaf_of(path).c_str(), static_cast<std::int64_t>(default_number(path)));
+}
 Vec3 vec_or(toml::table& t, const char* key, Vec3 def) {
   if (auto* n = t.get(key)) return vec3_of(n, def);
   t.insert(key, toml::array{def.x, def.y, def.z});
@@ -49,19 +59,19 @@ class Extract {
 
   // time, run and physics: the step, the protocol and its thresholds, gravity, the contact law
   void time_run_physics() {
-    s.title = get_or(root, "title", default_string("title"));
+    s.title = text_at(root, "title");
     auto& time = sub(root, "time");
-    s.dt_s = get_or(time, "dt_s", default_number("time.dt_s"));
+    s.dt_s = number_at(time, "time.dt_s");
     {
       auto& r = sub(root, "run");
-      s.run.flume = get_or(r, "mode", default_string("run.mode")) == "flume";
+      s.run.flume = text_at(r, "run.mode") == "flume";
       if (s.run.flume) {
-        s.run.settle_ke_per_particle_j = get_or(r, "settle_ke_per_particle_j", default_number("run.settle_ke_per_particle_j"));
-        s.run.settle_max_s = get_or(r, "settle_max_s", default_number("run.settle_max_s"));
-        s.run.rest_ke_per_particle_j = get_or(r, "rest_ke_per_particle_j", default_number("run.rest_ke_per_particle_j"));
-        s.run.rest_duration_s = get_or(r, "rest_duration_s", default_number("run.rest_duration_s"));
-        s.run.max_time_s = get_or(r, "max_time_s", default_number("run.max_time_s"));
-        s.run.check_interval_s = get_or(r, "check_interval_s", default_number("run.check_interval_s"));
+        s.run.settle_ke_per_particle_j = number_at(r, "run.settle_ke_per_particle_j");
+        s.run.settle_max_s = number_at(r, "run.settle_max_s");
+        s.run.rest_ke_per_particle_j = number_at(r, "run.rest_ke_per_particle_j");
+        s.run.rest_duration_s = number_at(r, "run.rest_duration_s");
+        s.run.max_time_s = number_at(r, "run.max_time_s");
+        s.run.check_interval_s = number_at(r, "run.check_interval_s");
       }
   }
   s.end_time_s = time["end_time_s"].value_or(0.0);
@@ -72,10 +82,10 @@ class Extract {
   if (auto v = time["expected_max_speed_mps"].value<double>()) s.expected_max_speed_mps = *v;
   auto& phys = sub(root, "physics");
   s.gravity_mps2 = vec_or(phys, "gravity_mps2", default_vec3("physics.gravity_mps2"));
-  s.contact_model = get_or(phys, "contact_model", default_string("physics.contact_model"));
-  s.tangential = get_or(phys, "tangential", default_string("physics.tangential"));
+  s.contact_model = text_at(phys, "physics.contact_model");
+  s.tangential = text_at(phys, "physics.tangential");
   if (s.contact_model == "linear")
-    s.linear_stiffness_length_m = get_or(phys, "linear_stiffness_length_m", default_number("physics.linear_stiffness_length_m"));
+    s.linear_stiffness_length_m = number_at(phys, "physics.linear_stiffness_length_m");
   }
 
   // [flume]: the paper's apparatus, checked for a release box that fits the slope
@@ -102,7 +112,7 @@ class Extract {
       f.end_wall = get_or(t, "end_wall", f.end_wall);
       f.end_wall_height_m = get_or(t, "end_wall_height_m", f.end_wall_height_m);
       f.mesh_size_m = get_or(t, "mesh_size_m", f.mesh_size_m);
-      s.write_flume_geometry = get_or(t, "write_geometry", default_bool("flume.write_geometry"));
+      s.write_flume_geometry = flag_at(t, "flume.write_geometry");
       const double th = f.slope_angle_deg * 3.14159265358979323846 / 180.0;
       if (f.box_length_m > f.slope_length_m)
         errors.push_back(fmt::format("error: {}: flume.box_length_m = {:g} m is longer than the slope "
@@ -141,15 +151,15 @@ class Extract {
                                  ck.where(*dom.get("max_m"))));
   auto& nb = sub(root, "neighbor");
   if (auto v = nb["skin_m"].value<double>()) s.skin_m = *v;
-  s.max_overlap_ratio = get_or(sub(root, "limits"), "max_overlap_ratio", default_number("limits.max_overlap_ratio"));
+  s.max_overlap_ratio = number_at(sub(root, "limits"), "limits.max_overlap_ratio");
   {
     auto& c = sub(root, "checkpoint");
     if (auto v = c["every_s"].value<double>()) s.checkpoint.every_s = *v;
-    s.checkpoint.every_wall_s = get_or(c, "every_wall_s", default_number("checkpoint.every_wall_s"));
-    s.checkpoint.keep = static_cast<int>(get_or(c, "keep", static_cast<std::int64_t>(default_number("checkpoint.keep"))));
+    s.checkpoint.every_wall_s = number_at(c, "checkpoint.every_wall_s");
+    s.checkpoint.keep = static_cast<int>(integer_at(c, "checkpoint.keep"));
   }
-  s.write_vtk = get_or(sub(root, "output"), "vtk", default_bool("output.vtk"));
-  s.write_contact_forces = get_or(sub(root, "output"), "contact_forces", default_bool("output.contact_forces"));
+  s.write_vtk = flag_at(sub(root, "output"), "output.vtk");
+  s.write_contact_forces = flag_at(sub(root, "output"), "output.contact_forces");
   }
 
   // materials: elastic constants and density
@@ -188,7 +198,7 @@ class Extract {
         }
         p.restitution = (*t)["restitution"].value_or(0.5);
         p.friction = (*t)["friction"].value_or(0.5);
-        p.rolling_friction = get_or(*t, "rolling_friction", default_number("pairs[].rolling_friction"));
+        p.rolling_friction = number_at(*t, "pairs[].rolling_friction");
         s.pairs.push_back(p);
       }
   }
@@ -255,7 +265,7 @@ class Extract {
         m.file = relative_to_source(t->get("file"), file, fp.string());
         m.material = (*t)["material"].value_or(std::string{});
         check_material(t->get("material"), path + ".material");
-        m.scale = get_or(*t, "scale", default_number("meshes[].scale"));
+        m.scale = number_at(*t, "meshes[].scale");
         m.rotate_deg = vec_or(*t, "rotate_deg", {});
         m.translate_m = vec_or(*t, "translate_m", {});
         m.velocity_mps = vec_or(*t, "velocity_mps", {});
@@ -272,7 +282,7 @@ class Extract {
             errors.push_back(fmt::format("error: {}: {}.rotation_axis must not be zero", ck.where(*t->get("rotation_axis")), path));
           if (rate) {
             const double w = (*t)["angular_velocity_degps"].value_or(0.0);
-            const double t0 = get_or(*t, "rotation_start_s", default_number("meshes[].rotation_start_s"));
+            const double t0 = number_at(*t, "meshes[].rotation_start_s");
             const double t1 = (*t)["rotation_end_s"].value_or(1e9);
             if (!(t1 > t0))
               errors.push_back(fmt::format("error: {}: {}.rotation_end_s must be after rotation_start_s", m.where, path));
@@ -346,9 +356,9 @@ class Extract {
     {
       auto& an = sub(root, "analysis");
       auto& a = s.analysis;
-      a.bin_m = get_or(an, "bin_m", default_number("analysis.bin_m"));
-      a.layers_threshold = get_or(an, "layers_threshold", default_number("analysis.layers_threshold"));
-      a.rest_speed_mps = get_or(an, "rest_speed_mps", default_number("analysis.rest_speed_mps"));
+      a.bin_m = number_at(an, "analysis.bin_m");
+      a.layers_threshold = number_at(an, "analysis.layers_threshold");
+      a.rest_speed_mps = number_at(an, "analysis.rest_speed_mps");
       if (auto w = an["width_m"].value<double>()) a.width_m = *w;
       if (an.contains("flow_direction")) direction_flow_line(an);
       else if (auto* fl = an["flow_line_m"].as_array()) {
@@ -379,15 +389,15 @@ class Extract {
   void camera() {
     auto& t = sub(root, "camera");
     auto& c = s.camera;
-    c.enabled = get_or(t, "enabled", default_bool("camera.enabled"));
-    c.fps = get_or(t, "fps", default_number("camera.fps"));
-    c.start_s = get_or(t, "start_s", default_number("camera.start_s"));
+    c.enabled = flag_at(t, "camera.enabled");
+    c.fps = number_at(t, "camera.fps");
+    c.start_s = number_at(t, "camera.start_s");
     if (auto v = t["end_s"].value<double>()) c.end_s = *v;
-    c.side = get_or(t, "view", default_string("camera.view")) == "side";
-    c.wall_y_min = get_or(t, "wall", default_string("camera.wall")) == "y_min";
-    c.whole_width = get_or(t, "depth", default_string("camera.depth")) == "width";
+    c.side = text_at(t, "camera.view") == "side";
+    c.wall_y_min = text_at(t, "camera.wall") == "y_min";
+    c.whole_width = text_at(t, "camera.depth") == "width";
     if (auto v = t["depth_m"].value<double>()) c.depth_m = *v;
-    c.cell_m = get_or(t, "cell_m", default_number("camera.cell_m"));
+    c.cell_m = number_at(t, "camera.cell_m");
     if (auto v = t["h_max_m"].value<double>()) c.h_max_m = *v;
     if (auto* a = t["stations_s_m"].as_array()) {
       for (auto& e : *a) c.stations_s_m.push_back(e.value_or(0.0));
@@ -395,11 +405,11 @@ class Extract {
       c.stations_s_m = default_numbers("camera.stations_s_m");
     }
     if (auto v = t["front_gap_m"].value<double>()) c.front_gap_m = *v;
-    c.forces = get_or(t, "forces", default_bool("camera.forces"));
-    c.dead_zone_speed_mps = get_or(t, "dead_zone_speed_mps", default_number("camera.dead_zone_speed_mps"));
-    c.dead_zone_s_min_m = get_or(t, "dead_zone_s_min_m", default_number("camera.dead_zone_s_min_m"));
-    c.dead_zone_s_max_m = get_or(t, "dead_zone_s_max_m", default_number("camera.dead_zone_s_max_m"));
-    c.dead_zone_hold_s = get_or(t, "dead_zone_hold_s", default_number("camera.dead_zone_hold_s"));
+    c.forces = flag_at(t, "camera.forces");
+    c.dead_zone_speed_mps = number_at(t, "camera.dead_zone_speed_mps");
+    c.dead_zone_s_min_m = number_at(t, "camera.dead_zone_s_min_m");
+    c.dead_zone_s_max_m = number_at(t, "camera.dead_zone_s_max_m");
+    c.dead_zone_hold_s = number_at(t, "camera.dead_zone_hold_s");
     if (!c.enabled) return;
     if (!s.flume)
       errors.push_back(fmt::format("error: {}: camera.enabled = true needs [flume]: the camera films from the release "
@@ -437,7 +447,7 @@ class Extract {
           p.angular_velocity_radps = vec_or(*t, "angular_velocity_radps", {});
           p.radius_m = (*t)["radius_m"].value_or(0.0);
           p.material = (*t)["material"].value_or(std::string{});
-          p.rotation_locked = get_or(*t, "rotation_locked", default_bool("particles.list[].rotation_locked"));
+          p.rotation_locked = flag_at(*t, "particles.list[].rotation_locked");
           check_material(t->get("material"), fmt::format("particles.list[{}].material", i));
           s.particles.push_back(p);
         }
@@ -471,8 +481,8 @@ class Extract {
         c.name = std::string(k.str());
         const std::string path = "clumps." + c.name;
         c.where = ck.where(*t);
-        c.shape = get_or(*t, "shape", default_string("clumps.*.shape"));
-        c.mass_by_union = get_or(*t, "mass_rule", default_string("clumps.*.mass_rule")) == "union";
+        c.shape = text_at(*t, "clumps.*.shape");
+        c.mass_by_union = text_at(*t, "clumps.*.mass_rule") == "union";
         auto only_for = [&](const char* key, const char* shape) {
           if (t->contains(key) && c.shape != shape)
             errors.push_back(fmt::format("error: {}: {}.{} applies to shape = \"{}\" only (this "
@@ -494,7 +504,7 @@ class Extract {
             else
               c.axis_ratios = {(*ar)[0].value_or(0.0), (*ar)[1].value_or(0.0), (*ar)[2].value_or(0.0)};
           }
-          c.sphere_count = static_cast<int>(get_or(*t, "sphere_count", static_cast<std::int64_t>(default_number("clumps.*.sphere_count"))));
+          c.sphere_count = static_cast<int>(integer_at(*t, "clumps.*.sphere_count"));
           if (!t->contains("axis_ratios"))
             t->insert("axis_ratios", toml::array{c.axis_ratios.x, c.axis_ratios.y, c.axis_ratios.z});
           if (!t->contains("sphere_count")) t->insert("sphere_count", c.sphere_count);
@@ -622,7 +632,7 @@ class Extract {
       const bool by_size = !d.class_sizes_m.empty();
       read_fractions(by_size ? d.class_sizes_m.size() : d.class_masses_kg.size(),
                      by_size ? "class_sizes_m" : "class_masses_kg");
-      d.random_orientation = get_or(*t, "orientation", default_string("insert[].orientation")) == "random";
+      d.random_orientation = text_at(*t, "insert[].orientation") == "random";
     } else if (t->contains("class_sizes_m") || t->contains("class_masses_kg") || t->contains("orientation")) {
       errors.push_back(fmt::format("error: {}: {}: class_sizes_m, class_masses_kg and orientation are for "
                                    "clumps; set 'clump' to a template name", d.where, path));
@@ -665,10 +675,10 @@ class Extract {
         check_material(t->get("material"), path + ".material");
         insert_region(*t, d, path);
         insert_sizes(*t, d, path);
-        d.fractions_by_mass = get_or(*t, "fraction_basis", default_string("insert[].fraction_basis")) == "mass";
+        d.fractions_by_mass = text_at(*t, "insert[].fraction_basis") == "mass";
         d.velocity_mps = vec_or(*t, "velocity_mps", {});
-        d.seed = static_cast<std::uint64_t>(get_or(*t, "seed", static_cast<std::int64_t>(default_number("insert[].seed"))));
-        d.max_attempts = get_or(*t, "max_attempts", static_cast<std::int64_t>(default_number("insert[].max_attempts")));
+        d.seed = static_cast<std::uint64_t>(integer_at(*t, "insert[].seed"));
+        d.max_attempts = integer_at(*t, "insert[].max_attempts");
         s.inserts.push_back(d);
       }
   }

@@ -140,10 +140,4 @@ struct Scenario {
   std::string where(const std::string& path) const;
 };
 
-/// Parses, applies `overrides` ("dotted.key=value"), validates. Throws InputError listing every
-/// problem found.
-Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides = {});
-Scenario load_scenario_string(const std::string& text, const std::string& name,
-                              const std::vector<std::string>& overrides = {});
-
 }  // namespace talus

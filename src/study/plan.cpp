@@ -16,7 +16,7 @@
 #include "io/archive.hpp"
 #include "io/toml_schema.hpp"
 #include "run/runner.hpp"
-#include "scenario/scenario.hpp"
+#include "scenario/load.hpp"
 #include "talus/base_case.hpp"
 
 namespace talus {

@@ -520,7 +520,7 @@ int run_study(const StudyOptions& opt, const char* talus_exe) {
       try {
         Scenario sc = load_run_scenario(plan, r);
         const BuiltRun b = build_simulation(sc);
-        return scenario_hash(sc);
+        return scenario_hash(b.resolved);
       } catch (const InputError&) {
         return std::uint64_t{0};  // its build refuses it now: no checkpoint is of it
       }

@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "engine/engine_hooks.hpp"
 #include "scenario/build.hpp"
+#include "scenario/load.hpp"
 
 using namespace talus;
 

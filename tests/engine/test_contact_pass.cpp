@@ -11,6 +11,7 @@
 #include "contact/contact_block.hpp"
 #include "engine/engine_hooks.hpp"
 #include "scenario/build.hpp"
+#include "scenario/load.hpp"
 
 using namespace talus;
 

@@ -15,6 +15,7 @@
 #include "core/error.hpp"
 #include "hostile_files.hpp"
 #include "scenario/build.hpp"
+#include "scenario/load.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   // A run's memory is guarded against the machine's; a fuzz campaign against a small cap.

@@ -12,6 +12,7 @@
 
 #include "io/archive.hpp"
 #include "scenario/build.hpp"
+#include "scenario/load.hpp"
 
 using namespace talus;
 

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "scenario/build.hpp"
+#include "scenario/load.hpp"
 
 using namespace talus;
 

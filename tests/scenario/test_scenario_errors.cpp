@@ -6,6 +6,7 @@
 
 #include "core/error.hpp"
 #include "scenario/build.hpp"
+#include "scenario/load.hpp"
 
 using namespace talus;
 

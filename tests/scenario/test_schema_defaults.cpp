@@ -7,7 +7,7 @@
 
 #include "engine/simulation.hpp"
 #include "geometry/flume.hpp"
-#include "scenario/scenario.hpp"
+#include "scenario/load.hpp"
 #include "scenario/schema.hpp"
 
 using namespace talus;
