@@ -18,7 +18,7 @@
 // process's, all cases together. With --twin scalar every case runs a second time beside
 // itself with the block contact pass off (NAME_scalar), and the '#' lines give twin / case:
 // what the block pass saves, case by case, in one run. --twin split does the same with every
-// step in two thread teams (NAME_split), not many steps in one (EngineHooks::set_team_steps).
+// step in two thread teams (NAME_split), not many steps in one (ExecutionPolicy::team_steps).
 //
 // --alternate-skin compares two neighbour skins inside one run (separate runs on these VMs
 // drift by 20-30 %): the skin switches between A and B at every neighbour rebuild, steps are
@@ -38,7 +38,6 @@
 #include <vector>
 
 #include "core/memory.hpp"
-#include "engine/engine_hooks.hpp"
 #include "scenario/build.hpp"
 #include "scenario/load.hpp"
 
@@ -193,8 +192,8 @@ int main(int argc, char** argv) {
       for (const Size& sz : sizes) runs.push_back(build(sz));
       const std::size_t ncase = twin_scalar ? sizes.size() / 2 : sizes.size();
       for (std::size_t c = ncase; c < runs.size(); ++c) {
-        if (twin_split) EngineHooks::set_team_steps(*runs[c].sim, false);
-        else EngineHooks::set_block_contacts(*runs[c].sim, false);
+        if (twin_split) runs[c].sim->execution().team_steps = false;
+        else runs[c].sim->execution().block_contacts = false;
       }
       for (auto [phase, seconds] : phases) {
         std::vector<Tally> tally;
@@ -234,7 +233,7 @@ int main(int argc, char** argv) {
       BuiltRun b = build(sz);
       Simulation& sim = *b.sim;
       int skin_now = 0, skin_next = 0;  // alternation: skin of the current lists, of the next build
-      if (!alt_skin.empty()) EngineHooks::set_next_skin_m(sim, alt_skin[0]);
+      if (!alt_skin.empty()) sim.set_next_skin_m(alt_skin[0]);
       for (auto [phase, seconds] : phases) {
         Tally tally = begin_phase(sim, seconds);
         const std::uint64_t nsteps = tally.nsteps;
@@ -252,7 +251,7 @@ int main(int argc, char** argv) {
             if (sim.neighbors().builds != b0) {
               skin_now = skin_next;
               skin_next = 1 - skin_now;
-              EngineHooks::set_next_skin_m(sim, alt_skin[skin_next]);
+              sim.set_next_skin_m(alt_skin[skin_next]);
               ++builds[skin_now];
             }
             sum_s[skin_now] += ds;

@@ -8,6 +8,7 @@
 #include "contact/hertz_theory.hpp"
 #include "core/error.hpp"
 #include "engine/simulation.hpp"
+#include "neighbor/touching.hpp"
 
 namespace talus {
 
@@ -57,13 +58,11 @@ bool Simulation::record_deep_overlaps() {
   };
   // Only the contacts this step's pass found touching (most candidates do not touch).
   const PairContacts& pc = nl_.pairs;
-  for (std::size_t c = 0; c < pc.size(); ++c) {
-    if (!pc.touching[c]) continue;
-    const std::uint32_t i = pc.i[c], j = pc.j[c];
+  auto on_pair = [&](std::size_t c, std::uint32_t i, std::uint32_t j) {
     const Vec3 d = p_.x[i] - p_.x[j];
     const double dist = norm(d);
     const double ratio = (p_.radius[i] + p_.radius[j] - dist) / std::min(p_.radius[i], p_.radius[j]);
-    if (ratio <= 0.0) continue;
+    if (ratio <= 0.0) return;
     note(ratio, [&] {
       const double vn = dist > 0.0 ? -dot(p_.v[i] - p_.v[j], d) / dist : 0.0;
       impact(pc.m_eff[c], pc.r_eff[c], materials_.pair(p_.material[i], p_.material[j]).e_eff_pa,
@@ -72,17 +71,13 @@ bool Simulation::record_deep_overlaps() {
       best.where = fmt::format("particles {} and {} at ({:.4f}, {:.4f}, {:.4f}) m", p_.tag[i], p_.tag[j], p_.x[i].x,
                                p_.x[i].y, p_.x[i].z);
     });
-  }
-  const WallContacts& wc = nl_.wall_contacts;
-  for (std::size_t c = 0; c < wc.size(); ++c) {
-    if (!wc.touching[c]) continue;
-    const std::uint32_t i = wc.particle[c];
-    const auto dist = wall_distance(i, wc.wall[c]);
-    if (!dist) continue;
+  };
+  auto on_wall = [&](std::size_t, std::uint32_t i, std::uint32_t id) {
+    const auto dist = wall_distance(i, id);
+    if (!dist) return;
     const double ratio = (p_.radius[i] - *dist) / p_.radius[i];
-    if (ratio <= 0.0) continue;
+    if (ratio <= 0.0) return;
     note(ratio, [&] {
-      const std::uint32_t id = wc.wall[c];
       const Vec3 v_wall = id < walls_.size() ? walls_[id].velocity_mps : Vec3{};
       // The wall's normal is not at hand here: the whole relative speed, an upper bound.
       impact(p_.mass[i], p_.radius[i], materials_.pair(p_.material[i], wall_material(id)).e_eff_pa,
@@ -91,7 +86,8 @@ bool Simulation::record_deep_overlaps() {
       best.where = fmt::format("particle {} and wall '{}' at ({:.4f}, {:.4f}, {:.4f}) m", p_.tag[i], wall_name(id),
                                p_.x[i].x, p_.x[i].y, p_.x[i].z);
     });
-  }
+  };
+  for_each_touching(pc, nl_.wall_contacts, on_pair, on_wall);
   if (over01 > 0) ++deep_.steps_over_01;
   if (over025 > 0) ++deep_.steps_over_025;
   deep_.contacts_over_01 += over01, deep_.contacts_over_025 += over025;

@@ -87,7 +87,7 @@ DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
 
 // The reference for the kicks is the scalar loop below (kick, kick_drift_one); the 4-lane
 // form (kick_drift_spheres) gives its bits, which tests/determinism checks
-// (EngineHooks::set_vector_kicks).
+// (ExecutionPolicy::vector_kicks).
 // Aligned so that the layout of its second-partner loop does not depend on what the linker put
 // before it: the loop is memory-bound and ran 1.2x slower in some layouts (bench/JOURNAL.md,
 // tenth session).
@@ -109,7 +109,7 @@ void Simulation::gather_pass(std::size_t k_begin, std::size_t k_end, double kick
   const Vec3 lo = cfg_.domain_min_m, hi = cfg_.domain_max_m;
   const double dt = cfg_.dt_s;
   slots.add_range(k_begin, k_end, fo, to);
-  if (kick_dt != 0.0 && drift_next && vector_kicks_) {
+  if (kick_dt != 0.0 && drift_next && execution_.vector_kicks) {
     kick_drift_spheres(k_begin, k_end, body, mass, inv_mass, inv_inertia, fo, to, v, w, x, xb, g, kick_dt, dt, lo, hi,
                        disp2, left, finite_check);
     return;

@@ -5,6 +5,7 @@
 
 #include "core/hash.hpp"
 #include "engine/simulation.hpp"
+#include "neighbor/touching.hpp"
 
 namespace talus {
 
@@ -28,24 +29,20 @@ double Simulation::contact_elastic_energy_j() const {
       [&](const auto& s) {
         const std::size_t nmat = materials_.size();
         double e = 0.0;
-        const PairContacts& pc = nl_.pairs;
-        for (std::size_t c = 0; c < pc.size(); ++c) {
-          const std::uint32_t i = pc.i[c], j = pc.j[c];
-          const double ri = p_.radius[i], rj = p_.radius[j];
-          const double delta = ri + rj - norm(p_.x[i] - p_.x[j]);
-          if (delta <= 0) continue;
-          const ContactGeometry g{{}, delta, ri * rj / (ri + rj), 0.0};
-          e += s.law.normal_energy(g, s.pairs[p_.material[i] * nmat + p_.material[j]]);
-        }
-        const WallContacts& wc = nl_.wall_contacts;
-        for (std::size_t c = 0; c < wc.size(); ++c) {
-          const std::uint32_t i = wc.particle[c];
-          if (!wc.touching[c]) continue;  // a mesh triangle dropped as a duplicate is not touching
-          const auto d = wall_distance(i, wc.wall[c]);
-          if (!d || *d >= p_.radius[i]) continue;
-          const ContactGeometry g{{}, p_.radius[i] - *d, p_.radius[i], 0.0};
-          e += s.law.normal_energy(g, s.pairs[p_.material[i] * nmat + wall_material(wc.wall[c])]);
-        }
+        for_each_touching(
+            nl_.pairs, nl_.wall_contacts,
+            [&](std::size_t c, std::uint32_t i, std::uint32_t j) {
+              const double delta = p_.radius[i] + p_.radius[j] - norm(p_.x[i] - p_.x[j]);
+              if (delta <= 0) return;
+              const ContactGeometry g{{}, delta, nl_.pairs.r_eff[c], 0.0};
+              e += s.law.normal_energy(g, s.pairs[p_.material[i] * nmat + p_.material[j]]);
+            },
+            [&](std::size_t, std::uint32_t i, std::uint32_t id) {  // a duplicate triangle is not touching
+              const auto d = wall_distance(i, id);
+              if (!d || *d >= p_.radius[i]) return;
+              const ContactGeometry g{{}, p_.radius[i] - *d, p_.radius[i], 0.0};
+              e += s.law.normal_energy(g, s.pairs[p_.material[i] * nmat + wall_material(id)]);
+            });
         return e;
       },
       law_);
@@ -77,22 +74,17 @@ double Simulation::total_mass_kg() const {
 
 std::vector<std::uint32_t> Simulation::contact_counts() const {
   std::vector<std::uint32_t> c(p_.size(), 0);
-  const PairContacts& pc = nl_.pairs;
-  for (std::size_t k = 0; k < pc.size(); ++k)
-    if (pc.touching[k]) {
-      ++c[pc.i[k]];
-      ++c[pc.j[k]];
-    }
-  const WallContacts& wc = nl_.wall_contacts;
-  for (std::size_t k = 0; k < wc.size(); ++k)
-    if (wc.touching[k]) ++c[wc.particle[k]];
+  for_each_touching(
+      nl_.pairs, nl_.wall_contacts, [&](std::size_t, std::uint32_t i, std::uint32_t j) { ++c[i], ++c[j]; },
+      [&](std::size_t, std::uint32_t i, std::uint32_t) { ++c[i]; });
   return c;
 }
 
 std::size_t Simulation::touching_contacts() const {
   std::size_t s = 0;
-  for (auto t : nl_.pairs.touching) s += t;
-  for (auto t : nl_.wall_contacts.touching) s += t;
+  for_each_touching(
+      nl_.pairs, nl_.wall_contacts, [&](std::size_t, std::uint32_t, std::uint32_t) { ++s; },
+      [&](std::size_t, std::uint32_t, std::uint32_t) { ++s; });
   return s;
 }
 

@@ -105,7 +105,7 @@ ContactScene Simulation::contact_scene() {
           cfg_.dt_s,
           std::min(cfg_.max_overlap_ratio, DeepOverlaps::kDeepOverlapRatio),  // flag for record_deep_overlaps
           single_material_,
-          block_contacts_};
+          execution_.block_contacts};
 }
 
 BodyStep Simulation::body_step(double kick_dt, bool drift_next) const {
@@ -211,7 +211,7 @@ void Simulation::step(std::uint64_t nsteps) {
     if (!drifted) d = opening_kick_drift();                       // 1
     if (!begun) rebuild_next = needs_rebuild(d, begin_step());     // 2
     if (rebuild_next) rebuild();                                   // 3
-    if (team_steps_ && b_.size() == 0) {                           // 4, 5, next 1-2: many steps
+    if (execution_.team_steps && b_.size() == 0) {                           // 4, 5, next 1-2: many steps
       const TeamRun r = run_team_steps(s, nsteps);
       if (r.fault == TeamRun::kOverlap) fault_overlap();
       if (r.fault == TeamRun::kNonFinite) fault_nonfinite();

@@ -27,6 +27,21 @@ class ArchiveIn;
 struct ContactScene;  // engine/contact_pass.hpp
 struct BodyStep;      // integrate/body_pass.hpp
 
+/// How the engine runs its passes. Every choice gives the same bits (ARCHITECTURE.md,
+/// "Determinism"): the fast forms are the defaults, and benchmarks and tests turn one off to
+/// compare it with its reference in the same run (bench/flume_bench.cpp's twins,
+/// tests/determinism, tests/engine/test_contact_pass.cpp).
+struct ExecutionPolicy {
+  /// Touching contacts in blocks of 64 where the law has a block form and the CPU runs it
+  /// vectorised; off: one at a time (the reference, the scalar twin).
+  bool block_contacts = true;
+  /// Free spheres: the contact pass, gather and next drift of many steps in one thread team;
+  /// off: every step through two teams, as with clumps (the split twin).
+  bool team_steps = true;
+  /// Free spheres' kicks and drift as 4-lane vectors; off: one component at a time.
+  bool vector_kicks = true;
+};
+
 struct SimulationConfig {
   double dt_s = 1e-5;
   Vec3 gravity_mps2{0.0, 0.0, -9.81};
@@ -128,13 +143,17 @@ class Simulation {
   /// saved state does not fit this Simulation (another scenario).
   void save_state(ArchiveOut& ar) const;
   void load_state(ArchiveIn& ar);
+  /// The execution's switches (the same bits whichever is chosen); may change between steps.
+  ExecutionPolicy& execution() { return execution_; }
+  const ExecutionPolicy& execution() const { return execution_; }
+  /// The neighbour skin from the next rebuild on (the benchmark's skin alternation).
+  void set_next_skin_m(double skin_m) { nl_.set_next_skin_m(skin_m); }
   std::size_t memory_bytes() const {
     return p_.memory_bytes() + b_.memory_bytes() + nl_.pairs.memory_bytes() +
            nl_.wall_contacts.memory_bytes();
   }
 
  private:
-  friend struct EngineHooks;  // benchmark and test switches (engine_hooks.hpp)
   template <class Law>
   struct LawState {
     Law law;
@@ -229,9 +248,7 @@ class Simulation {
   double schedule_origin_s_ = 0.0;
   std::uint64_t steps_ = 0;
   bool forces_valid_ = false;
-  bool block_contacts_ = true;
-  bool team_steps_ = true;
-  bool vector_kicks_ = true;
+  ExecutionPolicy execution_;
   double lost_mass_kg_ = 0.0;
   std::uint64_t lost_count_ = 0;
   std::vector<Loss> losses_;

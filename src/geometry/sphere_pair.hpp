@@ -7,6 +7,10 @@
 
 namespace talus {
 
+/// R* = r_i r_j / (r_i + r_j), the pair's effective radius: the one definition (the neighbour
+/// list stores it per pair, the energy and the laws read it from there).
+inline double effective_radius(double ri, double rj) { return ri * rj / (ri + rj); }
+
 struct SpherePairGeometry {
   Vec3 normal;        ///< unit, from j towards i
   double overlap_m;   ///< δ = r_i + r_j − |d|

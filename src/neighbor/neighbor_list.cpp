@@ -1,6 +1,7 @@
 #include "neighbor/neighbor_list.hpp"
 
 #include "core/error.hpp"
+#include "geometry/sphere_pair.hpp"
 #include "geometry/triangle.hpp"
 #include "neighbor/bucket_sort.hpp"
 
@@ -299,7 +300,7 @@ void NeighborList::finish_pairs(const Particles& p) {
       pairs.history[c] = {};
       pairs.touching[c] = 0;
       const std::uint32_t j = pairs.j[c];
-      pairs.r_eff[c] = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
+      pairs.r_eff[c] = effective_radius(p.radius[i], p.radius[j]);
       pairs.m_eff[c] = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
       if (saved_pairs_.empty()) continue;
       const std::uint32_t ti = p.tag[i], tj = p.tag[j];

@@ -247,6 +247,127 @@ bool follow_parent() {
 
 }  // namespace
 
+namespace {
+
+// A run ready to step: its options (a resume's from the checkpoint), the checkpoint, the
+// folder's lock, the scenario as loaded and as built, and the folder.
+struct OpenedRun {
+  RunOptions opt;
+  std::optional<LoadedCheckpoint> ck;
+  std::optional<FolderLock> lock;  // held until the run's last file is written
+  Scenario sc;
+  BuiltRun built;
+  std::uint64_t hash = 0;  // of the scenario as built: what a checkpoint must match
+  std::filesystem::path out;
+  std::size_t removed = 0;  // an earlier run's files taken out of the folder
+};
+
+// The stages before the first step: lock and checkpoint (a resume), load and build, the
+// resource check, the folder (locked, then emptied of an earlier run's files). On bad input
+// every problem is said and the result is empty: nothing was run or written.
+std::optional<OpenedRun> open_run(const RunOptions& opt_in) {
+  namespace fs = std::filesystem;
+  OpenedRun r;
+  r.opt = opt_in;
+  RunOptions& opt = r.opt;
+  if (!opt.resume_dir.empty()) {
+    std::error_code ec;
+    if (!fs::is_directory(opt.resume_dir, ec)) {
+      std::fprintf(stderr, "error: --resume %s: no such folder\n", opt.resume_dir.c_str());
+      return std::nullopt;
+    }
+    opt.out_dir = opt.resume_dir;
+    // Before the checkpoint is read: a run still writing this folder may be about to replace it.
+    if (!(r.lock = lock_run_folder(opt))) return std::nullopt;
+    r.ck = find_checkpoint(opt.resume_dir);
+    if (!r.ck) return std::nullopt;
+    opt.scenario_path = r.ck->meta.scenario_path;
+    opt.overrides = r.ck->meta.overrides;
+  }
+  if (!load_and_build(opt, r.sc, r.built, "; nothing was run or written.")) return std::nullopt;
+  r.hash = scenario_hash(r.built.resolved);
+  if (r.ck && r.hash != r.ck->meta.scenario_hash) {
+    std::fprintf(stderr, "error: %s is of another scenario: %s (or a file it reads) or the overrides changed since the "
+                 "checkpoint was written; a run resumes only with the scenario it started with\n",
+                 r.ck->file.c_str(), display_name(opt).c_str());
+    return std::nullopt;
+  }
+  if (r.ck) {
+    r.out = opt.out_dir;
+    return r;
+  }
+  if (!opt.skip_resource_check) {
+    const double need = estimate_output_bytes(r.sc, *r.built.sim);
+    const std::optional<double> free_b = free_space_bytes(opt.out_dir);
+    if (free_b && need > *free_b) {
+      std::fprintf(stderr, "error: %s: the run may write up to %.3g MB (snapshots every %g s, camera, checkpoints) and %s has "
+                   "%.3g MB free: set a longer time.output_interval_s, output.vtk = false or output.contact_forces = false, "
+                   "or free the space (--skip-resource-check runs it anyway); nothing was run or written.\n",
+                   display_name(opt).c_str(), need / 1e6, r.sc.output_interval_s, opt.out_dir.c_str(), *free_b / 1e6);
+      return std::nullopt;
+    }
+  }
+  std::error_code ec;
+  fs::create_directories(opt.out_dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "error: cannot create output folder %s: %s\n", opt.out_dir.c_str(), ec.message().c_str());
+    return std::nullopt;
+  }
+  // Before the folder is emptied: a run that writes it now keeps its files.
+  if (!(r.lock = lock_run_folder(opt))) return std::nullopt;
+  const std::optional<fs::path> out = prepare_output(opt, r.sc, r.built, r.removed);
+  if (!out) return std::nullopt;
+  r.out = *out;
+  write_manifest(r.out.string(), r.sc, std::nullopt);
+  return r;
+}
+
+// The run's results, each written on its own: one that cannot be (a full disk) is said and
+// does not keep the summary and the log from being tried. Returns the exit code.
+int write_results(OpenedRun& r, RunContext& ctx, RunEnd& end, int rc) {
+  namespace fs = std::filesystem;
+  const Simulation& sim = *r.built.sim;
+  Log& log = ctx.log;
+  end.checkpoints = ctx.checkpoints, end.checkpoint_write_s = ctx.checkpoint_write_s;
+  end.checkpoint_bytes = ctx.checkpoint_bytes;
+  if (r.ck) end.resumed_from = r.ck->file.filename().string();
+  if (ctx.checkpoints)
+    log.line(fmt::format("checkpoints: {} written ({:.1f} MB each, {:.2f} s writing them in all), the last {}{}",
+                         ctx.checkpoints, ctx.checkpoint_bytes / 1e6, ctx.checkpoint_write_s, ctx.last_checkpoint,
+                         rc == 0 ? " (removed: the run is complete)" : ""));
+  if (rc == 0)  // complete: nothing left to resume, the checkpoints go (a run's state is tens of MB)
+    for (const fs::path& f : list_checkpoints(r.out)) {
+      std::error_code ec;
+      fs::remove(f, ec);
+    }
+  int out_rc = rc;
+  auto attempt = [&](const char* what, auto&& write) {
+    try {
+      write();
+    } catch (const std::exception& e) {
+      const std::string m = fmt::format("error: cannot write {}: {}{}", what, e.what(),
+                                        ctx.checkpoints || r.ck ? "; the checkpoints are intact: free space, then "
+                                                                  "talus run --resume " + r.opt.out_dir : "");
+      log.line(m);
+      if (r.opt.quiet) std::fprintf(stderr, "%s\n", m.c_str());
+      if (out_rc == 0) out_rc = kExitRuntimeError;
+    }
+  };
+  attempt("the camera's files", [&] { ctx.camera.finish(sim); });
+  for (const std::string& l : ctx.camera.log_lines()) log.line(l);
+  if (sim.bodies().size() || !r.built.templates.empty())
+    attempt("clumps.csv", [&] { write_file_atomic((r.out / "clumps.csv").string(), clumps_csv(sim.bodies())); });
+  attempt("lost.csv", [&] { report_losses(sim, ctx.protocol, r.out, log); });
+  std::optional<DepositResult> deposit;
+  attempt("the deposit's files", [&] { deposit = analyse_deposit_of(r.sc, sim, r.out); });
+  attempt("summary.json", [&] { write_summary(end, r.sc, r.built, ctx.protocol, deposit, ctx.camera, r.out, log); });
+  attempt("run.log", [&] { write_file_atomic((r.out / "run.log").string(), log.text()); });
+  attempt("manifest.json", [&] { write_manifest(r.out.string(), r.sc, end.end_reason); });
+  return out_rc;
+}
+
+}  // namespace
+
 int run_scenario(const RunOptions& opt_in) {
   namespace fs = std::filesystem;
   if (!follow_parent()) {
@@ -254,137 +375,48 @@ int run_scenario(const RunOptions& opt_in) {
     return kExitInterrupted;
   }
   if (opt_in.threads > 0) omp_set_num_threads(opt_in.threads);
-  RunOptions opt = opt_in;
   // From here: its first window measures the load while the scenario is built (one thread),
   // so that a loaded machine is seen before the first step.
-  ThreadGovernor governor(omp_get_max_threads(), !opt.fixed_threads);
-  std::optional<LoadedCheckpoint> ck;
-  std::optional<FolderLock> lock;  // held until the run's last file is written
-  if (!opt.resume_dir.empty()) {
-    std::error_code ec;
-    if (!fs::is_directory(opt.resume_dir, ec)) {
-      std::fprintf(stderr, "error: --resume %s: no such folder\n", opt.resume_dir.c_str());
-      return kExitInputError;
-    }
-    opt.out_dir = opt.resume_dir;
-    // Before the checkpoint is read: a run still writing this folder may be about to replace it.
-    if (!(lock = lock_run_folder(opt))) return kExitInputError;
-    ck = find_checkpoint(opt.resume_dir);
-    if (!ck) return kExitInputError;
-    opt.scenario_path = ck->meta.scenario_path;
-    opt.overrides = ck->meta.overrides;
-  }
-  Scenario sc;
-  BuiltRun built;
-  if (!load_and_build(opt, sc, built, "; nothing was run or written.")) return kExitInputError;
-  Simulation& sim = *built.sim;
-  const std::uint64_t hash = scenario_hash(built.resolved);
-  if (ck && hash != ck->meta.scenario_hash) {
-    std::fprintf(stderr, "error: %s is of another scenario: %s (or a file it reads) or the overrides changed since the "
-                 "checkpoint was written; a run resumes only with the scenario it started with\n",
-                 ck->file.c_str(), display_name(opt).c_str());
-    return kExitInputError;
-  }
-  if (!ck && !opt.skip_resource_check) {
-    const double need = estimate_output_bytes(sc, sim);
-    const std::optional<double> free_b = free_space_bytes(opt.out_dir);
-    if (free_b && need > *free_b) {
-      std::fprintf(stderr, "error: %s: the run may write up to %.3g MB (snapshots every %g s, camera, checkpoints) and %s has "
-                   "%.3g MB free: set a longer time.output_interval_s, output.vtk = false or output.contact_forces = false, "
-                   "or free the space (--skip-resource-check runs it anyway); nothing was run or written.\n",
-                   display_name(opt).c_str(), need / 1e6, sc.output_interval_s, opt.out_dir.c_str(), *free_b / 1e6);
-      return kExitInputError;
-    }
-  }
-  std::size_t removed = 0;
-  std::optional<fs::path> out;
-  if (ck) {
-    out = fs::path(opt.out_dir);
-  } else {
-    std::error_code ec;
-    fs::create_directories(opt.out_dir, ec);
-    if (ec) {
-      std::fprintf(stderr, "error: cannot create output folder %s: %s\n", opt.out_dir.c_str(), ec.message().c_str());
-      return kExitInputError;
-    }
-    // Before the folder is emptied: a run that writes it now keeps its files.
-    if (!(lock = lock_run_folder(opt))) return kExitInputError;
-    out = prepare_output(opt, sc, built, removed);
-    if (out) write_manifest(out->string(), sc, std::nullopt);
-  }
-  if (!out) return kExitInputError;
+  ThreadGovernor governor(omp_get_max_threads(), !opt_in.fixed_threads);
+  std::optional<OpenedRun> opened = open_run(opt_in);
+  if (!opened) return kExitInputError;
+  OpenedRun& r = *opened;
+  const RunOptions& opt = r.opt;
+  const Scenario& sc = r.sc;
+  Simulation& sim = *r.built.sim;
 
   Log log(!opt.quiet);
   const int threads = omp_get_max_threads();
   RunProtocol protocol(sc);
-  FrameWriter frames(*out, sc.write_vtk, sc.write_vtk && sc.write_contact_forces, steps_of(sc.output_interval_s, sc.dt_s),
+  FrameWriter frames(r.out, sc.write_vtk, sc.write_vtk && sc.write_contact_forces, steps_of(sc.output_interval_s, sc.dt_s),
                      protocol.total_steps());
   RunEnd end;
   end.scenario = display_name(opt), end.end_reason = EndReason::kEndTime, end.initial_mass_kg = sim.total_mass_kg();
   end.threads = threads;
-  Camera camera(sc, *out);
-  CheckpointMeta meta{std::string(kVersion), hash, opt.scenario_path, opt.overrides, 0, 0.0, 0.0};
+  Camera camera(sc, r.out);
+  CheckpointMeta meta{std::string(kVersion), r.hash, opt.scenario_path, opt.overrides, 0, 0.0, 0.0};
   if (!meta.scenario_path.empty()) meta.scenario_path = fs::absolute(meta.scenario_path).string();
-  RunContext ctx{sc, sim, protocol, frames, camera, log, *out, meta, 0.0, 0, {}, 0.0, 0.0, 0.0};
-  if (ck) {
+  RunContext ctx{sc, sim, protocol, frames, camera, log, r.out, meta, 0.0, 0, {}, 0.0, 0.0, 0.0};
+  if (r.ck) {
     try {
-      ctx.load(ck->payload, ck->file.string());
+      ctx.load(r.ck->payload, r.ck->file.string());
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "error: cannot resume from %s: %s\n", ck->file.c_str(), e.what());
+      std::fprintf(stderr, "error: cannot resume from %s: %s\n", r.ck->file.c_str(), e.what());
       return kExitInputError;
     }
-    ck->payload.clear();
-    ck->payload.shrink_to_fit();
+    r.ck->payload.clear();
+    r.ck->payload.shrink_to_fit();
     log.line(fmt::format("talus {} resumed {} from {} at step {} (t = {:.6g} s) ({} thread{})", kVersion, opt.out_dir,
-                         ck->file.filename().string(), sim.steps(), sim.time_s(), threads, threads == 1 ? "" : "s"));
+                         r.ck->file.filename().string(), sim.steps(), sim.time_s(), threads, threads == 1 ? "" : "s"));
   } else {
     log.line(fmt::format("talus {} run {} -> {} ({} thread{})", kVersion, display_name(opt), opt.out_dir, threads,
                          threads == 1 ? "" : "s"));
     for (const auto& o : opt.overrides) log.line("  --set " + o);
-    if (removed) log.line(fmt::format("output folder: removed {} files of an earlier run (talus' own; nothing else)", removed));
-    log_run_header(log, sc, built);
+    if (r.removed) log.line(fmt::format("output folder: removed {} files of an earlier run (talus' own; nothing else)", r.removed));
+    log_run_header(log, sc, r.built);
   }
-  const int rc =
-      step_to_end(ctx, isatty(STDERR_FILENO) && !opt.quiet, end, ck.has_value(), governor);
-  end.checkpoints = ctx.checkpoints, end.checkpoint_write_s = ctx.checkpoint_write_s;
-  end.checkpoint_bytes = ctx.checkpoint_bytes;
-  if (ck) end.resumed_from = ck->file.filename().string();
-  if (ctx.checkpoints)
-    log.line(fmt::format("checkpoints: {} written ({:.1f} MB each, {:.2f} s writing them in all), the last {}{}",
-                         ctx.checkpoints, ctx.checkpoint_bytes / 1e6, ctx.checkpoint_write_s, ctx.last_checkpoint,
-                         rc == 0 ? " (removed: the run is complete)" : ""));
-  const bool complete = rc == 0;
-  if (complete)  // nothing left to resume: the checkpoints go (a run's state is tens of MB)
-    for (const fs::path& f : list_checkpoints(*out)) {
-      std::error_code ec;
-      fs::remove(f, ec);
-    }
-  // The run's results, each written on its own: one that cannot be (a full disk) is said and
-  // does not keep the summary and the log from being tried.
-  int out_rc = rc;
-  auto attempt = [&](const char* what, auto&& write) {
-    try {
-      write();
-    } catch (const std::exception& e) {
-      const std::string m = fmt::format("error: cannot write {}: {}{}", what, e.what(),
-                                        ctx.checkpoints || ck ? "; the checkpoints are intact: free space, then "
-                                                                "talus run --resume " + opt.out_dir : "");
-      log.line(m);
-      if (opt.quiet) std::fprintf(stderr, "%s\n", m.c_str());
-      if (out_rc == 0) out_rc = kExitRuntimeError;
-    }
-  };
-  attempt("the camera's files", [&] { camera.finish(sim); });
-  for (const std::string& l : camera.log_lines()) log.line(l);
-  if (sim.bodies().size() || !built.templates.empty())
-    attempt("clumps.csv", [&] { write_file_atomic((*out / "clumps.csv").string(), clumps_csv(sim.bodies())); });
-  attempt("lost.csv", [&] { report_losses(sim, protocol, *out, log); });
-  std::optional<DepositResult> deposit;
-  attempt("the deposit's files", [&] { deposit = analyse_deposit_of(sc, sim, *out); });
-  attempt("summary.json", [&] { write_summary(end, sc, built, protocol, deposit, camera, *out, log); });
-  attempt("run.log", [&] { write_file_atomic((*out / "run.log").string(), log.text()); });
-  attempt("manifest.json", [&] { write_manifest(out->string(), sc, end.end_reason); });
-  return out_rc;
+  const int rc = step_to_end(ctx, isatty(STDERR_FILENO) && !opt.quiet, end, r.ck.has_value(), governor);
+  return write_results(r, ctx, end, rc);
 }
 
 }  // namespace talus

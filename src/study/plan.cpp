@@ -205,6 +205,108 @@ std::vector<MeasuredCase> read_measured(const toml::table& t, const std::string&
   return out;
 }
 
+// One value of a point: shown in names and results.csv, and as --set gives it.
+struct Value {
+  std::string key, shown, set;
+};
+using Point = std::vector<Value>;
+
+// The matrix's every combination, as points of one group.
+void add_matrix_points(const toml::table& t, const std::string& path, StudyPlan& plan, std::vector<Point>& points,
+                       std::vector<std::string>& errors) {
+  const toml::node* m = t.get("matrix");
+  if (!m) return;
+  const toml::table* mt = m->as_table();
+  points.push_back({});
+  StudyGroup g{"matrix", {}, {}};
+  if (mt)
+    for (auto&& [k, v] : *mt) {
+      const toml::array* a = v.as_array();
+      if (!a || a->empty()) continue;  // the schema's check said so
+      if (points.size() * a->size() > kMaxRows) {
+        errors.push_back(fmt::format("error: {}: the matrix has more than {} points with matrix.\"{}\"; a study is "
+                                     "at most {} runs", where(v, path), kMaxRows, k.str(), kMaxRows));
+        break;
+      }
+      plan.varied_keys.emplace_back(k.str());
+      g.keys.emplace_back(k.str());
+      std::vector<Point> next;
+      for (const Point& p : points)
+        for (const toml::node& e : *a) {
+          const auto s = set_value(e);
+          if (!s) continue;  // the schema's check said so
+          Point q = p;
+          q.push_back({std::string(k.str()), *s, *set_text(e)});
+          next.push_back(std::move(q));
+        }
+      points = std::move(next);
+    }
+  for (std::size_t p = 0; p < points.size(); ++p) g.points.push_back(p), plan.point_group.push_back(0);
+  plan.groups.push_back(std::move(g));
+}
+
+// Each [[sweep]]'s values one at a time (the rest at the base), a group per sweep.
+void add_sweep_points(const toml::table& t, const std::string& path, StudyPlan& plan, std::vector<Point>& points,
+                      std::vector<std::string>& errors) {
+  const toml::node* sw = t.get("sweep");
+  if (!sw) return;
+  const toml::array* a = sw->as_array();
+  if (a && a->is_array_of_tables())
+    for (const toml::node& e : *a) {
+      const toml::table& st = *e.as_table();
+      // key = "a.b", or keys = ["a.b", "c.d"]: every key listed takes each value (E of the
+      // rock and of the board together).
+      std::vector<std::string> keys;
+      if (auto k = st["key"].value_exact<std::string>()) keys.push_back(*k);
+      for (const std::string& k : strings_of(st.get("keys"))) keys.push_back(k);
+      const toml::array* vals = st["values"].as_array();
+      if (keys.empty() || !vals || vals->empty()) {
+        errors.push_back(fmt::format("error: {}: a [[sweep]] needs key = \"dotted.key\" (or keys = [...]) and "
+                                     "values = [...]", where(e, path)));
+        continue;
+      }
+      for (const std::string& k : keys)
+        if (std::find(plan.varied_keys.begin(), plan.varied_keys.end(), k) == plan.varied_keys.end())
+          plan.varied_keys.push_back(k);
+      StudyGroup g{fmt::format("{}", fmt::join(keys, " + ")), keys, {}};
+      for (const toml::node& v : *vals) {
+        const auto s = set_value(v);
+        if (!s) continue;  // the schema's check said so
+        Point p;
+        for (const std::string& k : keys) p.push_back({k, *s, *set_text(v)});
+        g.points.push_back(points.size());
+        plan.point_group.push_back(plan.groups.size());
+        points.push_back(std::move(p));
+      }
+      plan.groups.push_back(std::move(g));
+    }
+}
+
+// The rows: every point × seed, named by its values.
+void add_runs(const std::vector<Point>& points, int seeds, std::int64_t first_seed, const std::vector<std::string>& seed_keys,
+              const std::vector<std::string>& common, StudyPlan& plan) {
+  for (std::size_t pi = 0; pi < points.size(); ++pi)
+    for (int k = 0; k < seeds; ++k) {
+      StudyRun r;
+      r.point = pi, r.seed_index = k;
+      r.overrides = common;
+      std::string name = fmt::format("p{:03d}", pi);
+      for (const Value& v : points[pi]) {
+        r.values.emplace_back(v.key, v.shown);
+        r.overrides.push_back(fmt::format("{}={}", v.key, v.set));
+        name += fmt::format("_{}", name_part(v.key, v.shown));
+      }
+      if (!seed_keys.empty()) {
+        const std::string sv = fmt::format("{}", first_seed + k);
+        for (const std::string& sk : seed_keys) r.overrides.push_back(fmt::format("{}={}", sk, sv));
+        r.values.emplace_back("seed", sv);
+        name += fmt::format("_seed={}", sv);
+      }
+      r.name = name;
+      plan.runs.push_back(std::move(r));
+    }
+}
+
 }  // namespace
 
 const Schema& study_schema() {
@@ -258,72 +360,9 @@ StudyPlan plan_study(const std::string& path) {
   const std::vector<std::string> common = strings_of(t.get("set"));
 
   // Points: the matrix's every combination (or the base alone), then each sweep's values one at a time.
-  struct Value {
-    std::string key, shown, set;  // shown in names and results.csv; set: as --set gives it
-  };
-  using Point = std::vector<Value>;
   std::vector<Point> points;
-  if (const toml::node* m = t.get("matrix")) {
-    const toml::table* mt = m->as_table();
-    points.push_back({});
-    StudyGroup g{"matrix", {}, {}};
-    if (mt)
-      for (auto&& [k, v] : *mt) {
-        const toml::array* a = v.as_array();
-        if (!a || a->empty()) continue;  // the schema's check said so
-        if (points.size() * a->size() > kMaxRows) {
-          errors.push_back(fmt::format("error: {}: the matrix has more than {} points with matrix.\"{}\"; a study is "
-                                       "at most {} runs", where(v, path), kMaxRows, k.str(), kMaxRows));
-          break;
-        }
-        plan.varied_keys.emplace_back(k.str());
-        g.keys.emplace_back(k.str());
-        std::vector<Point> next;
-        for (const Point& p : points)
-          for (const toml::node& e : *a) {
-            const auto s = set_value(e);
-            if (!s) continue;  // the schema's check said so
-            Point q = p;
-            q.push_back({std::string(k.str()), *s, *set_text(e)});
-            next.push_back(std::move(q));
-          }
-        points = std::move(next);
-      }
-    for (std::size_t p = 0; p < points.size(); ++p) g.points.push_back(p), plan.point_group.push_back(0);
-    plan.groups.push_back(std::move(g));
-  }
-  if (const toml::node* sw = t.get("sweep")) {
-    const toml::array* a = sw->as_array();
-    if (a && a->is_array_of_tables())
-      for (const toml::node& e : *a) {
-        const toml::table& st = *e.as_table();
-        // key = "a.b", or keys = ["a.b", "c.d"]: every key listed takes each value (E of the
-        // rock and of the board together).
-        std::vector<std::string> keys;
-        if (auto k = st["key"].value_exact<std::string>()) keys.push_back(*k);
-        for (const std::string& k : strings_of(st.get("keys"))) keys.push_back(k);
-        const toml::array* vals = st["values"].as_array();
-        if (keys.empty() || !vals || vals->empty()) {
-          errors.push_back(fmt::format("error: {}: a [[sweep]] needs key = \"dotted.key\" (or keys = [...]) and "
-                                       "values = [...]", where(e, path)));
-          continue;
-        }
-        for (const std::string& k : keys)
-          if (std::find(plan.varied_keys.begin(), plan.varied_keys.end(), k) == plan.varied_keys.end())
-            plan.varied_keys.push_back(k);
-        StudyGroup g{fmt::format("{}", fmt::join(keys, " + ")), keys, {}};
-        for (const toml::node& v : *vals) {
-          const auto s = set_value(v);
-          if (!s) continue;  // the schema's check said so
-          Point p;
-          for (const std::string& k : keys) p.push_back({k, *s, *set_text(v)});
-          g.points.push_back(points.size());
-          plan.point_group.push_back(plan.groups.size());
-          points.push_back(std::move(p));
-        }
-        plan.groups.push_back(std::move(g));
-      }
-  }
+  add_matrix_points(t, path, plan, points, errors);
+  add_sweep_points(t, path, plan, points, errors);
   if (points.size() * static_cast<std::size_t>(seeds) > kMaxRows)
     errors.push_back(fmt::format("error: {}: {} points × {} seeds: a study is at most {} runs", path, points.size(), seeds,
                                  kMaxRows));
@@ -357,26 +396,7 @@ StudyPlan plan_study(const std::string& path) {
   }
   if (!errors.empty()) throw InputError(errors);
 
-  for (std::size_t pi = 0; pi < points.size(); ++pi)
-    for (int k = 0; k < seeds; ++k) {
-      StudyRun r;
-      r.point = pi, r.seed_index = k;
-      r.overrides = common;
-      std::string name = fmt::format("p{:03d}", pi);
-      for (const Value& v : points[pi]) {
-        r.values.emplace_back(v.key, v.shown);
-        r.overrides.push_back(fmt::format("{}={}", v.key, v.set));
-        name += fmt::format("_{}", name_part(v.key, v.shown));
-      }
-      if (!seed_keys.empty()) {
-        const std::string sv = fmt::format("{}", first_seed + k);
-        for (const std::string& sk : seed_keys) r.overrides.push_back(fmt::format("{}={}", sk, sv));
-        r.values.emplace_back("seed", sv);
-        name += fmt::format("_seed={}", sv);
-      }
-      r.name = name;
-      plan.runs.push_back(std::move(r));
-    }
+  add_runs(points, seeds, first_seed, seed_keys, common, plan);
   // Every run's scenario loads (the keys exist, the values are allowed) before any starts; a
   // run whose resolved scenario an earlier one already has (a sweep's value that is the base's)
   // shares that run's folder and results.

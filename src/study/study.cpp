@@ -445,6 +445,41 @@ class Scheduler {
   std::map<pid_t, std::pair<std::size_t, std::chrono::steady_clock::time_point>> running_;
 };
 
+// Whether runs in `out` were made with another scenario under this study's names (the base, a
+// file it reads or the study's values changed since, or another talus made them); they are
+// named (rank 0) or counted (another rank, whose folder may be shared with rank 0's).
+bool has_foreign_runs(const StudyPlan& plan, const fs::path& out, StudyRanks* ranks, bool lead) {
+  std::vector<std::string> foreign;
+  for (const StudyRun& r : plan.runs) {
+    if (r.same_as != StudyRun::kNone) continue;
+    const fs::path dir = out / "runs" / r.name;
+    for (const fs::path& f : set_aside_damaged_checkpoints(dir))
+      std::fprintf(stderr, "warning: %s is damaged and the run has no other checkpoint: set aside as %s.damaged, the "
+                   "run starts afresh\n", f.c_str(), f.filename().c_str());
+    const auto built_hash = [&] {
+      try {
+        Scenario sc = load_run_scenario(plan, r);
+        const BuiltRun b = build_simulation(sc);
+        return scenario_hash(b.resolved);
+      } catch (const InputError&) {
+        return std::uint64_t{0};  // its build refuses it now: no checkpoint is of it
+      }
+    };
+    if (const auto why = foreign_run(dir, r.scenario_hash, built_hash)) foreign.push_back(r.name + ": " + *why);
+  }
+  if (!foreign.empty()) {
+    // Rank 0 names them; another rank (its folder may be shared with rank 0's) only counts them.
+    for (std::size_t i = 0; lead && i < foreign.size() && i < 10; ++i) std::fprintf(stderr, "error: %s\n", foreign[i].c_str());
+    if (lead && foreign.size() > 10) std::fprintf(stderr, "error: and %zu more runs\n", foreign.size() - 10);
+    const std::string who = lead ? std::string("talus study") : fmt::format("talus study (rank {} on {})", ranks->rank(), ranks->host());
+    std::fprintf(stderr, "%s: %zu run%s in %s %s not this study's (the base scenario, a file it reads or "
+                 "the study's values changed since, or another talus made them); nothing was run: use another "
+                 "--out, or remove those runs' folders to run them again\n", who.c_str(), foreign.size(),
+                 foreign.size() == 1 ? "" : "s", (out / "runs").c_str(), foreign.size() == 1 ? "is" : "are");
+  }
+  return !foreign.empty();
+}
+
 }  // namespace
 
 int run_study(const StudyOptions& opt, const char* talus_exe) {
@@ -509,36 +544,9 @@ int run_study(const StudyOptions& opt, const char* talus_exe) {
   if (lead && !lock) return kExitInputError;
   // Runs made with another scenario under these names (the base or the study changed since) are
   // not this study's: refused, on every rank for its own folder, before anything runs.
-  std::vector<std::string> foreign;
-  for (const StudyRun& r : plan.runs) {
-    if (r.same_as != StudyRun::kNone) continue;
-    const fs::path dir = out / "runs" / r.name;
-    for (const fs::path& f : set_aside_damaged_checkpoints(dir))
-      std::fprintf(stderr, "warning: %s is damaged and the run has no other checkpoint: set aside as %s.damaged, the "
-                   "run starts afresh\n", f.c_str(), f.filename().c_str());
-    const auto built_hash = [&] {
-      try {
-        Scenario sc = load_run_scenario(plan, r);
-        const BuiltRun b = build_simulation(sc);
-        return scenario_hash(b.resolved);
-      } catch (const InputError&) {
-        return std::uint64_t{0};  // its build refuses it now: no checkpoint is of it
-      }
-    };
-    if (const auto why = foreign_run(dir, r.scenario_hash, built_hash)) foreign.push_back(r.name + ": " + *why);
-  }
-  if (!foreign.empty()) {
-    // Rank 0 names them; another rank (its folder may be shared with rank 0's) only counts them.
-    for (std::size_t i = 0; lead && i < foreign.size() && i < 10; ++i) std::fprintf(stderr, "error: %s\n", foreign[i].c_str());
-    if (lead && foreign.size() > 10) std::fprintf(stderr, "error: and %zu more runs\n", foreign.size() - 10);
-    const std::string who = lead ? std::string("talus study") : fmt::format("talus study (rank {} on {})", ranks->rank(), ranks->host());
-    std::fprintf(stderr, "%s: %zu run%s in %s %s not this study's (the base scenario, a file it reads or "
-                 "the study's values changed since, or another talus made them); nothing was run: use another "
-                 "--out, or remove those runs' folders to run them again\n", who.c_str(), foreign.size(),
-                 foreign.size() == 1 ? "" : "s", (out / "runs").c_str(), foreign.size() == 1 ? "is" : "are");
-  }
-  if (ranks && !ranks->all(foreign.empty())) return kExitInputError;
-  if (!foreign.empty()) return kExitInputError;
+  const bool foreign = has_foreign_runs(plan, out, ranks.get(), lead);
+  if (ranks && !ranks->all(!foreign)) return kExitInputError;
+  if (foreign) return kExitInputError;
   if (lead) {
     write_file_atomic((out / "study.toml").string(), read_text(opt.study_path));
     write_study_json(plan, out);

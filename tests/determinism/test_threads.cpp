@@ -8,7 +8,6 @@
 #include <string>
 
 #include "core/error.hpp"
-#include "engine/engine_hooks.hpp"
 #include "scenario/build.hpp"
 #include "scenario/load.hpp"
 
@@ -147,8 +146,8 @@ TEST(Determinism, TeamStepsGiveTheSplitStepsBits) {
       omp_set_num_threads(threads);
       Scenario s = load_scenario_string(t, "pile.toml");
       BuiltRun b = build_simulation(s);
-      EngineHooks::set_team_steps(*b.sim, team);
-      EngineHooks::set_vector_kicks(*b.sim, vector_kicks);
+      b.sim->execution().team_steps = team;
+      b.sim->execution().vector_kicks = vector_kicks;
       for (std::uint64_t n : {1u, 7u, 1u, 2000u, 333u}) b.sim->step(n);
       EXPECT_FALSE(b.sim->walls()[1].active);
       EXPECT_GT(b.sim->neighbors().builds, 2u);
@@ -173,7 +172,7 @@ TEST(Determinism, TeamStepsStopANonFiniteRunAtTheSplitStepsStep) {
     omp_set_num_threads(2);
     Scenario s = load_scenario_string(kPile, "pile.toml");
     BuiltRun b = build_simulation(s);
-    EngineHooks::set_team_steps(*b.sim, team);
+    b.sim->execution().team_steps = team;
     Particles& p = b.sim->particles();
     std::size_t low = 0;
     for (std::size_t k = 0; k < p.size(); ++k)
@@ -203,7 +202,7 @@ TEST(Determinism, DeepOverlapRecordIsTheSameForAnyThreadCount) {
     omp_set_num_threads(threads);
     Scenario s = load_scenario_string(t, "pile.toml");
     BuiltRun b = build_simulation(s);
-    EngineHooks::set_team_steps(*b.sim, team);
+    b.sim->execution().team_steps = team;
     b.sim->step(1500);
     return std::make_pair(b.sim->deep_overlaps(), b.sim->state_hash());
   };

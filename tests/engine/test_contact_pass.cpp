@@ -9,7 +9,6 @@
 #include <string>
 
 #include "contact/contact_block.hpp"
-#include "engine/engine_hooks.hpp"
 #include "scenario/build.hpp"
 #include "scenario/load.hpp"
 
@@ -84,7 +83,7 @@ std::uint64_t run(const std::string& text, bool blocks, int threads) {
   omp_set_num_threads(threads);
   Scenario s = load_scenario_string(text, "pile.toml");
   BuiltRun b = build_simulation(s);
-  EngineHooks::set_block_contacts(*b.sim, blocks);
+  b.sim->execution().block_contacts = blocks;
   for (std::uint64_t n : {1u, 2999u, 1000u}) b.sim->step(n);
   EXPECT_GT(b.sim->touching_contacts(), 10u);
   EXPECT_FALSE(b.sim->walls()[1].active);
