@@ -45,7 +45,7 @@ std::pair<std::size_t, std::size_t> balanced_block(std::size_t n, const Work& wo
 }
 
 /// The team's barrier. libgomp's makes a system call (a futex wake) every time, 1.3 µs even in
-/// a team of one, so callers skip it there (bench/JOURNAL.md, ninth session).
+/// a team of one, so callers skip it there (bench/ab.sh on talus_bench: 0.92-0.98 of the time).
 inline void team_barrier() {
 #pragma omp barrier
 }
@@ -53,7 +53,7 @@ inline void team_barrier() {
 /// Per thread of a pass: the smoothed seconds per unit of work (`cost`, measured inside the
 /// pass) and the speeds its blocks are sized with (`speed`, set before the pass). The two
 /// vCPUs of the VMs we run on are at times 1.4x apart, and a static split makes every step
-/// wait for the slower one (bench/JOURNAL.md, eighth session).
+/// wait for the slower one (talus_bench's per-thread pass times, 2 threads).
 struct ThreadSpeeds {
   std::vector<double> cost, speed;
 

@@ -46,7 +46,7 @@ struct ContactScene {
 // The arrays one pass reads and writes, as plain pointers taken once per call: a local of
 // each pass function, handed to the always-inline helpers below, so that the compiler keeps
 // them in registers (through the Simulation's vectors, every store to a flag byte would make
-// it reload them: 1.06x the contact pass's time, bench/JOURNAL.md, tenth session).
+// it reload them: 1.06x the contact pass's time in bench/ab.sh on talus_bench).
 template <class Law>
 struct ContactArrays {
   const Vec3* __restrict x;

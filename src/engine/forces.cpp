@@ -39,7 +39,7 @@ bool Simulation::contact_forces(const LawState<Law>& s) {
     contact_speeds_.record(omp_get_wtime() - t_start, work(i_end) - work(i_begin));
   };
   // Below the threshold no region at all: even a team of one costs a futex wake at its end
-  // (about 5 per step of a one-rock scene, most of its time: bench/JOURNAL.md, twelfth session).
+  // (about 5 per step of a one-rock scene, most of its time: `strace -c` of two 500 mm drops).
   // Inside someone else's parallel region a region of our own is kept, so that the orphaned
   // barriers and loops in the passes bind to it and not to theirs.
   if (n >= kMinParallelItems || omp_in_parallel()) {
@@ -89,8 +89,8 @@ DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
 // form (kick_drift_spheres) gives its bits, which tests/determinism checks
 // (ExecutionPolicy::vector_kicks).
 // Aligned so that the layout of its second-partner loop does not depend on what the linker put
-// before it: the loop is memory-bound and ran 1.2x slower in some layouts (bench/JOURNAL.md,
-// tenth session).
+// before it: the loop is memory-bound and ran 1.2x slower in some layouts (perf samples of
+// talus_bench's gather, two builds of the same source).
 __attribute__((aligned(64)))
 void Simulation::gather_pass(std::size_t k_begin, std::size_t k_end, double kick_dt, bool drift_next,
                              double& disp2, bool& left, double& finite_check) {
