@@ -22,6 +22,9 @@ T
 "$talus" calibrate rebound "$tmp/two.toml" --out "$tmp/reb" -q || fail "rebound rc $?"
 test "$(grep -c '^0,board,0,' "$tmp/reb/rebound_trials.csv")" -eq 2 || fail "two trials: $(cat "$tmp/reb/rebound_trials.csv")"
 grep -q 'restitution = 0.64' "$tmp/reb/rebound.toml" || fail "the scenario's e: $(cat "$tmp/reb/rebound.toml")"
+# talus plot of a calibration's folder (tools/talusplot/calibration.py): its figure, a PNG.
+"$talus" plot "$tmp/reb" > "$tmp/plot.txt" 2>&1 || fail "talus plot of a calibration: $(cat "$tmp/plot.txt")"
+head -c 8 "$tmp/reb/figures/rebound.png" | od -An -c | grep -q "P   N   G" || fail "no rebound.png: $(cat "$tmp/plot.txt")"
 "$talus" calibrate rebound "$tmp/two.toml" --out "$tmp/reb1" -q --threads 1 || fail "rebound 1 thread rc $?"
 cmp -s "$tmp/reb/rebound_trials.csv" "$tmp/reb1/rebound_trials.csv" || fail "trials differ between thread counts"
 
