@@ -9,48 +9,15 @@
 
 #include "core/error.hpp"
 #include "scenario/build.hpp"
+#include "scenes/pile.hpp"
 #include "scenario/load.hpp"
 
 using namespace talus;
 
 namespace {
-const char* kPile = R"(
-[time]
-dt_s = 1e-5
-end_time_s = 0.03
-[domain]
-min_m = [-0.3, -0.3, -0.05]
-max_m = [0.3, 0.3, 0.6]
-[materials.rock]
-youngs_modulus_pa = 5e7
-poisson_ratio = 0.32
-density_kgpm3 = 2700
-[[pairs]]
-materials = ["rock", "rock"]
-restitution = 0.26
-friction = 0.466
-rolling_friction = 0.02
-[[walls]]
-type = "plane"
-material = "rock"
-point_m = [0, 0, 0]
-normal = [0, 0, 1]
-[[walls]]
-type = "rectangle"
-material = "rock"
-origin_m = [-0.1, -0.1, 0.05]
-edge1_m = [0.2, 0, 0.02]
-edge2_m = [0, 0.2, 0]
-[[insert]]
-material = "rock"
-region_min_m = [-0.15, -0.15, 0.005]
-region_max_m = [0.15, 0.15, 0.35]
-count = 3000
-radius_min_m = 0.004
-radius_max_m = 0.009
-velocity_mps = [0.0, 0.0, -1.5]
-seed = 99
-)";
+// Spheres thrown onto a floor past a ledge, rolling resistance on (tests/scenes/pile.hpp).
+const std::string kPile = scenes::pile_toml({.count = 3000, .seed = 99, .region_top_m = 0.35, .radius_min_m = 0.004,
+                                             .radius_max_m = 0.009, .rolling_friction = 0.02, .ledge_removed_at_s = {}});
 
 std::uint64_t run_with_threads(int threads) {
   omp_set_num_threads(threads);

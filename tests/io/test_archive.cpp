@@ -12,48 +12,15 @@
 
 #include "io/archive.hpp"
 #include "scenario/build.hpp"
+#include "scenes/pile.hpp"
 #include "scenario/load.hpp"
 
 using namespace talus;
 
 namespace {
-const char* kPile = R"(
-[time]
-dt_s = 1e-5
-end_time_s = 0.03
-[domain]
-min_m = [-0.3, -0.3, -0.05]
-max_m = [0.3, 0.3, 0.6]
-[materials.rock]
-youngs_modulus_pa = 5e7
-poisson_ratio = 0.32
-density_kgpm3 = 2700
-[[pairs]]
-materials = ["rock", "rock"]
-restitution = 0.26
-friction = 0.466
-[[walls]]
-type = "plane"
-material = "rock"
-point_m = [0, 0, 0]
-normal = [0, 0, 1]
-[[walls]]
-type = "rectangle"
-material = "rock"
-origin_m = [-0.1, -0.1, 0.05]
-edge1_m = [0.2, 0, 0.02]
-edge2_m = [0, 0.2, 0]
-remove_at_s = 0.025
-[[insert]]
-material = "rock"
-region_min_m = [-0.15, -0.15, 0.005]
-region_max_m = [0.15, 0.15, 0.25]
-count = 2500
-radius_min_m = 0.005
-radius_max_m = 0.009
-velocity_mps = [0.0, 0.0, -1.5]
-seed = 7
-)";
+// Spheres thrown onto a floor past a ledge that goes mid-run (tests/scenes/pile.hpp).
+const std::string kPile = scenes::pile_toml({.count = 2500, .seed = 7, .region_top_m = 0.25, .radius_min_m = 0.005,
+                                             .radius_max_m = 0.009, .rolling_friction = {}, .ledge_removed_at_s = 0.025});
 
 const char* kClumps = R"(
 [clumps.rock]
