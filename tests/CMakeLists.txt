@@ -71,6 +71,9 @@ set_tests_properties(study_cli PROPERTIES TIMEOUT 600)
 # too long: a cited input error in under a second (core/input_file.hpp).
 add_test(NAME input_files_hostile COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/test_input_files.sh $<TARGET_FILE:talus>)
 set_tests_properties(input_files_hostile PROPERTIES TIMEOUT 300)
+if(NOT CMAKE_BUILD_TYPE STREQUAL "Release")  # the sanitizers' start-up, not a reader that waits
+  set_tests_properties(input_files_hostile PROPERTIES ENVIRONMENT "TALUS_INPUT_MAX_MS=3000")
+endif()
 # The run folder: one writer (a second run and a resume refused, the first untouched), the
 # manifest, every summary key declared (run/run_folder.hpp).
 add_test(NAME run_folder_one_writer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/test_run_folder.sh $<TARGET_FILE:talus>)

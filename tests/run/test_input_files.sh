@@ -14,6 +14,8 @@ mkdir "$tmp/folder"
 truncate -s 20G "$tmp/sparse" 2>/dev/null || truncate -s 2G "$tmp/sparse"  # sparse: no blocks written
 ln -s /dev/zero "$tmp/link"
 long="$tmp/$(printf 'n%.0s' $(seq 1 5000))"
+# Under a second in a release build; a sanitizer build (CTest sets TALUS_INPUT_MAX_MS) is slower to start.
+max_ms=${TALUS_INPUT_MAX_MS:-1000}
 bad=(/dev/zero "$tmp/fifo" "$tmp/folder" "$tmp/sparse" "$tmp/link" "$long")
 checked=0
 
@@ -26,7 +28,7 @@ expect() {
   t1=$(date +%s%N)
   local ms=$(( (t1 - t0) / 1000000 ))
   [ "$rc" -eq 2 ] || fail "$what = ${file:0:60}: exit $rc (want 2) after $ms ms: $(head -c 400 "$tmp/out")"
-  [ "$ms" -lt 1000 ] || fail "$what = ${file:0:60}: $ms ms (want under a second)"
+  [ "$ms" -lt "$max_ms" ] || fail "$what = ${file:0:60}: $ms ms (want under $max_ms ms)"
   grep -qF -- "${file:0:200}" "$tmp/out" || fail "$what = ${file:0:60}: the message does not name the file: $(head -c 400 "$tmp/out")"
   checked=$((checked + 1))
 }
