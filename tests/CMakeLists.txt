@@ -66,7 +66,7 @@ add_test(NAME checkpoint_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/test_che
 set_tests_properties(checkpoint_resume PROPERTIES TIMEOUT 900)  # 240 s under the sanitizers
 # `talus study`: a matrix with seeds, a failing point, SIGKILL and restart, a bad study file.
 add_test(NAME study_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/test_study.sh $<TARGET_FILE:talus>)
-set_tests_properties(study_cli PROPERTIES TIMEOUT 600)
+set_tests_properties(study_cli PROPERTIES TIMEOUT 900)  # its kill-and-restart parts under the sanitizers
 # Every file a user can name, as a device, a FIFO, a folder, a 20 GB sparse file, a link, a name
 # too long: a cited input error in under a second (core/input_file.hpp).
 add_test(NAME input_files_hostile COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/test_input_files.sh $<TARGET_FILE:talus>)
