@@ -85,9 +85,7 @@ class Reader {
   explicit Reader(std::string file) : file_(std::move(file)) {}
   std::vector<std::string> errors;
 
-  std::string where(const toml::node& n) const {
-    return n.source().begin ? fmt::format("{}:{}", file_, n.source().begin.line) : file_;
-  }
+  std::string where(const toml::node& n) const { return source_line(n, file_); }
   /// Every key, type and range of the file against its schema.
   void check(const toml::table& root) {
     SchemaChecker ck(file_, measurements_schema());

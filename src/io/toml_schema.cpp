@@ -132,10 +132,16 @@ Vec3 default_vec3(const Schema& s, const std::string& path) {
   return {(*a)[0].value<double>().value_or(0), (*a)[1].value<double>().value_or(0), (*a)[2].value<double>().value_or(0)};
 }
 
+std::string source_line(const toml::node& n, const std::string& file) {
+  const auto& src = n.source();
+  if (src.begin.line == 0) return file;
+  return fmt::format("{}:{}", src.path && !src.path->empty() ? *src.path : file, src.begin.line);
+}
+
 std::string SchemaChecker::where(const toml::node& n) const {
   const auto& src = n.source();
-  if (!src.path || src.path->empty() || src.begin.line == 0) return "--set";
-  return fmt::format("{}:{}", *src.path, src.begin.line);
+  if (!src.path || src.path->empty() || src.begin.line == 0) return "--set";  // a --set value has no file
+  return source_line(n, file_);
 }
 void SchemaChecker::error(const toml::node& n, const std::string& msg) {
   errors.push_back(fmt::format("error: {}: {}", where(n), msg));

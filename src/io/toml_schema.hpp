@@ -50,6 +50,10 @@ std::string allowed_text(const KeyDecl& k);
 /// A Markdown table of every key: `title` as its heading, then `intro`.
 std::string schema_markdown(const Schema& s, const std::string& title, const std::string& intro);
 
+/// "file:line" of a node in a file parsed as `file` (its own file, for a key inherited through
+/// `extends`), or `file` where the line is not known: how every input error cites a key.
+std::string source_line(const toml::node& n, const std::string& file);
+
 /// A value as the file wrote it, cut to 60 characters (for messages).
 std::string node_text(const toml::node& n);
 std::size_t edit_distance(const std::string& a, const std::string& b);

@@ -62,9 +62,7 @@ Schema make_study_schema() {
           {"matrix", "measured[].where"}};
 }
 
-std::string where(const toml::node& n, const std::string& file) {
-  return fmt::format("{}:{}", file, n.source().begin.line);
-}
+std::string where(const toml::node& n, const std::string& file) { return source_line(n, file); }
 
 // A TOML value as results.csv and folder names write it (45.0 as 45).
 std::optional<std::string> set_value(const toml::node& n) {

@@ -41,8 +41,6 @@ namespace {
 std::atomic<int> g_study_stop{0};
 extern "C" void on_study_signal(int) { g_study_stop.store(1); }
 
-std::string read_text(const fs::path& p) { return read_run_text(p); }
-
 // The local time of day, for a study's progress lines (a long study's log is read hours later).
 std::string clock_now() {
   const std::time_t t = std::time(nullptr);
@@ -114,7 +112,7 @@ RunReport report_of(const StudyRun& r, std::uint64_t k, int code, double wall_s,
     const fs::path p = out / "runs" / rel;
     if (!fs::is_regular_file(p, ec) || fs::file_size(p, ec) > (16u << 20)) return;
     rep.files.push_back(rel);
-    rep.contents.push_back(read_text(p));
+    rep.contents.push_back(read_run_text(p));
   };
   add(r.name + ".log");
   add(r.name + ".exit");
@@ -131,7 +129,7 @@ void store_report(const RunReport& rep, const fs::path& out) {
     if (rel.is_absolute() || rel.empty() || *rel.begin() == "..") continue;  // only under runs/
     const fs::path p = out / "runs" / rel;
     std::error_code ec;
-    if (fs::is_regular_file(p, ec) && read_text(p) == rep.contents[i]) continue;
+    if (fs::is_regular_file(p, ec) && read_run_text(p) == rep.contents[i]) continue;
     fs::create_directories(p.parent_path(), ec);
     write_file_atomic(p.string(), rep.contents[i]);
   }
@@ -548,7 +546,7 @@ int run_study(const StudyOptions& opt, const char* talus_exe) {
   if (ranks && !ranks->all(!foreign)) return kExitInputError;
   if (foreign) return kExitInputError;
   if (lead) {
-    write_file_atomic((out / "study.toml").string(), read_text(opt.study_path));
+    write_file_atomic((out / "study.toml").string(), read_run_text(opt.study_path));
     write_study_json(plan, out);
   }
   if (ranks && lead && !opt.quiet)

@@ -66,4 +66,4 @@ for f in "$tmp/fifo" "$tmp/folder" "$tmp/sparse" "$tmp/link"; do
   elif [ -L "$f" ]; then ln -s /dev/zero "$tmp/res/checkpoint_000000000100.tcp"; else truncate -s 20G "$tmp/res/checkpoint_000000000100.tcp"; fi
   expect "a checkpoint in --resume DIR" "checkpoint_000000000100.tcp" "$talus" run --resume "$tmp/res"
 done
-echo "PASS: $checked hostile inputs, each a cited error (exit 2) in under a second"
+echo "PASS: $checked hostile inputs, each a cited error (exit 2) in under $max_ms ms"
