@@ -83,7 +83,11 @@ add_library(talus_lib STATIC
   src/scenario/schema.cpp
   src/scenario/scenario.cpp
   src/scenario/load.cpp
+  src/scenario/cross_check.cpp
   src/scenario/extract.cpp
+  src/scenario/extract_bodies.cpp
+  src/scenario/extract_run.cpp
+  src/scenario/extract_walls.cpp
   src/scenario/build.cpp
   src/scenario/timestep.cpp
   src/io/atomic_file.cpp

@@ -1,6 +1,7 @@
 #pragma once
-// The validated TOML of a scenario into its plain structs (Scenario), section by section, with
-// every default written into the table so that `resolved` is what ran. Private to scenario/.
+// The TOML of a scenario, checked key by key, into its plain structs (Scenario), section by
+// section (extract_sections.hpp), with every default written into the table so that `resolved`
+// is what ran. Private to scenario/: load.cpp runs it, then cross_check.hpp.
 #include <string>
 #include <vector>
 
@@ -11,8 +12,8 @@
 
 namespace talus {
 
-/// Problems found (a key that needs another, a reference to an undefined material, ...) are
-/// appended to `errors`.
+/// What one value's type cannot say (an array of 9 numbers, a zero normal) is appended to
+/// `errors`; how values fit together is cross_check's.
 Scenario extract(toml::table& root, const std::string& file, std::vector<std::string>& errors, const Checker& ck);
 
 }  // namespace talus

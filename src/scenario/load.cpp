@@ -10,6 +10,7 @@
 
 #include "core/error.hpp"
 #include "core/input_file.hpp"
+#include "scenario/cross_check.hpp"
 #include "scenario/extract.hpp"
 #include "scenario/schema.hpp"
 #include "scenario/validate.hpp"
@@ -183,8 +184,9 @@ Scenario load(toml::table root, const std::string& file, const std::vector<std::
   ck.walk_table(root, "", "");
   if (!ck.errors.empty()) throw InputError(ck.errors);
   Scenario s = extract(root, file, errors, ck);
-  if (!errors.empty()) throw InputError(errors);
   s.resolved = std::move(root);
+  cross_check(s, errors);
+  if (!errors.empty()) throw InputError(errors);
   return s;
 }
 

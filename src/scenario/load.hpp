@@ -1,7 +1,8 @@
 #pragma once
 // A scenario's front door, stage by stage: the TOML text (read through core/input_file) →
-// `extends` resolved → `--set` overrides → checked against the schema (every key, then the
-// cross-field checks of extraction) → the plain structs of scenario.hpp. The build
+// `extends` resolved → `--set` overrides → every key checked against the schema (validate.hpp)
+// → the plain structs of scenario.hpp (extract.hpp) → how keys and sections fit together
+// (cross_check.hpp); every problem of the last three reported at once. The build
 // (scenario/build.hpp) is the next stage and takes the result as it is.
 #include <string>
 #include <vector>

@@ -50,6 +50,7 @@ struct ParticleDef {
   double radius_m = 0;
   std::string material;
   bool rotation_locked = false;
+  bool from_csv = false;  ///< a row of particles.csv (else an entry of particles.list)
   std::string where;
 };
 

@@ -1,7 +1,7 @@
 #pragma once
 // Validation of a scenario's TOML against its schema (scenario_schema(), checked by the shared
 // SchemaChecker of io/toml_schema.hpp), and the file-relative paths the scenario's keys name.
-// Private to scenario/: scenario.cpp runs it, extract.cpp uses its source locations.
+// Private to scenario/: load.cpp runs it; extraction and cross_check cite its source locations.
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
