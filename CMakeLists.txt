@@ -88,6 +88,8 @@ add_library(talus_lib STATIC
   src/scenario/extract_bodies.cpp
   src/scenario/extract_run.cpp
   src/scenario/extract_walls.cpp
+  src/scenario/insertion.cpp
+  src/scenario/placement.cpp
   src/scenario/build.cpp
   src/scenario/timestep.cpp
   src/io/atomic_file.cpp

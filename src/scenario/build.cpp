@@ -5,14 +5,14 @@
 #include <cmath>
 #include <limits>
 #include <array>
-#include <numbers>
-#include <unordered_map>
 
 #include "core/error.hpp"
 #include "core/memory.hpp"
 #include "core/rng.hpp"
 #include "geometry/triangle.hpp"
 #include "io/stl.hpp"
+#include "scenario/insertion.hpp"
+#include "scenario/placement.hpp"
 
 namespace talus {
 namespace {
@@ -36,244 +36,6 @@ Wall make_wall(const WallDef& d, std::uint16_t material) {
     w.normal = cross(w.u1, w.u2);
   }
   return w;
-}
-
-// The cell of x in a grid of `cell` (the insertion grids below), clamped to ±1e15 (NaN to the
-// low end) before the conversion, which is undefined beyond int64: a position of 1e300 or inf
-// from an extreme region lands in an edge cell, not in undefined behaviour.
-std::array<std::int64_t, 3> cell_coords(const Vec3& x, double cell) {
-  auto c = [&](double v) {
-    const double q = std::floor(v / cell);
-    return static_cast<std::int64_t>(q < 1e15 ? (q > -1e15 ? q : -1e15) : 1e15);
-  };
-  return {c(x.x), c(x.y), c(x.z)};
-}
-
-// Hash grid of placed spheres for the no-overlap test at insertion. Lookups only: the result
-// does not depend on the map's iteration order.
-class PlacementGrid {
- public:
-  explicit PlacementGrid(double cell) : cell_(cell) {}
-  bool overlaps(const Particles& p, const Vec3& x, double r) const {
-    const auto c = coords(x);
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          auto it = map_.find(key(c[0] + dx, c[1] + dy, c[2] + dz));
-          if (it == map_.end()) continue;
-          for (std::uint32_t k : it->second) {
-            const double s = r + p.radius[k];
-            if (norm2(p.x[k] - x) < s * s) return true;
-          }
-        }
-    return false;
-  }
-  void insert(const Vec3& x, std::uint32_t k) {
-    const auto c = coords(x);
-    map_[key(c[0], c[1], c[2])].push_back(k);
-  }
-
- private:
-  std::array<std::int64_t, 3> coords(const Vec3& x) const { return cell_coords(x, cell_); }
-  static std::uint64_t key(std::int64_t a, std::int64_t b, std::int64_t c) {
-    return (static_cast<std::uint64_t>(a & 0x1fffff) << 42) |
-           (static_cast<std::uint64_t>(b & 0x1fffff) << 21) | static_cast<std::uint64_t>(c & 0x1fffff);
-  }
-  double cell_;
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> map_;
-};
-
-// Mesh triangles binned by their bounding boxes, for the placement checks.
-class TriangleGrid {
- public:
-  TriangleGrid(const MeshSet& m, double cell) : m_(m), cell_(cell) {
-    for (std::uint32_t t = 0; t < m.size(); ++t) {
-      const Vec3 lo = cmin(cmin(m.a[t], m.b[t]), m.c[t]), hi = cmax(cmax(m.a[t], m.b[t]), m.c[t]);
-      const auto l = coords(lo), h = coords(hi);
-      if (static_cast<double>(h[0] - l[0] + 1) * static_cast<double>(h[1] - l[1] + 1) *
-              static_cast<double>(h[2] - l[2] + 1) > 1e6) {
-        big_.push_back(t);  // huge triangles are tested always
-        continue;
-      }
-      for (auto z = l[2]; z <= h[2]; ++z)
-        for (auto y = l[1]; y <= h[1]; ++y)
-          for (auto x = l[0]; x <= h[0]; ++x) map_[key(x, y, z)].push_back(t);
-    }
-  }
-  /// Depth of the deepest overlap of a sphere with a mesh triangle, and which mesh; 0 if none.
-  double overlap(const Vec3& x, double r, std::size_t* mesh) const {
-    double worst = 0;
-    auto test = [&](std::uint32_t t) {
-      const double d = norm(x - closest_point_triangle(x, m_.a[t], m_.b[t], m_.c[t]).point);
-      if (d < r && r - d > worst) {
-        worst = r - d;
-        *mesh = m_.mesh_of[t];
-      }
-    };
-    for (std::uint32_t t : big_) test(t);
-    const auto l = coords(x - Vec3{r, r, r}), h = coords(x + Vec3{r, r, r});
-    // A sphere far larger than the cells (or a position beyond them): every triangle, once,
-    // rather than a walk over more cells than there are triangles.
-    const double span = static_cast<double>(h[0] - l[0] + 1) * static_cast<double>(h[1] - l[1] + 1) *
-                        static_cast<double>(h[2] - l[2] + 1);
-    if (!(span <= static_cast<double>(map_.size()) + 64.0)) {
-      for (std::uint32_t t = 0; t < m_.size(); ++t) test(t);
-      return worst;
-    }
-    for (auto z = l[2]; z <= h[2]; ++z)
-      for (auto y = l[1]; y <= h[1]; ++y)
-        for (auto xx = l[0]; xx <= h[0]; ++xx) {
-          auto it = map_.find(key(xx, y, z));
-          if (it == map_.end()) continue;
-          for (std::uint32_t t : it->second) test(t);
-        }
-    return worst;
-  }
-
- private:
-  std::array<std::int64_t, 3> coords(const Vec3& x) const { return cell_coords(x, cell_); }
-  static std::uint64_t key(std::int64_t a, std::int64_t b, std::int64_t c) {
-    return (static_cast<std::uint64_t>(a & 0x1fffff) << 42) | (static_cast<std::uint64_t>(b & 0x1fffff) << 21) |
-           static_cast<std::uint64_t>(c & 0x1fffff);
-  }
-  const MeshSet& m_;
-  double cell_;
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> map_;
-  std::vector<std::uint32_t> big_;
-};
-
-double sphere_mass(double r, double rho) { return rho * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
-
-const Wall* first_overlapping_wall(const std::vector<Wall>& walls, const Vec3& x, double r,
-                                   double* depth) {
-  for (const Wall& w : walls) {
-    const double d = closest_point(w, x).distance;
-    if (d < r) {
-      *depth = r - d;
-      return &w;
-    }
-  }
-  return nullptr;
-}
-
-
-// Class probabilities by number, as a cumulative table: mass fractions f_k become f_k / m_k.
-// Empty (with an error) when every fraction is zero.
-std::vector<double> class_cdf(const InsertDef& d, std::size_t ii, const std::vector<double>& class_mass_kg,
-                              std::vector<std::string>& errors) {
-  std::vector<double> cdf;
-  double tot = 0;
-  for (std::size_t k = 0; k < class_mass_kg.size(); ++k)
-    cdf.push_back(tot += d.fractions[k] / (d.fractions_by_mass ? class_mass_kg[k] : 1.0));
-  if (!(tot > 0)) {
-    errors.push_back(fmt::format("error: {}: insert[{}].fractions must not all be zero", d.where, ii));
-    return {};
-  }
-  for (double& c : cdf) c /= tot;
-  return cdf;
-}
-
-// Edge lengths of an insertion region, with an error when it is not inside the domain.
-std::array<double, 3> region_lengths(const Scenario& s, const InsertDef& d, std::size_t ii,
-                                     std::vector<std::string>& errors) {
-  if (!inside_box(d.corner_m, s.domain_min_m, s.domain_max_m) ||
-      !inside_box(d.corner_m + d.edges_m[0] + d.edges_m[1] + d.edges_m[2], s.domain_min_m, s.domain_max_m))
-    errors.push_back(fmt::format("error: {}: insert[{}] region is not inside the domain", d.where, ii));
-  return {norm(d.edges_m[0]), norm(d.edges_m[1]), norm(d.edges_m[2])};
-}
-
-// How large the region must be: at the solid fraction random insertion reached here, the
-// target mass needs this volume (and for the flume's box, this depth).
-std::string size_advice(const Scenario& s, const InsertDef& d, double mass_done, double vol) {
-  if (!d.mass_kg || mass_done <= 0) return "";
-  const double need = vol * *d.mass_kg / mass_done;
-  std::string a = fmt::format(" At the packing reached, {:.4g} kg needs a region of about {:.3g} m³ (this one is {:.3g} m³)",
-                              *d.mass_kg, need, vol);
-  if (d.release_box && s.flume)
-    a += fmt::format(", e.g. flume.box_depth_m = {:.2f} m (now {:.2f})", s.flume->box_depth_m * need / vol,
-                     s.flume->box_depth_m);
-  return a + ".";
-}
-
-void insert_clumps(const Scenario& s, const InsertDef& d, std::size_t ii, std::uint16_t material,
-                   const BuiltRun& out, const std::vector<std::size_t>& classes,
-                   const std::vector<Wall>& walls, const TriangleGrid& tri_grid, PlacementGrid& grid,
-                   Particles& p, Bodies& bodies, Rng& rng, std::vector<std::string>& errors) {
-  std::vector<double> masses;
-  for (std::size_t k : classes) masses.push_back(out.classes[k].mass_kg);
-  const std::vector<double> cdf = class_cdf(d, ii, masses, errors);
-  if (cdf.empty()) return;
-  const std::array<double, 3> lens = region_lengths(s, d, ii, errors);
-  const double vol = lens[0] * lens[1] * lens[2];
-  double mass_done = 0, solid_done = 0;
-  std::int64_t placed = 0;
-  std::vector<Vec3> xs;
-  while (d.count ? placed < *d.count : mass_done < *d.mass_kg) {
-    const double u = rng.uniform();
-    std::size_t k = 0;
-    while (k + 1 < cdf.size() && u >= cdf[k]) ++k;
-    const BuiltRun::ClumpClass& cc = out.classes[classes[k]];
-    const ClumpTemplate& t = out.templates[cc.template_index];
-    // The centre is drawn in the region shrunk by the clump's bounding radius, so every
-    // orientation fits.
-    double reach = 0;
-    for (const SphereShape& q : t.spheres) reach = std::max(reach, (norm(q.centre_m) + q.radius_m) * cc.scale);
-    bool ok = false, fits = true;
-    Vec3 x;
-    Quat q;
-    for (std::int64_t attempt = 0; attempt < d.max_attempts && !ok && fits; ++attempt) {
-      x = d.corner_m;
-      for (int a = 0; a < 3; ++a) {
-        const double margin = reach / lens[a];
-        if (margin >= 0.5) fits = false;
-        x += d.edges_m[a] * rng.uniform(margin, 1.0 - margin);
-      }
-      if (!fits) break;
-      if (d.random_orientation) {
-        const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
-        q = uniform_rotation(u1, u2, u3);
-      }
-      const Mat3 R = rotation_matrix(q);
-      xs.clear();
-      bool clear = true;
-      for (const SphereShape& sp : t.spheres) {
-        const Vec3 xsph = x + R * (sp.centre_m * cc.scale);
-        const double r = sp.radius_m * cc.scale;
-        double depth;
-        std::size_t mh;
-        if (first_overlapping_wall(walls, xsph, r, &depth) || tri_grid.overlap(xsph, r, &mh) > 0 ||
-            grid.overlaps(p, xsph, r)) {
-          clear = false;
-          break;
-        }
-        xs.push_back(xsph);
-      }
-      ok = clear;
-    }
-    if (!ok) {
-      errors.push_back(fmt::format(
-          "error: {}: insert[{}]: could not place clump {} (size class {}, {:.4g} kg, bounding radius "
-          "{:.4g} m) after max_attempts = {} tries; the region already holds {:.4g} kg at a solid "
-          "fraction of {:.2f}. Enlarge the region or lower {}.{}",
-          d.where, ii, placed + 1, k + 1, cc.mass_kg, reach, d.max_attempts, mass_done,
-          solid_done / vol, d.count ? "count" : "mass_kg", size_advice(s, d, mass_done, vol)));
-      return;
-    }
-    ClumpPlacement c;
-    c.position_m = x;
-    c.velocity_mps = d.velocity_mps;
-    c.orientation = q;
-    c.scale = cc.scale;
-    c.mass_kg = cc.mass_kg;
-    c.material = material;
-    c.shape = static_cast<std::uint16_t>(classes[k]);
-    const std::size_t first = p.size();
-    add_clump(t, c, p, bodies);
-    for (std::size_t sp = first; sp < p.size(); ++sp) grid.insert(p.x[sp], static_cast<std::uint32_t>(sp));
-    mass_done += cc.mass_kg;
-    solid_done += t.volume_m3 * cc.scale * cc.scale * cc.scale;
-    ++placed;
-  }
 }
 
 }  // namespace
@@ -541,71 +303,16 @@ class Builder {
         s.file, spheres, need / 1e9, kBytesPerSphere, *avail / 1e9, detail));
   }
 
-  // Random insertion, insertion by insertion, each with its own seed: spheres here, clump
-  // classes in insert_clumps.
+  // Random insertion, insertion by insertion, each with its own seed (insertion.hpp).
   void random_insertion() {
     for (std::size_t ii = 0; ii < out.inserts.size(); ++ii) {
       const InsertDef& d = out.inserts[ii];
       const std::uint16_t m = mat_index(d.material);
       const double rho = mt.material(m).density_kgpm3;
       Rng rng(d.seed);
-      if (!d.clump.empty()) {
-        insert_clumps(s, d, ii, m, out, insert_classes[ii], walls, *tri_grid, *grid, p, bodies, rng, errors);
-        continue;
-      }
-      std::vector<double> cdf;
-      if (!d.radii_m.empty()) {
-        std::vector<double> masses;
-        for (double r : d.radii_m) masses.push_back(sphere_mass(r, rho));
-        cdf = class_cdf(d, ii, masses, errors);
-        if (cdf.empty()) break;
-      }
-      const std::array<double, 3> lens = region_lengths(s, d, ii, errors);
-      double mass_done = 0;
-      std::int64_t placed = 0;
-      const double vol = lens[0] * lens[1] * lens[2];
-      while (d.count ? placed < *d.count : mass_done < *d.mass_kg) {
-        double r;
-        if (!d.radii_m.empty()) {
-          const double u = rng.uniform();
-          std::size_t k = 0;
-          while (k + 1 < cdf.size() && u >= cdf[k]) ++k;
-          r = d.radii_m[k];
-        } else {
-          r = rng.uniform(*d.radius_min_m, *d.radius_max_m);
-        }
-        bool ok = false;
-        Vec3 x;
-        for (std::int64_t attempt = 0; attempt < d.max_attempts && !ok; ++attempt) {
-          x = d.corner_m;
-          bool fits = true;
-          for (int k = 0; k < 3; ++k) {
-            const double margin = r / lens[k];
-            if (margin >= 0.5) fits = false;
-            x += d.edges_m[k] * rng.uniform(margin, 1.0 - margin);
-          }
-          if (!fits) break;
-          double depth;
-          if (first_overlapping_wall(walls, x, r, &depth)) continue;
-          std::size_t mh;
-          if (tri_grid->overlap(x, r, &mh) > 0) continue;
-          if (grid->overlaps(p, x, r)) continue;
-          ok = true;
-        }
-        if (!ok) {
-          errors.push_back(fmt::format(
-              "error: {}: insert[{}]: could not place particle {} (radius {:.4g} m) after max_attempts = {} "
-              "tries; the region already holds {:.4g} kg at a solid fraction of {:.2f}. Enlarge the region "
-              "or lower {}.{}",
-              d.where, ii, placed + 1, r, d.max_attempts, mass_done,
-              (mass_done / rho) / vol, d.count ? "count" : "mass_kg", size_advice(s, d, mass_done, vol)));
-          break;
-        }
-        ParticleInit q{x, d.velocity_mps, {}, r, m, rho, false};
-        grid->insert(x, p.add(q));
-        mass_done += sphere_mass(r, rho);
-        ++placed;
-      }
+      PlacementSite site{walls, *tri_grid, *grid, p, bodies, rho};
+      if (!d.clump.empty()) insert_clumps(s, d, ii, m, out, insert_classes[ii], site, rng, errors);
+      else if (!insert_spheres(s, d, ii, m, site, rng, errors)) break;
     }
     stop_on_errors();
   }
