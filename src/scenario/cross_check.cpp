@@ -76,7 +76,9 @@ class CrossCheck {
 
   // the keys a wall's type needs, a rectangle's edges
   void walls() {
-    for (const auto& [i, t] : indexed(s.resolved.get("walls"))) {
+    for (const auto& entry : indexed(s.resolved.get("walls"))) {
+      const std::size_t i = entry.first;  // not a structured binding: clang 14 cannot capture one
+      const toml::table* t = entry.second;
       const WallDef& w = s.walls[i];
       auto need = [&](const char* key) {
         if (t->contains(key)) return true;
