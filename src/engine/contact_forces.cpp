@@ -1,10 +1,12 @@
 // Simulation::contact_force_list: the snapshots' and the camera's contact forces. Off the time
-// step's path; it runs the contact pass's own geometry kernels and the law's evaluate, one
-// contact at a time, on copies of the springs and flags, so that nothing of the run changes.
+// step's path; the pairs the last contact pass flagged touching (neighbor/touching.hpp), the
+// wall and mesh contacts by the pass's own kernels, each through the law's evaluate on copies of
+// the springs and flags, so that nothing of the run changes.
 #include <vector>
 
 #include "engine/contact_pass.hpp"
 #include "engine/simulation.hpp"
+#include "neighbor/touching.hpp"
 
 namespace talus {
 
@@ -21,19 +23,16 @@ std::vector<ContactForce> Simulation::contact_force_list() const {
         std::vector<std::uint8_t> w_touch(nl_.wall_contacts.touching);
         a.p_hist = p_hist.data(), a.w_hist = w_hist.data(), a.w_touch = w_touch.data();
         const PairContacts& pc = nl_.pairs;
-        for (std::size_t c = 0; c < pc.size(); ++c) {
-          const std::uint32_t i = pc.i[c], j = pc.j[c];
+        for_each_touching_pair(pc, [&](std::size_t c, std::uint32_t i, std::uint32_t j) {
           const Vec3 d = p_.x[i] - p_.x[j];
-          const double dist2 = norm2(d), rsum = p_.radius[i] + p_.radius[j];
-          if (!(dist2 < rsum * rsum) || dist2 <= 0.0) continue;
-          const SpherePairGeometry s = sphere_pair_geometry(d, dist2, p_.radius[i], p_.radius[j]);
+          const SpherePairGeometry s = sphere_pair_geometry(d, norm2(d), p_.radius[i], p_.radius[j]);
           const ContactGeometry geo{s.normal, s.overlap_m, pc.r_eff[c], pc.m_eff[c]};
           const ContactKinematics kin{
               pair_contact_velocity(p_.v[i] - p_.v[j], p_.w[i], p_.w[j], s.arm_i_m, s.arm_j_m, s.normal),
               p_.w[i] - p_.w[j]};
           const ContactResult r = st.law.evaluate(geo, kin, a.table[a.mat[i] * a.nmat + a.mat[j]], p_hist[c], 0.0);
           out.push_back({i, j, false, p_.x[i] - s.arm_i_m * s.normal, s.normal, r.force});
-        }
+        });
         const WallContacts& wc = nl_.wall_contacts;
         const auto nwall = static_cast<std::uint32_t>(walls_.size());
         for (std::size_t i = 0; i + 1 < wc.begin.size(); ++i) {
