@@ -11,72 +11,22 @@
 #include "contact/contact_block.hpp"
 #include "scenario/build.hpp"
 #include "scenario/load.hpp"
+#include "scenes/pile.hpp"
 
 using namespace talus;
 
 namespace {
 
+// The pile (tests/scenes/pile.hpp) with the law and the tangential form under test, the ledge
+// removed at 0.008 s; 80 clumps of two classes or 450 spheres.
 std::string pile(const std::string& law, const std::string& friction, bool clumps,
                  const std::string& tangential = "coulomb") {
-  std::string s = R"(
-[time]
-dt_s = 1e-5
-end_time_s = 0.03
-[domain]
-min_m = [-0.3, -0.3, -0.05]
-max_m = [0.3, 0.3, 0.6]
-[physics]
-contact_model = ")" + law + R"("
-tangential = ")" + tangential + R"("
-[materials.rock]
-youngs_modulus_pa = 5e7
-poisson_ratio = 0.32
-density_kgpm3 = 2700
-[[pairs]]
-materials = ["rock", "rock"]
-restitution = 0.26
-friction = )" + friction + R"(
-[[walls]]
-type = "plane"
-material = "rock"
-point_m = [0, 0, 0]
-normal = [0, 0, 1]
-[[walls]]
-type = "rectangle"
-material = "rock"
-origin_m = [-0.1, -0.1, 0.05]
-edge1_m = [0.2, 0, 0.02]
-edge2_m = [0, 0.2, 0]
-remove_at_s = 0.008
-)";
-  if (clumps)
-    s += R"(
-[clumps.rock]
-axis_ratios = [1.0, 0.75, 0.55]
-sphere_count = 6
-[[insert]]
-material = "rock"
-clump = "rock"
-region_min_m = [-0.1, -0.1, 0.005]
-region_max_m = [0.1, 0.1, 0.05]
-count = 80
-class_sizes_m = [0.014, 0.018]
-velocity_mps = [0.0, 0.0, -1.5]
-seed = 5
-)";
-  else
-    s += R"(
-[[insert]]
-material = "rock"
-region_min_m = [-0.1, -0.1, 0.005]
-region_max_m = [0.1, 0.1, 0.05]
-count = 450
-radius_min_m = 0.003
-radius_max_m = 0.007
-velocity_mps = [0.0, 0.0, -1.5]
-seed = 99
-)";
-  return s;
+  scenes::Pile p{.count = clumps ? 80 : 450, .seed = clumps ? 5 : 99, .region_top_m = 0.05, .region_half_m = 0.1,
+                 .radius_min_m = 0.003, .radius_max_m = 0.007, .ledge_removed_at_s = 0.008,
+                 .physics = fmt::format("contact_model = \"{}\"\ntangential = \"{}\"\n", law, tangential),
+                 .friction = friction};
+  if (clumps) p.clump_class_sizes_m = "[0.014, 0.018]";
+  return scenes::pile_toml(p);
 }
 
 std::uint64_t run(const std::string& text, bool blocks, int threads) {

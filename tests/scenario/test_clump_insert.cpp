@@ -6,32 +6,13 @@
 
 #include "scenario/build.hpp"
 #include "scenario/load.hpp"
+#include "scenes/rock_floor.hpp"
 
 using namespace talus;
 
 namespace {
 
-const char* kClumps = R"(
-[time]
-dt_s = 1e-5
-end_time_s = 0.01
-[domain]
-min_m = [-0.3, -0.3, -0.05]
-max_m = [0.3, 0.3, 0.6]
-[materials.rock]
-youngs_modulus_pa = 5e7
-poisson_ratio = 0.32
-density_kgpm3 = 2700
-[[pairs]]
-materials = ["rock", "rock"]
-restitution = 0.26
-friction = 0.466
-[[walls]]
-type = "plane"
-material = "rock"
-point_m = [0, 0, 0]
-normal = [0, 0, 1]
-[clumps.rock]
+const std::string kClumps = scenes::rock_floor_toml({.end_time_s = "0.01"}) + R"([clumps.rock]
 sphere_count = 6
 [[insert]]
 material = "rock"

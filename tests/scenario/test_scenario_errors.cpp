@@ -7,31 +7,17 @@
 #include "core/error.hpp"
 #include "scenario/build.hpp"
 #include "scenario/load.hpp"
+#include "scenes/rock_floor.hpp"
 
 using namespace talus;
 
 namespace {
 
-const std::string kBase = R"([time]
-dt_s = 1e-5
-end_time_s = 0.01
-[domain]
-min_m = [-1, -1, -1]
-max_m = [1, 1, 1]
-[materials.rock]
-youngs_modulus_pa = 5e7
-poisson_ratio = 0.32
-density_kgpm3 = 2700
-[[pairs]]
-materials = ["rock", "rock"]
-restitution = 0.26
-friction = 0.466
-[[walls]]
-type = "plane"
-material = "rock"
-point_m = [0, 0, 0]
-normal = [0, 0, 1]
-[[particles.list]]
+// The rock floor (tests/scenes/rock_floor.hpp) and one sphere on it; the tests below cite its
+// lines (the floor's material is line 17).
+const std::string kBase = scenes::rock_floor_toml({.end_time_s = "0.01", .domain_min_m = "[-1, -1, -1]",
+                                                   .domain_max_m = "[1, 1, 1]"}) +
+                          R"([[particles.list]]
 position_m = [0, 0, 0.05]
 radius_m = 0.01
 material = "rock"

@@ -1,64 +1,57 @@
 #pragma once
-// Shared test scenes. The pile: spheres thrown down onto a floor past a ledge (a rectangle
-// wall that a test may remove mid-run), dense enough for thousands of touching contacts in a
-// few thousand steps: the scene of the determinism tests (tests/determinism) and of the
-// checkpoint tests (tests/io/test_archive.cpp), each with its own count, seed and options.
+// Shared test scenes. The pile: spheres or clumps thrown down onto the rock floor
+// (rock_floor.hpp) past a ledge (a rectangle wall that a test may remove mid-run), dense enough
+// for thousands of touching contacts in a few thousand steps: the scene of the determinism
+// tests (tests/determinism), the checkpoint tests (tests/io/test_archive.cpp) and the contact
+// pass's fast form against its reference (tests/engine/test_contact_pass.cpp), each with its own
+// count, seed and options.
 #include <fmt/format.h>
 
 #include <optional>
 #include <string>
+
+#include "scenes/rock_floor.hpp"
 
 namespace talus::scenes {
 
 struct Pile {
   int count = 3000;
   int seed = 99;
-  double region_top_m = 0.35;  ///< the insertion box's top
+  double region_top_m = 0.35;   ///< the insertion box's top
+  double region_half_m = 0.15;  ///< its half-width in x and y
   double radius_min_m = 0.004, radius_max_m = 0.009;
-  std::optional<double> rolling_friction;   ///< the rock pair's, when given
+  std::optional<double> rolling_friction;    ///< the rock pair's, when given
   std::optional<double> ledge_removed_at_s;  ///< the ledge's remove_at_s, when given
+  std::string physics;                       ///< the [physics] table's lines, when given
+  std::string friction = "0.466";
+  /// Clumps of 6 spheres (a 1 : 0.75 : 0.55 ellipsoid) in these size classes instead of spheres
+  std::optional<std::string> clump_class_sizes_m;
 };
 
 inline std::string pile_toml(const Pile& p) {
-  return fmt::format(R"(
-[time]
-dt_s = 1e-5
-end_time_s = 0.03
-[domain]
-min_m = [-0.3, -0.3, -0.05]
-max_m = [0.3, 0.3, 0.6]
-[materials.rock]
-youngs_modulus_pa = 5e7
-poisson_ratio = 0.32
-density_kgpm3 = 2700
-[[pairs]]
-materials = ["rock", "rock"]
-restitution = 0.26
-friction = 0.466
-{}[[walls]]
-type = "plane"
-material = "rock"
-point_m = [0, 0, 0]
-normal = [0, 0, 1]
-[[walls]]
+  RockFloor floor{.physics = p.physics, .friction = p.friction};
+  if (p.rolling_friction) floor.pair_extra = fmt::format("rolling_friction = {}\n", *p.rolling_friction);
+  const std::string sizes =
+      p.clump_class_sizes_m ? fmt::format("clump = \"rock\"\nclass_sizes_m = {}\n", *p.clump_class_sizes_m)
+                            : fmt::format("radius_min_m = {}\nradius_max_m = {}\n", p.radius_min_m, p.radius_max_m);
+  return rock_floor_toml(floor) + fmt::format(R"([[walls]]
 type = "rectangle"
 material = "rock"
 origin_m = [-0.1, -0.1, 0.05]
 edge1_m = [0.2, 0, 0.02]
 edge2_m = [0, 0.2, 0]
-{}[[insert]]
+{}{}[[insert]]
 material = "rock"
-region_min_m = [-0.15, -0.15, 0.005]
-region_max_m = [0.15, 0.15, {}]
+region_min_m = [{}, {}, 0.005]
+region_max_m = [{}, {}, {}]
 count = {}
-radius_min_m = {}
-radius_max_m = {}
-velocity_mps = [0.0, 0.0, -1.5]
+{}velocity_mps = [0.0, 0.0, -1.5]
 seed = {}
 )",
-                     p.rolling_friction ? fmt::format("rolling_friction = {}\n", *p.rolling_friction) : "",
                      p.ledge_removed_at_s ? fmt::format("remove_at_s = {}\n", *p.ledge_removed_at_s) : "",
-                     p.region_top_m, p.count, p.radius_min_m, p.radius_max_m, p.seed);
+                     p.clump_class_sizes_m ? "[clumps.rock]\naxis_ratios = [1.0, 0.75, 0.55]\nsphere_count = 6\n" : "",
+                     -p.region_half_m, -p.region_half_m, p.region_half_m, p.region_half_m, p.region_top_m, p.count,
+                     sizes, p.seed);
 }
 
 }  // namespace talus::scenes
