@@ -108,7 +108,7 @@ void Extract::clumps() {
     } else if (c.shape == "multisphere") {
       if (auto f = (*t)["file"].value<std::string>()) c.file = relative_to_source(t->get("file"), file, *f);
     } else if (auto* sp = (*t)["spheres"].as_array()) {
-      for (auto& e : *sp) c.spheres.push_back(e.value_or(0.0));
+      c.spheres = numbers_of(*sp);
       bool ok = !c.spheres.empty() && c.spheres.size() % 4 == 0;
       for (std::size_t q = 3; ok && q < c.spheres.size(); q += 4) ok = c.spheres[q] > 0;
       if (!ok)

@@ -124,8 +124,7 @@ void Extract::analysis() {
   if (an.contains("flow_direction")) {
     direction_flow_line(an);
   } else if (auto* fl = an["flow_line_m"].as_array()) {
-    std::vector<double> v;
-    for (auto& e : *fl) v.push_back(e.value_or(0.0));
+    const std::vector<double> v = numbers_of(*fl);
     if (v.size() < 6 || v.size() % 3 != 0)
       error(*fl, "analysis.flow_line_m must be points x, y, z (at least two): a multiple of 3 numbers, got {}",
             v.size());
@@ -149,7 +148,7 @@ void Extract::camera() {
   c.cell_m = number_at(t, "camera.cell_m");
   if (auto v = t["h_max_m"].value<double>()) c.h_max_m = *v;
   if (auto* a = t["stations_s_m"].as_array()) {
-    for (auto& e : *a) c.stations_s_m.push_back(e.value_or(0.0));
+    c.stations_s_m = numbers_of(*a);
     if (c.stations_s_m.size() > 1000)
       error(*a, "camera.stations_s_m has {} stations; at most 1000", c.stations_s_m.size());
   } else {

@@ -25,6 +25,13 @@ inline Vec3 vec3_of(const toml::node* n, Vec3 def = {}) {
   return {a[0].value<double>().value_or(0), a[1].value<double>().value_or(0), a[2].value<double>().value_or(0)};
 }
 
+// The numbers of an array (the schema has checked they are numbers).
+inline std::vector<double> numbers_of(const toml::array& a) {
+  std::vector<double> v;
+  for (const auto& e : a) v.push_back(e.value_or(0.0));
+  return v;
+}
+
 // Reads a value, writing the default into the table when absent so `resolved` shows it.
 template <class T>
 T get_or(toml::table& t, const char* key, T def) {

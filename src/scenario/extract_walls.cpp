@@ -62,8 +62,7 @@ void Extract::meshes() {
       m.table_t_s = {t0, t1};
       m.table_angle_deg = {0.0, w * (t1 - t0)};
     } else if (auto* a = (*t)["angle_table"].as_array()) {
-      std::vector<double> v;
-      for (auto& e : *a) v.push_back(e.value_or(0.0));
+      const std::vector<double> v = numbers_of(*a);
       bool ok = v.size() >= 4 && v.size() % 2 == 0;
       for (std::size_t q = 2; ok && q < v.size(); q += 2) ok = v[q] > v[q - 2];
       if (!ok)
