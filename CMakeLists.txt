@@ -75,6 +75,7 @@ add_library(talus_lib STATIC
   src/run/checkpoint.cpp
   src/run/thread_governor.cpp
   src/calibrate/calibrate.cpp
+  src/calibrate/measurements.cpp
   src/calibrate/lab_tests.cpp
   src/calibrate/shape_fit.cpp
   src/study/plan.cpp

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "calibrate/lab_tests.hpp"
+#include "calibrate/measurements.hpp"
 #include "calibrate/shape_fit.hpp"
 #include "core/error.hpp"
 #include "io/toml_schema.hpp"
@@ -29,104 +30,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// --- reading a measurements TOML: every problem collected, named by file, line and key -----
-
-Schema make_measurements_schema() {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  const TiltProtocol tp;
-  auto num = [](double v) { return fmt::format("{}", v); };
-  auto F = [](std::string p, std::string unit, std::string def, double lo, double hi, bool lo_open, std::string doc) {
-    return KeyDecl{std::move(p), KeyType::Float, std::move(unit), std::move(def), lo, hi, lo_open, false, false, {}, std::move(doc)};
-  };
-  auto I = [](std::string p, std::string def, double lo, double hi, std::string doc) {
-    return KeyDecl{std::move(p), KeyType::Int, "", std::move(def), lo, hi, false, false, false, {}, std::move(doc)};
-  };
-  auto T = [&](std::string p, KeyType t, std::string def, std::string doc, std::vector<std::string> choices = {}) {
-    return KeyDecl{std::move(p), t, "", std::move(def), -kInf, kInf, false, false, false, std::move(choices), std::move(doc)};
-  };
-  using K = KeyType;
-  return {{
-      T("title", K::String, "", "What was measured."),
-      T("scenario", K::String, "", "The scenario whose rock, materials and law are tested, relative to this file "
-                                   "(default: the paper's base case)."),
-      T("rebound", K::TableArray, "", "Drop tests (talus calibrate rebound), one table each."),
-      T("rebound[].onto", K::String, "\"board\"", "What the rock is dropped onto.", {"board", "rock"}),
-      F("rebound[].drop_height_m", "m", "0.5", 0, 100, true, "Height of the fall."),
-      I("rebound[].postures", "20", 1, 10000, "Drops, one posture each."),
-      T("rebound[].posture", K::String, "\"steps\"", "Postures rotated in steps about x then y, or at random.",
-        {"steps", "random"}),
-      I("rebound[].seed", "1", 0, 9.2e18, "Seed of the random postures."),
-      I("rebound[].class", "", 0, 1e6, "The mass class dropped (default: the middle one)."),
-      T("rebound[].board_material", K::String, "", "The board's material (default: the flume's)."),
-      F("rebound[].target_median_m", "m", "", 0, 100, false, "The measured median rebound: the restitution is searched for it."),
-      F("rebound[].tolerance_m", "m", "", 0, 100, false, "How close the median must come (default: 2 % of the target, "
-                                                       "at least 0.2 mm)."),
-      F("rebound[].restitution", "", "", 0, 1, true, "Without a target: the restitution evaluated (default: the scenario's)."),
-      T("tilt", K::Table, "", "A tilt test (talus calibrate tilt)."),
-      F("tilt.static_friction", "", "", 0, 10, true, "The measured static friction, tan of the median onset angle."),
-      I("tilt.postures", "20", 1, 10000, "Rocks tilted, one posture each."),
-      T("tilt.posture", K::String, "\"lying\"", "Lying on a face, in steps, or at random.", {"lying", "steps", "random"}),
-      I("tilt.seed", "1", 0, 9.2e18, "Seed of the random postures."),
-      I("tilt.class", "", 0, 1e6, "The mass class tilted (default: the middle one)."),
-      T("tilt.board_material", K::String, "", "The board's material (default: the flume's)."),
-      F("tilt.rate_degps", "°/s", num(tp.rate_degps), 0, 90, true, "How fast the board tilts."),
-      F("tilt.max_angle_deg", "°", num(tp.max_angle_deg), 0, 89, true, "Where a test gives up."),
-      F("tilt.threshold_m", "m", num(tp.threshold_m), 0, 1, true, "The slide that marks the onset."),
-      F("tilt.settle_max_s", "s", num(tp.settle_max_s), 0, 60, false, "Settling on the level board, at most."),
-      F("tilt.friction", "", "", 0, 10, true, "Without a target: the friction evaluated (default: the scenario's)."),
-      F("tilt.tolerance", "", "0.01", 0, 1, true, "How close the static friction must come."),
-      F("tilt.dynamic_ratio", "", "0.52", 0, 1, true, "The particle-wall friction reported beside, as this × static "
-                                                      "(the paper's rule)."),
-  }, {}};
-}
-
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-  std::vector<std::string> errors;
-
-  std::string where(const toml::node& n) const { return source_line(n, file_); }
-  /// Every key, type and range of the file against its schema.
-  void check(const toml::table& root) {
-    SchemaChecker ck(file_, measurements_schema());
-    ck.walk_table(root);
-    errors.insert(errors.end(), ck.errors.begin(), ck.errors.end());
-  }
-  double number(const toml::table& t, const std::string& path, double def) const {
-    return rd_.maybe_number(t, path).value_or(def);
-  }
-  double number(const toml::table& t, const std::string& path) const { return rd_.number(t, path); }
-  std::optional<double> maybe_number(const toml::table& t, const std::string& path) const { return rd_.maybe_number(t, path); }
-  std::int64_t integer(const toml::table& t, const std::string& path) const { return rd_.integer(t, path); }
-  std::optional<std::int64_t> maybe_integer(const toml::table& t, const std::string& path) const {
-    return rd_.maybe_integer(t, path);
-  }
-  std::string text(const toml::table& t, const std::string& path) const { return rd_.text(t, path); }
-  void fail_if_any(const char* what) const {
-    if (!errors.empty()) {
-      std::vector<std::string> m = errors;
-      m.push_back(fmt::format("talus calibrate {}: {} problem(s) in {}; nothing was run or written", what, errors.size(), file_));
-      throw InputError(m);
-    }
-  }
-  const std::string& file() const { return file_; }
-
- private:
-  std::string file_;
-  SchemaReader rd_{measurements_schema()};
-};
-
-toml::table parse_measurements(const std::string& path) {
-  static constexpr InputFileKind kMeasurements{"a TOML of measurements: docs/calibration.md", kMiB,
-                                               "a measurements file is a few lines"};
-  const std::string text = read_input_file(path, kMeasurements);
-  try {
-    return toml::parse(text, path);
-  } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("error: {}:{}: {}", path, e.source().begin.line, e.description()));
-  }
-}
-
 // --- the rock under test, from a scenario --------------------------------------------------
 
 struct Lab {
@@ -139,7 +42,7 @@ struct Lab {
 
 // The scenario named by the measurements (relative to their file), or the built-in base case;
 // the rock is one class of one clump template, its material the one that class was inserted of.
-Lab make_lab(const toml::table& root, const toml::table& section, const std::string& path, Reader& rd) {
+Lab make_lab(const toml::table& root, const toml::table& section, const std::string& path, MeasurementsReader& rd) {
   Lab lab;
   const std::string scen = rd.text(root, "scenario");  // the top-level key
   try {
@@ -254,24 +157,12 @@ int guarded(F&& body) {
 
 }  // namespace
 
-const Schema& measurements_schema() {
-  static const Schema s = make_measurements_schema();
-  return s;
-}
-
-std::string measurements_schema_markdown() {
-  return schema_markdown(measurements_schema(), "Calibration measurement keys",
-                         "Generated by `talus keys --calibration` from the declaration `talus calibrate rebound` and "
-                         "`tilt` check their file against (src/calibrate/calibrate.cpp); docs/calibration.md explains "
-                         "the tests. `[]` is any element of an array of tables.");
-}
-
 // --- rebound -------------------------------------------------------------------------------
 
 int calibrate_rebound(const CalibrateOptions& o) {
   return guarded([&] {
     toml::table root = parse_measurements(o.input);
-    Reader rd(o.input);
+    MeasurementsReader rd(o.input);
     rd.check(root);
     rd.fail_if_any("rebound");
     const toml::array* tests = root["rebound"].as_array();
@@ -370,7 +261,7 @@ int calibrate_rebound(const CalibrateOptions& o) {
 int calibrate_tilt(const CalibrateOptions& o) {
   return guarded([&] {
     toml::table root = parse_measurements(o.input);
-    Reader rd(o.input);
+    MeasurementsReader rd(o.input);
     rd.check(root);
     rd.fail_if_any("tilt");
     const toml::table* sec = root["tilt"].as_table();

@@ -5,7 +5,7 @@
 // required keys, every problem collected with its file and line); SchemaReader reads the
 // checked values, each by its declared path, the default taken from the declaration; and
 // schema_markdown prints the reference table (docs/). The schemas themselves live with what
-// reads them: scenario/schema.cpp, study/plan.cpp, calibrate/calibrate.cpp.
+// reads them: scenario/schema.cpp, study/plan.cpp, calibrate/measurements.cpp.
 #include <toml++/toml.h>
 
 #include <cstdint>
