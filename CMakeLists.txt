@@ -80,6 +80,7 @@ add_library(talus_lib STATIC
   src/calibrate/shape_fit.cpp
   src/study/plan.cpp
   src/study/results.cpp
+  src/study/scheduler.cpp
   src/study/study.cpp
   src/scenario/schema.cpp
   src/scenario/scenario.cpp
