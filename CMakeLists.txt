@@ -42,7 +42,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS examples/06_paper
 file(READ examples/06_paper_base/scenario.toml TALUS_BASE_CASE_TOML)
 configure_file(src/scenario/base_case.hpp.in ${CMAKE_BINARY_DIR}/generated/talus/base_case.hpp @ONLY)
 
-add_library(talus_lib STATIC
+set(TALUS_LIB_SOURCES
   src/core/error.cpp
   src/core/input_file.cpp
   src/contact/contact_block.cpp
@@ -110,32 +110,45 @@ add_library(talus_lib STATIC
   src/io/json.cpp
   src/io/particle_csv.cpp
 )
+# The library, as `name`: talus_lib for the programs; talus_lib_pic, position-independent, for
+# the Python module (python/), so that the programs' code is not compiled for a shared object.
+function(talus_library name pic)
+  list(TRANSFORM TALUS_LIB_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/ OUTPUT_VARIABLE sources)
+  set(here ${PROJECT_SOURCE_DIR})  # the function is called from python/ too
+  add_library(${name} STATIC ${sources})
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ${pic})
+  if(MPI_CXX_FOUND)
+    # Only ranks.cpp sees mpi.h; the rest of the library compiles as without MPI.
+    add_library(${name}_ranks OBJECT ${here}/src/study/ranks.cpp)
+    set_target_properties(${name}_ranks PROPERTIES POSITION_INDEPENDENT_CODE ${pic})
+    target_include_directories(${name}_ranks PRIVATE ${here}/include ${here}/src ${CMAKE_BINARY_DIR}/generated)
+    target_compile_options(${name}_ranks PRIVATE ${TALUS_FP} ${TALUS_WARNINGS})
+    target_compile_definitions(${name}_ranks PRIVATE TALUS_HAVE_MPI)
+    target_link_libraries(${name}_ranks PRIVATE MPI::MPI_CXX)
+    target_sources(${name} PRIVATE $<TARGET_OBJECTS:${name}_ranks>)
+    target_link_libraries(${name} PRIVATE $<LINK_ONLY:MPI::MPI_CXX>)
+  else()
+    target_sources(${name} PRIVATE ${here}/src/study/ranks.cpp)
+  endif()
+  target_include_directories(${name} PUBLIC ${here}/include ${here}/src ${CMAKE_BINARY_DIR}/generated)
+  target_compile_options(${name} PUBLIC ${TALUS_FP} PRIVATE ${TALUS_WARNINGS})
+  target_link_libraries(${name} PUBLIC tomlplusplus::tomlplusplus fmt::fmt Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+  if(TALUS_FUZZ)
+    # A fuzz campaign runs one thread: the omp_* runtime only, no pragmas (clang reads gcc's
+    # orphaned worksharing reductions more strictly; tools/fuzz.sh).
+    find_library(TALUS_LIBOMP omp PATHS /usr/lib/llvm-14/lib REQUIRED)
+    target_link_libraries(${name} PUBLIC ${TALUS_LIBOMP})
+    target_compile_options(${name} PUBLIC -Wno-unknown-pragmas)
+  else()
+    target_link_libraries(${name} PUBLIC OpenMP::OpenMP_CXX)
+  endif()
+endfunction()
+talus_library(talus_lib OFF)
 set_target_properties(talus_lib PROPERTIES OUTPUT_NAME talus)
 if(MPI_CXX_FOUND)
-  # Only ranks.cpp sees mpi.h; the rest of the library compiles as without MPI.
-  add_library(talus_ranks OBJECT src/study/ranks.cpp)
-  target_include_directories(talus_ranks PRIVATE include src ${CMAKE_BINARY_DIR}/generated)
-  target_compile_options(talus_ranks PRIVATE ${TALUS_FP} ${TALUS_WARNINGS})
-  target_compile_definitions(talus_ranks PRIVATE TALUS_HAVE_MPI)
-  target_link_libraries(talus_ranks PRIVATE MPI::MPI_CXX)
-  target_sources(talus_lib PRIVATE $<TARGET_OBJECTS:talus_ranks>)
-  target_link_libraries(talus_lib PRIVATE $<LINK_ONLY:MPI::MPI_CXX>)
   message(STATUS "talus: studies across machines with MPI ${MPI_CXX_VERSION}")
 else()
-  target_sources(talus_lib PRIVATE src/study/ranks.cpp)
   message(STATUS "talus: no MPI found (libopenmpi-dev): studies run on one machine")
-endif()
-target_include_directories(talus_lib PUBLIC include src ${CMAKE_BINARY_DIR}/generated)
-target_compile_options(talus_lib PUBLIC ${TALUS_FP} PRIVATE ${TALUS_WARNINGS})
-target_link_libraries(talus_lib PUBLIC tomlplusplus::tomlplusplus fmt::fmt Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
-if(TALUS_FUZZ)
-  # A fuzz campaign runs one thread: the omp_* runtime only, no pragmas (clang reads gcc's
-  # orphaned worksharing reductions more strictly; tools/fuzz.sh).
-  find_library(TALUS_LIBOMP omp PATHS /usr/lib/llvm-14/lib REQUIRED)
-  target_link_libraries(talus_lib PUBLIC ${TALUS_LIBOMP})
-  target_compile_options(talus_lib PUBLIC -Wno-unknown-pragmas)
-else()
-  target_link_libraries(talus_lib PUBLIC OpenMP::OpenMP_CXX)
 endif()
 
 add_executable(talus apps/talus/main.cpp)
@@ -166,6 +179,23 @@ if(TALUS_FUZZ)
   target_link_libraries(fuzz_scenario_build PRIVATE talus_lib)
   target_compile_definitions(fuzz_scenario PRIVATE TALUS_FUZZ_STRUCTURED)
   target_compile_definitions(fuzz_scenario_build PRIVATE TALUS_FUZZ_STRUCTURED TALUS_FUZZ_BUILD)
+endif()
+
+# The Python module (python/, docs/python.md): with pybind11 (pybind11-dev) for Debian's
+# /usr/bin/python3; not under the sanitizers, whose runtime a Python interpreter does not load.
+option(TALUS_PYTHON "Build the talus Python module, when pybind11 is found" ON)
+if(TALUS_PYTHON AND NOT TALUS_FUZZ AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is for (Debian's: numpy, pandas)")
+  find_package(Python COMPONENTS Interpreter Development.Module QUIET)
+  if(Python_FOUND)
+    set(PYBIND11_FINDPYTHON ON)
+    find_package(pybind11 CONFIG QUIET)
+  endif()
+  if(pybind11_FOUND)
+    add_subdirectory(python)
+  else()
+    message(STATUS "talus: no pybind11 (pybind11-dev) or Python headers (python3-dev): no Python module")
+  endif()
 endif()
 
 if(TALUS_BUILD_TESTS)

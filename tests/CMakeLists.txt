@@ -110,3 +110,10 @@ target_compile_definitions(fuzz_replay_scenario_build PRIVATE TALUS_FUZZ_BUILD)
 target_link_libraries(fuzz_replay_scenario_build PRIVATE talus_lib)
 add_test(NAME fuzz_corpus_scenario_build COMMAND fuzz_replay_scenario_build ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/scenario_build)
 set_tests_properties(fuzz_corpus_scenario_build PROPERTIES TIMEOUT 600)
+
+# The Python module (python/): pytest against the CLI, when the module is built.
+if(TARGET _talus)
+  add_test(NAME python_module COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_module PROPERTIES TIMEOUT 300 ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;TALUS_EXE=$<TARGET_FILE:talus>;TALUS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+endif()

@@ -11,6 +11,7 @@ pkgs="build-essential cmake libtomlplusplus-dev libcli11-dev libfmt-dev libeigen
 config=(-DTALUS_BUILD_TESTS=OFF -DTALUS_BUILD_BENCH=OFF)
 if [ "$*" != "talus" ]; then
   pkgs="$pkgs libgtest-dev libbenchmark-dev python3-vtk9 python3-numpy python3-matplotlib libopenmpi-dev openmpi-bin"
+  pkgs="$pkgs pybind11-dev python3-dev python3-pytest python3-pandas"  # the Python module (python/)
   config=(-DTALUS_BUILD_TESTS=ON -DTALUS_BUILD_BENCH=ON)
 fi
 missing=""

@@ -1,0 +1,109 @@
+"""The Python module against the command line: the same state hash on 1 and 2 threads, numpy
+views that hold the engine's values (against the run's VTK), input errors that cite their line,
+talus.run's folder read back as the CLI's files hold it, and the guard on views held across a
+step. Run by ctest (python_module) with PYTHONPATH at the build's python/ folder."""
+
+import glob
+import json
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+import talus
+
+ROOT = os.environ.get("TALUS_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+TALUS = os.environ.get("TALUS_EXE", os.path.join(ROOT, "build", "talus"))
+EX01 = os.path.join(ROOT, "examples", "01_plane_avalanche", "scenario.toml")
+FLUME = os.path.join(ROOT, "tests", "run", "flume.toml")
+SHORT = {"time.end_time_s": 0.03, "time.output_interval_s": 0.03}
+
+
+def cli(scenario, out, sets, threads=2):
+    args = [TALUS, "run", scenario, "--out", str(out), "--quiet", "--threads", str(threads)]
+    for k, v in sets.items():
+        args += ["--set", f"{k}={talus._toml_value(v)}"]
+    subprocess.run(args, check=True)
+    with open(os.path.join(out, "summary.json"), encoding="utf-8") as f:
+        return json.load(f)
+
+
+def test_stepping_from_python_gives_the_cli_state_hash(tmp_path):
+    summary = cli(EX01, tmp_path / "cli", dict(SHORT, **{"output.vtk": False}))
+    for threads in (1, 2):
+        sim = talus.Simulation(talus.load(EX01, set=SHORT), threads=threads)
+        sim.run_until(0.03)
+        assert sim.steps == 3000
+        assert sim.state_hash == int(summary["state_hash"], 16), f"{threads} thread(s)"
+    # Stepped in other slices (the module steps in slices of its own between signal checks).
+    sim = talus.Simulation(talus.load(EX01, set=SHORT), threads=2)
+    for n in (1, 999, 2000):
+        sim.step(n)
+    assert sim.state_hash == int(summary["state_hash"], 16)
+
+
+def test_views_hold_the_engine_values_the_vtk_has(tmp_path):
+    vtk = pytest.importorskip("vtk")
+    cli(EX01, tmp_path / "cli", SHORT)
+    last = sorted(glob.glob(str(tmp_path / "cli" / "particles_*.vtp")))[-1]
+    reader = vtk.vtkXMLPolyDataReader()
+    reader.SetFileName(last)
+    reader.Update()
+    data = reader.GetOutput()
+    from vtk.util.numpy_support import vtk_to_numpy
+    points = vtk_to_numpy(data.GetPoints().GetData())
+    ids = vtk_to_numpy(data.GetPointData().GetArray("id"))
+    radius = vtk_to_numpy(data.GetPointData().GetArray("radius"))
+    sim = talus.Simulation(talus.load(EX01, set=SHORT), threads=2)
+    sim.run_until(0.03)
+    order = np.argsort(sim.ids)
+    assert len(order) == len(ids) == 600
+    vorder = np.argsort(ids)
+    np.testing.assert_array_equal(sim.ids[order], ids[vorder])
+    np.testing.assert_array_equal(sim.positions[order], points[vorder])  # bit for bit
+    np.testing.assert_array_equal(sim.radii[order], radius[vorder])
+    assert not sim.positions.flags.writeable
+    assert sim.positions.base is not None  # a view, not a copy
+
+
+def test_a_view_held_across_a_step_is_refused():
+    sim = talus.Simulation(talus.load(EX01, set=SHORT), threads=1)
+    x = sim.positions[:, 2]
+    with pytest.raises(RuntimeError, match="still held"):
+        sim.step(1)
+    kept = x.copy()
+    del x
+    sim.step(1)  # no view left: it steps
+    assert sim.steps == 1 and sim.views_held == 0
+    assert kept.shape == (600,)
+
+
+def test_an_input_error_names_the_file_line_and_key(tmp_path):
+    bad = tmp_path / "bad.toml"
+    text = open(EX01, encoding="utf-8").read().replace("dt_s = 1e-5", "dt_s = -1e-5")
+    bad.write_text(text)
+    line = text.splitlines().index("dt_s = -1e-5") + 1
+    with pytest.raises(talus.InputError, match=rf"bad.toml:{line}: time.dt_s = -1e-05"):
+        talus.load(bad)
+    with pytest.raises(talus.InputError, match="--set: time.dt_s"):
+        talus.load(EX01, set={"time.dt_s": 0})
+    with pytest.raises(talus.InputError):
+        talus.run(bad, out=tmp_path / "never")
+    assert not (tmp_path / "never").exists()  # refused before the folder is made
+
+
+def test_run_gives_the_cli_folder_and_reads_it_back(tmp_path):
+    sets = {"run.mode": "flume", "run.settle_max_s": 0.05, "run.max_time_s": 0.15, "output.vtk": False}
+    summary = cli(FLUME, tmp_path / "cli", sets)
+    run = talus.run(FLUME, out=tmp_path / "py", set=sets, threads=2)
+    assert run.state_hash == int(summary["state_hash"], 16)
+    assert run.complete and run.summary["end_reason"] == summary["end_reason"]
+    assert run.summary["runout_m"] == summary["runout_m"]
+    raw = np.loadtxt(tmp_path / "py" / "deposition_profile.csv", delimiter=",", comments="#", skiprows=2)
+    assert list(run.profile.columns[:2]) == ["x_m", "mean_height_m"]
+    np.testing.assert_array_equal(run.profile.to_numpy(), raw)
+    assert run.manifest["flume"]["slope_length_m"] == 1.0
+    assert run.front is None  # no camera in this run: no front.csv
+    again = talus.read_run(tmp_path / "cli")
+    assert again.summary == summary
