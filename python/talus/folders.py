@@ -54,7 +54,7 @@ class RunFolder:
         """A CSV of the folder as a DataFrame (comment lines starting with # skipped), or None."""
         if name not in self._cache:
             p = os.path.join(self.path, name)
-            self._cache[name] = _pandas().read_csv(p, comment="#") if os.path.isfile(p) else None
+            self._cache[name] = _pandas().read_csv(p, comment="#", float_precision="round_trip") if os.path.isfile(p) else None
         return self._cache[name]
 
     def __getattr__(self, attr):
@@ -79,7 +79,7 @@ class StudyFolder:
         with open(jpath, encoding="utf-8") as f:
             self.study = json.load(f)
         rpath = os.path.join(self.path, "results.csv")
-        self.results = _pandas().read_csv(rpath, comment="#") if os.path.isfile(rpath) else None
+        self.results = _pandas().read_csv(rpath, comment="#", float_precision="round_trip") if os.path.isfile(rpath) else None
 
     def run(self, name):
         return RunFolder(os.path.join(self.path, "runs", name))

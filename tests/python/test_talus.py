@@ -107,3 +107,19 @@ def test_run_gives_the_cli_folder_and_reads_it_back(tmp_path):
     assert run.front is None  # no camera in this run: no front.csv
     again = talus.read_run(tmp_path / "cli")
     assert again.summary == summary
+
+
+def test_the_python_sweep_gives_the_study_results(tmp_path):
+    pd = pytest.importorskip("pandas")
+    example = os.path.join(ROOT, "examples", "11_python")
+    subprocess.run([TALUS, "study", os.path.join(example, "study.toml"), "--out", str(tmp_path / "study"), "--quiet"],
+                   check=True)
+    subprocess.run(["/usr/bin/python3", os.path.join(example, "sweep.py"), str(tmp_path / "py")], check=True,
+                   stdout=subprocess.DEVNULL, env=dict(os.environ))
+    study = talus.read_study(tmp_path / "study").results.sort_values(["pairs[1].friction", "seed"])
+    ours = pd.read_csv(tmp_path / "py" / "results.csv", float_precision="round_trip").sort_values(["pairs[1].friction", "seed"])
+    assert len(study) == len(ours) == 6
+    for col in ["pairs[1].friction", "seed", "end_reason", "runout_m", "max_runout_m", "floor_centroid_m",
+                "mass_on_floor_kg", "steps", "state_hash"]:
+        assert study[col].reset_index(drop=True).equals(ours[col].reset_index(drop=True)), col  # NaN: no runout
+    assert study["runout_m"].notna().sum() >= 4  # most runs leave a deposit two layers deep
