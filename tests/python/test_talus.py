@@ -123,3 +123,27 @@ def test_the_python_sweep_gives_the_study_results(tmp_path):
                 "mass_on_floor_kg", "steps", "state_hash"]:
         assert study[col].reset_index(drop=True).equals(ours[col].reset_index(drop=True)), col  # NaN: no runout
     assert study["runout_m"].notna().sum() >= 4  # most runs leave a deposit two layers deep
+
+
+def test_ctrl_c_stops_a_step_loop_at_a_whole_step():
+    import signal
+    import time
+
+    def interrupt(*_):
+        raise KeyboardInterrupt
+
+    sim = talus.Simulation(talus.load(EX01), threads=1)
+    old = signal.signal(signal.SIGALRM, interrupt)  # as Ctrl-C would: a Python handler that raises
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.3)
+        t0 = time.monotonic()
+        with pytest.raises(KeyboardInterrupt):
+            sim.step(10**8)
+        assert time.monotonic() - t0 < 10
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+    assert 0 < sim.steps < 10**8 and sim.steps % 2000 == 0  # between slices
+    before = sim.steps
+    sim.step(5)
+    assert sim.steps == before + 5
