@@ -117,6 +117,11 @@ function(talus_library name pic)
   set(here ${PROJECT_SOURCE_DIR})  # the function is called from python/ too
   add_library(${name} STATIC ${sources})
   set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ${pic})
+  if(pic)
+    # Position-independent code may call its own functions through the PLT, as if another
+    # library could replace them: it cannot (the module links it statically), so inline them.
+    target_compile_options(${name} PRIVATE -fno-semantic-interposition)
+  endif()
   if(MPI_CXX_FOUND)
     # Only ranks.cpp sees mpi.h; the rest of the library compiles as without MPI.
     add_library(${name}_ranks OBJECT ${here}/src/study/ranks.cpp)
