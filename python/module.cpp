@@ -79,6 +79,7 @@ class PySimulation {
   // A read-only view of `count` rows of `cols` values of type T at `data` (row stride in bytes).
   template <class T>
   py::array view(const py::object& self, const T* data, std::size_t count, std::size_t cols, std::size_t stride) {
+    // `stride`: bytes from one row to the next (a Vec3 row is 3 doubles).
     auto guard = py::cast(new ViewGuard(views_), py::return_value_policy::take_ownership);
     guard.attr("simulation") = self;  // the Simulation outlives its views
     std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(count)}, strides{static_cast<py::ssize_t>(stride)};
@@ -109,6 +110,38 @@ std::string toml_text(const toml::table& t) {
   std::ostringstream s;
   s << t;
   return s.str();
+}
+
+// An array of the state as numpy sees it: its scalar type and how many per row.
+template <class T>
+struct Rows {
+  using scalar = T;
+  static constexpr std::size_t cols = 1;
+  static const scalar* first(const T* p) { return p; }
+};
+template <>
+struct Rows<Vec3> {
+  using scalar = double;
+  static constexpr std::size_t cols = 3;
+  static const double* first(const Vec3* p) { return &p->x; }
+};
+template <>
+struct Rows<Quat> {
+  using scalar = double;
+  static constexpr std::size_t cols = 4;
+  static const double* first(const Quat* p) { return &p->w; }
+};
+
+// A property that views one array of the spheres' or the clumps' state (`owner`: particles or
+// bodies; `member`: the array).
+template <class Owner, class T>
+auto state_view(const Owner& (Simulation::*owner)() const, std::vector<T> Owner::*member) {
+  return [owner, member](py::object self) {
+    auto& p = self.cast<PySimulation&>();
+    const std::vector<T>& v = (p.sim().*owner)().*member;
+    static const T none{};  // an empty array still needs a valid address
+    return p.view(self, Rows<T>::first(v.empty() ? &none : v.data()), v.size(), Rows<T>::cols, sizeof(T));
+  };
 }
 
 }  // namespace
@@ -164,66 +197,20 @@ PYBIND11_MODULE(_talus, m) {
       .def_property_readonly("sphere_count", [](PySimulation& p) { return p.sim().particles().size(); })
       .def_property_readonly("clump_count", [](PySimulation& p) { return p.sim().bodies().size(); })
       .def_property_readonly("views_held", &PySimulation::views_held)
-      .def_property_readonly(
-          "positions",
-          [](py::object self) {
-            auto& p = self.cast<PySimulation&>();
-            const auto& x = p.sim().particles().x;
-            return p.view(self, &x.data()->x, x.size(), 3, sizeof(Vec3));
-          },
-          "Sphere centres, m: a read-only (n, 3) view, valid until the next step (copy() to keep).")
-      .def_property_readonly("velocities",
-                             [](py::object self) {
-                               auto& p = self.cast<PySimulation&>();
-                               const auto& v = p.sim().particles().v;
-                               return p.view(self, &v.data()->x, v.size(), 3, sizeof(Vec3));
-                             })
-      .def_property_readonly("angular_velocities",
-                             [](py::object self) {
-                               auto& p = self.cast<PySimulation&>();
-                               const auto& w = p.sim().particles().w;
-                               return p.view(self, &w.data()->x, w.size(), 3, sizeof(Vec3));
-                             })
-      .def_property_readonly("radii",
-                             [](py::object self) {
-                               auto& p = self.cast<PySimulation&>();
-                               const auto& r = p.sim().particles().radius;
-                               return p.view(self, r.data(), r.size(), 1, sizeof(double));
-                             })
-      .def_property_readonly("ids",
-                             [](py::object self) {
-                               auto& p = self.cast<PySimulation&>();
-                               const auto& t = p.sim().particles().tag;
-                               return p.view(self, t.data(), t.size(), 1, sizeof(std::uint32_t));
-                             },
+      .def_property_readonly("positions", state_view(&Simulation::particles, &Particles::x),
+                             "Sphere centres, m: a read-only (n, 3) view, valid until the next step (copy() to keep).")
+      .def_property_readonly("velocities", state_view(&Simulation::particles, &Particles::v), "m/s, (n, 3).")
+      .def_property_readonly("angular_velocities", state_view(&Simulation::particles, &Particles::w), "rad/s, (n, 3).")
+      .def_property_readonly("radii", state_view(&Simulation::particles, &Particles::radius), "m, (n,).")
+      .def_property_readonly("ids", state_view(&Simulation::particles, &Particles::tag),
                              "Each sphere's id, fixed for its life (the arrays' order changes as it steps).")
-      .def_property_readonly("clump_index",
-                             [](py::object self) {
-                               auto& p = self.cast<PySimulation&>();
-                               const auto& b = p.sim().particles().body;
-                               return p.view(self, b.data(), b.size(), 1, sizeof(std::uint32_t));
-                             },
+      .def_property_readonly("clump_index", state_view(&Simulation::particles, &Particles::body),
                              "Each sphere's clump as a row of clump_positions, or 4294967295 for a free sphere.")
-      .def_property_readonly("clump_ids",
-                             [](py::object self) {
-                               auto& p = self.cast<PySimulation&>();
-                               const auto& t = p.sim().bodies().tag;
-                               return p.view(self, t.data(), t.size(), 1, sizeof(std::uint32_t));
-                             },
+      .def_property_readonly("clump_ids", state_view(&Simulation::bodies, &Bodies::tag),
                              "Each clump's id, fixed for its life (the VTK's clump_id).")
-      .def_property_readonly("clump_positions",
-                             [](py::object self) {
-                               auto& p = self.cast<PySimulation&>();
-                               const auto& x = p.sim().bodies().x;
-                               return p.view(self, &x.data()->x, x.size(), 3, sizeof(Vec3));
-                             })
-      .def_property_readonly("clump_orientations",
-                             [](py::object self) {
-                               auto& p = self.cast<PySimulation&>();
-                               const auto& q = p.sim().bodies().q;
-                               return p.view(self, &q.data()->w, q.size(), 4, sizeof(Quat));
-                             },
-                             "Unit quaternions (w, x, y, z), body frame to world.")
+      .def_property_readonly("clump_positions", state_view(&Simulation::bodies, &Bodies::x), "Centres of mass, m, (m, 3).")
+      .def_property_readonly("clump_orientations", state_view(&Simulation::bodies, &Bodies::q),
+                             "Unit quaternions (w, x, y, z), body frame to world, (m, 4).")
       .def(
           "contact_forces",
           [](PySimulation& p) {

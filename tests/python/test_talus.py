@@ -147,3 +147,18 @@ def test_ctrl_c_stops_a_step_loop_at_a_whole_step():
     before = sim.steps
     sim.step(5)
     assert sim.steps == before + 5
+
+
+def test_clump_views_describe_rigid_bodies():
+    sim = talus.Simulation(talus.load(os.path.join(ROOT, "examples", "03_flume_clumps", "scenario.toml")), threads=2)
+    sim.step(200)
+    q = sim.clump_orientations
+    assert q.shape == (sim.clump_count, 4) and sim.clump_count > 100
+    np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0, atol=1e-12)
+    index = sim.clump_index
+    assert sim.sphere_count == 6 * sim.clump_count and (index < sim.clump_count).all()
+    # every sphere near its own clump's centre (the peer's clump: within 0.03 m), and the ids unique
+    reach = np.linalg.norm(sim.positions - sim.clump_positions[index], axis=1)
+    assert reach.max() < 0.03
+    assert len(np.unique(sim.clump_ids)) == sim.clump_count
+    del q, index
