@@ -16,6 +16,7 @@
 
 #include "core/error.hpp"
 #include "core/steps.hpp"
+#include "io/archive.hpp"
 #include "talus/talus.hpp"
 #include "talus/version.hpp"
 
@@ -45,10 +46,36 @@ class ViewGuard {
 
 class PySimulation {
  public:
-  PySimulation(const Scenario& s, int threads) : threads_(threads), views_(std::make_shared<ViewCount>()) {
+  PySimulation(const Scenario& s, int threads)
+      : threads_(threads), scenario_(s), views_(std::make_shared<ViewCount>()) {
     if (threads_ > 0) omp_set_num_threads(threads_);
     built_ = build_simulation(s);
     dt_s_ = s.dt_s;
+  }
+
+  // The complete state as bytes: a tag, the resolved scenario's checksum, the engine's state
+  // (engine/state_io.cpp), as a checkpoint holds it.
+  py::bytes save_state() const {
+    ArchiveOut ar;
+    ar(std::string(kStateTag));
+    ar(scenario_hash(built_.resolved));
+    built_.sim->save_state(ar);
+    return py::bytes(ar.data());
+  }
+
+  // Into a Simulation built afresh from the same scenario, which replaces this one only when the
+  // whole state has loaded: a refused or damaged state leaves this one as it was.
+  void load_state(const std::string& data) {
+    refuse_if_viewed();
+    ArchiveIn ar(data, "talus.Simulation.load_state");
+    std::string tag;
+    ar(tag);
+    if (tag != kStateTag) throw CheckpointError("talus.Simulation.load_state: not a state saved by save_state()");
+    ar.expect(scenario_hash(built_.resolved), "the scenario (its checksum)");
+    BuiltRun fresh = build_simulation(scenario_);
+    fresh.sim->load_state(ar);
+    if (!ar.done()) throw CheckpointError("talus.Simulation.load_state: bytes left over after the state (damaged)");
+    built_ = std::move(fresh);
   }
 
   Simulation& sim() { return *built_.sim; }
@@ -100,7 +127,9 @@ class PySimulation {
           "steps. Keep a copy (x = sim.positions.copy()) or delete the views (del x) before stepping");
   }
 
+  static constexpr const char* kStateTag = "talus state 1";
   int threads_;
+  Scenario scenario_;
   double dt_s_ = 0;
   BuiltRun built_;
   std::shared_ptr<ViewCount> views_;
@@ -152,6 +181,7 @@ PYBIND11_MODULE(_talus, m) {
 
   static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
   static py::exception<PhysicsFault> physics_fault(m, "PhysicsFault", PyExc_RuntimeError);
+  static py::exception<CheckpointError> state_error(m, "StateError", PyExc_ValueError);
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -161,6 +191,8 @@ PYBIND11_MODULE(_talus, m) {
       input_error(text.c_str());  // sets the Python error
     } catch (const PhysicsFault& e) {
       physics_fault(e.what());
+    } catch (const CheckpointError& e) {
+      state_error(e.what());
     }
   });
 
@@ -187,6 +219,11 @@ PYBIND11_MODULE(_talus, m) {
       .def(py::init<const Scenario&, int>(), py::arg("scenario"), py::arg("threads") = 0)
       .def("step", &PySimulation::step, py::arg("n") = 1, "n time steps (the GIL released; Ctrl-C stops between slices).")
       .def("run_until", &PySimulation::run_until, py::arg("t_s"), "Steps until the time is t_s.")
+      .def("save_state", &PySimulation::save_state,
+           "The complete state as bytes (a checkpoint's): loaded into a Simulation of the same scenario, every later "
+           "step gives the same bits.")
+      .def("load_state", &PySimulation::load_state, py::arg("data"),
+           "A state from save_state(); raises ValueError for another scenario's or damaged bytes.")
       .def_property_readonly("time", [](PySimulation& p) { return p.sim().time_s(); })
       .def_property_readonly("steps", [](PySimulation& p) { return p.sim().steps(); })
       .def_property_readonly("dt_s", [](PySimulation& p) { return p.sim().config().dt_s; })

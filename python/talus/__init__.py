@@ -12,7 +12,7 @@ the command line does, and read run and study folders as tables. docs/python.md 
 
 import os
 
-from ._talus import InputError, PhysicsFault, Scenario, Simulation, version  # noqa: F401
+from ._talus import InputError, PhysicsFault, Scenario, Simulation, StateError, version  # noqa: F401
 from . import _talus
 from .folders import RunFolder, StudyFolder, read_run, read_study  # noqa: F401
 

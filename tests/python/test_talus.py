@@ -162,3 +162,21 @@ def test_clump_views_describe_rigid_bodies():
     assert reach.max() < 0.03
     assert len(np.unique(sim.clump_ids)) == sim.clump_count
     del q, index
+
+
+def test_a_saved_state_steps_on_to_the_same_bits():
+    sim = talus.Simulation(talus.load(EX01, set=SHORT), threads=2)
+    sim.step(1000)
+    saved = sim.save_state()
+    sim.step(2000)
+    expected = sim.state_hash
+    other = talus.Simulation(talus.load(EX01, set=SHORT), threads=1)
+    other.load_state(saved)
+    assert other.steps == 1000
+    other.step(2000)
+    assert other.state_hash == expected
+    with pytest.raises(talus.StateError, match="scenario"):  # another scenario's state
+        talus.Simulation(talus.load(EX01, set=dict(SHORT, **{"pairs[0].friction": 0.4})), threads=1).load_state(saved)
+    with pytest.raises(talus.StateError):  # truncated
+        other.load_state(saved[: len(saved) // 2])
+    assert other.state_hash == expected  # a refused state leaves the simulation as it was
