@@ -118,9 +118,11 @@ function(talus_library name pic)
   add_library(${name} STATIC ${sources})
   set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ${pic})
   if(pic)
-    # Position-independent code may call its own functions through the PLT, as if another
-    # library could replace them: it cannot (the module links it statically), so inline them.
+    # Position-independent code calls its own functions through the PLT, as if another library
+    # could replace them: none can (the module links it statically and exports none of it), so
+    # its calls are direct and inlined as in the programs (bench/python_vs_cli.sh).
     target_compile_options(${name} PRIVATE -fno-semantic-interposition)
+    set_target_properties(${name} PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
   endif()
   if(MPI_CXX_FOUND)
     # Only ranks.cpp sees mpi.h; the rest of the library compiles as without MPI.
