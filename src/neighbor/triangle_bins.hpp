@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "geometry/mesh.hpp"
@@ -30,10 +31,20 @@ class TriangleBins {
     lo_ = lo - g;
     const Vec3 ext = hi + g - lo_;
     // A huge terrain with small particles: coarser cells rather than a grid that fills memory.
-    while (true) {
-      for (int a = 0; a < 3; ++a) dims_[a] = static_cast<std::int64_t>(ext[a] / cell) + 1;
-      if (dims_[0] * dims_[1] * dims_[2] <= (std::int64_t{1} << 23)) break;
+    // Counted in double: a hostile scene's cells overflow int64 (found by fuzz_scenario_build).
+    for (;;) {
+      double cells = 1.0;
+      for (int a = 0; a < 3; ++a) cells *= std::floor(ext[a] / cell) + 1.0;
+      if (cells <= static_cast<double>(std::int64_t{1} << 23)) break;
       cell *= 1.5;
+      if (!std::isfinite(cell)) {  // a scene beyond double's range: one cell holds it all
+        cell = std::numeric_limits<double>::max();
+        break;
+      }
+    }
+    for (int a = 0; a < 3; ++a) {
+      const double n = std::floor(ext[a] / cell) + 1.0;
+      dims_[a] = n >= 1.0 && n <= static_cast<double>(std::int64_t{1} << 23) ? static_cast<std::int64_t>(n) : 1;
     }
     inv_cell_ = 1.0 / cell;
     const std::size_t ncell = static_cast<std::size_t>(dims_[0] * dims_[1] * dims_[2]);
@@ -42,9 +53,14 @@ class TriangleBins {
       const Vec3 tlo = cmin(cmin(m.a[t], m.b[t]), m.c[t]) - g - lo_;
       const Vec3 thi = cmax(cmax(m.a[t], m.b[t]), m.c[t]) + g - lo_;
       std::int64_t l[3], h[3];
+      // The cell of a coordinate, clamped to the grid before the conversion (NaN to the first).
+      auto cell_of = [&](double u, int a) {
+        const auto last = static_cast<double>(dims_[a] - 1);
+        return u > 0.0 ? (u < last ? static_cast<std::int64_t>(u) : dims_[a] - 1) : std::int64_t{0};
+      };
       for (int a = 0; a < 3; ++a) {
-        l[a] = std::clamp<std::int64_t>(static_cast<std::int64_t>(tlo[a] * inv_cell_), 0, dims_[a] - 1);
-        h[a] = std::clamp<std::int64_t>(static_cast<std::int64_t>(thi[a] * inv_cell_), 0, dims_[a] - 1);
+        l[a] = cell_of(tlo[a] * inv_cell_, a);
+        h[a] = cell_of(thi[a] * inv_cell_, a);
       }
       for (std::int64_t z = l[2]; z <= h[2]; ++z)
         for (std::int64_t y = l[1]; y <= h[1]; ++y)
