@@ -50,7 +50,6 @@ class PySimulation {
       : threads_(threads), scenario_(s), views_(std::make_shared<ViewCount>()) {
     if (threads_ > 0) omp_set_num_threads(threads_);
     built_ = build_simulation(s);
-    dt_s_ = s.dt_s;
   }
 
   // The complete state as bytes: a tag, the resolved scenario's checksum, the engine's state
@@ -99,7 +98,7 @@ class PySimulation {
 
   // Steps until the time is `t_s` (to the nearest whole step, as a run's length is rounded).
   void run_until(double t_s) {
-    const std::uint64_t target = steps_in(t_s, dt_s_);
+    const std::uint64_t target = steps_in(t_s, sim().config().dt_s);
     if (target > sim().steps()) step(target - sim().steps());
   }
 
@@ -130,7 +129,6 @@ class PySimulation {
   static constexpr const char* kStateTag = "talus state 1";
   int threads_;
   Scenario scenario_;
-  double dt_s_ = 0;
   BuiltRun built_;
   std::shared_ptr<ViewCount> views_;
 };
@@ -262,12 +260,7 @@ PYBIND11_MODULE(_talus, m) {
             for (py::ssize_t k = 0; k < n; ++k) {
               const ContactForce& c = list[static_cast<std::size_t>(k)];
               I(k) = c.i, P(k) = c.partner, W(k) = c.wall;
-              const Vec3* v[3] = {&c.point_m, &c.normal, &c.force_n};
-              for (int a = 0; a < 3; ++a) {
-                X(k, a) = (&v[0]->x)[a];
-                N(k, a) = (&v[1]->x)[a];
-                F(k, a) = (&v[2]->x)[a];
-              }
+              for (int a = 0; a < 3; ++a) X(k, a) = c.point_m[a], N(k, a) = c.normal[a], F(k, a) = c.force_n[a];
             }
             py::dict d;
             d["i"] = i, d["partner"] = partner, d["wall"] = wall, d["point_m"] = point, d["normal"] = normal,
