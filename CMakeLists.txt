@@ -163,7 +163,7 @@ target_link_libraries(talus PRIVATE talus_lib CLI11::CLI11)
 target_compile_definitions(talus PRIVATE TALUS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # `talus plot` runs this copy, beside the executable.
 configure_file(tools/talus_plot.py ${CMAKE_BINARY_DIR}/talus_plot.py COPYONLY)
-foreach(part __init__ common run study calibration)  # its package, beside it (tools/talusplot)
+foreach(part __init__ common folders run study calibration)  # its package, beside it (tools/talusplot; folders.py is the Python module's reader)
   configure_file(tools/talusplot/${part}.py ${CMAKE_BINARY_DIR}/talusplot/${part}.py COPYONLY)
 endforeach()
 target_compile_options(talus PRIVATE ${TALUS_WARNINGS})

@@ -31,13 +31,14 @@ try:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import pandas  # noqa: F401 (the folders' reader, talusplot/folders.py)
 except ImportError as e:  # the message a user needs, not a traceback
-    sys.exit(f"talus plot: needs Debian's python3-matplotlib and python3-numpy for /usr/bin/python3 "
-             f"(apt install python3-matplotlib): {e}")
+    sys.exit(f"talus plot: needs Debian's python3-matplotlib, python3-numpy and python3-pandas for /usr/bin/python3 "
+             f"(apt install python3-matplotlib python3-pandas): {e}")
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from talusplot.calibration import calibration  # noqa: E402
-from talusplot.common import DPI, fail, flume_geometry  # noqa: E402
+from talusplot.common import DPI, RunFolder, fail, flume_geometry  # noqa: E402
 from talusplot.run import compare, deposition, front_and_dead_zone, velocity_frames  # noqa: E402
 from talusplot.study import study_figures  # noqa: E402
 
@@ -79,14 +80,18 @@ def main():
         return
     if calibration(a.run, out):
         return
-    geo = flume_geometry(a.run)
-    if os.path.exists(os.path.join(a.run, "deposition_profile.csv")):
-        deposition(a.run, out, geo)
+    try:
+        run = RunFolder(a.run)  # the Python module's reader (python/talus/folders.py)
+    except FileNotFoundError as e:
+        fail(str(e))
+    geo = flume_geometry(run)
+    if run.profile is not None and run.map is not None:
+        deposition(run, out, geo)
     else:
         print("talus plot: no deposition_profile.csv (not a flume run?): no deposition figure", file=sys.stderr)
-    if not velocity_frames(a.run, out, geo, times):
+    if not velocity_frames(run, out, geo, times):
         print("talus plot: no camera.csv ([camera] enabled = true films the flow): no velocity figures", file=sys.stderr)
-    front_and_dead_zone(a.run, out)
+    front_and_dead_zone(run, out)
 
 
 if __name__ == "__main__":

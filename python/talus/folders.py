@@ -1,6 +1,7 @@
 """Run folders and study folders read back: through the run folder's manifest.json (which files
 a run wrote, its units, the flume's geometry) and summary.json, each CSV as a pandas DataFrame.
-The same reading `talus plot` does (tools/talusplot); docs/run_folder.md lists every file."""
+`talus plot` reads folders through this file too (tools/talusplot/folders.py is a link to it);
+docs/run_folder.md lists every file."""
 
 import json
 import os
@@ -11,11 +12,27 @@ def _pandas():
     return pandas
 
 
+def read_csv(path, as_text=False):
+    """A talus CSV as a DataFrame: comment lines (#) skipped, numbers read back to the same doubles
+    (round_trip); as_text: every cell as the file writes it (a string, "" where empty)."""
+    if as_text:
+        return _pandas().read_csv(path, comment="#", dtype=str, keep_default_na=False)
+    return _pandas().read_csv(path, comment="#", float_precision="round_trip")
+
+
+def _json(path):
+    if not os.path.isfile(path):
+        return None
+    with open(path, encoding="utf-8") as f:
+        return json.load(f)
+
+
 class RunFolder:
     """A run folder that `talus run` (or talus.run) wrote: `summary` (dict), `manifest` (dict),
     `files` (the names present), and each CSV as a DataFrame: `table(name)`, or the attributes
     `profile`, `map`, `front`, `dead_zone`, `wall_loads`, `sections`, `camera`, `clumps`,
-    `particles`, `lost` (None where the run did not write that file)."""
+    `particles`, `lost` (None where the run did not write that file); `camera_setup` (camera.json).
+    A folder of a talus from before the manifest (0.1) reads with an empty manifest."""
 
     _tables = {"profile": "deposition_profile.csv", "map": "deposition_map.csv", "front": "front.csv",
                "dead_zone": "dead_zone.csv", "wall_loads": "wall_loads.csv", "sections": "sections.csv",
@@ -23,17 +40,14 @@ class RunFolder:
 
     def __init__(self, path):
         self.path = os.fspath(path)
-        mpath = os.path.join(self.path, "manifest.json")
-        if not os.path.isfile(mpath):
-            raise FileNotFoundError(f"{self.path}: no manifest.json: not a talus run folder (or one from before "
-                                    "talus 0.1's manifest)")
-        with open(mpath, encoding="utf-8") as f:
-            self.manifest = json.load(f)
-        spath = os.path.join(self.path, "summary.json")
-        self.summary = None  # a run still going (or killed) has no summary yet
-        if os.path.isfile(spath):
-            with open(spath, encoding="utf-8") as f:
-                self.summary = json.load(f)
+        self.manifest = _json(os.path.join(self.path, "manifest.json"))
+        if self.manifest is None:
+            if not any(os.path.isfile(os.path.join(self.path, n)) for n in ("summary.json", "scenario.toml")):
+                raise FileNotFoundError(f"{self.path}: no manifest.json, summary.json or scenario.toml: not a talus run "
+                                        "folder")
+            self.manifest = {}  # an older talus's folder
+        self.summary = _json(os.path.join(self.path, "summary.json"))  # None: a run still going (or killed)
+        self.camera_setup = _json(os.path.join(self.path, "camera.json"))
         self.files = sorted(n for n in os.listdir(self.path) if not n.startswith("."))
         self._cache = {}
 
@@ -54,7 +68,7 @@ class RunFolder:
         """A CSV of the folder as a DataFrame (comment lines starting with # skipped), or None."""
         if name not in self._cache:
             p = os.path.join(self.path, name)
-            self._cache[name] = _pandas().read_csv(p, comment="#", float_precision="round_trip") if os.path.isfile(p) else None
+            self._cache[name] = read_csv(p) if os.path.isfile(p) else None
         return self._cache[name]
 
     def __getattr__(self, attr):
@@ -69,17 +83,23 @@ class RunFolder:
 
 class StudyFolder:
     """A study folder that `talus study` wrote: `results` (results.csv as a DataFrame, one row per
-    run), `study` (study.json), and `run(name)`, each run's RunFolder."""
+    run), `summary` (summary.csv, one row per point), `study` (study.json), and `run(name)`, each
+    run's RunFolder."""
 
     def __init__(self, path):
         self.path = os.fspath(path)
         jpath = os.path.join(self.path, "study.json")
         if not os.path.isfile(jpath):
             raise FileNotFoundError(f"{self.path}: no study.json: not a talus study folder")
-        with open(jpath, encoding="utf-8") as f:
-            self.study = json.load(f)
-        rpath = os.path.join(self.path, "results.csv")
-        self.results = _pandas().read_csv(rpath, comment="#", float_precision="round_trip") if os.path.isfile(rpath) else None
+        self.study = _json(jpath)
+        rpath, spath = os.path.join(self.path, "results.csv"), os.path.join(self.path, "summary.csv")
+        self.results = read_csv(rpath) if os.path.isfile(rpath) else None
+        self.summary = read_csv(spath) if os.path.isfile(spath) else None
+
+    def text_rows(self, name):
+        """results.csv or summary.csv as a list of dicts of the file's own text (for tables)."""
+        p = os.path.join(self.path, name)
+        return read_csv(p, as_text=True).to_dict("records") if os.path.isfile(p) else []
 
     def run(self, name):
         return RunFolder(os.path.join(self.path, "runs", name))

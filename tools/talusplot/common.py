@@ -1,6 +1,4 @@
-"""What every figure needs: tables, the run folder's manifest, the flume's geometry as the run built it, the ground drawn, an atomic save."""
-import csv
-import json
+"""What every figure needs: the folders read (through folders.py, the Python module's reader), the flume's geometry as the run built it, the ground drawn, an atomic save."""
 import math
 import os
 import sys
@@ -9,53 +7,41 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from .folders import RunFolder, StudyFolder, read_csv  # noqa: F401 (the module's own reader)
 
 DPI = 110
-
-
-def read_manifest(run):
-    """The run folder's manifest.json (run/run_folder.hpp), or None for a folder of an older talus."""
-    p = os.path.join(run, "manifest.json")
-    return json.load(open(p)) if os.path.exists(p) else None
 
 
 def fail(msg):
     sys.exit(f"talus plot: {msg}")
 
 
-def read_table(path, comment="#"):
-    """A CSV with a header row as a dict of numpy columns (text columns kept as strings)."""
-    with open(path, newline="") as f:
-        rows = [r for r in csv.reader(line for line in f if not line.startswith(comment))]
-    if not rows:
+def columns(table):
+    """A DataFrame as a dict of numpy columns (what the figures index), or None."""
+    return None if table is None else {c: table[c].to_numpy() for c in table.columns}
+
+
+def read_table(path):
+    """A CSV (not of a run folder: a calibration's) as a dict of numpy columns."""
+    t = read_csv(path)
+    if t.columns.empty:
         fail(f"{path}: empty")
-    head, body = rows[0], rows[1:]
-    cols = {}
-    for k, name in enumerate(head):
-        vals = [r[k] if k < len(r) else "" for r in body]
-        try:
-            cols[name] = np.array([float(v) if v != "" else math.nan for v in vals])
-        except ValueError:
-            cols[name] = np.array(vals)
-    return cols
+    return columns(t)
 
 
 def flume_geometry(run):
-    """Slope angle, slope length and floor length: from the run folder's manifest.json (the
+    """Slope angle, slope length and floor length of a RunFolder: from its manifest.json (the
     flume as the run built it); for a folder of an older talus, from camera.json or scenario.toml."""
-    man = read_manifest(run)
-    if man:
-        f = man.get("flume")
-        if f:
-            return {k: float(f[k]) for k in ("slope_angle_deg", "slope_length_m", "floor_length_m")}
+    f = run.manifest.get("flume")
+    if f:
+        return {k: float(f[k]) for k in ("slope_angle_deg", "slope_length_m", "floor_length_m")}
     geo = {"slope_angle_deg": 45.0, "slope_length_m": 2.0, "floor_length_m": 3.0}
-    cam = os.path.join(run, "camera.json")
-    if os.path.exists(cam):
-        j = json.load(open(cam))
+    if run.camera_setup:
+        j = run.camera_setup
         geo.update(slope_angle_deg=j["slope_angle_deg"], slope_length_m=-j["s_min_m"], floor_length_m=j["s_max_m"])
         return geo
     section = ""
-    for line in open(os.path.join(run, "scenario.toml")):
+    for line in open(os.path.join(run.path, "scenario.toml")):
         line = line.split("#")[0].strip()
         if line.startswith("["):
             section = line.strip("[]")
@@ -99,11 +85,6 @@ def edges(c):
         return np.array([c[0] - 0.5, c[0] + 0.5])
     d = np.diff(c)
     return np.concatenate([[c[0] - d[0] / 2], c[:-1] + d / 2, [c[-1] + d[-1] / 2]])
-
-
-def load_summary(run):
-    p = os.path.join(run, "summary.json")
-    return json.load(open(p)) if os.path.exists(p) else {}
 
 
 def save(fig, out, name):

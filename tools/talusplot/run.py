@@ -1,6 +1,5 @@
 """A run's figures: the deposit, the camera's velocity and force fields, the front and the dead zone; runs compared."""
 import csv
-import json
 import math
 import os
 import sys
@@ -10,19 +9,19 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 from matplotlib.collections import PolyCollection
 import numpy as np
-from .common import DPI, fail, read_table, draw_ground, cell_polygons, edges, load_summary, save
+from .common import DPI, RunFolder, columns, fail, draw_ground, cell_polygons, edges, save
 
 
 def deposition(run, out, geo):
-    prof = read_table(os.path.join(run, "deposition_profile.csv"))
-    dmap = read_table(os.path.join(run, "deposition_map.csv"))
+    """deposition.png of a RunFolder's deposition_profile.csv and deposition_map.csv."""
+    prof, dmap = columns(run.profile), columns(run.map)
     fig, (a, b) = plt.subplots(2, 1, figsize=(9, 6.5), dpi=DPI, gridspec_kw={"height_ratios": [1, 1]})
     x = prof["x_m"]
     a.fill_between(x, 0, prof["max_height_m"], color="0.85", label="highest across the flume")
     a.plot(x, prof["mean_height_m"], color="C0", lw=1.8, label="mean across the flume")
     a.axhline(0, color="0.25", lw=1.2)
     a.axvline(0, color="0.6", lw=0.6, ls=":")
-    summ = load_summary(run)
+    summ = run.summary or {}
     if summ.get("runout_m") is not None:
         a.axvline(summ["runout_m"], color="C3", lw=1, ls="--", label=f"runout {summ['runout_m']:.3f} m")
     a.set_xlabel("x from the toe along the ground (m; the slope at x < 0)")
@@ -46,14 +45,9 @@ def deposition(run, out, geo):
 
 
 def camera_frames(run):
-    path = os.path.join(run, "camera.csv")
-    if not os.path.exists(path):
+    if run.camera is None or run.camera_setup is None:
         return None, None
-    cam = json.load(open(os.path.join(run, "camera.json")))
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    with open(path) as f:
-        head = f.readline().strip().split(",")
-    return cam, {name: data[:, k] for k, name in enumerate(head)}
+    return run.camera_setup, columns(run.camera)
 
 
 def frame_at(cols, t):
@@ -109,7 +103,7 @@ def velocity_frames(run, out, geo, times):
         axes[k // ncol][k % ncol].axis("off")
     fig.colorbar(pc, ax=axes, label="speed (m/s, mass-weighted per cell)", shrink=0.8)
     seen = {"wall": "through the side wall", "width": "averaged over the width"}.get(cam["depth"], "")
-    fig.suptitle(f"Velocity field {seen}: {os.path.basename(os.path.abspath(run))}")
+    fig.suptitle(f"Velocity field {seen}: {os.path.basename(os.path.abspath(run.path))}")
     save(fig, out, "velocity_frames.png")
     # Contact force beside velocity, at three of the times (Fig. 13-14).
     # The middle three of the times: the flow reaching and crossing the toe, where the paper looks.
@@ -128,16 +122,15 @@ def velocity_frames(run, out, geo, times):
     fig.colorbar(pf, ax=axes[:, 0], label="mean normal contact force per cell (N; scale to the 99th percentile)",
                  shrink=0.8, extend="max")
     fig.colorbar(pv, ax=axes[:, 1], label="speed (m/s)", shrink=0.8)
-    fig.suptitle(f"Contact force (left) and flow velocity (right): {os.path.basename(os.path.abspath(run))}")
+    fig.suptitle(f"Contact force (left) and flow velocity (right): {os.path.basename(os.path.abspath(run.path))}")
     save(fig, out, "forces_velocity.png")
     return True
 
 
 def front_and_dead_zone(run, out):
-    fp = os.path.join(run, "front.csv")
-    if not os.path.exists(fp):
+    fr = columns(run.front)
+    if fr is None:
         return
-    fr = read_table(fp)
     fig, (a, b) = plt.subplots(2, 1, figsize=(8, 6), dpi=DPI, sharex=True)
     a.plot(fr["t_s"], fr["farthest_s_m"], label="farthest particle", color="C1")
     a.plot(fr["t_s"], fr["mass_front_s_m"], label="front of the continuous mass", color="C0")
@@ -153,21 +146,19 @@ def front_and_dead_zone(run, out):
     b.set_xlabel("t after the release (s)")
     fig.tight_layout()
     save(fig, out, "front.png")
-    dz = os.path.join(run, "dead_zone.csv")
-    if not os.path.exists(dz):
+    d = columns(run.dead_zone)
+    if d is None:
         return
-    d = read_table(dz)
     fig, (a, b) = plt.subplots(2, 1, figsize=(8, 6), dpi=DPI, sharex=True)
     a.plot(d["t_s"], d["mass_kg"], color="C3")
-    onset = load_summary(run).get("dead_zone_onset_s")
+    onset = (run.summary or {}).get("dead_zone_onset_s")
     if onset is not None:
         a.axvline(onset, color="C3", ls="--", lw=0.8, label=f"onset {onset:.3f} s")
         a.legend(fontsize=8)
     a.set_ylabel("dead-zone mass (kg)")
     a.set_title("Dead zone near the toe")
-    wl = os.path.join(run, "wall_loads.csv")
-    if os.path.exists(wl):
-        w = read_table(wl)
+    w = columns(run.wall_loads)
+    if w is not None:
         for name in dict.fromkeys(w["surface"]):
             sel = w["surface"] == name
             if np.nanmax(np.abs(w["normal_n"][sel]), initial=0.0) > 0:
@@ -182,7 +173,7 @@ def front_and_dead_zone(run, out):
 def compare(dirs, measured, out):
     fig, ax = plt.subplots(figsize=(9, 4), dpi=DPI)
     for d in dirs:
-        p = read_table(os.path.join(d, "deposition_profile.csv"))
+        p = columns(RunFolder(d).profile)
         ax.plot(p["x_m"], p["mean_height_m"], lw=1.5, label=os.path.basename(os.path.abspath(d)))
     for m in measured:
         path, _, label = m.partition(":")

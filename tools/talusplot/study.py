@@ -1,6 +1,4 @@
 """A study's figures (the paper's Figs. 9 and 10) and its summary table."""
-import csv
-import json
 import math
 import os
 
@@ -8,14 +6,13 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
-from .common import DPI, read_table, save
+from .common import DPI, RunFolder, StudyFolder, columns, save
 
 
 def study_profile(run, use_max):
-    p = os.path.join(run, "deposition_profile.csv")
-    if not os.path.exists(p):
+    t = columns(RunFolder(run).profile)
+    if t is None:
         return None
-    t = read_table(p)
     return t["x_m"], t["max_height_m" if use_max else "mean_height_m"]
 
 
@@ -25,10 +22,9 @@ def mean_profile(profiles):
     return x, np.mean([np.interp(x, px, ph, left=0, right=0) for px, ph in profiles], axis=0)
 
 
-def study_rows(d):
-    rows = list(csv.DictReader(open(os.path.join(d, "results.csv"))))
-    summ = list(csv.DictReader(open(os.path.join(d, "summary.csv"))))
-    return rows, summ
+def study_rows(study):
+    """results.csv and summary.csv of a StudyFolder, each row a dict of the file's text."""
+    return study.text_rows("results.csv"), study.text_rows("summary.csv")
 
 
 def fnum(v):
@@ -47,8 +43,9 @@ def pm(s, k):
 
 
 def study_figures(d, out):
-    info = json.load(open(os.path.join(d, "study.json")))
-    rows, summ = study_rows(d)
+    study = StudyFolder(d)
+    info = study.study
+    rows, summ = study_rows(study)
     measured = info["measured"]
     # Side view: the highest height across when a measurement is a side photograph, else the mean.
     use_max = bool(measured) and all(m["profile_height"] == "max" for m in measured)
