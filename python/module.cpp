@@ -196,7 +196,8 @@ PYBIND11_MODULE(_talus, m) {
 
   py::class_<ViewGuard>(m, "_ViewGuard", py::dynamic_attr());
 
-  py::class_<Scenario>(m, "Scenario", "A loaded, validated scenario (talus.load).")
+  // dynamic_attr: the Python half keeps with it the overrides it was loaded with (for talus.run)
+  py::class_<Scenario>(m, "Scenario", "A loaded, validated scenario (talus.load, talus.scene).", py::dynamic_attr())
       .def_readonly("file", &Scenario::file)
       .def_readonly("title", &Scenario::title)
       .def_readonly("dt_s", &Scenario::dt_s)
@@ -212,6 +213,12 @@ PYBIND11_MODULE(_talus, m) {
         return load_scenario_file(path, overrides);
       },
       py::arg("path"), py::arg("overrides"));
+  m.def(
+      "_loads",
+      [](const std::string& text, const std::string& name, const std::vector<std::string>& overrides) {
+        return load_scenario_string(text, name, overrides);
+      },
+      py::arg("text"), py::arg("name"), py::arg("overrides"));
 
   py::class_<PySimulation>(m, "Simulation", "A built scenario, stepped from Python.")
       .def(py::init<const Scenario&, int>(), py::arg("scenario"), py::arg("threads") = 0)

@@ -116,4 +116,5 @@ if(TARGET _talus)
   add_test(NAME python_module COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python_module PROPERTIES TIMEOUT 300 ENVIRONMENT
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;TALUS_EXE=$<TARGET_FILE:talus>;TALUS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+  add_test(NAME python_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python/test_install.sh ${CMAKE_BINARY_DIR})
 endif()

@@ -180,3 +180,66 @@ def test_a_saved_state_steps_on_to_the_same_bits():
     with pytest.raises(talus.StateError):  # truncated
         other.load_state(saved[: len(saved) // 2])
     assert other.state_hash == expected  # a refused state leaves the simulation as it was
+
+
+def drop_scene(restitution, heights_m, dt_s=2e-6):
+    """Spheres of 10 mm dropped from rest onto a floor, built in code (particles by columns)."""
+    xyz = np.array([[0.05 * k, 0.0, h] for k, h in enumerate(heights_m)])
+    return {"time": {"dt_s": dt_s, "end_time_s": 1.0},
+            "physics": {"gravity_mps2": [0.0, 0.0, -9.81]},
+            "domain": {"min_m": [-0.1, -0.1, -0.05], "max_m": [0.05 * len(heights_m) + 0.1, 0.1, 0.3]},
+            "materials": {"rock": {"youngs_modulus_pa": 5e7, "poisson_ratio": 0.3, "density_kgpm3": 2650.0}},
+            "pairs": [{"materials": ["rock", "rock"], "restitution": restitution, "friction": 0.5}],
+            "walls": [{"type": "plane", "name": "floor", "material": "rock", "point_m": [0, 0, 0], "normal": [0, 0, 1]}],
+            "particles": {"position_m": xyz, "radius_m": 0.01, "material": "rock"}}
+
+
+def test_a_scene_built_in_code_falls_and_rebounds_as_the_physics_says():
+    g, r, e = 9.81, 0.01, 0.5
+    heights = [0.05, 0.08]
+    sim = talus.Simulation(talus.scene(drop_scene(e, heights)), threads=1)
+    assert sim.sphere_count == 2
+    sim.run_until(0.05)  # in free fall: z = z0 - g t^2 / 2 (to the integrator's O(dt) error)
+    order = np.argsort(sim.ids)
+    np.testing.assert_allclose(sim.positions[order, 2], np.array(heights) - 0.5 * g * sim.time**2, atol=2e-6)
+    # The highest point after the first bounce: (e v)^2 / (2 g) above the height at contact.
+    top = np.full(2, -np.inf)
+    touched = np.zeros(2, bool)
+    while sim.time < 0.30:
+        sim.step(200)
+        z = sim.positions[np.argsort(sim.ids), 2]
+        touched |= z < r
+        top = np.where(touched, np.maximum(top, z), top)
+        del z
+    expected = e**2 * (np.array(heights) - r)
+    np.testing.assert_allclose(top - r, expected, rtol=0.03)
+
+
+def test_a_scene_built_in_code_is_the_same_scenario_as_its_file(tmp_path):
+    import tomllib
+    with open(EX01, "rb") as f:
+        tables = tomllib.load(f)
+    tables["time"].update(end_time_s=0.03, output_interval_s=0.03)
+    tables["output"] = {"vtk": False}
+    from_file = talus.Simulation(talus.load(EX01, set=dict(SHORT, **{"output.vtk": False})), threads=2)
+    from_code = talus.Simulation(talus.scene(tables), threads=2)
+    from_file.step(1000), from_code.step(1000)
+    assert from_code.state_hash == from_file.state_hash
+    # Run into a folder: the scene needs a file of its own, which the run folder then records.
+    with pytest.raises(ValueError, match="path="):
+        talus.run(talus.scene(tables), out=tmp_path / "never")
+    s = talus.scene(tables, path=tmp_path / "scene.toml")
+    run = talus.run(s, out=tmp_path / "run", threads=2)
+    summary = cli(EX01, tmp_path / "cli", dict(SHORT, **{"output.vtk": False}))
+    assert run.state_hash == int(summary["state_hash"], 16)
+
+
+def test_a_scene_with_problems_raises_naming_the_key():
+    bad = drop_scene(1.5, [0.05])
+    with pytest.raises(talus.InputError, match=r"restitution") as err:
+        talus.scene(bad)
+    assert "talus.to_toml" in str(err.value)  # where the cited lines are
+    with pytest.raises(TypeError, match="particles"):
+        talus.scene(dict(drop_scene(0.5, [0.05]), particles={"position_m": [[0, 0, 0.05]], "radius_m": object()}))
+    with pytest.raises(ValueError, match="rows"):
+        talus.scene(dict(drop_scene(0.5, [0.05]), particles={"position_m": [[0, 0, 0.05]], "radius_m": [0.01, 0.02]}))
