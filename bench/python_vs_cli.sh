@@ -4,7 +4,8 @@
 # output off, in alternation ROUNDS times (default 3, the order reversed every other round), on
 # THREADS threads held fixed. The CLI's stepping time is its summary's wall_time_s; Python's is
 # the time around Simulation.run_until (the same steps: the state hashes are compared). Prints
-# one row per run and the ratio of the medians (python / cli: above 1 is slower from Python).
+# one row per run, the ratio of the medians and the median of each round's ratio (python / cli:
+# above 1 is slower from Python).
 #   bench/python_vs_cli.sh BUILD_DIR [END_S=0.3] [THREADS=1]
 set -euo pipefail
 build=$(cd "$1" && pwd); end_s=${2:-0.3}; threads=${3:-1}
@@ -37,6 +38,11 @@ t = {k: [float(r[1]) for r in rows if r[0] == k] for k in ("cli", "python")}
 hashes = {r[2] for r in rows}
 assert len(hashes) == 1, f"the state hashes differ: {hashes}"
 m = {k: statistics.median(v) for k, v in t.items()}
+# Each round's pair, run back to back, shares the machine's state of the moment: the median of
+# the pairs' ratios is the firmer figure on a machine whose speed drifts from minute to minute.
+pairs = sorted(p / c for p, c in zip(t["python"], t["cli"]))
 print(f"median stepping time: cli {m['cli']:.3f} s, python {m['python']:.3f} s; python / cli = {m['python'] / m['cli']:.4f}"
       f" (same state hash {int(hashes.pop()):x})")
+print(f"per-round python / cli: median {statistics.median(pairs):.4f}, from {pairs[0]:.4f} to {pairs[-1]:.4f} "
+      f"over {len(pairs)} rounds")
 PY
