@@ -19,6 +19,18 @@ namespace talus {
   return vi - cross(a * wi, n) - v_wall;
 }
 
+/// The lever arm of a wall contact (a sphere of radius r whose centre is `distance` from the
+/// surface, overlapping it by δ = r − distance), from the centre along −n: to the contact point
+/// on the surface, the distance r − δ, where the wall pushes (the geometric choice; the `coulomb`
+/// form's); or, as LIGGGHTS does at walls and meshes alike, to the middle of the overlap, r − δ/2,
+/// the arm a pair contact has (the `liggghts` form's: a clump landing on one end rebounds 3-9 %
+/// higher than with r − δ, as in LIGGGHTS). docs/method.md, "Lever arms".
+template <class Tangential>
+[[gnu::always_inline]] inline double wall_lever_arm(double r, double delta, double distance) {
+  if constexpr (Tangential::kWallArmToMidOverlap) return r - 0.5 * delta;
+  else return distance;
+}
+
 /// Torques about the two centres of force F on i at the contact point (lever arms −a_i n and
 /// +a_j n), plus the law's own torque on i (rolling resistance; j gets its opposite).
 struct LeverTorques {

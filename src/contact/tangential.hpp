@@ -70,6 +70,9 @@ struct TangentialLiggghts {
   static constexpr const char* name() { return "liggghts"; }
   /// The total normal force may pull (F_n < 0) at the end of a damped contact.
   static constexpr bool kFloorsNormalForce = false;
+  /// A wall contact's lever arm is r − δ/2, as a pair's (LIGGGHTS' surface_model_default):
+  /// contact/kinematics.hpp, wall_lever_arm.
+  static constexpr bool kWallArmToMidOverlap = true;
 
   template <bool kLanes = false>
   [[gnu::always_inline]] static double normal_force(double fn) {
@@ -108,6 +111,8 @@ struct TangentialCoulomb {
   /// The floor shortens a damped contact; laws take their damping from
   /// damping_for_restitution(..., floored = true) so a collision still rebounds with e.
   static constexpr bool kFloorsNormalForce = true;
+  /// A wall contact's lever arm reaches the wall's surface, r − δ: contact/kinematics.hpp.
+  static constexpr bool kWallArmToMidOverlap = false;
 
   /// F_n floored at zero; a non-finite F_n stays so, for the run's checks to see.
   template <bool kLanes = false>

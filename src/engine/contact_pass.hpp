@@ -115,8 +115,8 @@ template <class Law, class Emit>
     }
     return;
   }
-  // The lever arm is the distance to the contact point on the wall surface.
-  emit(i, c, q.normal, delta, q.distance, wall.velocity_mps, a.mat[i] * a.nmat + wall.material);
+  emit(i, c, q.normal, delta, wall_lever_arm<typename Law::Tangential>(ri, delta, q.distance), wall.velocity_mps,
+       a.mat[i] * a.nmat + wall.material);
 }
 
 // Particle i's mesh triangle candidates [c, wend), which follow its primitive walls: one
@@ -146,7 +146,8 @@ template <class Law, class Emit>
     const Vec3 nrm = (xi - point) * (1.0 / dist);
     const double delta = ri - dist;
     const std::uint16_t m = ms.mesh_of[t];
-    emit(i, c + k, nrm, delta, dist, ms.velocity_at(m, point), a.mat[i] * a.nmat + a.mesh_mat[m]);
+    emit(i, c + k, nrm, delta, wall_lever_arm<typename Law::Tangential>(ri, delta, dist), ms.velocity_at(m, point),
+         a.mat[i] * a.nmat + a.mesh_mat[m]);
   }
 }
 
