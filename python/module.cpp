@@ -253,6 +253,9 @@ PYBIND11_MODULE(_talus, m) {
       .def_property_readonly("clump_positions", state_view(&Simulation::bodies, &Bodies::x), "Centres of mass, m, (m, 3).")
       .def_property_readonly("clump_orientations", state_view(&Simulation::bodies, &Bodies::q),
                              "Unit quaternions (w, x, y, z), body frame to world, (m, 4).")
+      .def_property_readonly("clump_masses", state_view(&Simulation::bodies, &Bodies::mass), "kg, (m,).")
+      .def_property_readonly("clump_inertia", state_view(&Simulation::bodies, &Bodies::inertia),
+                             "Principal moments of inertia, kg m², about the body axes of clump_orientations, (m, 3).")
       .def(
           "contact_forces",
           [](PySimulation& p) {
