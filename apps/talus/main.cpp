@@ -115,7 +115,12 @@ int main(int argc, char** argv) {
   cal_shape->add_option("rocks", cal.input, "CSV: a, b, c (mm), optionally mass (g), one rock per line")->required();
   cal_shape->add_option("--classes", cal.classes, "Number of mass classes (default 5, the paper's)");
   cal_shape->add_option("--density", cal.density_kgpm3, "The rock's density, kg/m³ (default 2700): checked against the masses");
-  cal_shape->add_option("--sphere-count", cal.sphere_count, "Spheres of the fitted clump (default 8)");
+  cal_shape->add_option("--sphere-count", cal.sphere_count, "Spheres of the fitted clump (default 8; 27 for --rock rounded_box)");
+  cal_shape->add_option("--rock", cal.rock, "The clump: ellipsoid (default) or rounded_box, the angular rock (docs/clumps.md)")
+      ->check(CLI::IsMember({"ellipsoid", "rounded_box"}));
+  cal_shape->add_option("--edge-radius-ratio", cal.edge_radius_ratio,
+                        "rounded_box: edges rounded to this × the shortest half axis (default 0.5)")
+      ->check(CLI::Range(1e-6, 1.0));
   auto* cal_rebound = calib->add_subcommand("rebound", "Restitution from drop tests: simulate the drops, search e for the median rebound");
   cal_rebound->add_option("measurements", cal.input, "TOML with [[rebound]] entries (examples/08_calibration)")->required();
   auto* cal_tilt = calib->add_subcommand("tilt", "Particle-wall friction from tilt tests: the onset of sliding on a tilting board");

@@ -293,20 +293,25 @@ int calibrate_tilt(const CalibrateOptions& o) {
     const double mu_given = rd.number(*sec, "tilt.friction", now.friction);
     rd.fail_if_any("tilt");
     const std::vector<Quat> postures = posture == "lying" ? lab_lying_postures(n) : lab_postures(n, random, seed);
-    std::string report, trials = "iteration,friction,posture,onset_deg,tan_onset,static_friction\n";
+    std::string report, trials = "iteration,friction,posture,onset_deg,tan_onset,static_friction,turned_deg,mode\n";
     int iteration = 0;
     auto median_tan = [&](double mu) {
       const std::vector<TiltResult> r = tilt_all(with_pair(lab.setup, a, b, now.restitution, mu), postures, tp);
       std::vector<double> tans, deg;
-      int none = 0;
+      int none = 0, rolled = 0;
+      std::string modes;
       for (std::size_t k = 0; k < r.size(); ++k) {
         // A rock that never moved counts at the largest angle tried (the median stays honest).
         const double d = r[k].onset_deg.value_or(tp.max_angle_deg);
         none += !r[k].onset_deg;
         deg.push_back(d);
         tans.push_back(std::tan(d * std::numbers::pi / 180.0));
-        trials += fmt::format("{},{:.6g},{},{},{},{}\n", iteration, mu, k, r[k].onset_deg ? fmt::format("{:.4f}", d) : "",
-                              r[k].onset_deg ? fmt::format("{:.5f}", tans.back()) : "", target ? fmt::format("{:.6g}", *target) : "");
+        rolled += r[k].rolled;
+        const char* mode = !r[k].onset_deg ? "none" : r[k].rolled ? "rolled" : "slid";
+        modes += fmt::format(" {}", !r[k].onset_deg ? "-" : r[k].rolled ? "R" : "S");
+        trials += fmt::format("{},{:.6g},{},{},{},{},{},{}\n", iteration, mu, k, r[k].onset_deg ? fmt::format("{:.4f}", d) : "",
+                              r[k].onset_deg ? fmt::format("{:.5f}", tans.back()) : "", target ? fmt::format("{:.6g}", *target) : "",
+                              r[k].onset_deg ? fmt::format("{:.2f}", r[k].turned_deg) : "", mode);
       }
       const double m = median(tans);
       const double mean = std::accumulate(tans.begin(), tans.end(), 0.0) / static_cast<double>(tans.size());
@@ -317,6 +322,9 @@ int calibrate_tilt(const CalibrateOptions& o) {
                             mu, m, std::atan(m) * 180.0 / std::numbers::pi, mean, std::sqrt(var / static_cast<double>(tans.size())),
                             *std::min_element(tans.begin(), tans.end()), *std::max_element(tans.begin(), tans.end()),
                             none ? fmt::format(", {} never slid by {}°", none, tp.max_angle_deg) : "", posture_line(deg, 1.0));
+      report += fmt::format("    {} of {} rolled or tipped rather than slid ({:.0f} %; turned more than {:g}° against the board "
+                            "by 8 × threshold_m); by posture (S slid, R rolled, - never moved):{}\n",
+                            rolled, r.size(), 100.0 * rolled / static_cast<double>(r.size()), TiltResult::kRolledDeg, modes);
       ++iteration;
       return m;
     };
@@ -371,14 +379,17 @@ int calibrate_shape(const CalibrateOptions& o) {
     if (static_cast<int>(rocks.size()) < o.classes)
       throw InputError(fmt::format("error: {}: {} rocks cannot make {} classes (--classes)", o.input, rocks.size(), o.classes));
     const ShapeFit f = fit_shape(rocks, o.classes);
-    const ClumpTemplate t = generate_ellipsoid_clump("rock", {0.5, 0.5 * f.b_over_a, 0.5 * f.c_over_a}, o.sphere_count);
-    const ShapeReport sr = compare_to_ellipsoid(t);
+    const Vec3 half{0.5, 0.5 * f.b_over_a, 0.5 * f.c_over_a};
+    const bool angular = o.rock == "rounded_box";
+    const ClumpTemplate t = angular ? generate_rounded_box_clump("rock", half, o.edge_radius_ratio * half.z, o.sphere_count)
+                                    : generate_ellipsoid_clump("rock", half, o.sphere_count);
+    const ShapeReport sr = compare_to_reference(t);
     std::string r = fmt::format("shape of {} rocks ({}):\n", f.rocks, o.input);
     r += fmt::format("  axis ratios a : b : c = 1 : {:.3f} : {:.3f} (standard deviations {:.3f}, {:.3f})\n", f.b_over_a,
                      f.c_over_a, f.b_over_a_sd, f.c_over_a_sd);
-    r += fmt::format("  the clump fitted: {} spheres; against its ellipsoid volume {:.3f}, surface {:.3f}, inertia "
+    r += fmt::format("  the clump fitted: {} spheres; against its {} volume {:.3f}, surface {:.3f}, inertia "
                      "{:.3f} / {:.3f} / {:.3f}, overlap (IoU) {:.3f}\n",
-                     t.spheres.size(), sr.volume_ratio, sr.surface_ratio, sr.inertia_ratio.x, sr.inertia_ratio.y,
+                     t.spheres.size(), reference_name(t), sr.volume_ratio, sr.surface_ratio, sr.inertia_ratio.x, sr.inertia_ratio.y,
                      sr.inertia_ratio.z, sr.overlap_iou);
     const bool masses = !f.class_mass_kg.empty();
     r += fmt::format("  {} classes of equal count by {}:\n", f.class_fraction.size(),
@@ -409,10 +420,11 @@ int calibrate_shape(const CalibrateOptions& o) {
       return "[" + s + "]";
     };
     std::string block = fmt::format(
-        "# talus calibrate shape {}: {} rocks\n[clumps.rock]\nshape = \"ellipsoid\"\naxis_ratios = [1.0, {:.4f}, {:.4f}]\n"
-        "sphere_count = {}\n\n# the classes, for the [[insert]] of these rocks (its material and region stay yours)\n"
+        "# talus calibrate shape {}: {} rocks\n[clumps.rock]\nshape = \"{}\"\naxis_ratios = [1.0, {:.4f}, {:.4f}]\n"
+        "sphere_count = {}\n{}\n# the classes, for the [[insert]] of these rocks (its material and region stay yours)\n"
         "[[insert]]\n",
-        o.input, f.rocks, f.b_over_a, f.c_over_a, o.sphere_count);
+        o.input, f.rocks, o.rock, f.b_over_a, f.c_over_a, o.sphere_count,
+        angular ? fmt::format("edge_radius_ratio = {}\n", o.edge_radius_ratio) : "");
     if (masses) {
       // Each class's mass as the fitted ellipsoid's size at --density (the ellipsoid mass rule,
       // the default): V = (π/6) a b c with a = b / β, c = b γ / β gives b = cbrt(6 m β² / (π ρ γ)).

@@ -16,6 +16,8 @@ struct CalibrateOptions {
   int classes = 5;
   double density_kgpm3 = 2700.0;
   int sphere_count = 8;
+  std::string rock = "ellipsoid";  ///< the clump emitted: "ellipsoid" or "rounded_box" (the angular rock)
+  double edge_radius_ratio = 0.5;  ///< rounded_box: clumps.*.edge_radius_ratio
   bool quiet = false;
 };
 

@@ -79,6 +79,21 @@ struct RockState {
   bool touching = false;
   double fastest_mps = 0.0;  ///< the fastest of its spheres
 };
+/// A clump rock's orientation (body to world).
+Quat rock_orientation(const Simulation& sim, std::uint32_t tag) {
+  const Bodies& b = sim.bodies();
+  for (std::size_t k = 0; k < b.size(); ++k)
+    if (b.tag[k] == tag) return b.q[k];
+  return {};
+}
+/// A one-sphere rock's spin.
+Vec3 sphere_spin(const Simulation& sim, std::uint32_t tag) {
+  const Particles& p = sim.particles();
+  for (std::size_t k = 0; k < p.size(); ++k)
+    if (p.body[k] == kNoBody && p.tag[k] == tag) return p.w[k];
+  return {};
+}
+
 RockState rock_state(const Simulation& sim, bool sphere, std::uint32_t tag) {
   const Particles& p = sim.particles();
   const Bodies& b = sim.bodies();
@@ -258,6 +273,15 @@ TiltResult tilt_once(const LabSetup& s, const Quat& q, const TiltProtocol& tp) {
   auto angle = [&] { return board.motion.angle_at(sim.time_s() - sim.schedule_origin()); };
   auto in_board_frame = [&](const Vec3& x) { return rotate_about(x, {0, 1, 0}, -angle()); };
   const Vec3 start = in_board_frame(rock_state(sim, sphere, tag).x);
+  // The rock's turn relative to the board: a clump's orientation against the board's rotation;
+  // a single sphere (no orientation kept) by its spin relative to the board's, summed per check.
+  const Quat q_start = sphere ? Quat{} : rock_orientation(sim, tag);
+  double sphere_turn_rad = 0.0;
+  auto turned_deg = [&] {
+    if (sphere) return sphere_turn_rad / kDeg;
+    const Quat rel = conj(axis_angle({0, 1, 0}, angle())) * rock_orientation(sim, tag) * conj(q_start);
+    return 2.0 * std::acos(std::min(1.0, std::fabs(rel.w))) / kDeg;
+  };
   const double end_s = sim.time_s() + tilt_s;
   // Sliding under g (sin θ − μ cos θ), which grows in proportion to the time since the onset t0
   // as the board turns, goes as (t − t0)³: from the times it has slid d and 8 d (d =
@@ -266,12 +290,15 @@ TiltResult tilt_once(const LabSetup& s, const Quat& q, const TiltProtocol& tp) {
   std::optional<double> t1;
   while (sim.time_s() < end_s) {
     sim.step(check);
+    if (sphere) sphere_turn_rad += norm(sphere_spin(sim, tag) - Vec3{0, tp.rate_degps * kDeg, 0}) * static_cast<double>(check) * s.dt_s;
     const Vec3 now = in_board_frame(rock_state(sim, sphere, tag).x);
     const double moved = std::hypot(now.x - start.x, now.y - start.y);
     if (!t1 && moved > tp.threshold_m) t1 = sim.time_s();
     if (t1 && moved > 8.0 * tp.threshold_m) {
       const double t0 = std::max(sim.schedule_origin(), std::min(*t1, 2.0 * *t1 - sim.time_s()));
       t.onset_deg = board.motion.angle_at(t0 - sim.schedule_origin()) / kDeg;
+      t.turned_deg = turned_deg();
+      t.rolled = t.turned_deg > TiltResult::kRolledDeg;
       break;
     }
   }

@@ -67,6 +67,13 @@ std::vector<DropResult> drop_all(const LabSetup& s, const std::vector<Quat>& pos
 /// would overestimate the friction angle by that much.)
 struct TiltResult {
   std::optional<double> onset_deg;
+  /// How far the rock had turned relative to the board when it had moved 8 × threshold_m: a
+  /// sliding rock moves with the board's orientation (a few degrees at most), a rolling or
+  /// tipping one turns by its travel over its size (tens of degrees).
+  double turned_deg = 0.0;
+  /// The onset was a roll or a tip over an edge, not a slide (turned_deg above kRolledDeg).
+  bool rolled = false;
+  static constexpr double kRolledDeg = 5.0;
 };
 struct TiltProtocol {
   double rate_degps = 5.0, max_angle_deg = 60.0, settle_max_s = 2.0, threshold_m = 0.001;

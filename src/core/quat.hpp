@@ -18,6 +18,8 @@ constexpr Quat operator*(const Quat& a, const Quat& b) {
           a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
 }
 constexpr double norm2(const Quat& q) { return q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z; }
+/// The inverse rotation of a unit quaternion.
+constexpr Quat conj(const Quat& q) { return {q.w, -q.x, -q.y, -q.z}; }
 inline Quat normalized(const Quat& q) {
   const double s = 1.0 / std::sqrt(norm2(q));
   return {q.w * s, q.x * s, q.y * s, q.z * s};

@@ -83,8 +83,20 @@ bool inside_ellipsoid(const Vec3& e, const Vec3& p) {
   return q <= 1.0;
 }
 
-/// Intersection over union of the clump and the ellipsoid on an n³ grid over both.
-double grid_iou(const std::vector<SphereShape>& s, const Vec3& e, int n) {
+/// The rounded box (half extents h, rounding ρ): within ρ of the inner box.
+bool inside_rounded_box(const Vec3& h, double rho, const Vec3& p) {
+  double d2 = 0;
+  for (int a = 0; a < 3; ++a) {
+    const double d = std::fabs(p[a]) - (h[a] - rho);
+    if (d > 0) d2 += d * d;
+  }
+  return d2 <= rho * rho;
+}
+
+/// Intersection over union of the clump and a solid (inside(p), within the box ±e) on an n³
+/// grid over both.
+template <class Inside>
+double grid_iou(const std::vector<SphereShape>& s, const Vec3& e, int n, Inside&& inside) {
   Vec3 lo = -e, hi = e;
   for (const SphereShape& q : s) {
     const Vec3 r{q.radius_m, q.radius_m, q.radius_m};
@@ -97,11 +109,15 @@ double grid_iou(const std::vector<SphereShape>& s, const Vec3& e, int n) {
     for (int j = 0; j < n; ++j)
       for (int k = 0; k < n; ++k) {
         const Vec3 p = lo + Vec3{(i + 0.5) * step.x, (j + 0.5) * step.y, (k + 0.5) * step.z};
-        const bool a = inside_ellipsoid(e, p), b = inside_union(s, p);
+        const bool a = inside(p), b = inside_union(s, p);
         both += a && b;
         either += a || b;
       }
   return either ? static_cast<double>(both) / static_cast<double>(either) : 0.0;
+}
+
+double grid_iou(const std::vector<SphereShape>& s, const Vec3& e, int n) {
+  return grid_iou(s, e, n, [&](const Vec3& p) { return inside_ellipsoid(e, p); });
 }
 
 }  // namespace
@@ -199,6 +215,77 @@ ClumpTemplate generate_ellipsoid_clump(const std::string& name, const Vec3& e, i
   return make_clump_template(name, spheres_for(0.5 * (a + b)), e);
 }
 
+double rounded_box_volume(const Vec3& h, double rho) {
+  const Vec3 l = (h - Vec3{rho, rho, rho}) * 2.0;  // the inner box's edges
+  return l.x * l.y * l.z + 2.0 * rho * (l.x * l.y + l.y * l.z + l.x * l.z) +
+         std::numbers::pi * rho * rho * (l.x + l.y + l.z) + 4.0 / 3.0 * std::numbers::pi * rho * rho * rho;
+}
+
+double rounded_box_surface(const Vec3& h, double rho) {
+  const Vec3 l = (h - Vec3{rho, rho, rho}) * 2.0;
+  return 2.0 * (l.x * l.y + l.y * l.z + l.x * l.z) + 2.0 * std::numbers::pi * rho * (l.x + l.y + l.z) +
+         4.0 * std::numbers::pi * rho * rho;
+}
+
+Vec3 rounded_box_inertia_per_density(const Vec3& h, double rho) {
+  // Midpoint rule over the octant [0, h] (the solid is symmetric in each axis), 200³ cells:
+  // the rounded edges and corners converge as the cell size, to ~1e-4 relative.
+  const int n = 200;
+  double s2[3] = {0, 0, 0};  // ∫ x_a² dV over the octant
+  const Vec3 step = h * (1.0 / n);
+  const double dv = step.x * step.y * step.z;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) {
+        const Vec3 p{(i + 0.5) * step.x, (j + 0.5) * step.y, (k + 0.5) * step.z};
+        if (!inside_rounded_box(h, rho, p)) continue;
+        for (int a = 0; a < 3; ++a) s2[a] += p[a] * p[a] * dv;
+      }
+  double m[3] = {8.0 * (s2[1] + s2[2]), 8.0 * (s2[0] + s2[2]), 8.0 * (s2[0] + s2[1])};
+  std::sort(m, m + 3);
+  return {m[0], m[1], m[2]};
+}
+
+ClumpTemplate generate_rounded_box_clump(const std::string& name, const Vec3& h, double rho, int count) {
+  // The core: spheres as thick as the shortest axis along the longest (x), filling the middle
+  // that the surface grid leaves hollow; each touches the two largest faces at one point, in
+  // their plane, and lies within the rounded box.
+  const double rc = std::min({h.x, h.y, h.z});
+  const double core_len = 2.0 * (h.x - rc);
+  const int n_core = core_len > 0 ? 1 + static_cast<int>(std::ceil(core_len / rc)) : 1;
+  std::vector<SphereShape> spheres;
+  const bool with_core = rho < rc && n_core + 8 <= count;  // full rounding needs no core
+  if (with_core)
+    for (int k = 0; k < n_core; ++k)
+      spheres.push_back({{n_core == 1 ? 0.0 : -0.5 * core_len + core_len * k / (n_core - 1), 0.0, 0.0}, rc});
+  // The surface grid: per axis n_a = 1 + round(L_a / s) spheres of radius ρ over the inner box's
+  // edge L_a (at least 2 where L_a > 0, to reach both faces), for the largest grid within what
+  // is left of `count`, the spacing scanned from the longest inner edge down.
+  const Vec3 inner = (h - Vec3{rho, rho, rho}) * 2.0;
+  const double longest = std::max({inner.x, inner.y, inner.z});
+  const int budget = count - static_cast<int>(spheres.size());
+  auto grid_for = [&](double sp, int* n) {
+    for (int a = 0; a < 3; ++a)
+      n[a] = inner[a] > 1e-12 * longest ? std::max(2, 1 + static_cast<int>(std::lround(inner[a] / sp))) : 1;
+    return n[0] * n[1] * n[2];
+  };
+  int best[3];
+  grid_for(longest > 0 ? 2.0 * longest : 1.0, best);  // the coarsest: the inner box's corners
+  for (int q = 0; q <= 4000 && longest > 0; ++q) {
+    int n[3];
+    const int total = grid_for(longest / (1.0 + q * 0.01), n);
+    if (total > budget) break;
+    if (total > best[0] * best[1] * best[2]) std::copy(n, n + 3, best);
+  }
+  auto coord = [&](int a, int k) { return best[a] == 1 ? 0.0 : -0.5 * inner[a] + inner[a] * k / (best[a] - 1); };
+  for (int i = 0; i < best[0]; ++i)
+    for (int j = 0; j < best[1]; ++j)
+      for (int k = 0; k < best[2]; ++k) spheres.push_back({{coord(0, i), coord(1, j), coord(2, k)}, rho});
+  ClumpTemplate t = make_clump_template(name, std::move(spheres), h);
+  t.box_rounding_m = rho;
+  return t;
+}
+
 std::vector<SphereShape> read_multisphere_file(const std::string& path, const std::string& cited) {
   static constexpr InputFileKind kMultisphere{"a multisphere template file", 16 * kMiB, "a template is a few spheres, one line each"};
   const std::string text = read_input_file(path, kMultisphere, cited);
@@ -248,6 +335,24 @@ ShapeReport compare_to_ellipsoid(const ClumpTemplate& t) {
   r.overlap_iou = grid_iou(t.spheres, e, 64);
   return r;
 }
+
+ShapeReport compare_to_reference(const ClumpTemplate& t) {
+  if (t.box_rounding_m <= 0.0) return compare_to_ellipsoid(t);
+  const Vec3& h = t.ellipsoid_semi_axes_m;
+  const double rho = t.box_rounding_m;
+  ShapeReport r;
+  r.volume_ratio = t.volume_m3 / rounded_box_volume(h, rho);
+  r.surface_ratio = t.surface_m2 / rounded_box_surface(h, rho);
+  const Vec3 ib = rounded_box_inertia_per_density(h, rho);
+  for (int a = 0; a < 3; ++a) {
+    r.inertia_ratio[a] = t.inertia_per_density_m5[a] / ib[a];
+    r.extent_ratio[a] = t.extent_m[a] / (2.0 * h[a]);
+  }
+  r.overlap_iou = grid_iou(t.spheres, h, 64, [&](const Vec3& p) { return inside_rounded_box(h, rho, p); });
+  return r;
+}
+
+const char* reference_name(const ClumpTemplate& t) { return t.box_rounding_m > 0.0 ? "rounded box" : "ellipsoid"; }
 
 double clump_mass_kg(const ClumpTemplate& t, double scale, double rho, MassRule rule) {
   const double v = rule == MassRule::Ellipsoid ? ellipsoid_volume(t.ellipsoid_semi_axes_m) : t.volume_m3;

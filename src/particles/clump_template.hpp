@@ -25,8 +25,12 @@ struct ClumpTemplate {
   double surface_m2 = 0.0;
   Vec3 extent_m;                     ///< full extents along the body axes
   /// The ellipsoid the rock is taken to be (semi-axes, body frame): the generating one, or
-  /// for a given template the one with the clump's extents.
+  /// for a given template the one with the clump's extents. Its volume × density is the
+  /// paper's mass rule (MassRule::Ellipsoid), whatever the clump's shape.
   Vec3 ellipsoid_semi_axes_m;
+  /// > 0: the clump models a rounded box with half extents ellipsoid_semi_axes_m and edges
+  /// rounded to this radius (generate_rounded_box_clump), which its shape report compares with.
+  double box_rounding_m = 0.0;
 };
 
 /// How far a clump is from its ellipsoid: ratios clump / ellipsoid.
@@ -47,6 +51,21 @@ ClumpTemplate make_clump_template(std::string name, std::vector<SphereShape> sph
 /// with the ellipsoid. Deterministic.
 ClumpTemplate generate_ellipsoid_clump(const std::string& name, const Vec3& semi_axes_m, int count);
 
+/// An angular rock: equal spheres of radius `rounding_m` centred on a regular grid over the box
+/// of half extents `half_extents_m` shrunk by that radius, so that the clump's extents are the
+/// box's, its faces are flat where its spheres touch a plane (a face's spheres share their
+/// outermost coordinate) and its edges and corners are rounded to that radius. The grid has at
+/// most `count` spheres, spaced as evenly as the axes allow (one layer along an axis the
+/// rounding fills). A rock that lies on such a face slides before it tips over its edge when its
+/// support is wide enough: half the face's inner length over the height of its centre above it.
+ClumpTemplate generate_rounded_box_clump(const std::string& name, const Vec3& half_extents_m, double rounding_m,
+                                         int count);
+/// Volume, principal inertia per density (ascending) and surface of the rounded box (the box of
+/// half extents h shrunk by ρ, swept by a ball of radius ρ).
+double rounded_box_volume(const Vec3& h, double rho);
+Vec3 rounded_box_inertia_per_density(const Vec3& h, double rho);
+double rounded_box_surface(const Vec3& h, double rho);
+
 /// LIGGGHTS' multisphere template format: one sphere per line, `x y z r`, `#` comments.
 /// Throws InputError naming the file and line.
 std::vector<SphereShape> read_multisphere_file(const std::string& path, const std::string& cited = "");
@@ -56,6 +75,10 @@ std::vector<SphereShape> parse_multisphere(std::istream& in, const std::string& 
 inline constexpr std::size_t kMaxMultisphereSpheres = 10000;
 
 ShapeReport compare_to_ellipsoid(const ClumpTemplate& t);
+/// The clump against the solid it models: its rounded box (box_rounding_m > 0) or its ellipsoid.
+ShapeReport compare_to_reference(const ClumpTemplate& t);
+/// "ellipsoid" or "rounded box": what compare_to_reference compared with.
+const char* reference_name(const ClumpTemplate& t);
 
 /// Where a clump's mass comes from: the paper's rule (its ellipsoid's volume × density) or the
 /// clump's own union volume × density. Either way the inertia is the union's, scaled to the mass.

@@ -54,11 +54,11 @@ void log_run_header(Log& log, const Scenario& sc, const BuiltRun& built) {
                          sc.flume->floor_length_m, sc.flume->width_m, built.box_foot_height_m, sc.flume->gate,
                          sc.flume->gate_opening));
   for (const ClumpTemplate& t : built.templates) {
-    const ShapeReport r = compare_to_ellipsoid(t);
-    log.line(fmt::format("clump '{}': {} spheres; against its ellipsoid {:.3g} : {:.3g} : {:.3g}: volume "
+    const ShapeReport r = compare_to_reference(t);
+    log.line(fmt::format("clump '{}': {} spheres; against its {} {:.3g} : {:.3g} : {:.3g}: volume "
                          "{:.3f}, surface {:.3f}, inertia {:.3f} / {:.3f} / {:.3f}, extents {:.3f} / {:.3f} / "
                          "{:.3f}, overlap (IoU) {:.3f}",
-                         t.name, t.spheres.size(), 2 * t.ellipsoid_semi_axes_m.x, 2 * t.ellipsoid_semi_axes_m.y,
+                         t.name, t.spheres.size(), reference_name(t), 2 * t.ellipsoid_semi_axes_m.x, 2 * t.ellipsoid_semi_axes_m.y,
                          2 * t.ellipsoid_semi_axes_m.z, r.volume_ratio, r.surface_ratio, r.inertia_ratio.x,
                          r.inertia_ratio.y, r.inertia_ratio.z, r.extent_ratio.x, r.extent_ratio.y,
                          r.extent_ratio.z, r.overlap_iou));

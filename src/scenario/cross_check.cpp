@@ -164,15 +164,19 @@ class CrossCheck {
       if (!t) continue;
       const ClumpDef& c = s.clumps[i++];
       const std::string path = "clumps." + c.name;
-      auto only_for = [&](const char* key, const char* shape) {
-        if (t->contains(key) && c.shape != shape)
-          error(*t->get(key), "{}.{} applies to shape = \"{}\" only (this template has shape = \"{}\")", path, key,
-                shape, c.shape);
+      auto only_for = [&](const char* key, std::initializer_list<const char*> shapes) {
+        bool fits = false;
+        std::string names;
+        for (const char* sh : shapes) fits |= c.shape == sh, names += (names.empty() ? "\"" : " or \"") + std::string(sh) + "\"";
+        if (t->contains(key) && !fits)
+          error(*t->get(key), "{}.{} applies to shape = {} only (this template has shape = \"{}\")", path, key, names,
+                c.shape);
       };
-      only_for("axis_ratios", "ellipsoid");
-      only_for("sphere_count", "ellipsoid");
-      only_for("file", "multisphere");
-      only_for("spheres", "spheres");
+      only_for("axis_ratios", {"ellipsoid", "rounded_box"});
+      only_for("sphere_count", {"ellipsoid", "rounded_box"});
+      only_for("edge_radius_ratio", {"rounded_box"});
+      only_for("file", {"multisphere"});
+      only_for("spheres", {"spheres"});
       for (const char* key : {"file", "spheres"})
         if (c.shape == (key[0] == 'f' ? "multisphere" : "spheres") && !t->contains(key))
           errors.push_back(fmt::format("error: {}: {} has shape = \"{}\" and needs '{}'", c.where, path, c.shape, key));

@@ -93,7 +93,7 @@ void Extract::clumps() {
     c.where = ck.where(*t);
     c.shape = text_at(*t, "clumps.*.shape");
     c.mass_by_union = text_at(*t, "clumps.*.mass_rule") == "union";
-    if (c.shape == "ellipsoid") {
+    if (c.shape == "ellipsoid" || c.shape == "rounded_box") {
       if (auto* ar = (*t)["axis_ratios"].as_array()) {
         const bool ok = ar->size() == 3 && (*ar)[0].value_or(0.0) > 0 &&
                         (*ar)[0].value_or(0.0) >= (*ar)[1].value_or(0.0) &&
@@ -104,6 +104,7 @@ void Extract::clumps() {
           c.axis_ratios = {(*ar)[0].value_or(0.0), (*ar)[1].value_or(0.0), (*ar)[2].value_or(0.0)};
       }
       c.sphere_count = static_cast<int>(integer_at(*t, "clumps.*.sphere_count"));
+      if (c.shape == "rounded_box") c.edge_radius_ratio = number_at(*t, "clumps.*.edge_radius_ratio");
       if (!t->contains("axis_ratios")) t->insert("axis_ratios", toml::array{c.axis_ratios.x, c.axis_ratios.y, c.axis_ratios.z});
     } else if (c.shape == "multisphere") {
       if (auto f = (*t)["file"].value<std::string>()) c.file = relative_to_source(t->get("file"), file, *f);

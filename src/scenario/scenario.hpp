@@ -58,6 +58,7 @@ struct ClumpDef {
   std::string name, shape;
   Vec3 axis_ratios;
   int sphere_count = 0;
+  double edge_radius_ratio = 0.5;    ///< rounded_box: the rounding over the shortest half extent
   std::string file;                  ///< resolved path (multisphere)
   std::vector<double> spheres;       ///< x y z r ... (spheres)
   bool mass_by_union = false;

@@ -256,15 +256,23 @@ std::vector<KeyDecl> make_schema() {
       T("clumps.*", K::Table, "", "", "One clump template (body frame: centroid at the origin, "
         "principal axes, x longest)."),
       T("clumps.*.shape", K::String, "", "\"ellipsoid\"",
-        "ellipsoid: generated from axis_ratios and sphere_count; multisphere: LIGGGHTS template "
-        "file (`x y z r` per line); spheres: given inline in `spheres`.",
-        false, {"ellipsoid", "multisphere", "spheres"}),
+        "ellipsoid: generated from axis_ratios and sphere_count; rounded_box: an angular rock, "
+        "a box of axis_ratios with edges rounded by edge_radius_ratio, filled by a grid of at most "
+        "sphere_count equal spheres (flat faces: it slides before it rolls); multisphere: LIGGGHTS "
+        "template file (`x y z r` per line); spheres: given inline in `spheres`.",
+        false, {"ellipsoid", "rounded_box", "multisphere", "spheres"}),
       T("clumps.*.axis_ratios", K::FloatArray, "", "[1.0, 0.75, 0.55]",
-        "ellipsoid: a : b : c (major, intermediate, minor). The default is an assumption: the "
-        "paper shows its measured averages only in a figure (docs/method.md)."),
+        "ellipsoid, rounded_box: a : b : c (major, intermediate, minor; the ellipsoid's semi-axes, "
+        "the box's half extents). The default is an assumption: the paper shows its measured "
+        "averages only in a figure (docs/method.md)."),
       I("clumps.*.sphere_count", "8", 1, 50,
         "ellipsoid: number of spheres (8: volume overlap 0.91 with the ellipsoid, inertia within "
-        "11 %; cost grows with the count)."),
+        "11 %; cost grows with the count); rounded_box: the most spheres of its grid (24 gives "
+        "4 × 3 × 2 for the default ratios and rounding; 8 only the corners)."),
+      F("clumps.*.edge_radius_ratio", "", "0.5", 0, 1, true, false,
+        "rounded_box: the radius of its edges and corners (its spheres' radius) over the shortest "
+        "half extent; 1 rounds the shortest axis fully. Lying on a face, the rock tips over an edge "
+        "only beyond tan θ = (half the face's inner width) / (height of its centre)."),
       T("clumps.*.file", K::String, "", "", "multisphere: template file, relative to the scenario."),
       T("clumps.*.spheres", K::FloatArray, "", "", "spheres: x, y, z, r of each sphere as a flat list."),
       T("clumps.*.mass_rule", K::String, "", "\"ellipsoid\"",

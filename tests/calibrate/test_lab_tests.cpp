@@ -77,7 +77,42 @@ TEST(LabTests, AFlatBottomedRockSlidesAtTheFrictionAngle) {
     ASSERT_TRUE(t.onset_deg) << "mu " << mu;
     // The onset is when it has slid 1 mm: a little after the angle at which it starts, 0.04 s at 10°/s.
     EXPECT_NEAR(*t.onset_deg, std::atan(mu) * 180.0 / std::numbers::pi, 0.5) << "mu " << mu;
+    EXPECT_FALSE(t.rolled) << "mu " << mu << " turned " << t.turned_deg << "°";
   }
+}
+
+// The angular rock talus ships (shape = "rounded_box", the default ratios and rounding, 27
+// spheres), put down lying on the board in the tilt test's postures: it would tip over its long
+// edge only beyond tan θ = (0.75 − 0.275) / 0.55 (41°), so at μ = 0.6 it slides, at atan(μ) = 31°.
+TEST(LabTests, TheAngularRockSlidesAtTheFrictionAngleInEveryLyingPosture) {
+  const double mu = 0.6, size_m = 0.0267;  // the middle class's 2b
+  LabSetup s = sphere_setup(1.0, 0.5, mu);
+  s.rock.shape = generate_rounded_box_clump("angular", {1.0, 0.75, 0.55}, 0.5 * 0.55, 27);
+  s.rock.scale = size_m / 1.5;
+  s.rock.mass_kg = clump_mass_kg(s.rock.shape, s.rock.scale, kRho, MassRule::Ellipsoid);
+  s.dt_s = 1e-5;
+  TiltProtocol tp;
+  tp.rate_degps = 10.0, tp.max_angle_deg = 45.0, tp.settle_max_s = 0.5, tp.threshold_m = 1e-3;
+  const std::vector<TiltResult> t = tilt_all(s, lab_lying_postures(2), tp);  // one face up, one down
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    ASSERT_TRUE(t[k].onset_deg) << "posture " << k;
+    EXPECT_NEAR(*t[k].onset_deg, std::atan(mu) * 180.0 / std::numbers::pi, 1.0) << "posture " << k;
+    EXPECT_FALSE(t[k].rolled) << "posture " << k << " turned " << t[k].turned_deg << "°";
+    EXPECT_LT(t[k].turned_deg, 1.0) << "posture " << k;
+  }
+}
+
+// The other reading of the same test: a free sphere cannot slide on the board, it rolls from
+// the first degrees, turning by its travel over its radius (8 mm on 10 mm: 46°).
+TEST(LabTests, ASphereOnTheTiltingBoardRollsAndIsSaidToHaveRolled) {
+  LabSetup s = sphere_setup(0.01, 0.5, 0.6);
+  TiltProtocol tp;
+  tp.rate_degps = 10.0, tp.max_angle_deg = 45.0, tp.settle_max_s = 0.5, tp.threshold_m = 1e-3;
+  const TiltResult t = tilt_once(s, Quat{}, tp);
+  ASSERT_TRUE(t.onset_deg);
+  EXPECT_LT(*t.onset_deg, 5.0);
+  EXPECT_TRUE(t.rolled);
+  EXPECT_NEAR(t.turned_deg, 8e-3 / 0.01 * 180.0 / std::numbers::pi, 10.0);
 }
 
 TEST(LabTests, ARockDroppedOntoTheFixedRockBouncesAndTheFixedOneStays) {

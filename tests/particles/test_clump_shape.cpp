@@ -111,6 +111,51 @@ TEST(ClumpGenerator, ConvergesToEllipsoidWithSphereCount) {
   EXPECT_GT(prev_iou, 0.97);
 }
 
+TEST(RoundedBox, ReferenceFormulasAtTheirLimits) {
+  const Vec3 h{1.0, 0.75, 0.55};
+  // No rounding: the box; full rounding of a cube: the ball.
+  EXPECT_NEAR(rounded_box_volume(h, 0.0), 8 * 1.0 * 0.75 * 0.55, 1e-12);
+  EXPECT_NEAR(rounded_box_surface(h, 0.0), 8 * (1.0 * 0.75 + 0.75 * 0.55 + 1.0 * 0.55), 1e-12);
+  EXPECT_NEAR(rounded_box_volume({0.5, 0.5, 0.5}, 0.5), 4.0 / 3.0 * std::numbers::pi * 0.125, 1e-12);
+  EXPECT_NEAR(rounded_box_surface({0.5, 0.5, 0.5}, 0.5), std::numbers::pi, 1e-12);
+  const double v = rounded_box_volume(h, 0.0);
+  const Vec3 box = rounded_box_inertia_per_density(h, 0.0);  // V (b² + c²) / 3, ascending
+  EXPECT_NEAR(box.x, v * (0.75 * 0.75 + 0.55 * 0.55) / 3, 1e-3 * box.x);
+  EXPECT_NEAR(box.z, v * (1.0 + 0.75 * 0.75) / 3, 1e-3 * box.z);
+  const Vec3 ball = rounded_box_inertia_per_density({0.5, 0.5, 0.5}, 0.5);  // 2/5 V r²
+  EXPECT_NEAR(ball.x, 0.4 * (std::numbers::pi / 6) * 0.25, 2e-3 * ball.x);
+}
+
+TEST(RoundedBox, ACoreAndAGridWithTheBoxsExtentsAndFlatFaces) {
+  const Vec3 h{1.0, 0.75, 0.55};
+  const double rho = 0.5 * 0.55;
+  const ClumpTemplate t = generate_rounded_box_clump("angular", h, rho, 27);
+  ASSERT_EQ(t.spheres.size(), 27u);  // a core of 3 along x, a surface grid of 4 × 3 × 2
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(t.extent_m[a], 2 * h[a], 1e-12) << a;
+  double zmin = 1e300;
+  int grid = 0;
+  for (const SphereShape& s : t.spheres) {
+    zmin = std::min(zmin, s.centre_m.z - s.radius_m);
+    grid += s.radius_m == rho;
+  }
+  EXPECT_EQ(grid, 24);
+  int on_bottom = 0;
+  for (const SphereShape& s : t.spheres) on_bottom += std::fabs(s.centre_m.z - s.radius_m - zmin) < 1e-12;
+  EXPECT_EQ(on_bottom, 15);  // a flat face: the grid's 4 × 3 points and the core's 3, in one plane
+  const ShapeReport r = compare_to_reference(t);
+  EXPECT_STREQ(reference_name(t), "rounded box");
+  EXPECT_GT(r.overlap_iou, 0.8);
+  EXPECT_GT(r.volume_ratio, 0.8);
+  EXPECT_LT(r.volume_ratio, 1.0);  // between the spheres the faces dip: never more than the box
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_GT(r.inertia_ratio[a], 0.7) << a;  // the mass missing is at the edges and corners
+    EXPECT_LT(r.inertia_ratio[a], r.volume_ratio) << a;
+  }
+  // The count is a ceiling: fewer spheres, a coarser grid within it; 8 are the inner box's corners.
+  EXPECT_LE(generate_rounded_box_clump("c", h, rho, 20).spheres.size(), 20u);
+  EXPECT_EQ(generate_rounded_box_clump("c", h, rho, 8).spheres.size(), 8u);
+}
+
 TEST(Multisphere, ReadsPeerTemplateAndNamesBadLines) {
   const auto s = read_multisphere_file(TALUS_SOURCE_DIR "/examples/data/clump_ellipsoid.multisphere");
   ASSERT_EQ(s.size(), 6u);
