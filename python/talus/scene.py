@@ -49,7 +49,7 @@ def _value(v, where):
         return repr(v)  # the shortest text that reads back as the same double
     if isinstance(v, str):
         out = v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n").replace("\t", "\\t")
-        out = "".join(c if c >= " " or c in "\\" else f"\\u{ord(c):04x}" for c in out)
+        out = "".join(f"\\u{ord(c):04x}" if c < " " or c == "\x7f" else c for c in out)  # TOML's control characters
         return '"' + out + '"'
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_value(e, where) for e in v) + "]"

@@ -243,3 +243,20 @@ def test_a_scene_with_problems_raises_naming_the_key():
         talus.scene(dict(drop_scene(0.5, [0.05]), particles={"position_m": [[0, 0, 0.05]], "radius_m": object()}))
     with pytest.raises(ValueError, match="rows"):
         talus.scene(dict(drop_scene(0.5, [0.05]), particles={"position_m": [[0, 0, 0.05]], "radius_m": [0.01, 0.02]}))
+
+
+def test_to_toml_reads_back_as_the_same_tables():
+    import tomllib
+    tables = {"title": 'quote " backslash \\ newline \n tab \t control \x01 del \x7f',
+              "time": {"dt_s": 1e-5, "end_time_s": 0.1},
+              "materials": {"rock": {"youngs_modulus_pa": 5e7, "density_kgpm3": np.float64(2650.0)},
+                            "odd key.with dot": {"poisson_ratio": 0.3}},
+              "walls": [{"type": "plane", "point_m": np.zeros(3), "normal": [0, 0, 1], "flag": True}],
+              "clumps": {"r": {"spheres": list(np.arange(12) * 0.1)}},
+              "physics": {"gravity_mps2": [0.0, 0.0, -9.81], "inf_speed": float("inf")}}
+    back = tomllib.loads(talus.to_toml(tables))
+    expected = dict(tables)
+    expected["materials"] = {"rock": {"youngs_modulus_pa": 5e7, "density_kgpm3": 2650.0},
+                             "odd key.with dot": {"poisson_ratio": 0.3}}
+    expected["walls"] = [{"type": "plane", "point_m": [0.0, 0.0, 0.0], "normal": [0, 0, 1], "flag": True}]
+    assert back == expected
