@@ -260,3 +260,24 @@ def test_to_toml_reads_back_as_the_same_tables():
                              "odd key.with dot": {"poisson_ratio": 0.3}}
     expected["walls"] = [{"type": "plane", "point_m": [0.0, 0.0, 0.0], "normal": [0, 0, 1], "flag": True}]
     assert back == expected
+
+
+def test_read_run_takes_a_folder_from_before_the_manifest_and_refuses_a_stranger(tmp_path):
+    import shutil
+    sets = {"run.mode": "flume", "run.settle_max_s": 0.05, "run.max_time_s": 0.15, "output.vtk": False}
+    cli(FLUME, tmp_path / "run", sets)
+    old = tmp_path / "old"
+    shutil.copytree(tmp_path / "run", old)
+    os.remove(old / "manifest.json")  # as talus wrote folders before the manifest
+    folder = talus.read_run(old)
+    assert folder.manifest == {} and folder.summary["end_reason"] == "max_time"
+    np.testing.assert_array_equal(folder.profile.to_numpy(), talus.read_run(tmp_path / "run").profile.to_numpy())
+    (tmp_path / "stranger").mkdir()
+    (tmp_path / "stranger" / "notes.txt").write_text("not a run")
+    with pytest.raises(FileNotFoundError, match="not a talus run folder"):
+        talus.read_run(tmp_path / "stranger")
+    # talus plot reads the same folders the same way: the old one gives its deposition figure
+    subprocess.run([TALUS, "plot", str(old), "--out", str(tmp_path / "fig")], check=True,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    assert (tmp_path / "fig" / "deposition.png").stat().st_size > 10000
+    assert subprocess.run([TALUS, "plot", str(tmp_path / "stranger")], capture_output=True).returncode != 0
