@@ -60,6 +60,9 @@ ClumpTemplate generate_ellipsoid_clump(const std::string& name, const Vec3& semi
 /// support is wide enough: half the face's inner length over the height of its centre above it.
 ClumpTemplate generate_rounded_box_clump(const std::string& name, const Vec3& half_extents_m, double rounding_m,
                                          int count);
+/// The angular rock's sphere count when a scenario gives none: a core of 3 and a 4 × 3 × 2 grid
+/// for the default ratios and rounding (volume 0.82 of its rounded box; 8 would be the corners).
+inline constexpr int kRoundedBoxSphereCount = 27;
 /// Volume, principal inertia per density (ascending) and surface of the rounded box (the box of
 /// half extents h shrunk by ρ, swept by a ball of radius ρ).
 double rounded_box_volume(const Vec3& h, double rho);

@@ -3,6 +3,7 @@
 // (extract_sections.hpp).
 #include "core/error.hpp"
 #include "io/particle_csv.hpp"
+#include "particles/clump_template.hpp"
 #include "scenario/extract_sections.hpp"
 
 namespace talus::extract_detail {
@@ -103,6 +104,8 @@ void Extract::clumps() {
         else
           c.axis_ratios = {(*ar)[0].value_or(0.0), (*ar)[1].value_or(0.0), (*ar)[2].value_or(0.0)};
       }
+      // The angular rock's own default: 8 spheres would be its grid's corners alone (docs/clumps.md).
+      if (c.shape == "rounded_box" && !t->contains("sphere_count")) t->insert("sphere_count", kRoundedBoxSphereCount);
       c.sphere_count = static_cast<int>(integer_at(*t, "clumps.*.sphere_count"));
       if (c.shape == "rounded_box") c.edge_radius_ratio = number_at(*t, "clumps.*.edge_radius_ratio");
       if (!t->contains("axis_ratios")) t->insert("axis_ratios", toml::array{c.axis_ratios.x, c.axis_ratios.y, c.axis_ratios.z});

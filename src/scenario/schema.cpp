@@ -267,8 +267,8 @@ std::vector<KeyDecl> make_schema() {
         "averages only in a figure (docs/method.md)."),
       I("clumps.*.sphere_count", "8", 1, 50,
         "ellipsoid: number of spheres (8: volume overlap 0.91 with the ellipsoid, inertia within "
-        "11 %; cost grows with the count); rounded_box: the most spheres of its grid (24 gives "
-        "4 × 3 × 2 for the default ratios and rounding; 8 only the corners)."),
+        "11 %; cost grows with the count); rounded_box: the most spheres of its core and grid, "
+        "27 when not given (a core of 3 and a 4 × 3 × 2 grid for the default ratios and rounding)."),
       F("clumps.*.edge_radius_ratio", "", "0.5", 0, 1, true, false,
         "rounded_box: the radius of its edges and corners (its spheres' radius) over the shortest "
         "half extent; 1 rounds the shortest axis fully. Lying on a face, the rock tips over an edge "

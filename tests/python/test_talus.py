@@ -281,3 +281,22 @@ def test_read_run_takes_a_folder_from_before_the_manifest_and_refuses_a_stranger
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     assert (tmp_path / "fig" / "deposition.png").stat().st_size > 10000
     assert subprocess.run([TALUS, "plot", str(tmp_path / "stranger")], capture_output=True).returncode != 0
+
+
+def test_an_angular_rock_without_a_sphere_count_gets_its_own_default():
+    tables = {"time": {"dt_s": 1e-5, "end_time_s": 0.01},
+              "domain": {"min_m": [-0.5, -0.5, -0.1], "max_m": [0.5, 0.5, 0.5]},
+              "materials": {"rock": {"youngs_modulus_pa": 5e7, "poisson_ratio": 0.3, "density_kgpm3": 2700.0}},
+              "pairs": [{"materials": ["rock", "rock"], "restitution": 0.5, "friction": 0.5}],
+              "clumps": {"a": {"shape": "rounded_box"}},
+              "insert": [{"material": "rock", "clump": "a", "corner_m": [-0.2, -0.2, 0.05],
+                          "edges_m": [0.4, 0, 0, 0, 0.4, 0, 0, 0, 0.3], "count": 5, "class_sizes_m": [0.03]}]}
+    s = talus.scene(tables)
+    assert "sphere_count = 27" in s.resolved_toml
+    sim = talus.Simulation(s, threads=1)
+    assert sim.clump_count == 5 and sim.sphere_count == 5 * 27
+    # the class size is the box's intermediate extent 2b: 0.03 m across, 0.04 m long, 0.022 m thick
+    index = sim.clump_index.copy()
+    k = index == 0
+    r = sim.radii[k].copy()
+    assert np.isclose(r.max(), 0.022 / 2) and np.isclose(r.min(), 0.5 * 0.022 / 2)  # the core, the grid
