@@ -381,7 +381,7 @@ int calibrate_shape(const CalibrateOptions& o) {
     const ShapeFit f = fit_shape(rocks, o.classes);
     const Vec3 half{0.5, 0.5 * f.b_over_a, 0.5 * f.c_over_a};
     const bool angular = o.rock == "rounded_box";
-    const ClumpTemplate t = angular ? generate_rounded_box_clump("rock", half, o.edge_radius_ratio * half.z, o.sphere_count)
+    const ClumpTemplate t = angular ? generate_rounded_box_clump("rock", half, o.edge_radius_ratio, o.sphere_count)
                                     : generate_ellipsoid_clump("rock", half, o.sphere_count);
     const ShapeReport sr = compare_to_reference(t);
     std::string r = fmt::format("shape of {} rocks ({}):\n", f.rocks, o.input);

@@ -246,11 +246,12 @@ Vec3 rounded_box_inertia_per_density(const Vec3& h, double rho) {
   return {m[0], m[1], m[2]};
 }
 
-ClumpTemplate generate_rounded_box_clump(const std::string& name, const Vec3& h, double rho, int count) {
+ClumpTemplate generate_rounded_box_clump(const std::string& name, const Vec3& h, double edge_radius_ratio, int count) {
   // The core: spheres as thick as the shortest axis along the longest (x), filling the middle
   // that the surface grid leaves hollow; each touches the two largest faces at one point, in
   // their plane, and lies within the rounded box.
   const double rc = std::min({h.x, h.y, h.z});
+  const double rho = edge_radius_ratio * rc;
   const double core_len = 2.0 * (h.x - rc);
   const int n_core = core_len > 0 ? 1 + static_cast<int>(std::ceil(core_len / rc)) : 1;
   std::vector<SphereShape> spheres;

@@ -51,15 +51,16 @@ ClumpTemplate make_clump_template(std::string name, std::vector<SphereShape> sph
 /// with the ellipsoid. Deterministic.
 ClumpTemplate generate_ellipsoid_clump(const std::string& name, const Vec3& semi_axes_m, int count);
 
-/// An angular rock: equal spheres of radius `rounding_m` centred on a regular grid over the box
-/// of half extents `half_extents_m` shrunk by that radius, so that the clump's extents are the
+/// An angular rock: equal spheres of radius ρ = `edge_radius_ratio` × the shortest half extent
+/// (clumps.*.edge_radius_ratio) centred on a regular grid over the box of half extents
+/// `half_extents_m` shrunk by that radius, so that the clump's extents are the
 /// box's, its faces are flat where its spheres touch a plane (a face's spheres share their
 /// outermost coordinate) and its edges and corners are rounded to that radius. The grid has at
 /// most `count` spheres, spaced as evenly as the axes allow (one layer along an axis the
 /// rounding fills). A rock that lies on such a face slides before it tips over its edge when its
 /// support is wide enough: half the face's inner length over the height of its centre above it.
-ClumpTemplate generate_rounded_box_clump(const std::string& name, const Vec3& half_extents_m, double rounding_m,
-                                         int count);
+ClumpTemplate generate_rounded_box_clump(const std::string& name, const Vec3& half_extents_m,
+                                         double edge_radius_ratio, int count);
 /// The angular rock's sphere count when a scenario gives none: a core of 3 and a 4 × 3 × 2 grid
 /// for the default ratios and rounding (volume 0.82 of its rounded box; 8 would be the corners).
 inline constexpr int kRoundedBoxSphereCount = 27;

@@ -43,10 +43,7 @@ Wall make_wall(const WallDef& d, std::uint16_t material) {
 
 ClumpTemplate make_template(const ClumpDef& d) {
   if (d.shape == "ellipsoid") return generate_ellipsoid_clump(d.name, d.axis_ratios, d.sphere_count);
-  if (d.shape == "rounded_box") {
-    const double shortest = std::min({d.axis_ratios.x, d.axis_ratios.y, d.axis_ratios.z});
-    return generate_rounded_box_clump(d.name, d.axis_ratios, d.edge_radius_ratio * shortest, d.sphere_count);
-  }
+  if (d.shape == "rounded_box") return generate_rounded_box_clump(d.name, d.axis_ratios, d.edge_radius_ratio, d.sphere_count);
   std::vector<SphereShape> sp;
   if (d.shape == "multisphere") {
     sp = read_multisphere_file(d.file);

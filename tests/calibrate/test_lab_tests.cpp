@@ -87,7 +87,7 @@ TEST(LabTests, AFlatBottomedRockSlidesAtTheFrictionAngle) {
 TEST(LabTests, TheAngularRockSlidesAtTheFrictionAngleInEveryLyingPosture) {
   const double mu = 0.6, size_m = 0.0267;  // the middle class's 2b
   LabSetup s = sphere_setup(1.0, 0.5, mu);
-  s.rock.shape = generate_rounded_box_clump("angular", {1.0, 0.75, 0.55}, 0.5 * 0.55, 27);
+  s.rock.shape = generate_rounded_box_clump("angular", {1.0, 0.75, 0.55}, 0.5, 27);
   s.rock.scale = size_m / 1.5;
   s.rock.mass_kg = clump_mass_kg(s.rock.shape, s.rock.scale, kRho, MassRule::Ellipsoid);
   s.dt_s = 1e-5;

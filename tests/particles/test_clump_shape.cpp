@@ -129,7 +129,7 @@ TEST(RoundedBox, ReferenceFormulasAtTheirLimits) {
 TEST(RoundedBox, ACoreAndAGridWithTheBoxsExtentsAndFlatFaces) {
   const Vec3 h{1.0, 0.75, 0.55};
   const double rho = 0.5 * 0.55;
-  const ClumpTemplate t = generate_rounded_box_clump("angular", h, rho, 27);
+  const ClumpTemplate t = generate_rounded_box_clump("angular", h, 0.5, 27);
   ASSERT_EQ(t.spheres.size(), 27u);  // a core of 3 along x, a surface grid of 4 × 3 × 2
   for (int a = 0; a < 3; ++a) EXPECT_NEAR(t.extent_m[a], 2 * h[a], 1e-12) << a;
   double zmin = 1e300;
@@ -152,8 +152,8 @@ TEST(RoundedBox, ACoreAndAGridWithTheBoxsExtentsAndFlatFaces) {
     EXPECT_LT(r.inertia_ratio[a], r.volume_ratio) << a;
   }
   // The count is a ceiling: fewer spheres, a coarser grid within it; 8 are the inner box's corners.
-  EXPECT_LE(generate_rounded_box_clump("c", h, rho, 20).spheres.size(), 20u);
-  EXPECT_EQ(generate_rounded_box_clump("c", h, rho, 8).spheres.size(), 8u);
+  EXPECT_LE(generate_rounded_box_clump("c", h, 0.5, 20).spheres.size(), 20u);
+  EXPECT_EQ(generate_rounded_box_clump("c", h, 0.5, 8).spheres.size(), 8u);
 }
 
 TEST(Multisphere, ReadsPeerTemplateAndNamesBadLines) {
