@@ -136,22 +136,43 @@ ToeCrossings::ToeCrossings(const ToeCrossingConfig& cfg, double slope_angle_deg,
   crossed_.assign(tags_.size(), 0);
 }
 
+namespace {
+
+// The toe's base in one frame, as one view sees it: the count, mass and Σ m |v| of the
+// particles near the toe along the ground and low above it.
+struct Base {
+  double mass = 0.0, momentum = 0.0;
+  std::uint32_t count = 0;
+  void add(const FieldParticle& p) { mass += p.mass_kg, momentum += p.mass_kg * norm(p.velocity_mps), ++count; }
+};
+
+}  // namespace
+
 void ToeCrossings::add(double t_s, const std::vector<FieldParticle>& ps) {
   ++r_.frames;
   // The base first: crossings in this frame are judged by the base as this frame sees it.
-  double base_mass = 0.0, base_momentum = 0.0;
-  std::uint32_t base_count = 0;
+  Base whole, view;
   std::vector<GroundCoordinates> at(ps.size());
+  std::vector<std::uint8_t> seen(ps.size());  // in the view
   for (std::size_t k = 0; k < ps.size(); ++k) {
     at[k] = ground_coordinates(ps[k].centre_m, angle_deg_);
+    const double y = ps[k].centre_m.y;
+    seen[k] = y >= cfg_.view_y_min_m && y <= cfg_.view_y_max_m;
     if (std::fabs(at[k].s_m) <= cfg_.base_half_width_m && at[k].h_m <= cfg_.base_height_m) {
-      base_mass += ps[k].mass_kg;
-      base_momentum += ps[k].mass_kg * norm(ps[k].velocity_mps);
-      ++base_count;
+      whole.add(ps[k]);
+      if (seen[k]) view.add(ps[k]);
     }
   }
-  stalled_ = base_count >= cfg_.min_base_particles && base_momentum < cfg_.stall_speed_mps * base_mass;
+  stalled_ = whole.count >= cfg_.min_base_particles && whole.momentum < cfg_.stall_speed_mps * whole.mass;
   if (stalled_ && first_stall_s_ < 0.0) first_stall_s_ = t_s;
+  // A crossing over a base: the base's mean speed against the crossing particle's (the particle
+  // itself may be part of the base: a base moving with the flow counts as moving).
+  const auto count = [&](ToeSpeedRatio& q, const Base& b, const FieldParticle& p) {
+    if (b.count < cfg_.min_base_particles) return;
+    q.base_momentum += p.mass_kg * b.momentum / b.mass;
+    q.crossing_momentum += p.mass_kg * norm(p.velocity_mps);
+    q.mass_kg += p.mass_kg;
+  };
   for (std::size_t k = 0; k < ps.size(); ++k) {
     const auto it = std::lower_bound(tags_.begin(), tags_.end(), ps[k].tag);
     if (it == tags_.end() || *it != ps[k].tag) continue;  // not there at the release
@@ -162,6 +183,8 @@ void ToeCrossings::add(double t_s, const std::vector<FieldParticle>& ps) {
       r_.crossed_mass_kg += ps[k].mass_kg;
       if (stalled_ && at[k].h_m > cfg_.base_height_m) r_.over_stalled_mass_kg += ps[k].mass_kg;
       if (first_crossing_s_ < 0.0) first_crossing_s_ = t_s;
+      count(r_.whole, whole, ps[k]);
+      if (seen[k]) count(r_.view, view, ps[k]);
     }
     last_s_[q] = s_now;
   }
@@ -172,7 +195,8 @@ ToeCrossingResult ToeCrossings::result() const {
   if (first_crossing_s_ >= 0.0) r.first_crossing_s = first_crossing_s_;
   if (first_stall_s_ >= 0.0) r.first_stall_s = first_stall_s_;
   r.share = r.crossed_mass_kg > 0.0 ? r.over_stalled_mass_kg / r.crossed_mass_kg : 0.0;
-  r.mode = r.crossed_mass_kg <= 0.0 ? "none" : r.share >= cfg_.override_share ? "override" : "push_out";
+  const std::optional<double> ratio = r.view.ratio() ? r.view.ratio() : r.whole.ratio();
+  r.mode = !ratio ? "none" : *ratio < cfg_.override_ratio ? "override" : "push_out";
   return r;
 }
 

@@ -9,15 +9,17 @@
 // dead mass reaches onset_fraction of the field's mass.
 //
 // Flow mode, as the paper saw it at the toe (ToeCrossings): does the following debris cross the
-// toe over a base that has stopped there (override), or does it cross with the base moving,
-// pushing the preceding debris ahead (push-out)? The share of the mass crossing the toe that
-// crosses above a stalled base, from frames of the particles.
+// toe over a base that has stopped or nearly so (override), or does it cross with the base
+// moving along, pushing the preceding debris ahead (push-out)? The base's speed when each
+// particle crosses the toe, over that particle's speed, mass-weighted, seen through the side
+// wall as the paper filmed it; beside it the share crossing over a stalled base.
 //
 // Flow order: does the debris keep its order? The rank correlation (Spearman's ρ) between where
 // each particle was along the ground at the release (downstream first: released first) and
 // where it ends. ρ > 0: the first-released stays ahead ("kept"); ρ < 0: later debris ends
 // beyond earlier ("reversed"); |ρ| < mode_threshold: "mixed".
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -81,23 +83,42 @@ struct FlowModeResult {
 /// The toe's base: the particles within ± base_half_width_m of the toe along the ground and
 /// below base_height_m above it. It is stalled in a frame when it holds at least
 /// min_base_particles and their mass-weighted mean speed is below stall_speed_mps.
+/// The view: the slab y in [view_y_min_m, view_y_max_m] (the camera's, through the side wall);
+/// the whole width is measured beside it.
 struct ToeCrossingConfig {
   double base_half_width_m = 0.03;
   double base_height_m = 0.03;
   double stall_speed_mps = 0.05;
   std::uint32_t min_base_particles = 2;
-  /// "override" when at least this share of the mass crossing the toe crosses over a stalled
-  /// base, else "push_out" (tests/analysis/test_flow_mode.cpp's planted flows fix it).
-  double override_share = 0.5;
+  /// "override" when the view's base speed ratio is below this, else "push_out"
+  /// (tests/analysis/test_flow_mode.cpp's planted flows fix it).
+  double override_ratio = 0.5;
+  double view_y_min_m = -std::numeric_limits<double>::infinity();
+  double view_y_max_m = std::numeric_limits<double>::infinity();
+};
+
+/// Σ m v_base / Σ m v over the crossings that had a base (at least min_base_particles) under
+/// them: 1 when the base moves with the debris crossing it, 0 when it has stopped.
+struct ToeSpeedRatio {
+  double base_momentum = 0.0;      ///< Σ m_i × the base's mean speed when i crossed
+  double crossing_momentum = 0.0;  ///< Σ m_i × i's speed when it crossed
+  double mass_kg = 0.0;            ///< Σ m_i
+  std::optional<double> ratio() const {
+    if (crossing_momentum > 0.0) return base_momentum / crossing_momentum;
+    return std::nullopt;
+  }
 };
 
 struct ToeCrossingResult {
   double crossed_mass_kg = 0.0;       ///< every particle's first crossing of the toe (s = 0), downstream
   double over_stalled_mass_kg = 0.0;  ///< of it: above the base while the base was stalled
   double share = 0.0;                 ///< over_stalled / crossed
+  ToeSpeedRatio view, whole;          ///< the base speed ratio in the view and across the whole width
   std::optional<double> first_crossing_s, first_stall_s;  ///< frame times (after the release)
   std::uint64_t frames = 0;
-  std::string mode;  ///< "override", "push_out", or "none" (nothing crossed)
+  /// From the view's ratio (the whole width's if nothing crossed over a base in the view):
+  /// "override", "push_out", or "none" (no crossing had a base under it).
+  std::string mode;
 };
 
 /// Frames of the particles from the release on; each particle counted once, at the first
@@ -115,8 +136,9 @@ class ToeCrossings {
   template <class Ar>
   void transfer(Ar& ar) {
     ar(cfg_.base_half_width_m), ar(cfg_.base_height_m), ar(cfg_.stall_speed_mps), ar(cfg_.min_base_particles);
-    ar(cfg_.override_share), ar(angle_deg_);
+    ar(cfg_.override_ratio), ar(cfg_.view_y_min_m), ar(cfg_.view_y_max_m), ar(angle_deg_);
     ar(tags_), ar(last_s_), ar(crossed_), ar(r_.crossed_mass_kg), ar(r_.over_stalled_mass_kg), ar(r_.frames);
+    for (ToeSpeedRatio* q : {&r_.view, &r_.whole}) ar(q->base_momentum), ar(q->crossing_momentum), ar(q->mass_kg);
     ar(first_crossing_s_), ar(first_stall_s_), ar(stalled_);
     if (last_s_.size() != tags_.size() || crossed_.size() != tags_.size())
       throw std::runtime_error("checkpoint: a toe tracker's arrays of unequal length (damaged)");

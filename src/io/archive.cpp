@@ -17,7 +17,7 @@ namespace talus {
 namespace {
 
 constexpr char kMagic[8] = {'T', 'A', 'L', 'U', 'S', 'C', 'K', 'P'};
-constexpr std::uint32_t kFormat = 2;  // 2: the contact lists carry rolling springs
+constexpr std::uint32_t kFormat = 3;  // 2: the contact lists carry rolling springs; 3: the toe tracker its speed ratios
 struct Header {
   char magic[8];
   std::uint32_t format;

@@ -92,7 +92,12 @@ void Camera::on_release(const Simulation& sim, double release_time_s) {
   const double size = largest_size_m(sim);
   // The toe's base: a rock's size along the ground either side of the toe, and centres below
   // half a size above it (a rock lying on the ground; one whose centre is higher lies on others).
-  toe_.emplace(ToeCrossingConfig{size, 0.5 * size, cfg_.dead_zone_speed_mps, 2, 0.5}, slope_angle_deg_, at_release_);
+  ToeCrossingConfig toe{size, 0.5 * size, cfg_.dead_zone_speed_mps, 2, 0.5};
+  // Its view: the slab the camera films through the side wall (camera.wall_y_min, camera.depth_m).
+  const double depth = std::min(cfg_.depth_m.value_or(size), width_m_);
+  toe.view_y_min_m = cfg_.wall_y_min ? -0.5 * width_m_ : 0.5 * width_m_ - depth;
+  toe.view_y_max_m = cfg_.wall_y_min ? -0.5 * width_m_ + depth : 0.5 * width_m_;
+  toe_.emplace(toe, slope_angle_deg_, at_release_);
   if (!enabled_) {  // frames for the toe only
     period_steps_ = steps_of(1.0 / kToeFps, dt_s_);
     next_step_ = sim.steps() + period_steps_;
@@ -285,6 +290,12 @@ void Camera::add_to_summary(JsonObject& j) const {
   if (toe_) {
     const ToeCrossingResult r = toe_->result();
     j.add("flow_mode", r.mode);
+    const auto ratio = [&](const char* key, const ToeSpeedRatio& q) {
+      if (q.ratio()) j.add(key, *q.ratio());
+      else j.add_null(key);
+    };
+    ratio("flow_mode_base_speed_ratio", r.view);
+    ratio("flow_mode_base_speed_ratio_whole_width", r.whole);
     j.add("flow_mode_override_share", r.share);
     j.add("flow_mode_crossed_mass_kg", r.crossed_mass_kg);
     if (r.first_crossing_s) j.add("flow_mode_first_crossing_s", *r.first_crossing_s);
@@ -322,9 +333,11 @@ std::vector<std::string> Camera::log_lines() const {
                                  : std::string("dead zone: none formed at the toe"));
   if (toe_) {
     const ToeCrossingResult r = toe_->result();
-    l.push_back(fmt::format("flow mode: {} ({:.0f} % of the {:.3g} kg crossing the toe crossed over a stalled base; the "
-                            "base first stalled {})",
-                            r.mode, 100.0 * r.share, r.crossed_mass_kg,
+    const auto ratio = [](const ToeSpeedRatio& q) { return q.ratio() ? fmt::format("{:.2f}", *q.ratio()) : std::string("-"); };
+    l.push_back(fmt::format("flow mode: {} (the toe's base moved at {} of the speed of the debris crossing it, through the "
+                            "side wall; {} across the whole width; {:.0f} % of the {:.3g} kg crossing the toe crossed over "
+                            "a stalled base; the base first stalled {})",
+                            r.mode, ratio(r.view), ratio(r.whole), 100.0 * r.share, r.crossed_mass_kg,
                             r.first_stall_s ? fmt::format("at t = {:.3g} s after the release", *r.first_stall_s)
                                             : std::string("never")));
   }

@@ -82,6 +82,8 @@ const std::vector<SummaryKeyInfo>& summary_keys() {
       {"particles_at_rest", "", "particles at rest"},
       {"particle_size_m", "m", "the size the deposit's layers are counted in"},
       {"flow_mode", "", "push_out or override, at the toe (docs/analysis.md)"},
+      {"flow_mode_base_speed_ratio", "", "the toe's base speed over that of the debris crossing it, through the side wall (null: no crossing over a base)"},
+      {"flow_mode_base_speed_ratio_whole_width", "", "the same across the whole width"},
       {"flow_mode_override_share", "", "share of the mass crossing the toe that crossed over a stalled base"},
       {"flow_mode_crossed_mass_kg", "kg", "mass that crossed the toe"},
       {"flow_mode_first_crossing_s", "s", "first crossing of the toe, after the release"},

@@ -113,7 +113,8 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 const char* kResultKeys[] = {"end_reason", "runout_m", "max_runout_m", "floor_centroid_m", "mass_on_slope_kg", "mass_on_floor_kg",
-                             "lost_mass_kg", "dead_zone_onset_s", "dead_zone_peak_mass_kg", "flow_mode", "flow_mode_override_share",
+                             "lost_mass_kg", "dead_zone_onset_s", "dead_zone_peak_mass_kg", "flow_mode", "flow_mode_base_speed_ratio",
+                             "flow_mode_base_speed_ratio_whole_width", "flow_mode_override_share",
                              "flow_mode_rank_correlation", "steps", "sim_time_s", "wall_time_s", "state_hash"};
 // Error measures against [[measured]], per run and (as means) per point.
 const char* kErrorKeys[] = {"runout_error_m", "max_runout_error_m", "profile_rmse_m", "profile_overlap"};

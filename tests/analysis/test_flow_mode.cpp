@@ -210,6 +210,8 @@ TEST(FlowMode, PlantedPushOutOverrideAndLateStallAreToldApart) {
   // the toe (the last one stops at s = 0.28 m, beyond the base's window).
   const ToeCrossingResult push = planted_flow(100, 0.28);
   EXPECT_EQ(push.mode, "push_out");
+  ASSERT_TRUE(push.view.ratio());
+  EXPECT_NEAR(*push.view.ratio(), 1.0, 1e-12);  // the base moves with the debris crossing it
   EXPECT_NEAR(push.crossed_mass_kg, 1.0, 1e-12);
   EXPECT_EQ(push.over_stalled_mass_kg, 0.0);
   EXPECT_FALSE(push.first_stall_s);
@@ -220,6 +222,9 @@ TEST(FlowMode, PlantedPushOutOverrideAndLateStallAreToldApart) {
   EXPECT_EQ(over.mode, "override");
   EXPECT_NEAR(over.crossed_mass_kg, 0.98, 1e-12);
   EXPECT_NEAR(over.share, 70.0 / 98.0, 1e-12);
+  // The 28 crossed with the base moving along (ratio 1 each), the 70 over it at rest (0).
+  EXPECT_NEAR(*over.view.ratio(), 28.0 / 98.0, 1e-12);
+  EXPECT_NEAR(*over.whole.ratio(), 28.0 / 98.0, 1e-12);
   ASSERT_TRUE(over.first_stall_s);
   EXPECT_NEAR(*over.first_stall_s, 0.32, 0.0021);
   ASSERT_TRUE(over.first_crossing_s);
@@ -230,11 +235,74 @@ TEST(FlowMode, PlantedPushOutOverrideAndLateStallAreToldApart) {
   const ToeCrossingResult late = planted_flow(85, -0.02);
   EXPECT_EQ(late.mode, "push_out");
   EXPECT_NEAR(late.share, 15.0 / 98.0, 1e-12);
+  EXPECT_NEAR(*late.view.ratio(), 83.0 / 98.0, 1e-12);
   ASSERT_TRUE(late.first_stall_s);
   EXPECT_NEAR(*late.first_stall_s, 0.87, 0.0021);
   // The threshold lies between: half the queue stalled at the toe, half riding over, is 50 / 98.
   EXPECT_EQ(planted_flow(50, -0.02).mode, "override");
   EXPECT_EQ(planted_flow(52, -0.02).mode, "push_out");  // 48 / 98
+}
+
+// A base of 6 particles lying at the toe (s from −0.025 to 0.025 m, h = 0.01 m) that creeps at
+// `base_mps` (positions held: a planted frame set, a base fed as fast as it moves on), and 50
+// particles riding over it at h = 0.06 m and 1 m/s. At y = `y` (metres), or half at −0.1 m with
+// the base creeping at `base_mps` and half at +0.1 m with it at `other_mps`.
+ToeCrossingResult planted_creep(double base_mps, double other_mps, const ToeCrossingConfig& cfg = {}) {
+  const auto at = [](FieldParticle p, double y) {
+    p.centre_m.y = y;
+    return p;
+  };
+  const auto frame = [&](double t) {
+    std::vector<FieldParticle> ps;
+    for (int side = 0; side < 2; ++side) {
+      const double y = side ? 0.1 : -0.1, v = side ? other_mps : base_mps;
+      const std::uint64_t tag0 = side ? 1000 : 0;
+      for (int k = 0; k < 6; ++k) ps.push_back(at(on_ground(-0.025 + 0.01 * k, 0.01, v, tag0 + k), y));
+      for (int k = 0; k < 50; ++k) ps.push_back(at(on_ground(-0.1 - 0.01 * k + t, 0.06, 1.0, tag0 + 100 + k), y));
+    }
+    return ps;
+  };
+  ToeCrossings toe(cfg, kTheta, frame(0.0));
+  for (int f = 1; f <= 500; ++f) toe.add(0.002 * f, frame(0.002 * f));
+  return toe.result();
+}
+
+TEST(FlowMode, ABaseThatCreepsIsToldFromOneThatMovesWithTheFlow) {
+  // The base never stalls (its speed stays above 0.05 m/s), so no mass crosses over a stalled
+  // base, but the debris rides over a base that lags it: override below half its speed.
+  const ToeCrossingResult slow = planted_creep(0.3, 0.3);
+  EXPECT_EQ(slow.mode, "override");
+  EXPECT_NEAR(*slow.view.ratio(), 0.3, 1e-12);
+  EXPECT_NEAR(slow.crossed_mass_kg, 1.0, 1e-12);  // the 100 riders (the base's 6 at s >= 0 never cross)
+  EXPECT_EQ(slow.share, 0.0);
+  EXPECT_FALSE(slow.first_stall_s);
+  EXPECT_EQ(planted_creep(0.45, 0.45).mode, "override");
+  EXPECT_EQ(planted_creep(0.55, 0.55).mode, "push_out");
+  EXPECT_EQ(planted_creep(0.9, 0.9).mode, "push_out");
+  // A base at rest: the ratio is 0 and the share 1.
+  const ToeCrossingResult still = planted_creep(0.0, 0.0);
+  EXPECT_EQ(still.view.ratio(), 0.0);
+  EXPECT_NEAR(still.share, 1.0, 1e-12);
+}
+
+TEST(FlowMode, TheViewThroughTheWallDecidesAndTheWholeWidthIsBesideIt) {
+  // Seen through the wall at y < 0 (the slab −0.15 .. −0.05 m) the base creeps at 0.2 of the
+  // debris' speed; at y > 0 it moves with it. Over the whole width the base's mean is 0.6.
+  ToeCrossingConfig wall;
+  wall.view_y_min_m = -0.15, wall.view_y_max_m = -0.05;
+  const ToeCrossingResult r = planted_creep(0.2, 1.0, wall);
+  EXPECT_NEAR(*r.view.ratio(), 0.2, 1e-12);
+  EXPECT_NEAR(r.view.mass_kg, 0.5, 1e-12);
+  EXPECT_NEAR(*r.whole.ratio(), 0.6, 1e-12);
+  EXPECT_NEAR(r.whole.mass_kg, 1.0, 1e-12);
+  EXPECT_EQ(r.mode, "override");
+  wall.view_y_min_m = 0.05, wall.view_y_max_m = 0.15;  // the other wall
+  EXPECT_EQ(planted_creep(0.2, 1.0, wall).mode, "push_out");
+  // Nothing crosses in the view: the whole width decides.
+  wall.view_y_min_m = 0.5, wall.view_y_max_m = 0.6;
+  const ToeCrossingResult none = planted_creep(0.2, 1.0, wall);
+  EXPECT_FALSE(none.view.ratio());
+  EXPECT_EQ(none.mode, "push_out");
 }
 
 TEST(FlowMode, ACrossingCountsOnceAndNeverFromBeyondTheToe) {
