@@ -48,6 +48,10 @@ Schema make_study_schema() {
               key("sweep[].key", K::String, "", "", -kInf, kInf, "The scenario key it varies."),
               key("sweep[].keys", K::StringArray, "", "", -kInf, kInf, "Keys that take each value together (E of rock and board)."),
               key("sweep[].values", K::ScalarArray, "", "", -kInf, kInf, "The values."),
+              key("case", K::TableArray, "", "", -kInf, kInf,
+                  "A named set of values on the base (a calibration's results), a point of the group \"case\"."),
+              key("case[].label", K::String, "", "", -kInf, kInf, "Its name: results.csv's `case` column and its runs' folders."),
+              key("case[].set", K::StringArray, "", "", -kInf, kInf, "Its --set overrides (\"key=value\"), after the study's `set`."),
               key("measured", K::TableArray, "", "", -kInf, kInf, "A measured result the runs are compared with."),
               key("measured[].label", K::String, "", "", -kInf, kInf, "Its name in results and figures."),
               key("measured[].where", K::Table, "", "", -kInf, kInf, "The points it belongs to: { \"key\" = value, ... } of varied keys."),
@@ -179,7 +183,9 @@ std::vector<MeasuredCase> read_measured(const toml::table& t, const std::string&
       if (const toml::table* wt = w->as_table()) {
         for (auto&& [k, v] : *wt) {
           const std::string key(k.str());
-          const auto s = set_value(v);
+          // A case's label is shown as it is written (not as a TOML string).
+          const auto raw = v.value_exact<std::string>();
+          const auto s = key == "case" && raw ? raw : set_value(v);
           if (std::find(varied.begin(), varied.end(), key) == varied.end())
             errors.push_back(fmt::format("error: {}: [[measured]] where: '{}' is not a key this study varies", where(v, path), key));
           else if (s)  // not a scalar: the schema's check said so
@@ -203,9 +209,11 @@ std::vector<MeasuredCase> read_measured(const toml::table& t, const std::string&
   return out;
 }
 
-// One value of a point: shown in names and results.csv, and as --set gives it.
+// One value of a point: shown in names and results.csv, and as --set gives it; a [[case]]'s
+// label has its overrides instead of one set.
 struct Value {
   std::string key, shown, set;
+  std::vector<std::string> sets;
 };
 using Point = std::vector<Value>;
 
@@ -234,7 +242,7 @@ void add_matrix_points(const toml::table& t, const std::string& path, StudyPlan&
           const auto s = set_value(e);
           if (!s) continue;  // the schema's check said so
           Point q = p;
-          q.push_back({std::string(k.str()), *s, *set_text(e)});
+          q.push_back({std::string(k.str()), *s, *set_text(e), {}});
           next.push_back(std::move(q));
         }
       points = std::move(next);
@@ -271,13 +279,49 @@ void add_sweep_points(const toml::table& t, const std::string& path, StudyPlan& 
         const auto s = set_value(v);
         if (!s) continue;  // the schema's check said so
         Point p;
-        for (const std::string& k : keys) p.push_back({k, *s, *set_text(v)});
+        for (const std::string& k : keys) p.push_back({k, *s, *set_text(v), {}});
         g.points.push_back(points.size());
         plan.point_group.push_back(plan.groups.size());
         points.push_back(std::move(p));
       }
       plan.groups.push_back(std::move(g));
     }
+}
+
+// Each [[case]] on the base (its own --sets), the group "case"; varied key "case", its label.
+void add_case_points(const toml::table& t, const std::string& path, StudyPlan& plan, std::vector<Point>& points,
+                     std::vector<std::string>& errors) {
+  const toml::node* cn = t.get("case");
+  if (!cn) return;
+  const toml::array* a = cn->as_array();
+  if (!a || !a->is_array_of_tables()) return;  // the schema's check said so
+  StudyGroup g{"case", {"case"}, {}};
+  std::set<std::string> labels;
+  for (const toml::node& e : *a) {
+    const toml::table& ct = *e.as_table();
+    const auto label = ct["label"].value_exact<std::string>();
+    const toml::node* set = ct.get("set");
+    if (!label || label->empty() || !set) {
+      errors.push_back(fmt::format("error: {}: a [[case]] needs label = \"name\" and set = [\"key=value\", ...]",
+                                   where(e, path)));
+      continue;
+    }
+    if (!labels.insert(*label).second) {
+      errors.push_back(fmt::format("error: {}: [[case]] label '{}' is used twice; each case needs its own",
+                                   where(*ct.get("label"), path), *label));
+      continue;
+    }
+    std::vector<std::string> sets = strings_of(set);
+    for (const std::string& o : sets)
+      if (o.find('=') == std::string::npos || o.front() == '=')
+        errors.push_back(fmt::format("error: {}: [[case]] '{}': '{}' is not key=value", where(*set, path), *label, o));
+    g.points.push_back(points.size());
+    plan.point_group.push_back(plan.groups.size());
+    points.push_back({Value{"case", *label, "", std::move(sets)}});
+  }
+  if (g.points.empty()) return;
+  plan.varied_keys.push_back("case");
+  plan.groups.push_back(std::move(g));
 }
 
 // The rows: every point × seed, named by its values.
@@ -291,7 +335,8 @@ void add_runs(const std::vector<Point>& points, int seeds, std::int64_t first_se
       std::string name = fmt::format("p{:03d}", pi);
       for (const Value& v : points[pi]) {
         r.values.emplace_back(v.key, v.shown);
-        r.overrides.push_back(fmt::format("{}={}", v.key, v.set));
+        if (v.key == "case") r.overrides.insert(r.overrides.end(), v.sets.begin(), v.sets.end());
+        else r.overrides.push_back(fmt::format("{}={}", v.key, v.set));
         name += fmt::format("_{}", name_part(v.key, v.shown));
       }
       if (!seed_keys.empty()) {
@@ -361,6 +406,7 @@ StudyPlan plan_study(const std::string& path) {
   std::vector<Point> points;
   add_matrix_points(t, path, plan, points, errors);
   add_sweep_points(t, path, plan, points, errors);
+  add_case_points(t, path, plan, points, errors);
   if (points.size() * static_cast<std::size_t>(seeds) > kMaxRows)
     errors.push_back(fmt::format("error: {}: {} points × {} seeds: a study is at most {} runs", path, points.size(), seeds,
                                  kMaxRows));

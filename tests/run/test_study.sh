@@ -261,6 +261,33 @@ for m in "meas_bad.toml:5: \[\[measured\]\] where: 'pairs\[1\].friction' is not 
          "meas_bad.toml:8: a \[\[measured\]\] needs runout_m, max_runout_m or profile"; do
   grep -q "$m" "$tmp/mb.err" || fail "bad [[measured]]: no '$m' in: $(cat "$tmp/mb.err")"
 done
+# Cases: named sets of values on the base, run and written as points of the group "case"; a case
+# with the values of a matrix point of the first study gives that run's state.
+cat > "$tmp/cases.toml" <<TOML
+base = "$here/flume.toml"
+seeds = 1
+seed_keys = ["insert[0].seed"]
+set = ['run.mode="flume"', "run.settle_max_s=0.2", "run.max_time_s=1.5", "insert[0].count=60", "output.vtk=false",
+       "pairs[0].rolling_friction=0.1", "pairs[1].rolling_friction=0.1"]
+[[case]]
+label = "as p000"
+set = ["materials.rock.youngs_modulus_pa=5e7", "pairs[0].friction=0.3"]
+[[case]]
+label = "stiff and rough"
+set = ["materials.rock.youngs_modulus_pa=1e8", "pairs[0].friction=0.6"]
+TOML
+"$talus" study "$tmp/cases.toml" --out "$tmp/cases" --quiet 2> "$tmp/cases.err" || fail "cases: $(cat "$tmp/cases.err")"
+/usr/bin/python3 - "$tmp/cases" "$tmp/a" <<'PY' || fail "case checks"
+import csv, sys
+d, a = sys.argv[1:3]
+rows = {r["case"]: r for r in csv.DictReader(open(f"{d}/results.csv"))}
+ref = {r["run"]: r for r in csv.DictReader(open(f"{a}/results.csv"))}
+assert set(rows) == {"as p000", "stiff and rough"}, rows.keys()
+assert all(r["group"] == "case" and r["exit_code"] == "0" for r in rows.values()), rows
+assert rows["as p000"]["state_hash"] == ref["p000_youngs_modulus_pa=50000000_friction=0.3_seed=1"]["state_hash"]
+assert rows["stiff and rough"]["state_hash"] == ref["p003_youngs_modulus_pa=100000000_friction=0.6_seed=1"]["state_hash"]
+assert rows["as p000"]["run"] == "p000_case=as_p000_seed=1", rows["as p000"]["run"]
+PY
 # Hostile sizes: a matrix of 20^4 points (refused before it is expanded), a profile that never ends.
 /usr/bin/python3 -c "
 v = ', '.join(str(0.3 + i * 0.001) for i in range(20))

@@ -77,3 +77,55 @@ TEST(InputSchemas, AStudyFilesMistakesComeOutTogetherByLine) {
                            "a [[measured]] needs runout_m, max_runout_m or profile"})
     EXPECT_NE(m.find(want), std::string::npos) << want << "\nin:\n" << m;
 }
+
+namespace {
+StudyPlan plan_of(const std::string& text) {
+  const std::string path = (std::filesystem::temp_directory_path() / "talus_cases_study.toml").string();
+  std::ofstream(path) << text;
+  return plan_study(path);
+}
+}  // namespace
+
+TEST(StudyCases, EachCaseIsAPointWithItsOwnSetsAfterTheStudysAndItsLabelIsTheValue) {
+  const StudyPlan p = plan_of(
+      "seeds = 2\nset = [\"pairs[0].restitution=0.3\"]\n"
+      "[[case]]\nlabel = \"table 1\"\nset = []\n"
+      "[[case]]\nlabel = \"own\"\nset = [\"pairs[0].restitution=0.329\", \"pairs[1].restitution=0.194\"]\n"
+      "[[measured]]\nlabel = \"lab\"\nwhere = { case = \"own\" }\nrunout_m = 1.2\n");
+  ASSERT_EQ(p.points(), 2u);
+  ASSERT_EQ(p.runs.size(), 4u);
+  ASSERT_EQ(p.groups.size(), 1u);
+  EXPECT_EQ(p.groups[0].name, "case");
+  EXPECT_EQ(p.varied_keys, std::vector<std::string>{"case"});
+  const StudyRun& own = p.runs[2];
+  EXPECT_EQ(own.point, 1u);
+  EXPECT_EQ(own.name, "p001_case=own_seed=1");
+  EXPECT_EQ(p.runs[0].name, "p000_case=table_1_seed=1");
+  // The study's set first, then the case's (the case's value wins), then the seed.
+  EXPECT_EQ(own.overrides, (std::vector<std::string>{"pairs[0].restitution=0.3", "pairs[0].restitution=0.329",
+                                                     "pairs[1].restitution=0.194", "insert[0].seed=1"}));
+  EXPECT_EQ(own.values.front(), (std::pair<std::string, std::string>{"case", "own"}));
+  EXPECT_NE(own.scenario_hash, p.runs[0].scenario_hash);
+  EXPECT_EQ(p.point_measured[1], 0u);
+  EXPECT_EQ(p.point_measured[0], StudyRun::kNone);
+  // A case whose sets leave the base as it is shares the base's run (here: the same restitution).
+  const StudyPlan q = plan_of("[[case]]\nlabel = \"a\"\nset = []\n[[case]]\nlabel = \"b\"\nset = [\"pairs[0].restitution=0.26\"]\n");
+  ASSERT_EQ(q.runs.size(), 2u);
+  EXPECT_EQ(q.runs[1].same_as, 0u);
+  EXPECT_EQ(q.distinct_runs(), 1u);
+}
+
+TEST(StudyCases, MistakesAreNamedByLineAndCase) {
+  const std::string m = errors_of_study(
+      "[[case]]\nlabel = \"a\"\nset = [\"pairs[0].friction\"]\n"
+      "[[case]]\nlabel = \"a\"\nset = []\n"
+      "[[case]]\nset = []\n");
+  for (const char* want : {"talus_schema_study.toml:3: [[case]] 'a': 'pairs[0].friction' is not key=value",
+                           "talus_schema_study.toml:5: [[case]] label 'a' is used twice",
+                           "talus_schema_study.toml:7: a [[case]] needs label"})
+    EXPECT_NE(m.find(want), std::string::npos) << want << "\nin:\n" << m;
+  // A key the scenario does not have: named with the case's run, before anything runs.
+  const std::string k = errors_of_study("[[case]]\nlabel = \"c\"\nset = [\"pairs[0].frictio=0.3\"]\n");
+  EXPECT_NE(k.find("frictio"), std::string::npos) << k;
+  EXPECT_NE(k.find("(run p000_case=c)"), std::string::npos) << k;
+}
