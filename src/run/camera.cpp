@@ -333,11 +333,14 @@ std::vector<std::string> Camera::log_lines() const {
                                  : std::string("dead zone: none formed at the toe"));
   if (toe_) {
     const ToeCrossingResult r = toe_->result();
-    const auto ratio = [](const ToeSpeedRatio& q) { return q.ratio() ? fmt::format("{:.2f}", *q.ratio()) : std::string("-"); };
-    l.push_back(fmt::format("flow mode: {} (the toe's base moved at {} of the speed of the debris crossing it, through the "
-                            "side wall; {} across the whole width; {:.0f} % of the {:.3g} kg crossing the toe crossed over "
-                            "a stalled base; the base first stalled {})",
-                            r.mode, ratio(r.view), ratio(r.whole), 100.0 * r.share, r.crossed_mass_kg,
+    const auto ratio = [](const ToeSpeedRatio& q, const char* where) {
+      return q.ratio() ? fmt::format("{:.2f} {}", *q.ratio(), where) : fmt::format("no crossing over a base {}", where);
+    };
+    l.push_back(fmt::format("flow mode: {} (the toe's base moved at a fraction of the speed of the debris crossing it: "
+                            "{}, {}; {:.1f} % of the {:.3g} kg crossing the toe crossed over a stalled base; the base "
+                            "first stalled {})",
+                            r.mode, ratio(r.view, "through the side wall"), ratio(r.whole, "across the whole width"),
+                            100.0 * r.share, r.crossed_mass_kg,
                             r.first_stall_s ? fmt::format("at t = {:.3g} s after the release", *r.first_stall_s)
                                             : std::string("never")));
   }
