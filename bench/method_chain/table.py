@@ -1,0 +1,70 @@
+#!/usr/bin/python3
+"""The method end to end (examples/09_studies/method_chain.toml): per case, mean ± sd over
+seeds of the runout, the floor centroid and the dead zone's onset, the flow mode, the deposit's
+profile RMS against the reference case's mean profile (beside the reference seeds' own RMS
+about it: the seed spread), and the deep overlaps. Reads a study folder:
+    /usr/bin/python3 bench/method_chain/table.py out/method_chain [--reference "table 1"]
+"""
+import csv, json, math, os, sys
+
+
+def profile(run):
+    rows = [r for r in csv.reader(open(os.path.join(run, "deposition_profile.csv"))) if r and not r[0].startswith("#")]
+    head = rows[0]
+    xi, hi = head.index("x_m"), head.index("mean_height_m")
+    return [float(r[xi]) for r in rows[1:]], [float(r[hi]) for r in rows[1:]]
+
+
+def rms(a, b):
+    return math.sqrt(sum((p - q) ** 2 for p, q in zip(a, b)) / len(a))
+
+
+def ms(v):
+    v = [x for x in v if x is not None and math.isfinite(x)]
+    if not v:
+        return "–"
+    m = sum(v) / len(v)
+    if len(v) < 2:
+        return f"{m:.3f} (1 run)"
+    sd = math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1))
+    return f"{m:.3f} ± {sd:.3f}"
+
+
+def num(s):
+    try:
+        return float(s)
+    except (TypeError, ValueError):
+        return None
+
+
+def main():
+    d = sys.argv[1]
+    ref = sys.argv[sys.argv.index("--reference") + 1] if "--reference" in sys.argv else "table 1"
+    rows = [r for r in csv.DictReader(open(os.path.join(d, "results.csv"))) if r["end_reason"] == "at_rest"]
+    cases = []
+    for r in rows:
+        if r["case"] not in cases:
+            cases.append(r["case"])
+    runs = {c: [os.path.join(d, "runs", r["run"]) for r in rows if r["case"] == c] for c in cases}
+    profs = {c: [profile(p) for p in runs[c]] for c in cases}
+    x = profs[ref][0][0]
+    mean_ref = [sum(p[1][k] for p in profs[ref]) / len(profs[ref]) for k in range(len(x))]
+    spread = [rms(p[1], mean_ref) for p in profs[ref]]
+    print(f"reference: {ref!r}; its seeds' profile RMS about their mean: {ms(spread)} m\n")
+    print("| case | runs | runout (m) | floor centroid (m) | profile RMS vs reference mean (m) | dead zone onset (s) "
+          "| flow mode (base speed ratio, wall / whole width) | deep overlaps > 0.1 r (contacts), largest | wall time (s) |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for c in cases:
+        rs = [r for r in rows if r["case"] == c]
+        sums = [json.load(open(os.path.join(p, "summary.json"))) for p in runs[c]]
+        modes = ", ".join(f"{s['flow_mode']} ({s['flow_mode_base_speed_ratio']:.2f} / {s['flow_mode_base_speed_ratio_whole_width']:.2f})"
+                          if s.get("flow_mode_base_speed_ratio") is not None else s.get("flow_mode", "–") for s in sums)
+        prms = [rms(p[1], mean_ref) for p in profs[c]]
+        deep = ", ".join(f"{s.get('deep_overlap_contacts_over_01', 0)} ({s.get('deep_overlap_largest_ratio', 0):.2f})" for s in sums)
+        print(f"| {c} | {len(rs)} | {ms([num(r['runout_m']) for r in rs])} | {ms([num(r['floor_centroid_m']) for r in rs])} "
+              f"| {ms(prms)} | {ms([num(r['dead_zone_onset_s']) for r in rs])} | {modes} | {deep} "
+              f"| {ms([num(r['wall_time_s']) for r in rs])} |")
+
+
+if __name__ == "__main__":
+    main()
