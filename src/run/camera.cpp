@@ -94,9 +94,9 @@ void Camera::on_release(const Simulation& sim, double release_time_s) {
   // half a size above it (a rock lying on the ground; one whose centre is higher lies on others).
   ToeCrossingConfig toe{size, 0.5 * size, cfg_.dead_zone_speed_mps, 2, 0.5};
   // Its view: the slab the camera films through the side wall (camera.wall_y_min, camera.depth_m).
-  const double depth = std::min(cfg_.depth_m.value_or(size), width_m_);
-  toe.view_y_min_m = cfg_.wall_y_min ? -0.5 * width_m_ : 0.5 * width_m_ - depth;
-  toe.view_y_max_m = cfg_.wall_y_min ? -0.5 * width_m_ + depth : 0.5 * width_m_;
+  const double view_depth = std::min(cfg_.depth_m.value_or(size), width_m_);
+  toe.view_y_min_m = cfg_.wall_y_min ? -0.5 * width_m_ : 0.5 * width_m_ - view_depth;
+  toe.view_y_max_m = cfg_.wall_y_min ? -0.5 * width_m_ + view_depth : 0.5 * width_m_;
   toe_.emplace(toe, slope_angle_deg_, at_release_);
   if (!enabled_) {  // frames for the toe only
     period_steps_ = steps_of(1.0 / kToeFps, dt_s_);
