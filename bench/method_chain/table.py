@@ -16,18 +16,20 @@ def profile(run):
 
 
 def rms(a, b):
-    return math.sqrt(sum((p - q) ** 2 for p, q in zip(a, b)) / len(a))
+    """Over the bins where either profile has material (the empty flume left out)."""
+    d = [(p - q) ** 2 for p, q in zip(a, b) if p > 0 or q > 0]
+    return math.sqrt(sum(d) / len(d)) if d else 0.0
 
 
-def ms(v):
+def ms(v, f="{:.3f}"):
     v = [x for x in v if x is not None and math.isfinite(x)]
     if not v:
         return "–"
     m = sum(v) / len(v)
     if len(v) < 2:
-        return f"{m:.3f} (1 run)"
+        return f.format(m) + " (1 run)"
     sd = math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1))
-    return f"{m:.3f} ± {sd:.3f}"
+    return f.format(m) + " ± " + f.format(sd)
 
 
 def num(s):
@@ -50,10 +52,10 @@ def main():
     x = profs[ref][0][0]
     mean_ref = [sum(p[1][k] for p in profs[ref]) / len(profs[ref]) for k in range(len(x))]
     spread = [rms(p[1], mean_ref) for p in profs[ref]]
-    print(f"reference: {ref!r}; its seeds' profile RMS about their mean: {ms(spread)} m\n")
-    print("| case | runs | runout (m) | floor centroid (m) | profile RMS vs reference mean (m) | dead zone onset (s) "
+    print(f"reference: {ref!r}; its seeds' profile RMS about their mean (the seed spread): {ms([1000 * v for v in spread], '{:.1f}')} mm\n")
+    print("| case | runs | runout (m) | floor centroid (m) | on the slope (kg) | profile RMS vs reference mean (mm) | dead zone onset (s) "
           "| flow mode (base speed ratio, wall / whole width) | deep overlaps > 0.1 r (contacts), largest | wall time (s) |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for c in cases:
         rs = [r for r in rows if r["case"] == c]
         sums = [json.load(open(os.path.join(p, "summary.json"))) for p in runs[c]]
@@ -62,8 +64,8 @@ def main():
         prms = [rms(p[1], mean_ref) for p in profs[c]]
         deep = ", ".join(f"{s.get('deep_overlap_contacts_over_01', 0)} ({s.get('deep_overlap_largest_ratio', 0):.2f})" for s in sums)
         print(f"| {c} | {len(rs)} | {ms([num(r['runout_m']) for r in rs])} | {ms([num(r['floor_centroid_m']) for r in rs])} "
-              f"| {ms(prms)} | {ms([num(r['dead_zone_onset_s']) for r in rs])} | {modes} | {deep} "
-              f"| {ms([num(r['wall_time_s']) for r in rs])} |")
+              f"| {ms([num(r['mass_on_slope_kg']) for r in rs], '{:.1f}')} | {ms([1000 * v for v in prms], '{:.1f}')} | {ms([num(r['dead_zone_onset_s']) for r in rs])} | {modes} | {deep} "
+              f"| {ms([num(r['wall_time_s']) for r in rs], '{:.0f}')} |")
 
 
 if __name__ == "__main__":
