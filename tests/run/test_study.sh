@@ -12,12 +12,17 @@
 set -u
 talus=$(readlink -f "$1"); here=$(cd "$(dirname "$0")" && pwd); tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
+# The small flume every study here runs (a study's `set`).
+small=$(cat <<'TOML'
+set = ['run.mode="flume"', "run.settle_max_s=0.2", "run.max_time_s=1.5", "insert[0].count=60", "output.vtk=false",
+       "pairs[0].rolling_friction=0.1", "pairs[1].rolling_friction=0.1"]
+TOML
+)
 cat > "$tmp/s.toml" <<TOML
 base = "$here/flume.toml"
 seeds = 2
 seed_keys = ["insert[0].seed"]
-set = ['run.mode="flume"', "run.settle_max_s=0.2", "run.max_time_s=1.5", "insert[0].count=60", "output.vtk=false",
-       "pairs[0].rolling_friction=0.1", "pairs[1].rolling_friction=0.1"]
+$small
 processes = 2
 [matrix]
 "pairs[0].friction" = [0.3, 0.6]
@@ -267,8 +272,7 @@ cat > "$tmp/cases.toml" <<TOML
 base = "$here/flume.toml"
 seeds = 1
 seed_keys = ["insert[0].seed"]
-set = ['run.mode="flume"', "run.settle_max_s=0.2", "run.max_time_s=1.5", "insert[0].count=60", "output.vtk=false",
-       "pairs[0].rolling_friction=0.1", "pairs[1].rolling_friction=0.1"]
+$small
 [[case]]
 label = "as p000"
 set = ["materials.rock.youngs_modulus_pa=5e7", "pairs[0].friction=0.3"]
