@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <tuple>
 
 #include "core/steps.hpp"
 #include "io/archive.hpp"
@@ -67,6 +68,14 @@ double largest_size_m(const Simulation& sim) {
 
 std::string g6(double v) { return fmt::format("{:.6g}", v); }
 
+// The slab through a side wall that the camera films (camera.wall_y_min, camera.depth_m, one
+// rock's size by default): y from, y to.
+std::pair<double, double> wall_slab(const Scenario::Camera& cfg, double width_m, double size_m) {
+  const double depth = std::min(cfg.depth_m.value_or(size_m), width_m);
+  if (cfg.wall_y_min) return {-0.5 * width_m, -0.5 * width_m + depth};
+  return {0.5 * width_m - depth, 0.5 * width_m};
+}
+
 }  // namespace
 
 Camera::Camera(const Scenario& sc, std::filesystem::path out)
@@ -93,10 +102,8 @@ void Camera::on_release(const Simulation& sim, double release_time_s) {
   // The toe's base: a rock's size along the ground either side of the toe, and centres below
   // half a size above it (a rock lying on the ground; one whose centre is higher lies on others).
   ToeCrossingConfig toe{size, 0.5 * size, cfg_.dead_zone_speed_mps, 2, 0.5};
-  // Its view: the slab the camera films through the side wall (camera.wall_y_min, camera.depth_m).
-  const double view_depth = std::min(cfg_.depth_m.value_or(size), width_m_);
-  toe.view_y_min_m = cfg_.wall_y_min ? -0.5 * width_m_ : 0.5 * width_m_ - view_depth;
-  toe.view_y_max_m = cfg_.wall_y_min ? -0.5 * width_m_ + view_depth : 0.5 * width_m_;
+  // Its view: the slab the camera films through the side wall, whether or not it films.
+  std::tie(toe.view_y_min_m, toe.view_y_max_m) = wall_slab(cfg_, width_m_, size);
   toe_.emplace(toe, slope_angle_deg_, at_release_);
   if (!enabled_) {  // frames for the toe only
     period_steps_ = steps_of(1.0 / kToeFps, dt_s_);
@@ -107,10 +114,8 @@ void Camera::on_release(const Simulation& sim, double release_time_s) {
   if (cfg_.side) {
     grid_.view = FieldGrid::View::kSide;
     grid_.b_min_m = 0.0, grid_.b_max_m = whole_.b_max_m;
-    const double depth = std::min(cfg_.depth_m.value_or(size), width_m_);
     if (cfg_.whole_width) grid_.y_min_m = -0.5 * width_m_, grid_.y_max_m = 0.5 * width_m_;
-    else if (cfg_.wall_y_min) grid_.y_min_m = -0.5 * width_m_, grid_.y_max_m = -0.5 * width_m_ + depth;
-    else grid_.y_min_m = 0.5 * width_m_ - depth, grid_.y_max_m = 0.5 * width_m_;
+    else std::tie(grid_.y_min_m, grid_.y_max_m) = wall_slab(cfg_, width_m_, size);
   } else {
     grid_.view = FieldGrid::View::kTop;
     grid_.b_min_m = -0.5 * width_m_, grid_.b_max_m = 0.5 * width_m_;
