@@ -1,5 +1,6 @@
-// Per-contact cost of Hertz-Mindlin (each tangential form) evaluated one contact at a time (the contact pass's
-// scalar path) against the block form (ContactBlock, one vectorisable loop), on the same 4,096
+// Per-contact cost of Hertz-Mindlin (each tangential form; with the liggghts form also under
+// rolling resistance, cdt and epsd at μ_r = 0.3) evaluated one contact at a time (the contact
+// pass's scalar path) against the block form (ContactBlock, one vectorisable loop), on the same 4,096
 // touching sphere-sphere contacts in blocks of 64 (overlaps of 0-1 % of the radii sum, sliding
 // and sticking, fresh and loaded springs), alternating the two 5 times. Prints ns per contact
 // and the ratio, and checks that both give the same bits. Whether the block loop vectorises
@@ -33,10 +34,18 @@ void scalar_block(const Law& law, const typename Law::Pair& pair, ContactBlock<L
     const double delta = (b.ri[k] + b.rj[k]) - dist;
     const double ai = b.ri[k] - 0.5 * delta, aj = b.rj[k] - 0.5 * delta;
     const Vec3 wi{b.wix[k], b.wiy[k], b.wiz[k]}, wj{b.wjx[k], b.wjy[k], b.wjz[k]};
-    const ContactGeometry geo{nrm, delta, b.r_eff[k], b.m_eff[k]};
+    ContactGeometry geo{nrm, delta, b.r_eff[k], b.m_eff[k]};
+    if constexpr (Law::Rolling::kUsesInertia) geo.roll_inertia_kgm2 = b.inertia[k];
     const ContactKinematics kin{Vec3{b.vx[k], b.vy[k], b.vz[k]} - cross(ai * wi + aj * wj, nrm), wi - wj};
     TangentialHistory h{b.hx[k], b.hy[k], b.hz[k]};
-    const ContactResult r = law.evaluate(geo, kin, pair, h, dt);
+    RollingHistory rh{b.rhx[k], b.rhy[k], b.rhz[k]};
+    ContactResult r;
+    if constexpr (Law::Rolling::kHasHistory) {
+      r = law.evaluate(geo, kin, pair, h, rh, dt);
+      b.rhx[k] = rh.x, b.rhy[k] = rh.y, b.rhz[k] = rh.z;
+    } else {
+      r = law.evaluate(geo, kin, pair, h, dt);
+    }
     const Vec3 nxf = cross(nrm, r.force);
     const Vec3 tj = -r.torque - aj * nxf, ti = r.torque - ai * nxf;
     b.hx[k] = h.x, b.hy[k] = h.y, b.hz[k] = h.z;
@@ -47,12 +56,13 @@ void scalar_block(const Law& law, const typename Law::Pair& pair, ContactBlock<L
 }
 
 template <class Law>
-bool measure() {
+bool measure(double rolling_friction = 0.0) {
   constexpr int kBlocks = 64, kN = kBlockSize;
   std::mt19937_64 g(42);
   std::uniform_real_distribution<double> u(-1.0, 1.0), u01(0.0, 1.0);
   MaterialPair mp;
   mp.e_eff_pa = 2.84e7, mp.g_eff_pa = 1.04e7, mp.damping_factor = 0.77, mp.friction = 0.466;
+  mp.rolling_friction = rolling_friction, mp.rolling_damping = 0.3;
   const Law law;
   const typename Law::Pair pair = Law::make_pair(mp);
   const double dt = 1e-5;
@@ -71,7 +81,11 @@ bool measure() {
       Vec3 h = k % 5 == 0 ? Vec3{} : Vec3{u(g), u(g), u(g)} * 2e-6;
       h -= dot(h, n) * (0.999 * n);  // nearly in the tangent plane, as after a step
       b.hx[k] = h.x, b.hy[k] = h.y, b.hz[k] = h.z;
+      b.inertia[k] = rolling_inertia_pair(0.03, ri, 0.03, rj);
+      const Vec3 rh = k % 5 == 0 ? Vec3{} : Vec3{u(g), u(g), u(g)} * 1e-4;
+      b.rhx[k] = rh.x, b.rhy[k] = rh.y, b.rhz[k] = rh.z;
     }
+  const bool rolling = Law::rolls(&pair, 1);
   std::vector<ContactBlock<Law>> s = in, v = in;
   auto scalar = [&](ContactBlock<Law>& b) { scalar_block(law, pair, b, dt); };
   const int reps = 400;
@@ -82,7 +96,7 @@ bool measure() {
       for (ContactBlock<Law>& b : s) scalar(b);
     auto t1 = std::chrono::steady_clock::now();
     for (int r = 0; r < reps; ++r)
-      for (ContactBlock<Law>& b : v) evaluate_block(law, b, kN, dt);
+      for (ContactBlock<Law>& b : v) evaluate_block(law, b, kN, dt, rolling);
     auto t2 = std::chrono::steady_clock::now();
     t_scalar += std::chrono::duration<double>(t1 - t0).count();
     t_block += std::chrono::duration<double>(t2 - t1).count();
@@ -90,8 +104,9 @@ bool measure() {
   bool same = true;
   for (int q = 0; q < kBlocks; ++q) same = same && std::memcmp(&s[q], &v[q], sizeof(ContactBlock<Law>)) == 0;
   const double per = 1e9 / (5.0 * reps * kBlocks * kN);
-  std::printf("%-8s scalar %.2f ns per contact, block %.2f ns per contact, block/scalar %.3f, same bits: %s\n",
-              Law::Tangential::name(), t_scalar * per, t_block * per, t_block / t_scalar, same ? "yes" : "NO");
+  std::printf("%-8s %-4s mu_r %.1f: scalar %.2f ns per contact, block %.2f ns per contact, block/scalar %.3f, "
+              "same bits: %s\n",
+              Law::Tangential::name(), Law::Rolling::name(), rolling_friction, t_scalar * per, t_block * per, t_block / t_scalar, same ? "yes" : "NO");
   return same;
 }
 
@@ -100,5 +115,7 @@ bool measure() {
 int main() {
   const bool liggghts = measure<HertzMindlin<TangentialLiggghts>>();
   const bool coulomb = measure<HertzMindlin<TangentialCoulomb>>();
-  return liggghts && coulomb ? 0 : 1;
+  const bool cdt = measure<HertzMindlin<TangentialLiggghts, RollingCdt>>(0.3);
+  const bool epsd = measure<HertzMindlin<TangentialLiggghts, RollingEpsd>>(0.3);
+  return liggghts && coulomb && cdt && epsd ? 0 : 1;
 }

@@ -66,19 +66,25 @@ concept ContactLaw = requires(const L& law, const typename L::Pair& pair, const 
 // contact (bench/law_bench; bench/JOURNAL.md), hence the two.
 
 /// What laws share (derive from it: struct MyLaw : RollingResistanceLaw<MyLaw>): evaluate(),
-/// contact_force plus the rolling model's torque, and when the block form applies: where no
-/// pair has rolling resistance, which the block form leaves out (every model's torque is zero
-/// at μ_r = 0, and a model's spring stays zero there).
+/// contact_force plus the rolling model's torque (rolling_torque, one definition for the scalar
+/// path and a block's lanes), and whether a pair table has rolling resistance at all (where
+/// none has and the model keeps no spring, every torque is +0 and a block's lanes skip it).
 template <class Law>
 struct RollingResistanceLaw {
+  /// The rolling model's torque on i from the normal part's state ns.
+  template <bool kLanes = false, class Pair>
+  [[gnu::always_inline]] static Vec3 rolling_torque(const ContactGeometry& g, const Vec3& w_rel, const Pair& p,
+                                                    const NormalState& ns, RollingHistory& rh, double dt) {
+    const RollingContact rc{g.normal, w_rel, g.r_eff_m, g.roll_inertia_kgm2, ns.k_n, ns.k_t, ns.fn_elastic, ns.fn,
+                            dt};
+    return Law::Rolling::template torque<typename Law::Tangential, kLanes>(rc, p.rolling, rh);
+  }
   template <class Pair>
   ContactResult evaluate(const ContactGeometry& g, const ContactKinematics& k, const Pair& p, TangentialHistory& h,
                          RollingHistory& rh, double dt) const {
     NormalState ns;
     const Vec3 f = static_cast<const Law&>(*this).contact_force(g, k.v_rel, p, h, dt, ns);
-    const RollingContact rc{g.normal, k.w_rel, g.r_eff_m, g.roll_inertia_kgm2, ns.k_n, ns.k_t, ns.fn_elastic, ns.fn,
-                            dt};
-    return {f, Law::Rolling::template torque<typename Law::Tangential>(rc, p.rolling, rh)};
+    return {f, rolling_torque(g, k.w_rel, p, ns, rh, dt)};
   }
   /// For a model without a spring (cdt): no rolling history to pass.
   template <class Pair>
@@ -88,11 +94,14 @@ struct RollingResistanceLaw {
     RollingHistory none{};
     return evaluate(g, k, p, h, none, dt);
   }
+  /// Whether a contact may feel a rolling torque: the model keeps a spring, or a pair of the
+  /// table (n entries) has μ_r > 0. Otherwise every contact's torque is +0.
   template <class Pair>
-  static bool block_form_applies(const Pair* table, std::size_t n) {
+  static bool rolls(const Pair* table, std::size_t n) {
+    if (Law::Rolling::kHasHistory) return true;
     for (std::size_t k = 0; k < n; ++k)
-      if (table[k].rolling.friction > 0.0) return false;
-    return true;
+      if (table[k].rolling.friction > 0.0) return true;
+    return false;
   }
 };
 

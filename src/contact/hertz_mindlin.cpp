@@ -2,7 +2,7 @@
 
 namespace talus {
 
-TALUS_BLOCK_FORM(HertzMindlin<TangentialLiggghts>)
-TALUS_BLOCK_FORM(HertzMindlin<TangentialCoulomb>)
+TALUS_BLOCK_FORMS_ROLLING(HertzMindlin, TangentialLiggghts)
+TALUS_BLOCK_FORMS_ROLLING(HertzMindlin, TangentialCoulomb)
 
 }  // namespace talus

@@ -63,19 +63,23 @@ struct HertzMindlin : RollingResistanceLaw<HertzMindlin<TangentialForm, RollingM
     return fn * n + ft;
   }
 
-  /// The block form's lanes of Pair (rolling resistance is not in the block form).
+  /// The block form's lanes of Pair.
   struct PairLanes {
     double e_eff[kBlockSize], g_eff[kBlockSize], damping[kBlockSize], friction[kBlockSize], tdr[kBlockSize];
+    RollingLanes rolling;
     void set(int q, const Pair& p) {
       e_eff[q] = p.e_eff_pa, g_eff[q] = p.g_eff_pa, damping[q] = p.damping_factor;
       friction[q] = p.friction, tdr[q] = p.tangential_damping_ratio;
+      rolling.set(q, p.rolling);
     }
-    [[gnu::always_inline]] Pair get(int q) const { return {e_eff[q], g_eff[q], damping[q], friction[q], tdr[q], {}}; }
+    [[gnu::always_inline]] Pair get(int q) const {
+      return {e_eff[q], g_eff[q], damping[q], friction[q], tdr[q], rolling.get(q)};
+    }
   };
 };
 
-TALUS_DECLARE_BLOCK_FORM(HertzMindlin<TangentialLiggghts>);
-TALUS_DECLARE_BLOCK_FORM(HertzMindlin<TangentialCoulomb>);
+TALUS_DECLARE_BLOCK_FORMS_ROLLING(HertzMindlin, TangentialLiggghts);
+TALUS_DECLARE_BLOCK_FORMS_ROLLING(HertzMindlin, TangentialCoulomb);
 
 static_assert(ContactLaw<HertzMindlin<TangentialLiggghts>> && HasBlockForm<HertzMindlin<TangentialLiggghts>>);
 static_assert(ContactLaw<HertzMindlin<TangentialCoulomb>> && HasBlockForm<HertzMindlin<TangentialCoulomb>>);

@@ -2,7 +2,7 @@
 
 namespace talus {
 
-TALUS_BLOCK_FORM(LinearSpringDashpot<TangentialLiggghts>)
-TALUS_BLOCK_FORM(LinearSpringDashpot<TangentialCoulomb>)
+TALUS_BLOCK_FORMS_ROLLING(LinearSpringDashpot, TangentialLiggghts)
+TALUS_BLOCK_FORMS_ROLLING(LinearSpringDashpot, TangentialCoulomb)
 
 }  // namespace talus

@@ -61,18 +61,22 @@ struct LinearSpringDashpot : RollingResistanceLaw<LinearSpringDashpot<Tangential
     return fn * n + ft;
   }
 
-  /// The block form's lanes of Pair (rolling resistance is not in the block form).
+  /// The block form's lanes of Pair.
   struct PairLanes {
     double e_eff[kBlockSize], restitution[kBlockSize], friction[kBlockSize], zeta[kBlockSize];
+    RollingLanes rolling;
     void set(int q, const Pair& p) {
       e_eff[q] = p.e_eff_pa, restitution[q] = p.restitution, friction[q] = p.friction, zeta[q] = p.damping_ratio;
+      rolling.set(q, p.rolling);
     }
-    [[gnu::always_inline]] Pair get(int q) const { return {e_eff[q], restitution[q], friction[q], zeta[q], {}}; }
+    [[gnu::always_inline]] Pair get(int q) const {
+      return {e_eff[q], restitution[q], friction[q], zeta[q], rolling.get(q)};
+    }
   };
 };
 
-TALUS_DECLARE_BLOCK_FORM(LinearSpringDashpot<TangentialLiggghts>);
-TALUS_DECLARE_BLOCK_FORM(LinearSpringDashpot<TangentialCoulomb>);
+TALUS_DECLARE_BLOCK_FORMS_ROLLING(LinearSpringDashpot, TangentialLiggghts);
+TALUS_DECLARE_BLOCK_FORMS_ROLLING(LinearSpringDashpot, TangentialCoulomb);
 
 static_assert(ContactLaw<LinearSpringDashpot<TangentialLiggghts>> && HasBlockForm<LinearSpringDashpot<TangentialLiggghts>>);
 static_assert(ContactLaw<LinearSpringDashpot<TangentialCoulomb>> && HasBlockForm<LinearSpringDashpot<TangentialCoulomb>>);

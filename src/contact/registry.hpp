@@ -41,6 +41,22 @@ using RollingModels = RollingList<RollingCdt,    //
                                   RollingEpsd3>;  // add a rolling model here
 
 namespace detail {
+// A law with a block form (contact/contact_block.hpp) has it for every rolling model: one
+// TALUS_BLOCK_FORMS_ROLLING line per tangential form in its .cpp, which a new model joins.
+template <template <class, class> class L, class F, class... Rs>
+consteval bool block_form_covers(RollingList<Rs...>) {
+  return !HasBlockForm<L<F, DefaultRolling>> || (HasBlockForm<L<F, Rs>> && ...);
+}
+template <template <class, class> class L, class... Fs>
+consteval bool block_forms_cover(TangentialList<Fs...>) {
+  return (block_form_covers<L, Fs>(RollingModels{}) && ...);
+}
+template <template <class, class> class... Ls>
+consteval bool block_forms_cover(LawList<Ls...>) {
+  return (block_forms_cover<Ls>(TangentialForms{}) && ...);
+}
+static_assert(block_forms_cover(Laws{}), "a rolling model without a block form: add it to TALUS_BLOCK_FORMS_ROLLING");
+
 template <class L, class F, class R>
 struct EveryCombination;
 template <template <class, class> class... Ls, class... Fs, class... Rs>

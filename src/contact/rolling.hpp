@@ -9,8 +9,10 @@
 // The contract: name(); kHasHistory (the model keeps a spring per contact, RollingHistory,
 // which the contact lists then carry like the tangential one: rebuilds, checkpoints, mesh
 // patches); kUsesInertia (the pass fills RollingContact::inertia_kgm2); and
-// torque<Form>(contact, coefficients, history) → the torque on i (j gets its opposite), Form
-// the law's tangential form (a form may ask for LIGGGHTS' conventions: cdt below).
+// torque<Form, kLanes>(contact, coefficients, history) → the torque on i (j gets its
+// opposite), Form the law's tangential form (a form may ask for LIGGGHTS' conventions: cdt
+// below), kLanes its select form for a block's lanes (contact/contact_block.hpp), which gives
+// the branch form's bits (tests/contact/test_contact_block.cpp).
 #include <cmath>
 
 #include "core/vec3.hpp"
@@ -67,18 +69,35 @@ struct RollingCdt {
   static constexpr const char* name() { return "cdt"; }
   static constexpr bool kHasHistory = false;
   static constexpr bool kUsesInertia = false;
-  template <class Form>
+  template <class Form, bool kLanes = false>
   [[gnu::always_inline]] static Vec3 torque(const RollingContact& c, const RollingPair& p, RollingHistory&) {
-    if (p.friction <= 0.0) return {};
-    if constexpr (Form::kCdtAlongFullSpin) {
-      const double m = norm(c.w_rel);
+    if constexpr (kLanes) {
+      // Every branch below as a select; the negated tests keep a NaN on the scalar path's side.
+      const bool on = !(p.friction <= 0.0);
+      if constexpr (Form::kCdtAlongFullSpin) {
+        const double m = norm(c.w_rel);
+        const bool spins = !(m <= 0.0);
+        const Vec3 t = -rolling_part(c.w_rel * (p.friction * c.fn_elastic_n * c.r_eff_m / (spins ? m : 1.0)), c.normal);
+        return select(on && spins, t, Vec3{});
+      } else {
+        const Vec3 wr = rolling_part(c.w_rel, c.normal);
+        const double m = norm(wr);
+        const bool rolls = !(m <= 0.0);
+        const Vec3 t = wr * (-p.friction * c.fn_elastic_n * c.r_eff_m / (rolls ? m : 1.0));
+        return select(on && rolls, t, Vec3{});
+      }
+    } else {
+      if (p.friction <= 0.0) return {};
+      if constexpr (Form::kCdtAlongFullSpin) {
+        const double m = norm(c.w_rel);
+        if (m <= 0.0) return {};
+        return -rolling_part(c.w_rel * (p.friction * c.fn_elastic_n * c.r_eff_m / m), c.normal);
+      }
+      const Vec3 wr = rolling_part(c.w_rel, c.normal);
+      const double m = norm(wr);
       if (m <= 0.0) return {};
-      return -rolling_part(c.w_rel * (p.friction * c.fn_elastic_n * c.r_eff_m / m), c.normal);
+      return wr * (-p.friction * c.fn_elastic_n * c.r_eff_m / m);
     }
-    const Vec3 wr = rolling_part(c.w_rel, c.normal);
-    const double m = norm(wr);
-    if (m <= 0.0) return {};
-    return wr * (-p.friction * c.fn_elastic_n * c.r_eff_m / m);
   }
 };
 
@@ -86,20 +105,29 @@ struct RollingCdt {
 /// epsd*.h compute it: the spring torque M += k_r ω_t dt (not rotated with the contact), capped
 /// at M_max = |F_n| R* μ_r (full mobilisation: the spring keeps the capped torque); below the cap
 /// a dashpot C_r ω_t is added (C_r = 0: none), which never enters the spring.
+template <bool kLanes = false>
 [[gnu::always_inline]] inline Vec3 elastic_plastic_rolling_torque(const RollingContact& c, double k_r, double mu_r,
                                                                  double c_r_per_sqrt, RollingHistory& h) {
   const Vec3 wt = rolling_part(c.w_rel, c.normal);
   Vec3 m = h + wt * (c.dt_s * k_r);
   const double mag = norm(m);
   const double m_max = std::fabs(c.fn_n) * c.r_eff_m * mu_r;
-  if (mag > m_max) {
-    m *= m_max / mag;
+  if constexpr (kLanes) {
+    const bool capped = mag > m_max;
+    const Vec3 at_cap = m * (m_max / (capped ? mag : 1.0));
+    const Vec3 damped = m + wt * (c_r_per_sqrt * std::sqrt(c.inertia_kgm2 * k_r));
+    h = select(capped, at_cap, m);
+    return -select(capped, at_cap, c_r_per_sqrt > 0.0 ? damped : m);
+  } else {
+    if (mag > m_max) {
+      m *= m_max / mag;
+      h = m;
+      return -m;
+    }
     h = m;
+    if (c_r_per_sqrt > 0.0) m += wt * (c_r_per_sqrt * std::sqrt(c.inertia_kgm2 * k_r));
     return -m;
   }
-  h = m;
-  if (c_r_per_sqrt > 0.0) m += wt * (c_r_per_sqrt * std::sqrt(c.inertia_kgm2 * k_r));
-  return -m;
 }
 
 /// "epsd" (Iwashita & Oda 1998, Ai et al. 2011's model A/C): k_r = 2.25 k_n μ_r² R*², viscous
@@ -108,10 +136,10 @@ struct RollingEpsd {
   static constexpr const char* name() { return "epsd"; }
   static constexpr bool kHasHistory = true;
   static constexpr bool kUsesInertia = true;
-  template <class Form>
+  template <class Form, bool kLanes = false>
   [[gnu::always_inline]] static Vec3 torque(const RollingContact& c, const RollingPair& p, RollingHistory& h) {
     const double k_r = 2.25 * c.k_n * p.friction * p.friction * c.r_eff_m * c.r_eff_m;
-    return elastic_plastic_rolling_torque(c, k_r, p.friction, 2.0 * p.damping, h);
+    return elastic_plastic_rolling_torque<kLanes>(c, k_r, p.friction, 2.0 * p.damping, h);
   }
 };
 
@@ -120,10 +148,10 @@ struct RollingEpsd2 {
   static constexpr const char* name() { return "epsd2"; }
   static constexpr bool kHasHistory = true;
   static constexpr bool kUsesInertia = false;
-  template <class Form>
+  template <class Form, bool kLanes = false>
   [[gnu::always_inline]] static Vec3 torque(const RollingContact& c, const RollingPair& p, RollingHistory& h) {
     const double k_r = c.k_t * c.r_eff_m * c.r_eff_m;
-    return elastic_plastic_rolling_torque(c, k_r, p.friction, 0.0, h);
+    return elastic_plastic_rolling_torque<kLanes>(c, k_r, p.friction, 0.0, h);
   }
 };
 
@@ -133,10 +161,10 @@ struct RollingEpsd3 {
   static constexpr const char* name() { return "epsd3"; }
   static constexpr bool kHasHistory = true;
   static constexpr bool kUsesInertia = true;
-  template <class Form>
+  template <class Form, bool kLanes = false>
   [[gnu::always_inline]] static Vec3 torque(const RollingContact& c, const RollingPair& p, RollingHistory& h) {
     const double k_r = p.stiffness * c.k_n * p.friction * p.friction * c.r_eff_m * c.r_eff_m;
-    return elastic_plastic_rolling_torque(c, k_r, p.friction, 2.0 * p.damping, h);
+    return elastic_plastic_rolling_torque<kLanes>(c, k_r, p.friction, 2.0 * p.damping, h);
   }
 };
 

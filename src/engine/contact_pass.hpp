@@ -41,6 +41,7 @@ struct ContactScene {
   double deep_overlap_ratio;  ///< δ / r beyond which the pass flags the step (DeepOverlaps)
   int single_material;  ///< every particle's material, if they share one, else −1
   bool blocks;          ///< the block form where the law has one and it pays
+  bool blocks_unvectorised = false;  ///< ... and also where it does not pay (tests)
 };
 
 // The arrays one pass reads and writes, as plain pointers taken once per call: a local of
@@ -186,9 +187,10 @@ class ContactPass {
   /// exceeds deep_overlap_ratio (the caller records the step's deep overlaps, serially).
   bool run(std::size_t i_begin, std::size_t i_end) {
     if constexpr (HasBlockForm<Law>)
-      if (sc_.blocks && block_kernel_pays() && law_.block_form_applies(table_, sc_.n_materials * sc_.n_materials)) {
-        const bool pairs_too_deep = run_block_pairs(i_begin, i_end);  // zeroes f, t first: before the walls
-        const bool walls_too_deep = run_block_walls(i_begin, i_end);
+      if (sc_.blocks && (sc_.blocks_unvectorised || block_kernel_pays())) {
+        const bool rolling = Law::rolls(table_, sc_.n_materials * sc_.n_materials);
+        const bool pairs_too_deep = run_block_pairs(i_begin, i_end, rolling);  // zeroes f, t first: before the walls
+        const bool walls_too_deep = run_block_walls(i_begin, i_end, rolling);
         return pairs_too_deep || walls_too_deep;
       }
     return run_scalar(i_begin, i_end);
@@ -268,7 +270,7 @@ class ContactPass {
   // list order, in one flat loop over the thread's candidates (a particle's candidate count
   // varies at random, 0 to 3 for a clump sphere, and the end of each per-particle loop was a
   // mispredicted branch); the owner comes from the pair's own index.
-  bool run_block_pairs(std::size_t i_begin, std::size_t i_end) {
+  bool run_block_pairs(std::size_t i_begin, std::size_t i_end, bool rolling) {
     const ContactArrays<Law> a(sc_, table_);
     const Vec3* __restrict x = a.x;
     const Vec3* __restrict v = a.v;
@@ -281,10 +283,12 @@ class ContactPass {
     const std::uint32_t* __restrict pj = a.pj;
     const double* __restrict r_eff = a.r_eff;
     const double* __restrict m_eff = a.m_eff;
+    const double* __restrict mass = a.mass;
     std::uint8_t* __restrict touch = a.p_touch;
     TangentialHistory* __restrict hist = a.p_hist;
     Vec3* __restrict p_force = a.p_force;
     Vec3* __restrict p_torque_j = a.p_torque_j;
+    RollingHistory* __restrict p_roll = a.p_roll;
     const auto* table = a.table;
     const std::size_t nmat = a.nmat;
     const double dt = a.dt, limit = a.limit;
@@ -300,12 +304,13 @@ class ContactPass {
       for (int q = 0; q < kBlockSize; ++q) blk.pair.set(q, pp);
     }
     auto flush = [&] {
-      evaluate_block(law_, blk, static_cast<int>(nb), dt);
+      evaluate_block(law_, blk, static_cast<int>(nb), dt, rolling);
       for (std::uint32_t q = 0; q < nb; ++q) {
         const std::uint32_t c = blk_pair[q], o = blk_owner[q];
         const Vec3 f{blk.fx[q], blk.fy[q], blk.fz[q]};
         touch[c] = 1;
         hist[c] = {blk.hx[q], blk.hy[q], blk.hz[q]};
+        if constexpr (Law::Rolling::kHasHistory) p_roll[c] = {blk.rhx[q], blk.rhy[q], blk.rhz[q]};
         p_force[c] = f;
         p_torque_j[c] = {blk.tjx[q], blk.tjy[q], blk.tjz[q]};
         fo[o] += f;
@@ -324,10 +329,7 @@ class ContactPass {
       const Vec3 d = x[i] - x[j];
       const double rsum = ri + rj;
       if (norm2(d) >= rsum * rsum) {
-        if (touch[c]) {
-          touch[c] = 0;
-          hist[c] = {};
-        }
+        if (touch[c]) end_pair_contact(a, c);
         continue;
       }
       const Vec3 wi = w[i], dv = v[i] - v[j], wj = w[j];
@@ -339,6 +341,11 @@ class ContactPass {
       blk.wjx[nb] = wj.x, blk.wjy[nb] = wj.y, blk.wjz[nb] = wj.z;
       if (!one_pair) blk.pair.set(static_cast<int>(nb), table[mat[i] * nmat + mat[j]]);
       blk.hx[nb] = h.x, blk.hy[nb] = h.y, blk.hz[nb] = h.z;
+      if constexpr (Law::Rolling::kHasHistory) {
+        const RollingHistory rh = p_roll[c];
+        blk.rhx[nb] = rh.x, blk.rhy[nb] = rh.y, blk.rhz[nb] = rh.z;
+      }
+      if constexpr (Law::Rolling::kUsesInertia) blk.inertia[nb] = rolling_inertia_pair(mass[i], ri, mass[j], rj);
       blk_pair[nb] = c;
       blk_owner[nb++] = i;
       if (nb == kBlockSize) flush();
@@ -351,7 +358,7 @@ class ContactPass {
   // rectangles, the triangles the patch rule keeps) into blocks of their own, added to each
   // particle's sum in list order, after its pairs. Flat over the thread's wall candidates
   // (most particles have none, the rest one to three); a particle's triangles as one range.
-  bool run_block_walls(std::size_t i_begin, std::size_t i_end) {
+  bool run_block_walls(std::size_t i_begin, std::size_t i_end, bool rolling) {
     const ContactArrays<Law> a(sc_, table_);
     const Vec3* __restrict v = a.v;
     const Vec3* __restrict w = a.w;
@@ -361,6 +368,7 @@ class ContactPass {
     Vec3* __restrict to = a.to;
     std::uint8_t* __restrict w_touch = a.w_touch;
     TangentialHistory* __restrict w_hist = a.w_hist;
+    RollingHistory* __restrict w_roll = a.w_roll;
     const auto* table = a.table;
     const double dt = a.dt, limit = a.limit;
     bool too_deep = false;
@@ -368,10 +376,11 @@ class ContactPass {
     std::uint32_t blk_pair[kBlockSize], blk_owner[kBlockSize];
     std::uint32_t nb = 0;
     auto flush_walls = [&] {
-      evaluate_wall_block(law_, wblk, static_cast<int>(nb), dt);
+      evaluate_wall_block(law_, wblk, static_cast<int>(nb), dt, rolling);
       for (std::uint32_t q = 0; q < nb; ++q) {
         const std::uint32_t c = blk_pair[q], o = blk_owner[q];
         w_hist[c] = {wblk.hx[q], wblk.hy[q], wblk.hz[q]};
+        if constexpr (Law::Rolling::kHasHistory) w_roll[c] = {wblk.rhx[q], wblk.rhy[q], wblk.rhz[q]};
         fo[o] += Vec3{wblk.fx[q], wblk.fy[q], wblk.fz[q]};
         to[o] += Vec3{wblk.tix[q], wblk.tiy[q], wblk.tiz[q]};
         too_deep = too_deep || wblk.overlap[q] > limit * wblk.ri[q];
@@ -389,6 +398,10 @@ class ContactPass {
       wblk.vwx[nb] = v_wall.x, wblk.vwy[nb] = v_wall.y, wblk.vwz[nb] = v_wall.z;
       wblk.pair.set(static_cast<int>(nb), table[pair]);
       wblk.hx[nb] = h.x, wblk.hy[nb] = h.y, wblk.hz[nb] = h.z;
+      if constexpr (Law::Rolling::kHasHistory) {
+        const RollingHistory rh = w_roll[c];
+        wblk.rhx[nb] = rh.x, wblk.rhy[nb] = rh.y, wblk.rhz[nb] = rh.z;
+      }
       w_touch[c] = 1;
       blk_pair[nb] = c;
       blk_owner[nb++] = static_cast<std::uint32_t>(i);

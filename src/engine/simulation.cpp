@@ -108,7 +108,8 @@ ContactScene Simulation::contact_scene() {
           cfg_.dt_s,
           std::min(cfg_.max_overlap_ratio, DeepOverlaps::kDeepOverlapRatio),  // flag for record_deep_overlaps
           single_material_,
-          execution_.block_contacts};
+          execution_.block_contacts,
+          execution_.block_contacts_unvectorised};
 }
 
 BodyStep Simulation::body_step(double kick_dt, bool drift_next) const {

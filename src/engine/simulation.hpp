@@ -35,6 +35,9 @@ struct ExecutionPolicy {
   /// Touching contacts in blocks of 64 where the law has a block form and the CPU runs it
   /// vectorised; off: one at a time (the reference, the scalar twin).
   bool block_contacts = true;
+  /// Blocks also where the CPU cannot vectorise them (slower than one at a time): lets the
+  /// tests compare the block form's pass with the reference on any CPU.
+  bool block_contacts_unvectorised = false;
   /// Free spheres: the contact pass, gather and next drift of many steps in one thread team;
   /// off: every step through two teams, as with clumps (the split twin).
   bool team_steps = true;

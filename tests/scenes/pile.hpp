@@ -21,6 +21,7 @@ struct Pile {
   double region_half_m = 0.15;  ///< its half-width in x and y
   double radius_min_m = 0.004, radius_max_m = 0.009;
   std::optional<double> rolling_friction;    ///< the rock pair's, when given
+  std::optional<double> rolling_damping;     ///< the rock pair's η_r (epsd, epsd3), when given
   std::optional<double> ledge_removed_at_s;  ///< the ledge's remove_at_s, when given
   std::string physics;                       ///< the [physics] table's lines, when given
   std::string friction = "0.466";
@@ -31,6 +32,7 @@ struct Pile {
 inline std::string pile_toml(const Pile& p) {
   RockFloor floor{.physics = p.physics, .friction = p.friction};
   if (p.rolling_friction) floor.pair_extra = fmt::format("rolling_friction = {}\n", *p.rolling_friction);
+  if (p.rolling_damping) floor.pair_extra += fmt::format("rolling_damping = {}\n", *p.rolling_damping);
   const std::string sizes =
       p.clump_class_sizes_m ? fmt::format("clump = \"rock\"\nclass_sizes_m = {}\n", *p.clump_class_sizes_m)
                             : fmt::format("radius_min_m = {}\nradius_max_m = {}\n", p.radius_min_m, p.radius_max_m);
