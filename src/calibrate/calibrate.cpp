@@ -9,7 +9,9 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <map>
 #include <numeric>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -141,6 +143,58 @@ std::string posture_line(const std::vector<double>& v, double unit) {
   return s;
 }
 
+const char* reading_description(ReboundReading r) {
+  switch (r) {
+    case ReboundReading::LowestPoint: return "the rise of the rock's lowest point above its height at first touch";
+    case ReboundReading::NormalToBoard: return "the rise of the centre of mass along the board's normal";
+    default: return "the rise of the centre of mass above its height at first touch";
+  }
+}
+
+// The range of e around a fit within which the median stays within tol of the target: from
+// the fit towards the nearest value tried on each side that missed (or the search's end, if
+// none did), halving the gap 5 times; lo and hi fit, lo_miss and hi_miss (where known) do not.
+struct FitRange {
+  double lo, hi;
+  std::optional<double> lo_miss, hi_miss;
+  std::string describe() const {
+    return fmt::format("{}, {}", lo_miss ? fmt::format("missing at {:.3f}", *lo_miss) : std::string("down to the search's end"),
+                       hi_miss ? fmt::format("at {:.3f}", *hi_miss) : std::string("up to its end"));
+  }
+};
+template <class F>
+FitRange fitting_range(const SearchResult& s, F&& median_at, double target, double tol, double e_min, double e_max) {
+  const double fit = *s.x;
+  FitRange r{fit, fit, {}, {}};
+  for (const SearchStep& q : s.steps) {
+    const bool fits = std::fabs(q.value - target) <= tol;
+    if (q.x < fit) {
+      if (fits) r.lo = std::min(r.lo, q.x);
+      else if (!r.lo_miss || q.x > *r.lo_miss) r.lo_miss = q.x;
+    } else if (q.x > fit) {
+      if (fits) r.hi = std::max(r.hi, q.x);
+      else if (!r.hi_miss || q.x < *r.hi_miss) r.hi_miss = q.x;
+    }
+  }
+  // A fit nearer the fit than a miss on the far side of it is inside the range; the search
+  // keeps its bracket, so misses lie outside the fits on their side.
+  if (r.lo_miss && *r.lo_miss > r.lo) r.lo = fit;
+  if (r.hi_miss && *r.hi_miss < r.hi) r.hi = fit;
+  for (int k = 0; k < 5; ++k) {
+    if (r.lo_miss) {
+      const double m = 0.5 * (*r.lo_miss + r.lo);
+      (std::fabs(median_at(m) - target) <= tol ? r.lo : *r.lo_miss) = m;
+    }
+    if (r.hi_miss) {
+      const double m = 0.5 * (r.hi + *r.hi_miss);
+      (std::fabs(median_at(m) - target) <= tol ? r.hi : *r.hi_miss) = m;
+    }
+  }
+  if (!r.lo_miss) r.lo = std::min(r.lo, e_min);
+  if (!r.hi_miss) r.hi = std::max(r.hi, e_max);
+  return r;
+}
+
 // A command's body with its failures turned into messages and exit codes.
 template <class F>
 int guarded(F&& body) {
@@ -171,7 +225,9 @@ int calibrate_rebound(const CalibrateOptions& o) {
                                       "\"rock\", drop_height_m, target_median_m, ...)", o.input));
       rd.fail_if_any("rebound");
     }
-    std::string report, trials = "test,onto,iteration,restitution,posture,rebound_m,fall_m,bounced,target_median_m\n", block;
+    std::string report, block;
+    std::string trials = "test,onto,iteration,restitution,posture,rebound_m,fall_m,bounced,target_median_m,reading,"
+                         "board_angle_deg,centre_rise_m,lowest_point_rise_m,normal_rise_m\n";
     block = fmt::format("# talus calibrate rebound {}: paste into a scenario, or extend it with these [[pairs]]\n", o.input);
     int rc = 0;
     for (std::size_t t = 0; t < tests->size(); ++t) {
@@ -179,6 +235,11 @@ int calibrate_rebound(const CalibrateOptions& o) {
       const std::string path = fmt::format("rebound[{}]", t);
       const bool onto_rock = rd.text(*sec, "rebound[].onto") == "rock";
       const double height = rd.number(*sec, "rebound[].drop_height_m");
+      const double angle = rd.number(*sec, "rebound[].board_angle_deg");
+      const std::string reading_name = rd.text(*sec, "rebound[].reading");
+      const ReboundReading reading = reading_name == "lowest_point"      ? ReboundReading::LowestPoint
+                                     : reading_name == "normal_to_board" ? ReboundReading::NormalToBoard
+                                                                         : ReboundReading::CentreOfMass;
       const auto n = static_cast<int>(rd.integer(*sec, "rebound[].postures"));
       const bool random = rd.text(*sec, "rebound[].posture") == "random";
       const auto seed = static_cast<std::uint64_t>(rd.integer(*sec, "rebound[].seed"));
@@ -198,28 +259,41 @@ int calibrate_rebound(const CalibrateOptions& o) {
       rd.fail_if_any("rebound");
       const std::vector<Quat> postures = lab_postures(n, random, seed);
       int iteration = 0;
+      std::map<double, int> bounced_at;  // e → postures whose contact ended
       auto median_at = [&](double e) {
-        const std::vector<DropResult> r = drop_all(with_pair(lab.setup, a, b, e, now.friction), postures, height, onto_rock);
-        std::vector<double> h;
+        const std::vector<DropResult> r =
+            drop_all(with_pair(lab.setup, a, b, e, now.friction), postures, height, onto_rock, angle);
+        std::vector<double> h, centre, lowest, normal;
+        int bounced = 0;
         for (std::size_t k = 0; k < r.size(); ++k) {
-          h.push_back(r[k].rebound_m);
-          trials += fmt::format("{},{},{},{:.6g},{},{:.6g},{:.6g},{},{}\n", t, onto_rock ? "rock" : "board", iteration, e, k,
-                                r[k].rebound_m, r[k].fall_m, r[k].bounced ? 1 : 0, target ? fmt::format("{:.6g}", *target) : "");
+          h.push_back(reading_of(r[k], reading));
+          centre.push_back(r[k].rebound_m), lowest.push_back(r[k].lowest_point_rise_m), normal.push_back(r[k].normal_rise_m);
+          bounced += r[k].bounced;
+          trials += fmt::format("{},{},{},{:.6g},{},{:.6g},{:.6g},{},{},{},{},{:.6g},{:.6g},{:.6g}\n", t,
+                                onto_rock ? "rock" : "board", iteration, e, k, h.back(), r[k].fall_m, r[k].bounced ? 1 : 0,
+                                target ? fmt::format("{:.6g}", *target) : "", reading_name, angle, r[k].rebound_m,
+                                r[k].lowest_point_rise_m, r[k].normal_rise_m);
         }
+        bounced_at[e] = bounced;
         const double m = median(h);
-        report += fmt::format("  e = {:.4f}: median {:.2f} mm; by posture (mm):{}\n", e, 1e3 * m, posture_line(h, 1e3));
+        report += fmt::format("  e = {:.4f}: median {:.2f} mm ({}); {} of {} left the {} (median centre {:.2f}, lowest "
+                              "point {:.2f}, normal {:.2f} mm); by posture (mm):{}\n",
+                              e, 1e3 * m, reading_name, bounced, r.size(), onto_rock ? "rock" : "board",
+                              1e3 * median(centre), 1e3 * median(lowest), 1e3 * median(normal), posture_line(h, 1e3));
         ++iteration;
         return m;
       };
       const double mass_g = 1e3 * lab.setup.rock.mass_kg;
-      report += fmt::format("rebound test {}: class {} of {} ({:.1f} g, template '{}' × {:.4g}) dropped {:.0f} mm onto {} "
-                            "({} postures, {}), pair {}-{}, {} / {}, dt = {:.3g} s\n",
+      report += fmt::format("rebound test {}: class {} of {} ({:.1f} g, template '{}' × {:.4g}) dropped {:.0f} mm onto {}{} "
+                            "({} postures, {}), pair {}-{}, {} / {}, dt = {:.3g} s; reading: {}\n",
                             t, lab.class_index, lab.scenario_name, mass_g, lab.setup.rock.shape.name, lab.setup.rock.scale,
-                            1e3 * height, onto_rock ? "a rock fixed on the board" : "the board", n,
+                            1e3 * height, onto_rock ? "a rock fixed on the board" : "the board",
+                            angle == 0.0 ? std::string(" (level)") : fmt::format(" inclined at {:g}°", angle), n,
                             random ? fmt::format("random, seed {}", seed) : "18° steps about x and y", lab.rock_material,
                             onto_rock ? lab.rock_material : lab.board_material, lab.sc.contact_model, lab.sc.tangential,
-                            lab.setup.dt_s);
+                            lab.setup.dt_s, reading_description(reading));
       double e_out = e_given;
+      std::string range_note;
       if (!target) {
         const double m = median_at(e_given);
         report += fmt::format("  median rebound {:.2f} mm at e = {:.4f} (no target_median_m: nothing searched)\n", 1e3 * m, e_given);
@@ -227,9 +301,19 @@ int calibrate_rebound(const CalibrateOptions& o) {
         const SearchResult s = search_increasing(median_at, 0.05, 1.0, *target, tol, 14);
         if (s.x && s.why_not.empty()) {
           e_out = *s.x;
-          report += fmt::format("  found e = {:.4f}: median {:.2f} mm against the target {:.2f} ± {:.2f} mm ({} evaluations)\n",
+          report += fmt::format("  found e = {:.4f}: median {:.2f} mm against the target {:.2f} ± {:.2f} mm ({} evaluations); "
+                                "{} of {} postures left the {} there\n",
                                 e_out, 1e3 * std::find_if(s.steps.begin(), s.steps.end(), [&](auto& q) { return q.x == e_out; })->value,
-                                1e3 * *target, 1e3 * tol, s.steps.size());
+                                1e3 * *target, 1e3 * tol, s.steps.size(), bounced_at[e_out], n, onto_rock ? "rock" : "board");
+          // How far e may move with the median still within the tolerance: a median that is flat
+          // in e (rocks that do not leave an inclined board) fits over a range, not at one value.
+          const FitRange fr = fitting_range(s, median_at, *target, tol, 0.05, 1.0);
+          range_note = fmt::format("the median stays within ±{:.2f} mm of the target for e from {:.3f} to {:.3f}", 1e3 * tol,
+                                   fr.lo, fr.hi);
+          report += fmt::format("  {} ({}): {}\n", range_note, fr.describe(), fr.hi - fr.lo > 0.1
+                                                                                    ? "the target does not pin e down; "
+                                                                                      "another reading or test would"
+                                                                                    : "a narrow range");
         } else if (s.x) {
           e_out = *s.x;
           report += "  " + s.why_not + "\n";
@@ -244,10 +328,12 @@ int calibrate_rebound(const CalibrateOptions& o) {
           continue;
         }
       }
-      block += fmt::format("\n# rebound {}: onto {}, {}\n[[pairs]]\nmaterials = [\"{}\", \"{}\"]\nrestitution = {:.4f}\n"
-                           "friction = {}\n",
+      block += fmt::format("\n# rebound {}: onto {}{}, {}, reading {}{}\n[[pairs]]\nmaterials = [\"{}\", \"{}\"]\n"
+                           "restitution = {:.4f}\nfriction = {}\n",
                            t, onto_rock ? "a fixed rock" : "the board",
-                           target ? fmt::format("target median {:.2f} mm", 1e3 * *target) : "as given", lab.rock_material,
+                           angle == 0.0 ? std::string() : fmt::format(" at {:g}°", angle),
+                           target ? fmt::format("target median {:.2f} mm", 1e3 * *target) : "as given", reading_name,
+                           range_note.empty() ? std::string() : "\n# " + range_note, lab.rock_material,
                            onto_rock ? lab.rock_material : lab.board_material, e_out, now.friction);
     }
     rd.fail_if_any("rebound");

@@ -63,13 +63,21 @@ std::uint32_t add_rock(const LabSetup& s, const Vec3& x, const Quat& q, Particle
   return add_clump(r.shape, c, p, b);
 }
 
-SimulationConfig lab_config(const LabSetup& s) {
+// The lowest point of the rock's spheres along n, about its centre in posture q.
+double lowest_along(const LabRock& r, const Quat& q, const Vec3& n) {
+  double lo = std::numeric_limits<double>::infinity();
+  for (const SphereShape& s : r.shape.spheres) lo = std::min(lo, dot(rotate(q, s.centre_m * r.scale), n) - s.radius_m * r.scale);
+  return lo;
+}
+
+SimulationConfig lab_config(const LabSetup& s, bool inclined = false) {
   SimulationConfig cfg;
   cfg.dt_s = s.dt_s;
   cfg.gravity_mps2 = {0.0, 0.0, -s.gravity_mps2};
   cfg.skin_m = 0.05 * z_extent(s.rock, Quat{}).second;  // a twentieth of the rock: few rebuilds
   cfg.domain_min_m = {-2, -2, -1};
   cfg.domain_max_m = {2, 2, 101};  // the highest drop the measurements allow is 100 m
+  if (inclined) cfg.domain_min_m.z = -100, cfg.domain_max_m.x = 100;  // a rock slides on down the board
   return cfg;
 }
 
@@ -78,6 +86,7 @@ struct RockState {
   Vec3 x, v;
   bool touching = false;
   double fastest_mps = 0.0;  ///< the fastest of its spheres
+  double lowest_z = 0.0;     ///< the height of its lowest point
 };
 /// A clump rock's orientation (body to world).
 Quat rock_orientation(const Simulation& sim, std::uint32_t tag) {
@@ -101,27 +110,30 @@ RockState rock_state(const Simulation& sim, bool sphere, std::uint32_t tag) {
   RockState r;
   if (sphere) {
     for (std::size_t k = 0; k < p.size(); ++k)
-      if (p.body[k] == kNoBody && p.tag[k] == tag) return {p.x[k], p.v[k], counts[k] > 0, norm(p.v[k]) + p.radius[k] * norm(p.w[k])};
+      if (p.body[k] == kNoBody && p.tag[k] == tag)
+        return {p.x[k], p.v[k], counts[k] > 0, norm(p.v[k]) + p.radius[k] * norm(p.w[k]), p.x[k].z - p.radius[k]};
     return r;
   }
   for (std::size_t k = 0; k < b.size(); ++k) {
     if (b.tag[k] != tag) continue;
     r.x = b.x[k], r.v = b.v[k];
+    r.lowest_z = std::numeric_limits<double>::infinity();
     for (std::uint32_t q = b.sphere_begin[k]; q < b.sphere_begin[k + 1]; ++q) {
       const std::uint32_t i = b.sphere_index[q];
       r.touching |= counts[i] > 0;
       r.fastest_mps = std::max(r.fastest_mps, norm(p.v[i]));
+      r.lowest_z = std::min(r.lowest_z, p.x[i].z - p.radius[i]);
     }
   }
   return r;
 }
 
-Wall board_plane(std::uint16_t material) {
+Wall board_plane(std::uint16_t material, const Vec3& normal) {
   Wall w;
   w.type = WallType::Plane;
   w.name = "board";
   w.point = {0, 0, 0};
-  w.normal = {0, 0, 1};
+  w.normal = normal;
   w.material = material;
   return w;
 }
@@ -182,29 +194,45 @@ std::vector<Quat> lab_postures(int n, bool random, std::uint64_t seed) {
   return q;
 }
 
-DropResult drop_once(const LabSetup& s, const Quat& q, double height_m, bool onto_rock) {
+Vec3 board_normal(double board_angle_deg) {
+  const double a = board_angle_deg * kDeg;
+  return {std::sin(a), 0.0, std::cos(a)};
+}
+
+DropResult drop_once(const LabSetup& s, const Quat& q, double height_m, bool onto_rock, double board_angle_deg) {
   Particles p;
   Bodies b;
   const bool sphere = one_sphere(s.rock);
+  const Vec3 n = board_normal(board_angle_deg);
+  // The board's tilt, turning z onto n (the identity on a level board).
+  const Quat tilt = board_angle_deg == 0.0 ? Quat{} : axis_angle({0, 1, 0}, board_angle_deg * kDeg);
   double target_top = 0.0;  // what the rock falls onto: the board, or the fixed rock's top
+  Vec3 above{};             // the point the rock falls towards, in x and y
   if (onto_rock) {
-    // The fixed rock lies flat (shortest axis vertical), a hair above the board, and never moves.
-    const auto [lo, hi] = z_extent(s.rock, Quat{});
+    // The fixed rock lies flat on the board (shortest axis along its normal), a hair above it,
+    // and never moves.
+    const double lo = z_extent(s.rock, Quat{}).first;
     LabRock fixed = s.rock;
     fixed.mass_kg = kFixedMassKg;
     ClumpPlacement c;
-    c.position_m = {0, 0, -lo + 1e-6};
+    c.position_m = n * (-lo + 1e-6);
+    c.orientation = tilt;
     c.scale = fixed.scale;
     c.mass_kg = kFixedMassKg;
     c.material = fixed.material;
     add_clump(fixed.shape, c, p, b);
     b.inv_mass.back() = 0.0;
     b.inv_inertia.back() = {0.0, 0.0, 0.0};
-    target_top = c.position_m.z + hi;
+    target_top = c.position_m.z + z_extent(fixed, tilt).second;
+    above = {c.position_m.x, 0.0, 0.0};
   }
-  const double lowest = z_extent(s.rock, q).first;
-  const std::uint32_t tag = add_rock(s, {0, 0, target_top + height_m - lowest}, q, p, b);
-  Simulation sim(lab_config(s), s.materials, s.model, {board_plane(s.board_material)}, std::move(p), std::move(b));
+  // The rock first touches when its centre's height plus `lowest` comes down to target_top:
+  // onto the rock, its vertical extent; onto the board, its lowest point along the normal over
+  // n_z (the vertical fall that brings a sphere onto the plane). Equal on a level board.
+  const double lowest = onto_rock ? z_extent(s.rock, q).first : lowest_along(s.rock, q, n) / n.z;
+  const std::uint32_t tag = add_rock(s, {above.x, 0, target_top + height_m - lowest}, q, p, b);
+  Simulation sim(lab_config(s, board_angle_deg != 0.0), s.materials, s.model, {board_plane(s.board_material, n)},
+                 std::move(p), std::move(b));
   const double z0 = rock_state(sim, sphere, tag).x.z;
   // The fall: long enough for the height and twice over. Far above the target (no rotation in
   // free fall, so the lowest point is the centre plus `lowest`), 20 steps at a time; within
@@ -217,25 +245,35 @@ DropResult drop_once(const LabSetup& s, const Quat& q, double height_m, bool ont
   }
   DropResult d;
   if (!r.touching) return d;
-  const double z_touch = r.x.z;
-  d.fall_m = z0 - z_touch;
-  double peak = z_touch;
+  const Vec3 x_touch = r.x;
+  const double low_touch = r.lowest_z;
+  d.fall_m = z0 - x_touch.z;
+  double peak = x_touch.z, peak_low = low_touch, peak_n = dot(x_touch, n);
   const double bounce_limit_s = sim.time_s() + 2.0 * std::sqrt(2.0 * height_m / s.gravity_mps2) + 0.1;
   while (sim.time_s() < bounce_limit_s) {
     sim.step(r.touching ? 1 : 5);  // in flight the peak is flat: 5 steps move it by far less than a micrometre
     r = rock_state(sim, sphere, tag);
     if (!r.touching) d.bounced = true;
     peak = std::max(peak, r.x.z);
-    if (d.bounced && (r.touching || r.v.z <= 0.0)) break;
+    peak_low = std::max(peak_low, r.lowest_z);
+    peak_n = std::max(peak_n, dot(r.x, n));
+    // In flight the centre's peaks are past once it falls, vertically and along n; a spinning
+    // rock's lowest point may still rise, until it is back below its height at first touch.
+    if (d.bounced && (r.touching || (r.v.z <= 0.0 && dot(r.v, n) <= 0.0 && r.lowest_z < low_touch))) break;
   }
-  d.rebound_m = d.bounced ? peak - z_touch : 0.0;
+  if (d.bounced) {
+    d.rebound_m = peak - x_touch.z;
+    d.lowest_point_rise_m = peak_low - low_touch;
+    d.normal_rise_m = peak_n - dot(x_touch, n);
+  }
   return d;
 }
 
 std::vector<DropResult> drop_all(const LabSetup& s, const std::vector<Quat>& postures, double height_m,
-                                 bool onto_rock) {
+                                 bool onto_rock, double board_angle_deg) {
   std::vector<DropResult> out(postures.size());
-  for_each_trial(postures.size(), [&](std::size_t k) { out[k] = drop_once(s, postures[k], height_m, onto_rock); });
+  for_each_trial(postures.size(),
+                 [&](std::size_t k) { out[k] = drop_once(s, postures[k], height_m, onto_rock, board_angle_deg); });
   return out;
 }
 

@@ -44,18 +44,36 @@ std::vector<Quat> lab_postures(int n, bool random, std::uint64_t seed);
 /// board), turned 18° k about the vertical, odd k upside down.
 std::vector<Quat> lab_lying_postures(int n);
 
-/// Rebound test: the rock's lowest point `height_m` above the board (onto_rock: above the
-/// highest point of a second, fixed rock of the same size lying on the board, centred under
-/// it). The rebound height is the rise of the centre of mass after the first impact: from its
-/// height at first touch to its peak before it touches again or falls.
+/// Rebound test: the rock falls height_m onto a board inclined at board_angle_deg (about y,
+/// descending towards +x; 0: level) or onto a second, fixed rock of the same size lying flat on
+/// it (onto_rock), centred under it. Onto the board, the rock's first touch comes after a
+/// vertical fall of height_m; onto the rock, its lowest point starts height_m above the fixed
+/// rock's highest point. From the first touch to the peak before it touches again, three
+/// readings of the rebound (docs/calibration.md, "Reading a rebound"): the rise of the centre
+/// of mass above its height at first touch (vertical; what the calibration has always read),
+/// the rise of the rock's lowest point above its height at first touch (vertical), and the
+/// rise of the centre of mass along the board's normal. On a level board the first and last
+/// are the same.
 struct DropResult {
-  double rebound_m = 0.0;
+  double rebound_m = 0.0;  ///< centre of mass, vertical
+  double lowest_point_rise_m = 0.0;
+  double normal_rise_m = 0.0;
   double fall_m = 0.0;
-  bool bounced = false;  ///< the contact ended (false: it stuck, rebound 0)
+  bool bounced = false;  ///< the contact ended (false: it stuck or slid, every reading 0)
 };
-DropResult drop_once(const LabSetup& s, const Quat& posture, double height_m, bool onto_rock);
+/// The rebound readings a calibration can search on.
+enum class ReboundReading { CentreOfMass, LowestPoint, NormalToBoard };
+inline double reading_of(const DropResult& d, ReboundReading r) {
+  return r == ReboundReading::LowestPoint ? d.lowest_point_rise_m
+         : r == ReboundReading::NormalToBoard ? d.normal_rise_m
+                                              : d.rebound_m;
+}
+/// The board's unit normal at board_angle_deg: (sin θ, 0, cos θ).
+Vec3 board_normal(double board_angle_deg);
+DropResult drop_once(const LabSetup& s, const Quat& posture, double height_m, bool onto_rock,
+                     double board_angle_deg = 0.0);
 std::vector<DropResult> drop_all(const LabSetup& s, const std::vector<Quat>& postures, double height_m,
-                                 bool onto_rock);
+                                 bool onto_rock, double board_angle_deg = 0.0);
 
 /// Sliding test: the rock settles on a flat board until it lies still (every sphere slower than
 /// 1 mm/s for 50 ms) or settle_max_s, then the board tilts about a horizontal axis through

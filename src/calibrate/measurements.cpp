@@ -28,7 +28,12 @@ Schema make_measurements_schema() {
                                    "(default: the paper's base case)."),
       T("rebound", K::TableArray, "", "Drop tests (talus calibrate rebound), one table each."),
       T("rebound[].onto", K::String, "\"board\"", "What the rock is dropped onto.", {"board", "rock"}),
-      F("rebound[].drop_height_m", "m", "0.5", 0, 100, true, "Height of the fall."),
+      F("rebound[].drop_height_m", "m", "0.5", 0, 100, true, "Height of the fall (onto the board: to the first touch)."),
+      F("rebound[].board_angle_deg", "°", "0", 0, 80, false, "The board's inclination (the paper's slope model: 45); "
+                                                             "onto = \"rock\" puts the fixed rock on it."),
+      T("rebound[].reading", K::String, "\"centre_of_mass\"", "The rebound searched for the target: the rise of the "
+        "centre of mass (vertical), of the rock's lowest point (vertical), or of the centre along the board's normal.",
+        {"centre_of_mass", "lowest_point", "normal_to_board"}),
       I("rebound[].postures", "20", 1, 10000, "Drops, one posture each."),
       T("rebound[].posture", K::String, "\"steps\"", "Postures rotated in steps about x then y, or at random.",
         {"steps", "random"}),

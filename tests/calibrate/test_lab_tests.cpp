@@ -63,6 +63,56 @@ TEST(LabTests, ASphereReboundsToESquaredItsFallAndTheSearchFindsE) {
   EXPECT_NE(no.why_not.find("below the target"), std::string::npos) << no.why_not;
 }
 
+// The drop onto an inclined board (the paper's slope model): a sphere falling v0 = sqrt(2 g h)
+// onto a board at θ meets it with v_n = v0 cos θ and v_t = v0 sin θ; it leaves with e v_n and,
+// sliding throughout (μ below 2 tan θ / (7 (1 + e))), v_t − μ (1 + e) v_n, so its centre rises
+// (e v_n cos θ − v_t' sin θ)² / 2g vertically and (e v_n)² / (2 g cos θ) along the normal.
+// Rigid theory's rolling regime (v_t' = 5/7 v_t) and a frictionless board give 17 % and 19 %
+// other rises: the test tells them apart.
+TEST(LabTests, ASphereOnAnInclinedBoardLeavesWithImpactTheorysVelocities) {
+  const double h = 0.5, e = 0.8, mu = 0.05, theta_deg = 30.0, g = 9.81;
+  const double th = theta_deg * std::numbers::pi / 180.0;
+  ASSERT_LT(mu, 2.0 * std::tan(th) / (7.0 * (1.0 + e)));  // the sliding regime
+  const LabSetup s = sphere_setup(0.01, e, mu);
+  const DropResult d = drop_once(s, Quat{}, h, false, theta_deg);
+  ASSERT_TRUE(d.bounced);
+  EXPECT_NEAR(d.fall_m, h, 3e-4 * h);  // the fall ends at the first touch, on the inclined plane
+  const double v0 = std::sqrt(2.0 * g * d.fall_m);
+  const double vn = v0 * std::cos(th), vt = v0 * std::sin(th);
+  const double vt_after = vt - mu * (1.0 + e) * vn;
+  const double vz_after = e * vn * std::cos(th) - vt_after * std::sin(th);
+  const double rise = vz_after * vz_after / (2.0 * g);
+  // 3 %: the tangential spring builds up before the contact slides, so the compliant contact
+  // takes a little less than μ J_n (1.9 % less rise here; the normal part is within 0.3 %).
+  EXPECT_NEAR(d.rebound_m, rise, 0.03 * rise);
+  EXPECT_LT(d.rebound_m, rise);
+  EXPECT_NEAR(d.lowest_point_rise_m, d.rebound_m, 1e-9);  // a sphere's lowest point moves with its centre
+  const double normal_rise = (e * vn) * (e * vn) / (2.0 * g * std::cos(th));
+  EXPECT_NEAR(d.normal_rise_m, normal_rise, 0.005 * normal_rise);
+  // Not the rolling regime's rise, nor a frictionless board's.
+  const double vz_rolling = e * vn * std::cos(th) - (5.0 / 7.0) * vt * std::sin(th);
+  const double vz_frictionless = e * vn * std::cos(th) - vt * std::sin(th);
+  EXPECT_GT(std::fabs(d.rebound_m - vz_rolling * vz_rolling / (2 * g)), 0.1 * rise);
+  EXPECT_GT(std::fabs(d.rebound_m - vz_frictionless * vz_frictionless / (2 * g)), 0.1 * rise);
+  // On a level board the normal and the vertical are one: the same rise.
+  const DropResult level = drop_once(s, Quat{}, h, false, 0.0);
+  EXPECT_EQ(level.normal_rise_m, level.rebound_m);
+}
+
+// Onto a rock fixed on the inclined board: the fixed rock lies on the board and the dropped one
+// falls onto its top. Two spheres, the dropped one straight above the fixed one's centre: a
+// head-on impact whatever the board's angle, rebounding e² times the fall.
+TEST(LabTests, ASphereDroppedOntoARockOnAnInclinedBoardHitsItsTop) {
+  const double h = 0.1, e = 0.6;
+  const LabSetup s = sphere_setup(0.01, e, 0.3);
+  for (double theta : {0.0, 45.0}) {
+    const DropResult d = drop_once(s, Quat{}, h, true, theta);
+    ASSERT_TRUE(d.bounced) << theta;
+    EXPECT_NEAR(d.fall_m, h, 3e-4 * h) << theta;
+    EXPECT_NEAR(std::sqrt(d.rebound_m / d.fall_m), e, 0.01 * e) << theta;
+  }
+}
+
 // A flat-bottomed rock (four spheres in a square 6 radii wide: it would tip only at 72°) on the
 // tilting board: it turns with the board and slides when tan θ = μ. (A sphere with its spin
 // locked cannot turn with the board, so it slips from the first degree.)
