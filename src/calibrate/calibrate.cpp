@@ -99,9 +99,16 @@ Lab make_lab(const toml::table& root, const toml::table& section, const std::str
   const int bm = s.materials.find(lab.board_material);
   if (bm < 0) {
     const toml::node* n = section.get("board_material");
-    rd.errors.push_back(fmt::format("error: {}: {}board_material = \"{}\" is not a material of {} (give the board's "
-                                    "material)", n ? rd.where(*n) : rd.file(), path.empty() ? "" : path + ".",
-                                    lab.board_material, lab.scenario_name));
+    std::string names;
+    for (std::size_t k = 0; k < s.materials.size(); ++k)
+      names += fmt::format("{}\"{}\"", names.empty() ? "" : ", ", s.materials.material(static_cast<std::uint16_t>(k)).name);
+    if (lab.board_material.empty())
+      rd.errors.push_back(fmt::format("error: {}: {}: give board_material: the scenario {} has no [flume] whose material "
+                                      "the board would take (its materials: {})", rd.file(), path, lab.scenario_name, names));
+    else
+      rd.errors.push_back(fmt::format("error: {}: {}board_material = \"{}\" is not a material of {} (its materials: {})",
+                                      n ? rd.where(*n) : rd.file(), path.empty() ? "" : path + ".", lab.board_material,
+                                      lab.scenario_name, names));
   } else {
     s.board_material = static_cast<std::uint16_t>(bm);
   }
@@ -259,7 +266,7 @@ int calibrate_rebound(const CalibrateOptions& o) {
       rd.fail_if_any("rebound");
       const std::vector<Quat> postures = lab_postures(n, random, seed);
       int iteration = 0;
-      std::map<double, int> bounced_at;  // e → postures whose contact ended
+      std::map<double, int> rose_at;  // e → postures that rose more than 1 mm by the reading searched
       auto median_at = [&](double e) {
         const std::vector<DropResult> r =
             drop_all(with_pair(lab.setup, a, b, e, now.friction), postures, height, onto_rock, angle);
@@ -274,11 +281,13 @@ int calibrate_rebound(const CalibrateOptions& o) {
                                 target ? fmt::format("{:.6g}", *target) : "", reading_name, angle, r[k].rebound_m,
                                 r[k].lowest_point_rise_m, r[k].normal_rise_m);
         }
-        bounced_at[e] = bounced;
+        const auto rose = static_cast<int>(std::count_if(h.begin(), h.end(), [](double x) { return x > 1e-3; }));
+        rose_at[e] = rose;
         const double m = median(h);
-        report += fmt::format("  e = {:.4f}: median {:.2f} mm ({}); {} of {} left the {} (median centre {:.2f}, lowest "
-                              "point {:.2f}, normal {:.2f} mm); by posture (mm):{}\n",
-                              e, 1e3 * m, reading_name, bounced, r.size(), onto_rock ? "rock" : "board",
+        report += fmt::format("  e = {:.4f}: median {:.2f} mm ({}); {} of {} rose more than 1 mm, {} left the {} at "
+                              "all; medians: centre {:.2f}, lowest point {:.2f}, along the normal {:.2f} mm; by posture "
+                              "(mm):{}\n",
+                              e, 1e3 * m, reading_name, rose, r.size(), bounced, onto_rock ? "rock" : "board",
                               1e3 * median(centre), 1e3 * median(lowest), 1e3 * median(normal), posture_line(h, 1e3));
         ++iteration;
         return m;
@@ -302,9 +311,9 @@ int calibrate_rebound(const CalibrateOptions& o) {
         if (s.x && s.why_not.empty()) {
           e_out = *s.x;
           report += fmt::format("  found e = {:.4f}: median {:.2f} mm against the target {:.2f} ± {:.2f} mm ({} evaluations); "
-                                "{} of {} postures left the {} there\n",
+                                "{} of {} postures rose more than 1 mm there\n",
                                 e_out, 1e3 * std::find_if(s.steps.begin(), s.steps.end(), [&](auto& q) { return q.x == e_out; })->value,
-                                1e3 * *target, 1e3 * tol, s.steps.size(), bounced_at[e_out], n, onto_rock ? "rock" : "board");
+                                1e3 * *target, 1e3 * tol, s.steps.size(), rose_at[e_out], n);
           // How far e may move with the median still within the tolerance: a median that is flat
           // in e (rocks that do not leave an inclined board) fits over a range, not at one value.
           const FitRange fr = fitting_range(s, median_at, *target, tol, 0.05, 1.0);

@@ -28,6 +28,26 @@ head -c 8 "$tmp/reb/figures/rebound.png" | od -An -c | grep -q "P   N   G" || fa
 "$talus" calibrate rebound "$tmp/two.toml" --out "$tmp/reb1" -q --threads 1 || fail "rebound 1 thread rc $?"
 cmp -s "$tmp/reb/rebound_trials.csv" "$tmp/reb1/rebound_trials.csv" || fail "trials differ between thread counts"
 
+# Six drops onto the board at 45°: every reading in the trials, the angle in the report; a
+# level board's normal reading is its vertical one, a slope's exceeds it where a rock leaves it.
+cat > "$tmp/slope.toml" <<'T'
+[[rebound]]
+onto = "board"
+postures = 6
+board_angle_deg = 45
+reading = "normal_to_board"
+T
+"$talus" calibrate rebound "$tmp/slope.toml" --out "$tmp/slope" -q || fail "rebound at 45° rc $?"
+grep -q 'inclined at 45°' "$tmp/slope/rebound_report.txt" || fail "no angle in the report: $(cat "$tmp/slope/rebound_report.txt")"
+head -1 "$tmp/slope/rebound_trials.csv" | grep -q 'reading,board_angle_deg,centre_rise_m,lowest_point_rise_m,normal_rise_m' ||
+  fail "trials' columns: $(head -1 "$tmp/slope/rebound_trials.csv")"
+awk -F, 'NR > 1 && ($6 != $14 || $10 != "normal_to_board" || $11 != 45) { bad = 1 } END { exit bad }' \
+  "$tmp/slope/rebound_trials.csv" || fail "rebound_m is not the normal reading: $(cat "$tmp/slope/rebound_trials.csv")"
+awk -F, 'NR > 1 && $12 != $14 { bad = 1 } END { exit bad }' "$tmp/reb/rebound_trials.csv" ||
+  fail "a level board's normal and vertical readings differ: $(cat "$tmp/reb/rebound_trials.csv")"
+awk -F, 'NR > 1 && $14 > $12 + 0.001 { more = 1 } END { exit !more }' "$tmp/slope/rebound_trials.csv" ||
+  fail "at 45° the normal rise should exceed the vertical one: $(cat "$tmp/slope/rebound_trials.csv")"
+
 expect_error() {  # file-content expected-message
   printf '%s\n' "$1" > "$tmp/bad.toml"
   out=$("$talus" calibrate "$3" "$tmp/bad.toml" --out "$tmp/bad" -q 2>&1); rc=$?
@@ -41,6 +61,9 @@ expect_error $'[[rebound]]\npostures = 0' "bad.toml:2: rebound[0].postures = 0 �
 expect_error $'[[rebound]]\nonto = "table"' "rebound[0].onto = \"table\" — must be one of \"board\", \"rock\"" rebound
 expect_error $'[[rebound]]\nheight = 0.5' "bad.toml:2: unknown key 'rebound[0].height'" rebound
 expect_error $'title = "x"' "no [[rebound]] entries" rebound
+expect_error $'[[rebound]]\nboard_angle_deg = 90' "bad.toml:2: rebound[0].board_angle_deg = 90 — must be in [0, 80] °" rebound
+expect_error $'[[rebound]]\nreading = "top"' "rebound[0].reading = \"top\" — must be one of \"centre_of_mass\", \"lowest_point\", \"normal_to_board\"" rebound
+expect_error $'scenario = "'"$src"$'/examples/03_flume_clumps/scenario.toml"\n[[rebound]]\nonto = "board"' "rebound[0]: give board_material: the scenario $src/examples/03_flume_clumps/scenario.toml has no [flume]" rebound
 expect_error $'[tilt]\nstatic_friction = 5.0\nmax_angle_deg = 50' "tilt.static_friction = 5 means sliding at 78.7°, beyond max_angle_deg" tilt
 expect_error $'[tilt]\nrate_degps = 0' "bad.toml:2: tilt.rate_degps = 0 — must be in (0, 90] °/s" tilt
 expect_error $'[[rebound]\n' "bad.toml:1:" rebound
