@@ -38,9 +38,9 @@ void scalar_block(const Law& law, const typename Law::Pair& pair, ContactBlock<L
     if constexpr (Law::Rolling::kUsesInertia) geo.roll_inertia_kgm2 = b.inertia[k];
     const ContactKinematics kin{Vec3{b.vx[k], b.vy[k], b.vz[k]} - cross(ai * wi + aj * wj, nrm), wi - wj};
     TangentialHistory h{b.hx[k], b.hy[k], b.hz[k]};
-    RollingHistory rh{b.rhx[k], b.rhy[k], b.rhz[k]};
     ContactResult r;
     if constexpr (Law::Rolling::kHasHistory) {
+      RollingHistory rh{b.rhx[k], b.rhy[k], b.rhz[k]};
       r = law.evaluate(geo, kin, pair, h, rh, dt);
       b.rhx[k] = rh.x, b.rhy[k] = rh.y, b.rhz[k] = rh.z;
     } else {
@@ -81,9 +81,11 @@ bool measure(double rolling_friction = 0.0) {
       Vec3 h = k % 5 == 0 ? Vec3{} : Vec3{u(g), u(g), u(g)} * 2e-6;
       h -= dot(h, n) * (0.999 * n);  // nearly in the tangent plane, as after a step
       b.hx[k] = h.x, b.hy[k] = h.y, b.hz[k] = h.z;
-      b.inertia[k] = rolling_inertia_pair(0.03, ri, 0.03, rj);
-      const Vec3 rh = k % 5 == 0 ? Vec3{} : Vec3{u(g), u(g), u(g)} * 1e-4;
-      b.rhx[k] = rh.x, b.rhy[k] = rh.y, b.rhz[k] = rh.z;
+      if constexpr (Law::Rolling::kUsesInertia) b.inertia[k] = rolling_inertia_pair(0.03, ri, 0.03, rj);
+      if constexpr (Law::Rolling::kHasHistory) {
+        const Vec3 rh = k % 5 == 0 ? Vec3{} : Vec3{u(g), u(g), u(g)} * 1e-4;
+        b.rhx[k] = rh.x, b.rhy[k] = rh.y, b.rhz[k] = rh.z;
+      }
     }
   const bool rolling = Law::rolls(&pair, 1);
   std::vector<ContactBlock<Law>> s = in, v = in;

@@ -199,7 +199,8 @@ Vec3 board_normal(double board_angle_deg) {
   return {std::sin(a), 0.0, std::cos(a)};
 }
 
-DropResult drop_once(const LabSetup& s, const Quat& q, double height_m, bool onto_rock, double board_angle_deg) {
+DropResult drop_once(const LabSetup& s, const Quat& q, double height_m, bool onto_rock, double board_angle_deg,
+                     std::vector<DropSample>* trace) {
   Particles p;
   Bodies b;
   const bool sphere = one_sphere(s.rock);
@@ -239,9 +240,14 @@ DropResult drop_once(const LabSetup& s, const Quat& q, double height_m, bool ont
   // 2 cm, one at a time, so that the height at first touch is that of its step.
   const double fall_limit_s = 2.0 * std::sqrt(2.0 * (height_m + 0.01) / s.gravity_mps2) + 0.05;
   RockState r = rock_state(sim, sphere, tag);
+  auto record = [&] {
+    if (trace) trace->push_back({sim.time_s(), r.x, r.lowest_z, r.touching});
+  };
+  record();
   while (!r.touching && sim.time_s() < fall_limit_s) {
     sim.step(r.x.z + lowest - target_top > 0.02 ? 20 : 1);
     r = rock_state(sim, sphere, tag);
+    record();
   }
   DropResult d;
   if (!r.touching) return d;
@@ -253,6 +259,7 @@ DropResult drop_once(const LabSetup& s, const Quat& q, double height_m, bool ont
   while (sim.time_s() < bounce_limit_s) {
     sim.step(r.touching ? 1 : 5);  // in flight the peak is flat: 5 steps move it by far less than a micrometre
     r = rock_state(sim, sphere, tag);
+    record();
     if (!r.touching) d.bounced = true;
     peak = std::max(peak, r.x.z);
     peak_low = std::max(peak_low, r.lowest_z);

@@ -70,8 +70,15 @@ inline double reading_of(const DropResult& d, ReboundReading r) {
 }
 /// The board's unit normal at board_angle_deg: (sin θ, 0, cos θ).
 Vec3 board_normal(double board_angle_deg);
+/// One drop's path, for figures (bench/drop_trace.cpp): the rock at every check of drop_once.
+struct DropSample {
+  double t_s;
+  Vec3 x_m;           ///< centre of mass
+  double lowest_z_m;  ///< the rock's lowest point
+  bool touching;
+};
 DropResult drop_once(const LabSetup& s, const Quat& posture, double height_m, bool onto_rock,
-                     double board_angle_deg = 0.0);
+                     double board_angle_deg = 0.0, std::vector<DropSample>* trace = nullptr);
 std::vector<DropResult> drop_all(const LabSetup& s, const std::vector<Quat>& postures, double height_m,
                                  bool onto_rock, double board_angle_deg = 0.0);
 

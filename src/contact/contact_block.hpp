@@ -32,19 +32,33 @@ struct RollingLanes {
   [[gnu::always_inline]] RollingPair get(int q) const { return {friction[q], damping[q], stiffness[q]}; }
 };
 
+/// A rolling model's spring lanes (in and out) and I_r lanes, present only where the model has
+/// them (empty bases otherwise: the default's blocks stay their old size, which the law bench's
+/// working set notices).
+template <bool kSpring>
+struct RollingSpringLanes {
+  double rhx[kBlockSize], rhy[kBlockSize], rhz[kBlockSize];
+};
+template <>
+struct RollingSpringLanes<false> {};
+template <bool kInertia>
+struct RollingInertiaLanes {
+  double inertia[kBlockSize];
+};
+template <>
+struct RollingInertiaLanes<false> {};
+
 template <class Law>
-struct ContactBlock {
+struct ContactBlock : RollingSpringLanes<Law::Rolling::kHasHistory>, RollingInertiaLanes<Law::Rolling::kUsesInertia> {
   static constexpr int kSize = kBlockSize;
   // in
   double dx[kSize], dy[kSize], dz[kSize];
   double ri[kSize], rj[kSize], r_eff[kSize], m_eff[kSize];
   double vx[kSize], vy[kSize], vz[kSize];  // v_i − v_j
   double wix[kSize], wiy[kSize], wiz[kSize], wjx[kSize], wjy[kSize], wjz[kSize];
-  double inertia[kSize];  // I_r (rolling models that use it)
   typename Law::PairLanes pair;
   // in and out
   double hx[kSize], hy[kSize], hz[kSize];
-  double rhx[kSize], rhy[kSize], rhz[kSize];  // the rolling spring (models with one)
   // out
   double fx[kSize], fy[kSize], fz[kSize];
   double tix[kSize], tiy[kSize], tiz[kSize], tjx[kSize], tjy[kSize], tjz[kSize];
@@ -52,7 +66,7 @@ struct ContactBlock {
 };
 
 template <class Law>
-struct WallBlock {
+struct WallBlock : RollingSpringLanes<Law::Rolling::kHasHistory> {
   static constexpr int kSize = kBlockSize;
   // in
   double nx[kSize], ny[kSize], nz[kSize], overlap[kSize], arm[kSize];
@@ -62,7 +76,6 @@ struct WallBlock {
   typename Law::PairLanes pair;
   // in and out
   double hx[kSize], hy[kSize], hz[kSize];
-  double rhx[kSize], rhy[kSize], rhz[kSize];  // the rolling spring (models with one)
   // out
   double fx[kSize], fy[kSize], fz[kSize], tix[kSize], tiy[kSize], tiz[kSize];
 };
@@ -86,9 +99,10 @@ template <bool kRolling, class Law>
     const Vec3 f = law.template contact_force<true>(g, v, p, h, dt, ns);
     Vec3 torque{};  // +0: −0 and +0 in the two lever torques, as the scalar path's
     if constexpr (kRolling) {
-      RollingHistory rh{b.rhx[k], b.rhy[k], b.rhz[k]};
+      RollingHistory rh{};
+      if constexpr (Law::Rolling::kHasHistory) rh = {b.rhx[k], b.rhy[k], b.rhz[k]};
       torque = Law::template rolling_torque<true>(g, wi - wj, p, ns, rh, dt);
-      b.rhx[k] = rh.x, b.rhy[k] = rh.y, b.rhz[k] = rh.z;
+      if constexpr (Law::Rolling::kHasHistory) b.rhx[k] = rh.x, b.rhy[k] = rh.y, b.rhz[k] = rh.z;
     }
     const LeverTorques lt = lever_torques(s.normal, f, torque, s.arm_i_m, s.arm_j_m);
     b.hx[k] = h.x, b.hy[k] = h.y, b.hz[k] = h.z;
@@ -116,10 +130,11 @@ template <bool kRolling, class Law>
     const Vec3 f = law.template contact_force<true>(g, v, p, h, dt, ns);
     Vec3 torque{};
     if constexpr (kRolling) {
-      RollingHistory rh{b.rhx[k], b.rhy[k], b.rhz[k]};
+      RollingHistory rh{};
+      if constexpr (Law::Rolling::kHasHistory) rh = {b.rhx[k], b.rhy[k], b.rhz[k]};
       torque = Law::template rolling_torque<true>(g, wall_rolling_omega<Law>(wi, a, b.ri[k] - b.overlap[k]), p, ns,
                                                   rh, dt);
-      b.rhx[k] = rh.x, b.rhy[k] = rh.y, b.rhz[k] = rh.z;
+      if constexpr (Law::Rolling::kHasHistory) b.rhx[k] = rh.x, b.rhy[k] = rh.y, b.rhz[k] = rh.z;
     }
     const LeverTorques lt = lever_torques(nrm, f, torque, a, 0.0);
     b.hx[k] = h.x, b.hy[k] = h.y, b.hz[k] = h.z;

@@ -61,7 +61,14 @@ void random_history(std::mt19937_64& g, Block& b, int k, const Vec3& nn) {
   }
   b.hx[k] = h.x, b.hy[k] = h.y, b.hz[k] = h.z;
   const Vec3 rh = Vec3{u(g), u(g), u(g)} * (k % 3 == 0 ? 0.0 : (k % 3 == 1 ? 1e-4 : 0.3));
-  b.rhx[k] = rh.x, b.rhy[k] = rh.y, b.rhz[k] = rh.z;
+  if constexpr (requires { b.rhx; }) b.rhx[k] = rh.x, b.rhy[k] = rh.y, b.rhz[k] = rh.z;
+}
+
+// Lane k's rolling spring, where the block has one.
+template <class Block>
+RollingHistory rolling_spring(const Block& b, int k) {
+  if constexpr (requires { b.rhx; }) return {b.rhx[k], b.rhy[k], b.rhz[k]};
+  else return {};
 }
 
 // Every combination the registry holds (contact/registry.hpp): each law, tangential form and
@@ -131,7 +138,8 @@ TYPED_TEST(LawBlock, PairBlockGivesTheScalarBits) {
       const double dist = (ri + rj) * (1.0 - 0.01 * u01(g));
       b.dx[k] = nn.x * dist, b.dy[k] = nn.y * dist, b.dz[k] = nn.z * dist;
       b.ri[k] = ri, b.rj[k] = rj, b.r_eff[k] = ri * rj / (ri + rj), b.m_eff[k] = 0.05 * u01(g) + 1e-4;
-      b.inertia[k] = rolling_inertia_pair(0.1 * u01(g) + 1e-4, ri, 0.1 * u01(g) + 1e-4, rj);
+      const double inertia = rolling_inertia_pair(0.1 * u01(g) + 1e-4, ri, 0.1 * u01(g) + 1e-4, rj);
+      if constexpr (Law::Rolling::kUsesInertia) b.inertia[k] = inertia;
       b.vx[k] = u(g), b.vy[k] = u(g), b.vz[k] = u(g);
       b.wix[k] = 50 * u(g), b.wiy[k] = 50 * u(g), b.wiz[k] = 50 * u(g);
       b.wjx[k] = 50 * u(g), b.wjy[k] = 50 * u(g), b.wjz[k] = 50 * u(g);
@@ -153,7 +161,7 @@ TYPED_TEST(LawBlock, PairBlockGivesTheScalarBits) {
       if constexpr (Law::Rolling::kUsesInertia) geo.roll_inertia_kgm2 = in.inertia[k];
       const ContactKinematics kin{Vec3{in.vx[k], in.vy[k], in.vz[k]} - cross(ai * wi + aj * wj, nrm), wi - wj};
       TangentialHistory h{in.hx[k], in.hy[k], in.hz[k]};
-      RollingHistory rh{in.rhx[k], in.rhy[k], in.rhz[k]};
+      RollingHistory rh = rolling_spring(in, k);
       cov.fresh += norm2(h) == 0.0;
       const ContactResult r = scalar_evaluate(law, geo, kin, pair[k], h, rh, dt);
       const Vec3 nxf = cross(nrm, r.force);
@@ -216,7 +224,7 @@ TYPED_TEST(LawBlock, WallBlockGivesTheScalarBits) {
                                       Vec3{in.vwx[k], in.vwy[k], in.vwz[k]},
                                   wall_rolling_omega<Law>(wi, a, in.ri[k] - in.overlap[k])};
       TangentialHistory h{in.hx[k], in.hy[k], in.hz[k]};
-      RollingHistory rh{in.rhx[k], in.rhy[k], in.rhz[k]};
+      RollingHistory rh = rolling_spring(in, k);
       cov.fresh += norm2(h) == 0.0;
       const ContactResult r = scalar_evaluate(law, geo, kin, pair[k], h, rh, dt);
       const Vec3 ti = r.torque - a * cross(nrm, r.force);
