@@ -2,8 +2,9 @@
 """The method end to end (examples/09_studies/method_chain.toml): per case, mean ± sd over
 seeds of the runout, the floor centroid and the dead zone's onset, the flow mode, the deposit's
 profile RMS against the reference case's mean profile (beside the reference seeds' own RMS
-about it: the seed spread), and the deep overlaps. Reads a study folder:
-    /usr/bin/python3 bench/method_chain/table.py out/method_chain [--reference "table 1"]
+about it: the seed spread), and the deep overlaps. Reads one study folder or several (cases
+by their label, in the order met; a case in two folders is taken from the first):
+    /usr/bin/python3 bench/method_chain/table.py out/method_chain [out/drop_readings ...] [--reference "table 1"]
 """
 import csv, json, math, os, sys
 
@@ -40,14 +41,22 @@ def num(s):
 
 
 def main():
-    d = sys.argv[1]
-    ref = sys.argv[sys.argv.index("--reference") + 1] if "--reference" in sys.argv else "table 1"
-    rows = [r for r in csv.DictReader(open(os.path.join(d, "results.csv"))) if r["end_reason"] == "at_rest"]
-    cases = []
-    for r in rows:
-        if r["case"] not in cases:
-            cases.append(r["case"])
-    runs = {c: [os.path.join(d, "runs", r["run"]) for r in rows if r["case"] == c] for c in cases}
+    args = sys.argv[1:]
+    ref = "table 1"
+    if "--reference" in args:
+        k = args.index("--reference")
+        ref = args[k + 1]
+        del args[k:k + 2]
+    rows, cases = [], []
+    for d in args:
+        new = [dict(r, dir=d) for r in csv.DictReader(open(os.path.join(d, "results.csv"))) if r["end_reason"] == "at_rest"]
+        met = set(cases)
+        for r in new:
+            if r["case"] not in met:
+                rows.append(r)
+                if r["case"] not in cases:
+                    cases.append(r["case"])
+    runs = {c: [os.path.join(r["dir"], "runs", r["run"]) for r in rows if r["case"] == c] for c in cases}
     profs = {c: [profile(p) for p in runs[c]] for c in cases}
     x = profs[ref][0][0]
     mean_ref = [sum(p[1][k] for p in profs[ref]) / len(profs[ref]) for k in range(len(x))]

@@ -160,7 +160,9 @@ const char* reading_description(ReboundReading r) {
 
 // The range of e around a fit within which the median stays within tol of the target: from
 // the fit towards the nearest value tried on each side that missed (or the search's end, if
-// none did), halving the gap 5 times; lo and hi fit, lo_miss and hi_miss (where known) do not.
+// none did), halving the gap until it is below kFitRangeResolution (at most 12 times a side);
+// lo and hi fit, lo_miss and hi_miss (where known) do not.
+constexpr double kFitRangeResolution = 0.002;
 struct FitRange {
   double lo, hi;
   std::optional<double> lo_miss, hi_miss;
@@ -187,15 +189,13 @@ FitRange fitting_range(const SearchResult& s, F&& median_at, double target, doub
   // keeps its bracket, so misses lie outside the fits on their side.
   if (r.lo_miss && *r.lo_miss > r.lo) r.lo = fit;
   if (r.hi_miss && *r.hi_miss < r.hi) r.hi = fit;
-  for (int k = 0; k < 5; ++k) {
-    if (r.lo_miss) {
-      const double m = 0.5 * (*r.lo_miss + r.lo);
-      (std::fabs(median_at(m) - target) <= tol ? r.lo : *r.lo_miss) = m;
-    }
-    if (r.hi_miss) {
-      const double m = 0.5 * (r.hi + *r.hi_miss);
-      (std::fabs(median_at(m) - target) <= tol ? r.hi : *r.hi_miss) = m;
-    }
+  for (int k = 0; k < 12 && r.lo_miss && r.lo - *r.lo_miss > kFitRangeResolution; ++k) {
+    const double m = 0.5 * (*r.lo_miss + r.lo);
+    (std::fabs(median_at(m) - target) <= tol ? r.lo : *r.lo_miss) = m;
+  }
+  for (int k = 0; k < 12 && r.hi_miss && *r.hi_miss - r.hi > kFitRangeResolution; ++k) {
+    const double m = 0.5 * (r.hi + *r.hi_miss);
+    (std::fabs(median_at(m) - target) <= tol ? r.hi : *r.hi_miss) = m;
   }
   if (!r.lo_miss) r.lo = std::min(r.lo, e_min);
   if (!r.hi_miss) r.hi = std::max(r.hi, e_max);

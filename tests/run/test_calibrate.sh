@@ -47,6 +47,21 @@ awk -F, 'NR > 1 && $12 != $14 { bad = 1 } END { exit bad }' "$tmp/reb/rebound_tr
   fail "a level board's normal and vertical readings differ: $(cat "$tmp/reb/rebound_trials.csv")"
 awk -F, 'NR > 1 && $14 > $12 + 0.001 { more = 1 } END { exit !more }' "$tmp/slope/rebound_trials.csv" ||
   fail "at 45° the normal rise should exceed the vertical one: $(cat "$tmp/slope/rebound_trials.csv")"
+# A target the median meets over a wide range of e (two postures that do not rise from the
+# 45° board at low e): the report says so with the range, not one exact-looking value.
+cat > "$tmp/flat.toml" <<'T'
+[[rebound]]
+onto = "board"
+postures = 2
+board_angle_deg = 45
+target_median_m = 0.0
+tolerance_m = 0.0005
+T
+"$talus" calibrate rebound "$tmp/flat.toml" --out "$tmp/flat" -q || fail "flat median rc $?"
+grep -q 'the median stays within ±0.50 mm of the target for e from 0.050 to' "$tmp/flat/rebound_report.txt" &&
+  grep -q 'the target does not pin e down' "$tmp/flat/rebound_report.txt" ||
+  fail "no range for a flat median: $(grep -v '^  e =' "$tmp/flat/rebound_report.txt")"
+grep -q '^# the median stays within' "$tmp/flat/rebound.toml" || fail "no range in the block: $(cat "$tmp/flat/rebound.toml")"
 
 expect_error() {  # file-content expected-message
   printf '%s\n' "$1" > "$tmp/bad.toml"
