@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "calibrate/lab_tests.hpp"
+#include "paper_drop.hpp"
 
 using namespace talus;
 
@@ -21,17 +22,7 @@ namespace {
 
 template <class Law>
 void measure(const ClumpTemplate& rock) {
-  LabSetup s;
-  const auto r = s.materials.add_material({"rock", 5e7, 0.32, 2700});
-  const auto board = s.materials.add_material({"board", 5e7, 0.32, 2700});
-  s.materials.set_pair(r, r, {0.26, 0.466, 0.0});
-  s.materials.set_pair(r, board, {0.64, 0.325, 0.0});
-  s.materials.set_pair(board, board, {0.64, 0.325, 0.0});
-  s.materials.finalize();
-  s.rock = {rock, 1.0, clump_mass_kg(rock, 1.0, 2700, MassRule::Ellipsoid), r};
-  s.board_material = board;
-  s.model = Law{};
-  s.dt_s = 1e-5;
+  const LabSetup s = bench::paper_drop_setup(rock, Law{});
   const std::vector<DropResult> d = drop_all(s, lab_postures(20, false, 0), 0.5, false);
   std::vector<double> rise, e;
   std::printf("%-8s rise (mm) by posture:", Law::Tangential::name());
@@ -47,8 +38,7 @@ void measure(const ClumpTemplate& rock) {
 }  // namespace
 
 int main() {
-  const double b = 0.5 * 0.0267;
-  const ClumpTemplate rock = generate_ellipsoid_clump("rock", {b / 0.75, b, b * 0.55 / 0.75}, 8);
+  const ClumpTemplate rock = bench::paper_drop_rock();
   measure<HertzMindlin<TangentialLiggghts>>(rock);
   measure<HertzMindlin<TangentialCoulomb>>(rock);
   return 0;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "calibrate/lab_tests.hpp"
+#include "paper_drop.hpp"
 
 using namespace talus;
 
@@ -21,19 +22,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "drop_trace: POSTURE is one of the paper's 20, 0 to 19\n");
     return 2;
   }
-  const double b = 0.5 * 0.0267;
-  const ClumpTemplate rock = generate_ellipsoid_clump("rock", {b / 0.75, b, b * 0.55 / 0.75}, 8);
-  LabSetup s;
-  const auto r = s.materials.add_material({"rock", 5e7, 0.32, 2700});
-  const auto board = s.materials.add_material({"board", 5e7, 0.32, 2700});
-  s.materials.set_pair(r, r, {0.26, 0.466, 0.0});
-  s.materials.set_pair(r, board, {0.64, 0.325, 0.0});
-  s.materials.set_pair(board, board, {0.64, 0.325, 0.0});
-  s.materials.finalize();
-  s.rock = {rock, 1.0, clump_mass_kg(rock, 1.0, 2700, MassRule::Ellipsoid), r};
-  s.board_material = board;
-  s.model = HertzMindlin<TangentialLiggghts>{};
-  s.dt_s = 1e-5;
+  const LabSetup s = bench::paper_drop_setup(bench::paper_drop_rock(), HertzMindlin<TangentialLiggghts>{});
   const Quat q = lab_postures(20, false, 0)[static_cast<std::size_t>(posture)];
   std::printf("board_angle_deg,t_s,x_m,z_m,lowest_z_m,normal_m,touching\n");
   for (double angle : {0.0, 45.0}) {
