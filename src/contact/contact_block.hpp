@@ -2,12 +2,13 @@
 // A law's block form: touching contacts in structure-of-arrays blocks of 64, evaluated in one
 // vectorised loop instead of one at a time. The loop is built here, once for every law, from
 // the same definitions the scalar path calls (sphere_pair_geometry, pair_contact_velocity, the
-// law's contact_force in its select form, lever_torques), each lane doing the scalar
-// operations in their order with branches as selects, so a block gives the scalar path's bits (-ffp-contract=off;
-// tests/contact/test_contact_block.cpp checks every law that has one). A law opts in with one
-// line in its .cpp, TALUS_BLOCK_FORM(Law), which builds the loops for AVX-512 and the
-// baseline (chosen at load time); the contact pass (engine/contact_pass.hpp) uses them where
-// block_kernel_pays(). The gain per contact: bench/law_bench.cpp.
+// law's contact_force and its rolling model's torque in their select forms, lever_torques),
+// each lane doing the scalar operations in their order with branches as selects, so a block
+// gives the scalar path's bits (-ffp-contract=off; tests/contact/test_contact_block.cpp checks
+// every combination of the registry). A law opts in with one line per tangential form in its
+// .cpp, TALUS_BLOCK_FORMS_ROLLING(Law, Form) (every rolling model), which builds the loops for
+// AVX-512 and the baseline (chosen at load time); the contact pass (engine/contact_pass.hpp)
+// uses them where block_kernel_pays(). The gain per contact: bench/law_bench.cpp.
 //
 // Inputs per pair contact k: d = x_i − x_j, the radii, R* and m*, v_i − v_j, ω_i, ω_j, the
 // pair's constants (the law's PairLanes), the history spring (also an output), and for a

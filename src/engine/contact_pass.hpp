@@ -329,7 +329,11 @@ class ContactPass {
       const Vec3 d = x[i] - x[j];
       const double rsum = ri + rj;
       if (norm2(d) >= rsum * rsum) {
-        if (touch[c]) end_pair_contact(a, c);
+        if (touch[c]) {  // end_pair_contact through this loop's own pointers
+          touch[c] = 0;
+          hist[c] = {};
+          if constexpr (Law::Rolling::kHasHistory) p_roll[c] = {};
+        }
         continue;
       }
       const Vec3 wi = w[i], dv = v[i] - v[j], wj = w[j];
