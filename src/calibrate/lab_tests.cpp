@@ -29,16 +29,18 @@ bool one_sphere(const LabRock& r) {
   return r.shape.spheres.size() == 1 && norm(r.shape.spheres[0].centre_m) == 0.0;
 }
 
-// The lowest and highest z of the rock's spheres about its centre in posture q.
-std::pair<double, double> z_extent(const LabRock& r, const Quat& q) {
+// The lowest and highest point of the rock's spheres along the unit vector n, about its centre
+// in posture q (along z: dot(x, {0, 0, 1}) is x.z exactly).
+std::pair<double, double> extent_along(const LabRock& r, const Quat& q, const Vec3& n) {
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (const SphereShape& s : r.shape.spheres) {
-    const double z = rotate(q, s.centre_m * r.scale).z;
+    const double z = dot(rotate(q, s.centre_m * r.scale), n);
     lo = std::min(lo, z - s.radius_m * r.scale);
     hi = std::max(hi, z + s.radius_m * r.scale);
   }
   return {lo, hi};
 }
+std::pair<double, double> z_extent(const LabRock& r, const Quat& q) { return extent_along(r, q, {0.0, 0.0, 1.0}); }
 
 // Adds the rock at centre x in posture q: a free sphere (spin locked if asked) for a one-sphere
 // rock, else a clump. Returns its tag.
@@ -61,13 +63,6 @@ std::uint32_t add_rock(const LabSetup& s, const Vec3& x, const Quat& q, Particle
   c.mass_kg = r.mass_kg;
   c.material = r.material;
   return add_clump(r.shape, c, p, b);
-}
-
-// The lowest point of the rock's spheres along n, about its centre in posture q.
-double lowest_along(const LabRock& r, const Quat& q, const Vec3& n) {
-  double lo = std::numeric_limits<double>::infinity();
-  for (const SphereShape& s : r.shape.spheres) lo = std::min(lo, dot(rotate(q, s.centre_m * r.scale), n) - s.radius_m * r.scale);
-  return lo;
 }
 
 SimulationConfig lab_config(const LabSetup& s, bool inclined = false) {
@@ -208,7 +203,7 @@ DropResult drop_once(const LabSetup& s, const Quat& q, double height_m, bool ont
   // The board's tilt, turning z onto n (the identity on a level board).
   const Quat tilt = board_angle_deg == 0.0 ? Quat{} : axis_angle({0, 1, 0}, board_angle_deg * kDeg);
   double target_top = 0.0;  // what the rock falls onto: the board, or the fixed rock's top
-  Vec3 above{};             // the point the rock falls towards, in x and y
+  double above_x = 0.0;     // where the rock falls, in x (and at y = 0)
   if (onto_rock) {
     // The fixed rock lies flat on the board (shortest axis along its normal), a hair above it,
     // and never moves.
@@ -225,13 +220,13 @@ DropResult drop_once(const LabSetup& s, const Quat& q, double height_m, bool ont
     b.inv_mass.back() = 0.0;
     b.inv_inertia.back() = {0.0, 0.0, 0.0};
     target_top = c.position_m.z + z_extent(fixed, tilt).second;
-    above = {c.position_m.x, 0.0, 0.0};
+    above_x = c.position_m.x;
   }
   // The rock first touches when its centre's height plus `lowest` comes down to target_top:
   // onto the rock, its vertical extent; onto the board, its lowest point along the normal over
   // n_z (the vertical fall that brings a sphere onto the plane). Equal on a level board.
-  const double lowest = onto_rock ? z_extent(s.rock, q).first : lowest_along(s.rock, q, n) / n.z;
-  const std::uint32_t tag = add_rock(s, {above.x, 0, target_top + height_m - lowest}, q, p, b);
+  const double lowest = onto_rock ? z_extent(s.rock, q).first : extent_along(s.rock, q, n).first / n.z;
+  const std::uint32_t tag = add_rock(s, {above_x, 0, target_top + height_m - lowest}, q, p, b);
   Simulation sim(lab_config(s, board_angle_deg != 0.0), s.materials, s.model, {board_plane(s.board_material, n)},
                  std::move(p), std::move(b));
   const double z0 = rock_state(sim, sphere, tag).x.z;
