@@ -20,7 +20,8 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)  # reading JSON: summaries, manifests (writing is io/json)
-# MPI only for studies over many machines (study/ranks.cpp); without it a study runs on one.
+# MPI for one run over many ranks (core/comm.cpp, engine/decomposition.*) and for studies over
+# many machines (study/ranks.cpp); without it a run and a study run on one.
 option(TALUS_MPI "Studies across machines with MPI (mpirun -np N talus study), when MPI is found" ON)
 if(TALUS_MPI AND NOT TALUS_FUZZ)
   set(MPI_CXX_SKIP_MPICXX ON)  # the C API only
@@ -125,8 +126,8 @@ function(talus_library name pic)
     set_target_properties(${name} PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
   endif()
   if(MPI_CXX_FOUND)
-    # Only ranks.cpp sees mpi.h; the rest of the library compiles as without MPI.
-    add_library(${name}_ranks OBJECT ${here}/src/study/ranks.cpp)
+    # Only ranks.cpp and comm.cpp see mpi.h; the rest of the library compiles as without MPI.
+    add_library(${name}_ranks OBJECT ${here}/src/study/ranks.cpp ${here}/src/core/comm.cpp)
     set_target_properties(${name}_ranks PROPERTIES POSITION_INDEPENDENT_CODE ${pic})
     target_include_directories(${name}_ranks PRIVATE ${here}/include ${here}/src ${CMAKE_BINARY_DIR}/generated)
     target_compile_options(${name}_ranks PRIVATE ${TALUS_FP} ${TALUS_WARNINGS})
@@ -135,7 +136,7 @@ function(talus_library name pic)
     target_sources(${name} PRIVATE $<TARGET_OBJECTS:${name}_ranks>)
     target_link_libraries(${name} PRIVATE $<LINK_ONLY:MPI::MPI_CXX>)
   else()
-    target_sources(${name} PRIVATE ${here}/src/study/ranks.cpp)
+    target_sources(${name} PRIVATE ${here}/src/study/ranks.cpp ${here}/src/core/comm.cpp)
   endif()
   target_include_directories(${name} PUBLIC ${here}/include ${here}/src ${CMAKE_BINARY_DIR}/generated)
   target_compile_options(${name} PUBLIC ${TALUS_FP} PRIVATE ${TALUS_WARNINGS})

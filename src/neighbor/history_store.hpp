@@ -41,6 +41,10 @@ class HistoryStore {
       if (sorted_[k].partner == partner) return k;
     return kNone;
   }
+  /// The entries of `owner` (after finish) are [first(owner), end(owner)).
+  std::uint32_t first(std::uint32_t owner) const { return owner + 1 < begin_.size() ? begin_[owner] : 0; }
+  std::uint32_t end(std::uint32_t owner) const { return owner + 1 < begin_.size() ? begin_[owner + 1] : 0; }
+  std::uint32_t partner(std::uint32_t k) const { return sorted_[k].partner; }
   const TangentialHistory& tangential(std::uint32_t k) const { return sorted_[k].h; }
   /// Entry k's rolling spring; zero when none was kept (the rolling model was off before).
   RollingHistory rolling(std::uint32_t k) const { return k < sorted_rolling_.size() ? sorted_rolling_[k] : RollingHistory{}; }

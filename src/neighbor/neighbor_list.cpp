@@ -104,6 +104,7 @@ void NeighborList::save_history(Particles& p) {
 void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const MeshSet& meshes) {
   ++builds;
   skin_m_ = next_skin_m_;
+  ghosts_ = false;
   const CellGrid grid = make_grid(p);
   sort_by_cell(p, grid);
   if (grid.nbody == 0) sphere_pair_candidates(p, grid);
@@ -117,39 +118,74 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
 
 // The cell grid over the particles' bounding box, cells at least one interaction range wide,
 // and the cell order's axes, slowest first: z, y, x, except that free spheres put the axis they
-// spread most along (standard deviation) first. The threads take contiguous blocks of this
+// spread most along (variance) first. The threads take contiguous blocks of this
 // order, i.e. slabs across its slowest axis, and every pair between two slabs moves data
 // between cores at each step (a cache line takes 0.23 µs to cross on the 2-vCPU VMs): slabs
-// across the long axis of a flow have the smallest faces. (Clumps keep z, y, x.)
-NeighborList::CellGrid NeighborList::make_grid(const Particles& p) const {
-  const std::size_t n = p.size();
-  CellGrid g;
-  Vec3 hi{-1e300, -1e300, -1e300};
-  g.lo = {1e300, 1e300, 1e300};
-  for (std::size_t k = 0; k < n; ++k) {
-    g.lo = cmin(g.lo, p.x[k]);
-    hi = cmax(hi, p.x[k]);
-    g.rmax = std::max(g.rmax, p.radius[k]);
+// across the long axis of a flow have the smallest faces. (Clumps keep z, y, x.) The spread
+// is compared in integers (positions quantised to 2^-24 of the box's longest side), so that
+// the ranks of a decomposed run, each summing its own particles, choose the same axis.
+NeighborList::GridInputs NeighborList::grid_extent(const Particles& p) {
+  GridInputs in;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    if (p.body[k] == kGhostSphere) continue;
+    in.lo = cmin(in.lo, p.x[k]);
+    in.hi = cmax(in.hi, p.x[k]);
+    in.rmax = std::max(in.rmax, p.radius[k]);
+    ++in.n;
+    if (is_clump_sphere(p.body[k])) in.nbody = std::max(in.nbody, p.body[k] + 1);
   }
-  if (n == 0) g.lo = hi = {};
-  g.cell = 2.0 * g.rmax + skin_m_;
+  return in;
+}
+
+namespace {
+double quantum_scale(const NeighborList::GridInputs& in) {
+  const Vec3 ext = in.hi - in.lo;
+  const double longest = std::max({ext.x, ext.y, ext.z});
+  return longest > 0.0 ? 16777216.0 / longest : 0.0;
+}
+}  // namespace
+
+void NeighborList::grid_moments(const Particles& p, GridInputs& in) {
+  const double s = quantum_scale(in);
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    if (p.body[k] == kGhostSphere) continue;
+    for (int a = 0; a < 3; ++a) {
+      const auto q = static_cast<std::uint64_t>(std::clamp((p.x[k][a] - in.lo[a]) * s, 0.0, 16777216.0));
+      const std::uint64_t q2 = q * q;
+      in.moments[3 * a] += q, in.moments[3 * a + 1] += q2 >> 32, in.moments[3 * a + 2] += q2 & 0xffffffffu;
+    }
+  }
+}
+
+NeighborList::CellGrid NeighborList::grid_for(const GridInputs& in) const {
+  CellGrid g;
+  g.lo = in.lo;
+  Vec3 hi = in.hi;
+  if (in.n == 0) g.lo = hi = {};
+  g.rmax = in.rmax;
+  g.cell = 2.0 * g.rmax + next_skin_m_;
   if (g.cell <= 0.0) g.cell = 1.0;
   g.ext = hi - g.lo;
-  g.dims = grid_dims(g.ext, g.cell, n);
+  g.dims = grid_dims(g.ext, g.cell, in.n);
   g.inv_cell = 1.0 / g.cell;
-  for (std::size_t k = 0; k < n; ++k)
-    if (p.body[k] != kNoBody) g.nbody = std::max(g.nbody, p.body[k] + 1);
-  if (g.nbody == 0 && n > 1) {
-    Vec3 mean{}, var{};
-    for (std::size_t k = 0; k < n; ++k) mean += p.x[k];
-    mean *= 1.0 / static_cast<double>(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      const Vec3 d = p.x[k] - mean;
-      var += Vec3{d.x * d.x, d.y * d.y, d.z * d.z};
+  g.nbody = in.nbody;
+  if (g.nbody == 0 && in.n > 1) {
+    // n Σq² − (Σq)², n times the variance in quanta²: exact in 128 bits for n < 2^32.
+    __extension__ typedef unsigned __int128 U;
+    std::array<U, 3> var{};
+    for (int a = 0; a < 3; ++a) {
+      const U sum = in.moments[3 * a], sum2 = (U{in.moments[3 * a + 1]} << 32) + in.moments[3 * a + 2];
+      var[a] = U{in.n} * sum2 - sum * sum;
     }
     std::stable_sort(g.axis.begin(), g.axis.end(), [&](int a, int b) { return var[a] > var[b]; });
   }
   return g;
+}
+
+NeighborList::CellGrid NeighborList::make_grid(const Particles& p) const {
+  GridInputs in = grid_extent(p);
+  if (in.nbody == 0) grid_moments(p, in);
+  return grid_for(in);
 }
 
 // Storage order: by cell (a stable counting sort, so deterministic), and the spheres of one
@@ -179,8 +215,49 @@ void NeighborList::sort_by_cell(Particles& p, const CellGrid& g) {
     bucket_sort(cell_of_, g.cells(), cell_start_, perm_);
     for (std::uint32_t& o : perm_) o = by_body[o];
   }
+  cell_base_ = 0;
   p.permute(perm_);
   for (std::size_t k = 0; k < n; ++k) p.x_build[k] = p.x[k];
+}
+
+// A rank's particles come in the run's storage order, by cell (engine/decomposition.cpp): the
+// start of each cell of the window they span, for the free spheres' search.
+void NeighborList::cell_starts_presorted(const Particles& p, const CellGrid& g) {
+  const std::size_t n = p.size();
+  cell_of_.resize(n);
+  std::int64_t lo = 0, hi = -1;
+  for (std::size_t k = 0; k < n; ++k) {
+    cell_of_[k] = g.index(p.x[k]);
+    lo = k == 0 ? cell_of_[k] : std::min<std::int64_t>(lo, cell_of_[k]);
+    hi = std::max<std::int64_t>(hi, cell_of_[k]);
+  }
+  cell_base_ = lo;
+  cell_start_.assign(static_cast<std::size_t>(hi - lo + 2), 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (k > 0 && cell_of_[k] < cell_of_[k - 1])
+      throw std::logic_error("a rank's particles are not in the order of their cells");
+    ++cell_start_[static_cast<std::size_t>(cell_of_[k] - lo + 1)];
+  }
+  for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
+}
+
+void NeighborList::build_presorted(Particles& p, const std::vector<Wall>& walls, const MeshSet& meshes,
+                                   const CellGrid& grid) {
+  ++builds;
+  skin_m_ = next_skin_m_;
+  ghosts_ = true;
+  if (grid.nbody == 0) {
+    cell_starts_presorted(p, grid);
+    sphere_pair_candidates(p, grid);
+  } else {
+    unit_pair_candidates(p, grid);
+  }
+  for (std::size_t k = 0; k < p.size(); ++k) p.x_build[k] = p.x[k];
+  finish_pairs(p);
+  wall_candidates(p, walls, meshes, grid);
+  finish_walls(p, static_cast<std::uint32_t>(walls.size()));
+  saved_pairs_.clear();
+  saved_walls_.clear();
 }
 
 // Spheres only: pair candidates j > i within r_i + r_j + skin, each row in increasing j. Cells
@@ -190,17 +267,24 @@ void NeighborList::sort_by_cell(Particles& p, const CellGrid& g) {
 void NeighborList::sphere_pair_candidates(const Particles& p, const CellGrid& g) {
   const std::size_t n = p.size();
   const std::int64_t n_slow = g.dim(0), n_mid = g.dim(1), n_fast = g.dim(2);
+  const std::int64_t base = cell_base_, last = static_cast<std::int64_t>(cell_start_.size()) - 1;
+  // Cell c's first particle; cells outside the window hold none of them.
+  auto start = [&](std::int64_t c) { return cell_start_[static_cast<std::size_t>(std::clamp(c - base, std::int64_t{0}, last))]; };
+  const std::uint32_t* body = p.body.data();
+  const bool ghosts = ghosts_;
   auto for_candidates = [&](std::size_t i, auto&& emit) {
     const Vec3 xi = p.x[i];
     const double ri = p.radius[i];
+    const bool ghost_i = ghosts && body[i] == kGhostSphere;  // then only pairs with a sphere of this rank
     const std::int64_t cs = g.coord(xi, g.axis[0]), cm = g.coord(xi, g.axis[1]), cf = g.coord(xi, g.axis[2]);
     for (std::int64_t a = std::max<std::int64_t>(cs - 1, 0); a <= std::min(cs + 1, n_slow - 1); ++a)
       for (std::int64_t m = std::max<std::int64_t>(cm - 1, 0); m <= std::min(cm + 1, n_mid - 1); ++m) {
         const std::int64_t row = (a * n_mid + m) * n_fast;
         const std::int64_t f0 = std::max<std::int64_t>(cf - 1, 0), f1 = std::min(cf + 1, n_fast - 1);
-        std::uint32_t b = cell_start_[row + f0], e = cell_start_[row + f1 + 1];
+        std::uint32_t b = start(row + f0), e = start(row + f1 + 1);
         if (b <= i) b = static_cast<std::uint32_t>(i + 1);
         for (std::uint32_t j = b; j < e; ++j) {
+          if (ghost_i && body[j] == kGhostSphere) continue;
           const double cut = ri + p.radius[j] + skin_m_;
           if (norm2(p.x[j] - xi) < cut * cut) emit(j);
         }
@@ -223,7 +307,7 @@ void NeighborList::unit_pair_candidates(const Particles& p, const CellGrid& g) {
   unit_begin_.clear();
   unit_of_.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
-    if (k == 0 || p.body[k] == kNoBody || p.body[k] != p.body[k - 1])
+    if (k == 0 || !is_clump_sphere(p.body[k]) || p.body[k] != p.body[k - 1])
       unit_begin_.push_back(static_cast<std::uint32_t>(k));
     unit_of_[k] = static_cast<std::uint32_t>(unit_begin_.size() - 1);
   }
@@ -277,9 +361,11 @@ void NeighborList::unit_pair_candidates(const Particles& p, const CellGrid& g) {
     const Vec3 xi = p.x[i];
     const double ri = p.radius[i] + skin_m_;
     const std::uint32_t a = unit_of_[i];
+    const bool ghost_i = ghosts_ && p.body[i] == kGhostSphere;  // then only pairs with a sphere of this rank
     for (std::uint32_t q = unit_nb_begin_[a]; q < unit_nb_begin_[a + 1]; ++q) {
       const std::uint32_t u = unit_nb_[q];
       for (std::uint32_t j = unit_begin_[u]; j < unit_begin_[u + 1]; ++j) {
+        if (ghost_i && p.body[j] == kGhostSphere) continue;
         const double cut = ri + p.radius[j];
         if (norm2(p.x[j] - xi) < cut * cut) out.push_back(j);
       }
@@ -358,6 +444,7 @@ void NeighborList::wall_candidates(const Particles& p, const std::vector<Wall>& 
   WallContacts& wc = wall_contacts;
   std::size_t too_many = 0;
   collect_by_row(n, wall_bufs_, wc.begin, wc.wall, [&](std::size_t k, std::vector<std::uint32_t>& out) {
+    if (ghosts_ && p.body[k] == kGhostSphere) return;  // its owner's contact
     for (std::size_t w = 0; w < walls.size(); ++w) {
       if (!walls[w].active) continue;
       if (closest_point(walls[w], p.x[k]).distance < p.radius[k] + skin_m_)

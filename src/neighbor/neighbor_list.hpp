@@ -44,23 +44,25 @@ class NeighborList {
   /// Most triangles within reach of one particle (the kernel's fixed-size scratch).
   static constexpr std::size_t kMaxTrianglesPerParticle = kMaxPatchCandidates;
 
-  PairContacts pairs;
-  WallContacts wall_contacts;
-  std::uint64_t builds = 0;
+  /// What the cell grid of a build depends on, over every particle that is not a ghost: the
+  /// box, the largest radius, the count, whether any are clump spheres, and each axis' spread as
+  /// integer moments of the positions quantised over the box. Every part combines across ranks
+  /// exactly (min, max, or, integer sums: engine/decomposition.cpp), so that ranks holding
+  /// parts of the particles reach the grid one process holding all of them would.
+  struct GridInputs {
+    Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+    double rmax = 0.0;
+    std::uint64_t n = 0;
+    std::uint32_t nbody = 0;  ///< bodies (0: free spheres only); across ranks only whether any
+    /// Per axis: Σq, Σ(q² >> 32), Σ(q² & 0xffffffff), q the position over the box in 2^-24 of
+    /// its longest side (filled by grid_moments once lo and hi are final).
+    std::array<std::uint64_t, 9> moments{};
+  };
+  /// The box, r_max, count and bodies of the particles that are not ghosts.
+  static GridInputs grid_extent(const Particles& p);
+  /// Adds their moments, given the final box.
+  static void grid_moments(const Particles& p, GridInputs& in);
 
-  /// What must survive a checkpoint (engine/state_io.cpp): the lists, their histories and
-  /// skins. The rest is the build's scratch, remade at the next build.
-  template <class Ar>
-  void transfer(Ar& ar) {
-    ar(skin_m_), ar(next_skin_m_), ar(builds);
-    ar(pairs.i), ar(pairs.j), ar(pairs.r_eff), ar(pairs.m_eff), ar(pairs.history), ar(pairs.rolling),
-        ar(pairs.force), ar(pairs.torque_j), ar(pairs.touching), ar(pairs.i_begin), ar(pairs.j_begin),
-        ar(pairs.j_pairs);
-    ar(wall_contacts.particle), ar(wall_contacts.wall), ar(wall_contacts.history), ar(wall_contacts.rolling),
-        ar(wall_contacts.touching), ar(wall_contacts.begin), ar(wall_contacts.work_begin);
-  }
-
- private:
   /// The cell grid of a build: cells at least 2 r_max + skin wide over the particles' box, and
   /// the cell order's axes, slowest first.
   struct CellGrid {
@@ -79,7 +81,36 @@ class NeighborList {
       return static_cast<std::uint32_t>((coord(x, axis[0]) * dim(1) + coord(x, axis[1])) * dim(2) + coord(x, axis[2]));
     }
   };
+  /// The grid of the next build (its skin) from the inputs over every particle.
+  CellGrid grid_for(const GridInputs& in) const;
+
+  /// A rank's build (engine/decomposition.cpp): `p` already in the storage order of the whole
+  /// run, its ghosts (kGhostSphere) among the rest, the history saved by the ranks installed in
+  /// saved_pairs() and saved_walls() under each particle's current index. Pairs of two ghosts
+  /// and ghosts' wall contacts are left out: another rank owns them.
+  void build_presorted(Particles& p, const std::vector<Wall>& walls, const MeshSet& meshes, const CellGrid& g);
+  HistoryStore& saved_pairs() { return saved_pairs_; }
+  HistoryStore& saved_walls() { return saved_walls_; }
+
+  PairContacts pairs;
+  WallContacts wall_contacts;
+  std::uint64_t builds = 0;
+
+  /// What must survive a checkpoint (engine/state_io.cpp): the lists, their histories and
+  /// skins. The rest is the build's scratch, remade at the next build.
+  template <class Ar>
+  void transfer(Ar& ar) {
+    ar(skin_m_), ar(next_skin_m_), ar(builds);
+    ar(pairs.i), ar(pairs.j), ar(pairs.r_eff), ar(pairs.m_eff), ar(pairs.history), ar(pairs.rolling),
+        ar(pairs.force), ar(pairs.torque_j), ar(pairs.touching), ar(pairs.i_begin), ar(pairs.j_begin),
+        ar(pairs.j_pairs);
+    ar(wall_contacts.particle), ar(wall_contacts.wall), ar(wall_contacts.history), ar(wall_contacts.rolling),
+        ar(wall_contacts.touching), ar(wall_contacts.begin), ar(wall_contacts.work_begin);
+  }
+
+ private:
   CellGrid make_grid(const Particles& p) const;
+  void cell_starts_presorted(const Particles& p, const CellGrid& g);
   void sort_by_cell(Particles& p, const CellGrid& g);
   void sphere_pair_candidates(const Particles& p, const CellGrid& g);
   void unit_pair_candidates(const Particles& p, const CellGrid& g);
@@ -91,6 +122,10 @@ class NeighborList {
   HistoryStore saved_pairs_, saved_walls_;
   bool keep_rolling_ = false;
   std::vector<std::uint32_t> cell_of_, cell_start_, perm_;
+  // cell_start_ covers cells [cell_base_, cell_base_ + cell_start_.size() - 1): all of them in
+  // one process, a rank's window of them in a decomposed run.
+  std::int64_t cell_base_ = 0;
+  bool ghosts_ = false;  // the particles include ghosts (a decomposed run's build)
   // Search units with clumps (a clump or a free sphere): sphere ranges, bounding spheres, their
   // grid and each unit's higher neighbours.
   struct UnitBound {

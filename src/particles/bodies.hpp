@@ -16,6 +16,11 @@
 namespace talus {
 
 inline constexpr std::uint32_t kNoBody = std::numeric_limits<std::uint32_t>::max();
+/// The body of a ghost sphere, a copy of another rank's sphere (engine/decomposition.hpp): the
+/// passes that move free spheres skip it as they skip clump spheres, and no body owns it.
+inline constexpr std::uint32_t kGhostSphere = kNoBody - 1;
+/// Whether a sphere's `body` names a body of this rank.
+inline constexpr bool is_clump_sphere(std::uint32_t body) { return body < kGhostSphere; }
 
 struct BodyInit {
   Vec3 position_m, velocity_mps;

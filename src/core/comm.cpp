@@ -1,0 +1,159 @@
+// The run's ranks over MPI (comm.hpp); without TALUS_HAVE_MPI one rank.
+#include "core/comm.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+
+#ifdef TALUS_HAVE_MPI
+#include <mpi.h>
+#endif
+
+namespace talus {
+
+#ifdef TALUS_HAVE_MPI
+
+namespace {
+bool g_session_owns = false;
+int checked(int rc, const char* what) {
+  if (rc != MPI_SUCCESS) throw std::runtime_error(std::string("MPI: ") + what + " failed");
+  return rc;
+}
+}  // namespace
+
+bool MpiSession::available() { return true; }
+bool MpiSession::active() {
+  int init = 0, fin = 0;
+  MPI_Initialized(&init);
+  MPI_Finalized(&fin);
+  return init && !fin;
+}
+MpiSession::MpiSession() {
+  int init = 0;
+  MPI_Initialized(&init);
+  if (init) return;
+  int provided = 0;
+  checked(MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided), "MPI_Init_thread");
+  g_session_owns = true;
+}
+MpiSession::~MpiSession() {
+  if (!g_session_owns) return;
+  int fin = 0;
+  MPI_Finalized(&fin);
+  if (!fin) MPI_Finalize();
+  g_session_owns = false;
+}
+
+Comm Comm::world() {
+  Comm c;
+  if (!MpiSession::active()) return c;
+  MPI_Comm_rank(MPI_COMM_WORLD, &c.rank_);
+  MPI_Comm_size(MPI_COMM_WORLD, &c.size_);
+  return c;
+}
+
+void Comm::max(double* v, int n) const {
+  if (!serial()) checked(MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD), "allreduce");
+}
+void Comm::min(double* v, int n) const {
+  if (!serial()) checked(MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_MIN, MPI_COMM_WORLD), "allreduce");
+}
+void Comm::max(std::int64_t* v, int n) const {
+  if (!serial()) checked(MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_INT64_T, MPI_MAX, MPI_COMM_WORLD), "allreduce");
+}
+void Comm::min(std::int64_t* v, int n) const {
+  if (!serial()) checked(MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_INT64_T, MPI_MIN, MPI_COMM_WORLD), "allreduce");
+}
+void Comm::sum(std::uint64_t* v, int n) const {
+  if (!serial()) checked(MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD), "allreduce");
+}
+bool Comm::any(bool v) const {
+  if (serial()) return v;
+  int x = v ? 1 : 0;
+  checked(MPI_Allreduce(MPI_IN_PLACE, &x, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD), "allreduce");
+  return x != 0;
+}
+
+std::vector<std::string> Comm::allgather(const std::string& mine) const {
+  if (serial()) return {mine};
+  int n = static_cast<int>(mine.size());
+  std::vector<int> counts(static_cast<std::size_t>(size_)), displs(static_cast<std::size_t>(size_) + 1, 0);
+  checked(MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD), "allgather");
+  for (int q = 0; q < size_; ++q) displs[q + 1] = displs[q] + counts[q];
+  std::string all(static_cast<std::size_t>(displs[size_]), '\0');
+  checked(MPI_Allgatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, MPI_COMM_WORLD),
+          "allgatherv");
+  std::vector<std::string> out(static_cast<std::size_t>(size_));
+  for (int q = 0; q < size_; ++q) out[q] = all.substr(static_cast<std::size_t>(displs[q]), static_cast<std::size_t>(counts[q]));
+  return out;
+}
+
+std::vector<std::string> Comm::alltoall(const std::vector<std::string>& send) const {
+  if (serial()) return {send.at(0)};
+  const auto n = static_cast<std::size_t>(size_);
+  std::vector<int> scount(n), rcount(n), sdispl(n + 1, 0), rdispl(n + 1, 0);
+  for (std::size_t q = 0; q < n; ++q) scount[q] = static_cast<int>(send[q].size());
+  checked(MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, MPI_COMM_WORLD), "alltoall");
+  std::string sbuf;
+  for (std::size_t q = 0; q < n; ++q) sdispl[q + 1] = sdispl[q] + scount[q], sbuf += send[q];
+  for (std::size_t q = 0; q < n; ++q) rdispl[q + 1] = rdispl[q] + rcount[q];
+  std::string rbuf(static_cast<std::size_t>(rdispl[n]), '\0');
+  checked(MPI_Alltoallv(sbuf.data(), scount.data(), sdispl.data(), MPI_BYTE, rbuf.data(), rcount.data(), rdispl.data(),
+                        MPI_BYTE, MPI_COMM_WORLD),
+          "alltoallv");
+  std::vector<std::string> out(n);
+  for (std::size_t q = 0; q < n; ++q)
+    out[q] = rbuf.substr(static_cast<std::size_t>(rdispl[q]), static_cast<std::size_t>(rcount[q]));
+  return out;
+}
+
+void Comm::exchange(const std::vector<std::vector<double>>& send, std::vector<std::vector<double>>& recv) const {
+  if (serial()) return;
+  std::vector<MPI_Request> reqs;
+  reqs.reserve(2 * static_cast<std::size_t>(size_));
+  for (int q = 0; q < size_; ++q)
+    if (!recv[q].empty()) {
+      reqs.emplace_back();
+      checked(MPI_Irecv(recv[q].data(), static_cast<int>(recv[q].size()), MPI_DOUBLE, q, 71, MPI_COMM_WORLD, &reqs.back()),
+              "irecv");
+    }
+  for (int q = 0; q < size_; ++q)
+    if (!send[q].empty()) {
+      reqs.emplace_back();
+      checked(MPI_Isend(send[q].data(), static_cast<int>(send[q].size()), MPI_DOUBLE, q, 71, MPI_COMM_WORLD, &reqs.back()),
+              "isend");
+    }
+  checked(MPI_Waitall(static_cast<int>(reqs.size()), reqs.data(), MPI_STATUSES_IGNORE), "waitall");
+}
+
+void Comm::abort(const std::string& why) const {
+  std::fprintf(stderr, "talus: rank %d: %s\n", rank_, why.c_str());
+  std::fflush(stderr);
+  if (!serial()) MPI_Abort(MPI_COMM_WORLD, 1);
+  std::abort();
+}
+
+#else
+
+bool MpiSession::available() { return false; }
+bool MpiSession::active() { return false; }
+MpiSession::MpiSession() = default;
+MpiSession::~MpiSession() = default;
+Comm Comm::world() { return {}; }
+void Comm::max(double*, int) const {}
+void Comm::min(double*, int) const {}
+void Comm::max(std::int64_t*, int) const {}
+void Comm::min(std::int64_t*, int) const {}
+void Comm::sum(std::uint64_t*, int) const {}
+bool Comm::any(bool v) const { return v; }
+std::vector<std::string> Comm::allgather(const std::string& mine) const { return {mine}; }
+std::vector<std::string> Comm::alltoall(const std::vector<std::string>& send) const { return {send.at(0)}; }
+void Comm::exchange(const std::vector<std::vector<double>>&, std::vector<std::vector<double>>&) const {}
+void Comm::abort(const std::string& why) const {
+  std::fprintf(stderr, "talus: %s\n", why.c_str());
+  std::abort();
+}
+
+#endif
+
+}  // namespace talus
