@@ -60,6 +60,7 @@ set(TALUS_LIB_SOURCES
   src/particles/clump_template.cpp
   src/neighbor/neighbor_list.cpp
   src/engine/simulation.cpp
+  src/engine/decomposition.cpp
   src/engine/state_io.cpp
   src/engine/forces.cpp
   src/engine/team_steps.cpp

@@ -121,3 +121,16 @@ if(TARGET _talus)
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;TALUS_EXE=$<TARGET_FILE:talus>;TALUS_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
   add_test(NAME python_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python/test_install.sh ${CMAKE_BINARY_DIR})
 endif()
+
+# One run over many ranks (engine/decomposition.*): the same bits as one process on 1, 2 and 3
+# ranks (oversubscribed on a 2-core machine), each rank one thread.
+if(MPI_CXX_FOUND)
+  add_executable(talus_rank_tests ranks/test_ranks.cpp)
+  target_link_libraries(talus_rank_tests PRIVATE talus_lib GTest::gtest)
+  target_include_directories(talus_rank_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  foreach(n 1 2 3)
+    add_test(NAME ranks_${n} COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe -np ${n}
+             $<TARGET_FILE:talus_rank_tests>)
+    set_tests_properties(ranks_${n} PROPERTIES TIMEOUT 600 ENVIRONMENT "OMP_NUM_THREADS=1")
+  endforeach()
+endif()

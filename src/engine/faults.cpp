@@ -4,9 +4,12 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstring>
+#include <tuple>
 
 #include "contact/hertz_theory.hpp"
 #include "core/error.hpp"
+#include "engine/decomposition.hpp"
 #include "engine/simulation.hpp"
 #include "neighbor/touching.hpp"
 
@@ -44,6 +47,9 @@ bool Simulation::record_deep_overlaps() {
     // the energy its spring holds), and the Hertz contact time at that speed.
     double impact_mps = 0.0, contact_time_s = 0.0;
     std::string where, moving_wall;
+    // Where it comes in one process's scan (pairs by their first particle's key, then walls):
+    // of equal overlaps on several ranks the first.
+    std::uint64_t order_kind = 0, order_key = 0, order_partner = 0;
   } best;
   auto impact = [&](double m_eff, double r_eff, double e_eff, double overlap, double vn) {
     const double v_spring = hertz_impact_speed_mps(m_eff, r_eff, e_eff, overlap), v_now = std::max(vn, 0.0);
@@ -59,6 +65,7 @@ bool Simulation::record_deep_overlaps() {
   // Only the contacts this step's pass found touching (most candidates do not touch).
   const PairContacts& pc = nl_.pairs;
   auto on_pair = [&](std::size_t c, std::uint32_t i, std::uint32_t j) {
+    if (dd_ && p_.body[i] == kGhostSphere) return;  // the rank of its first particle counts it
     const Vec3 d = p_.x[i] - p_.x[j];
     const double dist = norm(d);
     const double ratio = (p_.radius[i] + p_.radius[j] - dist) / std::min(p_.radius[i], p_.radius[j]);
@@ -70,6 +77,7 @@ bool Simulation::record_deep_overlaps() {
       best.moving_wall.clear();
       best.where = fmt::format("particles {} and {} at ({:.4f}, {:.4f}, {:.4f}) m", p_.tag[i], p_.tag[j], p_.x[i].x,
                                p_.x[i].y, p_.x[i].z);
+      if (dd_) best.order_kind = 0, best.order_key = dd_->key[i], best.order_partner = dd_->key[j];
     });
   };
   auto on_wall = [&](std::size_t, std::uint32_t i, std::uint32_t id) {
@@ -85,9 +93,36 @@ bool Simulation::record_deep_overlaps() {
       best.moving_wall = norm(v_wall) > 0.0 || id >= walls_.size() ? wall_name(id) : std::string();
       best.where = fmt::format("particle {} and wall '{}' at ({:.4f}, {:.4f}, {:.4f}) m", p_.tag[i], wall_name(id),
                                p_.x[i].x, p_.x[i].y, p_.x[i].z);
+      if (dd_) best.order_kind = 1, best.order_key = dd_->key[i], best.order_partner = id;
     });
   };
   for_each_touching(pc, nl_.wall_contacts, on_pair, on_wall);
+  if (dd_ && !dd_->comm.serial()) {
+    // Every rank's deepest and counts: the deepest of all (the first in one process's scan of
+    // equal ones), the counts summed.
+    std::string mine;
+    auto put = [&](const auto& v) { mine.append(reinterpret_cast<const char*>(&v), sizeof v); };
+    put(best.ratio), put(best.impact_mps), put(best.contact_time_s), put(best.order_kind), put(best.order_key);
+    put(best.order_partner), put(over01), put(over025);
+    put(best.where.size()), put(best.moving_wall.size());
+    mine += best.where + best.moving_wall;
+    over01 = over025 = 0;
+    bool first = true;
+    for (const std::string& m : dd_->comm.allgather(mine)) {
+      std::size_t at = 0;
+      auto get = [&](auto& v) { std::memcpy(&v, m.data() + at, sizeof v), at += sizeof v; };
+      Deepest d;
+      std::uint64_t o1 = 0, o25 = 0;
+      std::size_t nw = 0, nm = 0;
+      get(d.ratio), get(d.impact_mps), get(d.contact_time_s), get(d.order_kind), get(d.order_key);
+      get(d.order_partner), get(o1), get(o25), get(nw), get(nm);
+      d.where = m.substr(at, nw), d.moving_wall = m.substr(at + nw, nm);
+      over01 += o1, over025 += o25;
+      const auto order = [](const Deepest& x) { return std::tuple(x.order_kind, x.order_key, x.order_partner); };
+      if (first || d.ratio > best.ratio || (d.ratio == best.ratio && d.ratio >= 0.0 && order(d) < order(best))) best = d;
+      first = false;
+    }
+  }
   if (over01 > 0) ++deep_.steps_over_01;
   if (over025 > 0) ++deep_.steps_over_025;
   deep_.contacts_over_01 += over01, deep_.contacts_over_025 += over025;
@@ -125,14 +160,20 @@ void Simulation::fault_overlap() const { throw PhysicsFault(overlap_fault_); }
 
 void Simulation::fault_nonfinite() const {
   for (std::size_t k = 0; k < p_.size(); ++k) {
-    if (!(is_finite(p_.f[k]) && is_finite(p_.t[k]) && is_finite(p_.x[k]) && is_finite(p_.v[k])))
-      throw PhysicsFault(fmt::format(
+    if (dd_ && p_.body[k] == kGhostSphere) continue;  // its owner reports it
+    if (!(is_finite(p_.f[k]) && is_finite(p_.t[k]) && is_finite(p_.x[k]) && is_finite(p_.v[k]))) {
+      const std::string why = fmt::format(
           "step {} (t = {:.6g} s): particle {} has a non-finite force or state (last position "
           "({:.4g}, {:.4g}, {:.4g}) m). The run blew up: reduce time.dt_s (now {:.3g} s) and check "
           "the material constants.",
-          steps_, time_s_, p_.tag[k], p_.x[k].x, p_.x[k].y, p_.x[k].z, cfg_.dt_s));
+          steps_, time_s_, p_.tag[k], p_.x[k].x, p_.x[k].y, p_.x[k].z, cfg_.dt_s);
+      if (dd_) throw_collective(why, dd_->key[k]);
+      throw PhysicsFault(why);
+    }
   }
-  throw PhysicsFault(fmt::format("step {}: non-finite force", steps_));
+  const std::string why = fmt::format("step {}: non-finite force", steps_);
+  if (dd_) throw_collective(why, ~std::uint64_t{0} - 1);
+  throw PhysicsFault(why);
 }
 
 }  // namespace talus

@@ -18,7 +18,7 @@
 namespace talus {
 
 DriftReport Simulation::compute_forces(double kick_dt, bool drift_next) {
-  const bool too_deep = std::visit([&](const auto& s) { return contact_forces(s); }, law_);
+  const bool too_deep = any_rank(std::visit([&](const auto& s) { return contact_forces(s); }, law_));
   if (too_deep && record_deep_overlaps()) fault_overlap();
   const DriftReport d = gather_forces(kick_dt, drift_next);
   forces_valid_ = true;
@@ -81,7 +81,7 @@ DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
     disp2 = std::max(disp2, db.max_displacement2_m2);
     left = left || db.left_domain;
   }
-  if (bad) fault_nonfinite();
+  if (any_rank(bad)) fault_nonfinite();
   return {disp2, left};
 }
 

@@ -1,9 +1,11 @@
 // What a run reports and the tests check: energies, momenta, mass, contact counts and the
 // state hash. None of these is on the time step's path.
 #include <algorithm>
+#include <cstring>
 #include <numeric>
 
 #include "core/hash.hpp"
+#include "engine/decomposition.hpp"
 #include "engine/simulation.hpp"
 #include "neighbor/touching.hpp"
 
@@ -89,27 +91,58 @@ std::size_t Simulation::touching_contacts() const {
 }
 
 std::uint64_t Simulation::state_hash() const {
-  std::vector<std::uint32_t> order(p_.size());
-  std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin(), order.end(), [&](auto a, auto b) { return p_.tag[a] < p_.tag[b]; });
+  // Decomposed: every rank's own particles and bodies, gathered, then hashed as one process
+  // would (in tag order, so the same on any number of ranks).
+  struct SphereState {
+    std::uint32_t tag;
+    Vec3 x, v, w;
+  };
+  struct BodyState {
+    std::uint32_t tag;
+    Vec3 x, v;
+    Quat q;
+    Vec3 pi;
+  };
+  std::vector<SphereState> spheres;
+  std::vector<BodyState> bodies;
+  for (std::size_t k = 0; k < p_.size(); ++k)
+    if (p_.body[k] != kGhostSphere) spheres.push_back({p_.tag[k], p_.x[k], p_.v[k], p_.w[k]});
+  for (std::size_t b = 0; b < b_.size(); ++b) bodies.push_back({b_.tag[b], b_.x[b], b_.v[b], b_.q[b], b_.pi[b]});
+  if (dd_ && !dd_->comm.serial()) {
+    std::string mine;
+    const std::uint64_t ns = spheres.size();
+    mine.append(reinterpret_cast<const char*>(&ns), sizeof ns);
+    mine.append(reinterpret_cast<const char*>(spheres.data()), spheres.size() * sizeof(SphereState));
+    mine.append(reinterpret_cast<const char*>(bodies.data()), bodies.size() * sizeof(BodyState));
+    spheres.clear(), bodies.clear();
+    for (const std::string& m : dd_->comm.allgather(mine)) {
+      std::uint64_t c = 0;
+      std::memcpy(&c, m.data(), sizeof c);
+      const std::size_t at = sizeof c + c * sizeof(SphereState);
+      spheres.resize(spheres.size() + c);
+      std::memcpy(spheres.data() + spheres.size() - c, m.data() + sizeof c, c * sizeof(SphereState));
+      const std::size_t nb = (m.size() - at) / sizeof(BodyState);
+      bodies.resize(bodies.size() + nb);
+      std::memcpy(bodies.data() + bodies.size() - nb, m.data() + at, nb * sizeof(BodyState));
+    }
+  }
+  std::sort(spheres.begin(), spheres.end(), [](const auto& a, const auto& b) { return a.tag < b.tag; });
+  std::sort(bodies.begin(), bodies.end(), [](const auto& a, const auto& b) { return a.tag < b.tag; });
   StateHash h;
   h.add(time_s_);
-  for (auto k : order) {
-    h.add(p_.tag[k]);
-    h.add(p_.x[k]);
-    h.add(p_.v[k]);
-    h.add(p_.w[k]);
+  for (const SphereState& s : spheres) {
+    h.add(s.tag);
+    h.add(s.x);
+    h.add(s.v);
+    h.add(s.w);
   }
-  std::vector<std::uint32_t> border(b_.size());
-  std::iota(border.begin(), border.end(), 0u);
-  std::sort(border.begin(), border.end(), [&](auto a, auto b) { return b_.tag[a] < b_.tag[b]; });
-  for (auto b : border) {
-    h.add(b_.tag[b]);
-    h.add(b_.x[b]);
-    h.add(b_.v[b]);
-    h.add(Vec3{b_.q[b].x, b_.q[b].y, b_.q[b].z});
-    h.add(b_.q[b].w);
-    h.add(b_.pi[b]);
+  for (const BodyState& b : bodies) {
+    h.add(b.tag);
+    h.add(b.x);
+    h.add(b.v);
+    h.add(Vec3{b.q.x, b.q.y, b.q.z});
+    h.add(b.q.w);
+    h.add(b.pi);
   }
   return h.value();
 }

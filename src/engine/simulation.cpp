@@ -11,6 +11,7 @@
 
 #include "core/error.hpp"
 #include "engine/contact_pass.hpp"
+#include "engine/decomposition.hpp"
 #include "integrate/body_pass.hpp"
 #include "integrate/verlet.hpp"
 #include "neighbor/bucket_sort.hpp"
@@ -62,7 +63,7 @@ void Simulation::index_body_spheres() {
   if (nb > 1) {
     std::vector<std::uint32_t> first(nb, std::numeric_limits<std::uint32_t>::max());
     for (std::size_t k = p_.size(); k-- > 0;)
-      if (p_.body[k] != kNoBody) first[p_.body[k]] = static_cast<std::uint32_t>(k);
+      if (is_clump_sphere(p_.body[k])) first[p_.body[k]] = static_cast<std::uint32_t>(k);
     std::vector<std::uint32_t> start, perm;
     bucket_sort(first, p_.size() + 1, start, perm);  // first[] are distinct; kNoBody bodies cannot occur
     std::vector<std::uint32_t> new_index(nb);
@@ -73,14 +74,14 @@ void Simulation::index_body_spheres() {
     body_f_.swap(f);
     body_t_.swap(t);
     for (std::uint32_t& b : p_.body)
-      if (b != kNoBody) b = new_index[b];
+      if (is_clump_sphere(b)) b = new_index[b];
   }
   // Spheres of each body in increasing index order: a fixed summation order per body.
   std::vector<std::uint32_t> key(p_.size());
   clump_spheres_ = 0;
   for (std::size_t k = 0; k < p_.size(); ++k) {
-    key[k] = p_.body[k] == kNoBody ? nb : p_.body[k];
-    clump_spheres_ += p_.body[k] != kNoBody;
+    key[k] = is_clump_sphere(p_.body[k]) ? p_.body[k] : nb;  // free spheres and ghosts: no body
+    clump_spheres_ += is_clump_sphere(p_.body[k]);
   }
   bucket_sort(key, nb + 1, b_.sphere_begin, b_.sphere_index);
   b_.sphere_begin.resize(nb + 1);
@@ -157,6 +158,7 @@ void Simulation::remove_outside() {
 }
 
 void Simulation::rebuild() {
+  if (dd_) return rebuild_decomposed();
   nl_.save_history(p_);
   remove_outside();
   nl_.build(p_, walls_, meshes_);
@@ -213,9 +215,13 @@ void Simulation::step(std::uint64_t nsteps) {
   bool rebuild_next = false;
   for (std::uint64_t s = 0; s < nsteps;) {
     if (!drifted) d = opening_kick_drift();                       // 1
-    if (!begun) rebuild_next = needs_rebuild(d, begin_step());     // 2
+    if (!begun) {                                                  // 2
+      const bool schedule_changed = begin_step();
+      rebuild_next = needs_rebuild(dd_ ? reduce_drift(d) : d, schedule_changed);
+    }
     if (rebuild_next) rebuild();                                   // 3
-    if (execution_.team_steps && b_.size() == 0) {                           // 4, 5, next 1-2: many steps
+    else if (dd_) exchange_ghosts();                               //   (ranks: the ghosts' new state)
+    if (execution_.team_steps && b_.size() == 0 && !dd_) {         // 4, 5, next 1-2: many steps
       const TeamRun r = run_team_steps(s, nsteps);
       if (r.fault == TeamRun::kOverlap) fault_overlap();
       if (r.fault == TeamRun::kNonFinite) fault_nonfinite();

@@ -5,6 +5,7 @@
 // (forces.cpp, integrate/), many steps in one thread team (team_steps.cpp), the neighbour
 // build (neighbor/), observables (observables.cpp) and fault reports (faults.cpp).
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <variant>
@@ -25,6 +26,8 @@ namespace talus {
 class ArchiveOut;  // io/archive.hpp
 class ArchiveIn;
 struct ContactScene;  // engine/contact_pass.hpp
+struct Decomposition;  // engine/decomposition.hpp
+class Comm;          // core/comm.hpp
 struct BodyStep;      // integrate/body_pass.hpp
 
 /// How the engine runs its passes. Every choice gives the same bits (ARCHITECTURE.md,
@@ -93,6 +96,17 @@ class Simulation {
   /// `bodies` are the rigid clumps whose spheres are in `particles` (Particles::body).
   Simulation(SimulationConfig cfg, MaterialTable materials, ContactModel model,
              std::vector<Wall> walls, Particles particles, Bodies bodies = {}, MeshSet meshes = {});
+  ~Simulation();
+  Simulation(Simulation&&) noexcept;
+  Simulation& operator=(Simulation&&) noexcept;
+
+  /// Splits this run over the ranks of `comm` (engine/decomposition.cpp): every rank calls it
+  /// on the same Simulation (built from the same scenario), before the first step; from then on
+  /// each rank keeps the particles of its part of the domain and copies of its neighbours'
+  /// (ghosts), and every step() is collective. The state hash is the one-process run's, on any
+  /// number of ranks. One rank: the same passes as without.
+  void decompose(const Comm& comm);
+  const Decomposition* decomposition() const { return dd_.get(); }
 
   /// Advance n steps. Throws PhysicsFault when the state becomes unphysical.
   void step(std::uint64_t n = 1);
@@ -135,7 +149,8 @@ class Simulation {
   /// springs not advanced (dt = 0), on copies (nothing in the run changes). It is the force
   /// the next step would start from, not the last step's (the same to one step's change).
   std::vector<ContactForce> contact_force_list() const;
-  /// Hash of time and every particle's position, velocity and spin in tag order.
+  /// Hash of time and every particle's position, velocity and spin in tag order (decomposed:
+  /// collective, over every rank's particles).
   std::uint64_t state_hash() const;
   std::string contact_model_name() const;
   const DeepOverlaps& deep_overlaps() const { return deep_; }
@@ -171,6 +186,14 @@ class Simulation {
   using LawVariant = typename LawStates<ContactModel>::type;
 
   void rebuild();
+  // A decomposed run's passes (engine/decomposition.cpp).
+  void rebuild_decomposed();
+  void exchange_ghosts();
+  DriftReport reduce_drift(DriftReport d) const;
+  /// Every rank's first message (by the run's storage order), thrown on every rank as a
+  /// PhysicsFault: one rank's fault stops them all with its message.
+  [[noreturn]] void throw_collective(const std::string& mine, std::uint64_t order) const;
+  bool any_rank(bool v) const;
   template <class Ar>
   void transfer_state(Ar& ar);
   /// Step 1 on its own (the first step of a call): every free sphere and body.
@@ -255,6 +278,7 @@ class Simulation {
   double lost_mass_kg_ = 0.0;
   std::uint64_t lost_count_ = 0;
   std::vector<Loss> losses_;
+  std::unique_ptr<Decomposition> dd_;  // null: one process
 };
 
 }  // namespace talus

@@ -1,0 +1,640 @@
+// One run over many ranks (decomposition.hpp): the split at each neighbour build, the
+// particles migrating to the rank of their cell, the ghosts, the ghosts' state every step, and
+// the reductions that make one decision out of every rank's. The passes between builds are
+// the one-process passes on each rank's arrays; ARCHITECTURE.md, "Ranks".
+#include "engine/decomposition.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstring>
+#include <numeric>
+#include <stdexcept>
+
+#include "core/error.hpp"
+#include "core/hash.hpp"
+#include "engine/simulation.hpp"
+#include "integrate/body_pass.hpp"
+
+namespace talus {
+
+namespace {
+
+// Bytes in, bytes out: trivially copyable values appended and read back in the same order.
+class Pack {
+ public:
+  template <class T>
+  void put(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    const auto* b = reinterpret_cast<const char*>(&v);
+    s_.append(b, sizeof(T));
+  }
+  std::string& bytes() { return s_; }
+
+ private:
+  std::string s_;
+};
+
+class Unpack {
+ public:
+  explicit Unpack(const std::string& s) : s_(s) {}
+  template <class T>
+  T get() {
+    T v;
+    if (at_ + sizeof(T) > s_.size()) throw std::logic_error("a rank's message is shorter than its contents");
+    std::memcpy(&v, s_.data() + at_, sizeof(T));
+    at_ += sizeof(T);
+    return v;
+  }
+  bool done() const { return at_ >= s_.size(); }
+
+ private:
+  const std::string& s_;
+  std::size_t at_ = 0;
+};
+
+// One sphere as it travels between ranks: its state, its place in the storage order and the
+// springs of its touching contacts that it keeps (pairs under their lower-tag particle, walls).
+struct SphereRecord {
+  Vec3 x, v, w, f, t, offset;
+  double radius, mass, inv_mass, inertia, inv_inertia;
+  std::uint16_t material;
+  std::uint32_t tag;
+  std::uint64_t key;
+  struct Spring {
+    std::uint32_t partner;
+    TangentialHistory h;
+    RollingHistory r;
+  };
+  std::vector<Spring> pair_springs, wall_springs;
+};
+
+struct BodyRecord {
+  Vec3 x, v, pi, inertia, inv_inertia, f, t;
+  Quat q;
+  double mass, inv_mass;
+  std::uint32_t tag;
+  std::uint16_t shape;
+  std::vector<SphereRecord> spheres;  // in storage order
+};
+
+void put_sphere(Pack& out, const SphereRecord& s) {
+  out.put(s.x), out.put(s.v), out.put(s.w), out.put(s.f), out.put(s.t), out.put(s.offset);
+  out.put(s.radius), out.put(s.mass), out.put(s.inv_mass), out.put(s.inertia), out.put(s.inv_inertia);
+  out.put(s.material), out.put(s.tag), out.put(s.key);
+  for (const auto* springs : {&s.pair_springs, &s.wall_springs}) {
+    out.put(static_cast<std::uint32_t>(springs->size()));
+    for (const SphereRecord::Spring& e : *springs) out.put(e);
+  }
+}
+
+SphereRecord get_sphere(Unpack& in) {
+  SphereRecord s;
+  s.x = in.get<Vec3>(), s.v = in.get<Vec3>(), s.w = in.get<Vec3>(), s.f = in.get<Vec3>(), s.t = in.get<Vec3>();
+  s.offset = in.get<Vec3>();
+  s.radius = in.get<double>(), s.mass = in.get<double>(), s.inv_mass = in.get<double>();
+  s.inertia = in.get<double>(), s.inv_inertia = in.get<double>();
+  s.material = in.get<std::uint16_t>(), s.tag = in.get<std::uint32_t>(), s.key = in.get<std::uint64_t>();
+  for (auto* springs : {&s.pair_springs, &s.wall_springs}) {
+    springs->resize(in.get<std::uint32_t>());
+    for (SphereRecord::Spring& e : *springs) e = in.get<SphereRecord::Spring>();
+  }
+  return s;
+}
+
+void put_body(Pack& out, const BodyRecord& b) {
+  out.put(b.x), out.put(b.v), out.put(b.pi), out.put(b.inertia), out.put(b.inv_inertia), out.put(b.f), out.put(b.t);
+  out.put(b.q), out.put(b.mass), out.put(b.inv_mass), out.put(b.tag), out.put(b.shape);
+  out.put(static_cast<std::uint32_t>(b.spheres.size()));
+  for (const SphereRecord& s : b.spheres) put_sphere(out, s);
+}
+
+BodyRecord get_body(Unpack& in) {
+  BodyRecord b;
+  b.x = in.get<Vec3>(), b.v = in.get<Vec3>(), b.pi = in.get<Vec3>(), b.inertia = in.get<Vec3>();
+  b.inv_inertia = in.get<Vec3>(), b.f = in.get<Vec3>(), b.t = in.get<Vec3>();
+  b.q = in.get<Quat>(), b.mass = in.get<double>(), b.inv_mass = in.get<double>();
+  b.tag = in.get<std::uint32_t>(), b.shape = in.get<std::uint16_t>();
+  b.spheres.resize(in.get<std::uint32_t>());
+  for (SphereRecord& s : b.spheres) s = get_sphere(in);
+  return b;
+}
+
+// A unit of ownership: a free sphere, or a clump with all its spheres.
+struct Unit {
+  bool body = false;
+  BodyRecord b;      // when body
+  SphereRecord s;    // when not
+  std::uint32_t cell = 0;
+  std::uint64_t order = 0;  // the key of its first sphere: bodies sort by it within a cell
+};
+
+std::int64_t slab_of(const NeighborList::CellGrid& g, const Vec3& x, int axis) { return g.coord(x, axis); }
+
+}  // namespace
+
+Simulation::~Simulation() = default;
+Simulation::Simulation(Simulation&&) noexcept = default;
+Simulation& Simulation::operator=(Simulation&&) noexcept = default;
+
+bool Simulation::any_rank(bool v) const { return dd_ ? dd_->comm.any(v) : v; }
+
+void Simulation::throw_collective(const std::string& mine, std::uint64_t order) const {
+  if (!dd_ || dd_->comm.serial()) throw PhysicsFault(mine);
+  Pack out;
+  out.put(order);
+  out.bytes() += mine;
+  std::uint64_t best = ~std::uint64_t{0};
+  std::string message = "another rank stopped the run without a message";
+  for (const std::string& m : dd_->comm.allgather(out.bytes())) {
+    if (m.size() <= sizeof(std::uint64_t)) continue;  // a rank with nothing to say
+    std::uint64_t o;
+    std::memcpy(&o, m.data(), sizeof o);
+    if (o < best || best == ~std::uint64_t{0}) best = o, message = m.substr(sizeof o);
+  }
+  throw PhysicsFault(message);
+}
+
+DriftReport Simulation::reduce_drift(DriftReport d) const {
+  if (!dd_ || dd_->comm.serial()) return d;
+  double v[2] = {d.max_displacement2_m2, d.left_domain ? 1.0 : 0.0};
+  dd_->comm.max(v, 2);
+  return {v[0], v[1] != 0.0};
+}
+
+void Simulation::decompose(const Comm& comm) {
+  if (forces_valid_ || steps_ != 0)
+    throw std::logic_error("Simulation::decompose: split a run before its first step");
+  dd_ = std::make_unique<Decomposition>();
+  dd_->comm = comm;
+  const int nr = comm.size(), me = comm.rank();
+  // Every rank holds every particle; each keeps an equal share of the construction order (a
+  // clump by its first sphere) until the first build sends each to the rank of its cell. The
+  // key of the first build is that order, which is the one process's.
+  const std::size_t n = p_.size();
+  dd_->key.resize(n);
+  std::iota(dd_->key.begin(), dd_->key.end(), std::uint64_t{0});
+  auto initial_rank = [&](std::size_t k) { return static_cast<int>(k * static_cast<std::size_t>(nr) / std::max<std::size_t>(n, 1)); };
+  std::vector<char> drop(n, 0), drop_body(b_.size(), 0);
+  for (std::size_t b = 0; b < b_.size(); ++b)
+    drop_body[b] = initial_rank(b_.sphere_index[b_.sphere_begin[b]]) != me;
+  for (std::size_t k = 0; k < n; ++k)
+    drop[k] = is_clump_sphere(p_.body[k]) ? drop_body[p_.body[k]] : initial_rank(k) != me;
+  std::vector<std::uint64_t> keys;
+  for (std::size_t k = 0; k < n; ++k)
+    if (!drop[k]) keys.push_back(dd_->key[k]);
+  dd_->key.swap(keys);
+  const std::vector<std::uint32_t> map = b_.remove_flagged(drop_body);
+  std::size_t o = 0;
+  for (std::size_t b = 0; b < map.size(); ++b)
+    if (map[b] != kNoBody) body_f_[o] = body_f_[b], body_t_[o++] = body_t_[b];
+  body_f_.resize(o), body_t_.resize(o);
+  for (std::size_t k = 0; k < n; ++k)
+    if (is_clump_sphere(p_.body[k]) && !drop[k]) p_.body[k] = map[p_.body[k]];
+  p_.remove_flagged(drop);
+  index_body_spheres();
+  dd_->send.assign(static_cast<std::size_t>(nr), {});
+  dd_->recv.assign(static_cast<std::size_t>(nr), {});
+  dd_->send_buf.assign(static_cast<std::size_t>(nr), {});
+  dd_->recv_buf.assign(static_cast<std::size_t>(nr), {});
+  execution_.team_steps = false;  // the ghosts' state is exchanged between the drift and the contact pass
+}
+
+// The decomposed build, in its steps: (1) the springs saved, (2) particles outside the domain
+// removed (every rank's losses in the one-process order), (3) the grid over every rank's
+// particles, (4) the split by measured work, (5) each unit sent to the rank of its cell,
+// (6) the keys of the new order, (7) the ghosts sent to the ranks within a cell of them,
+// (8) the arrays in the storage order and the lists built on them.
+void Simulation::rebuild_decomposed() {
+  Decomposition& dd = *dd_;
+  const Comm& comm = dd.comm;
+  const int nr = comm.size(), me = comm.rank();
+  const std::size_t n = p_.size();
+  const bool keep_roll = nl_.keeps_rolling_springs();
+  ++dd.builds;
+
+  // (1) The springs of touching contacts, under the current indices (a pair under its
+  // lower-tag particle: the copy whose particle this rank owns is the one that travels).
+  nl_.save_history(p_);
+  const HistoryStore& sp = nl_.saved_pairs();
+  const HistoryStore& sw = nl_.saved_walls();
+  auto record = [&](std::size_t k) {
+    SphereRecord s{p_.x[k],          p_.v[k],          p_.w[k],       p_.f[k],           p_.t[k],
+                   p_.offset[k],     p_.radius[k],     p_.mass[k],    p_.inv_mass[k],    p_.inertia[k],
+                   p_.inv_inertia[k], p_.material[k],  p_.tag[k],     dd.key[k],         {},
+                   {}};
+    for (std::uint32_t e = sp.first(static_cast<std::uint32_t>(k)); e < sp.end(static_cast<std::uint32_t>(k)); ++e)
+      s.pair_springs.push_back({sp.partner(e), sp.tangential(e), sp.rolling(e)});
+    for (std::uint32_t e = sw.first(static_cast<std::uint32_t>(k)); e < sw.end(static_cast<std::uint32_t>(k)); ++e)
+      s.wall_springs.push_back({sw.partner(e), sw.tangential(e), sw.rolling(e)});
+    return s;
+  };
+
+  // (2) Removal: this rank's own particles outside the domain; the losses of every rank in the
+  // one-process order (spheres by key, then clumps by the key of their first sphere).
+  std::vector<char> gone(n, 0), body_gone(b_.size(), 0);
+  std::uint64_t bad_key = ~std::uint64_t{0};
+  struct LossKey {
+    std::uint64_t key;
+    Loss loss;
+  };
+  std::vector<LossKey> sphere_losses, body_losses;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (p_.body[k] == kGhostSphere || inside_box(p_.x[k], cfg_.domain_min_m, cfg_.domain_max_m)) continue;
+    if (!is_finite(p_.x[k])) {
+      bad_key = std::min(bad_key, dd.key[k]);
+      continue;
+    }
+    if (is_clump_sphere(p_.body[k])) {
+      body_gone[p_.body[k]] = 1;
+      continue;
+    }
+    gone[k] = 1;
+    sphere_losses.push_back({dd.key[k], {time_s_, p_.tag[k], false, p_.mass[k], p_.x[k], p_.v[k]}});
+  }
+  if (any_rank(bad_key != ~std::uint64_t{0})) {
+    std::string why;
+    for (std::size_t k = 0; k < n; ++k)
+      if (dd.key[k] == bad_key && p_.body[k] != kGhostSphere)
+        why = fmt::format("step {} (t = {:.6g} s): particle {} has a non-finite position. The run blew up: reduce "
+                          "time.dt_s (now {:.3g} s) and check the material constants.",
+                          steps_, time_s_, p_.tag[k], cfg_.dt_s);
+    throw_collective(why, bad_key);
+  }
+  for (std::size_t b = 0; b < b_.size(); ++b)
+    if (body_gone[b]) {
+      body_losses.push_back({dd.key[b_.sphere_index[b_.sphere_begin[b]]], {time_s_, b_.tag[b], true, b_.mass[b], b_.x[b], b_.v[b]}});
+      for (std::uint32_t q = b_.sphere_begin[b]; q < b_.sphere_begin[b + 1]; ++q) gone[b_.sphere_index[q]] = 1;
+    }
+  {
+    Pack out;
+    out.put(static_cast<std::uint64_t>(sphere_losses.size()));
+    for (const LossKey& l : sphere_losses) out.put(l);
+    out.put(static_cast<std::uint64_t>(body_losses.size()));
+    for (const LossKey& l : body_losses) out.put(l);
+    const std::vector<std::string> all = comm.allgather(out.bytes());
+    std::vector<LossKey> spheres, bodies;
+    for (const std::string& m : all) {
+      Unpack in(m);
+      for (auto c = in.get<std::uint64_t>(); c-- > 0;) spheres.push_back(in.get<LossKey>());
+      for (auto c = in.get<std::uint64_t>(); c-- > 0;) bodies.push_back(in.get<LossKey>());
+    }
+    auto by_key = [](const LossKey& a, const LossKey& b) { return a.key < b.key; };
+    std::sort(spheres.begin(), spheres.end(), by_key);
+    std::sort(bodies.begin(), bodies.end(), by_key);
+    for (const auto* list : {&spheres, &bodies})
+      for (const LossKey& l : *list) {
+        lost_mass_kg_ += l.loss.mass_kg;
+        ++lost_count_;
+        losses_.push_back(l.loss);
+      }
+  }
+
+  // (3) The grid over every rank's remaining particles, combined exactly.
+  auto owned = [&](std::size_t k) { return p_.body[k] != kGhostSphere && !gone[k]; };
+  NeighborList::GridInputs gi;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!owned(k)) continue;
+    gi.lo = cmin(gi.lo, p_.x[k]);
+    gi.hi = cmax(gi.hi, p_.x[k]);
+    gi.rmax = std::max(gi.rmax, p_.radius[k]);
+    ++gi.n;
+    if (is_clump_sphere(p_.body[k])) gi.nbody = 1;
+  }
+  {
+    double mins[3] = {gi.lo.x, gi.lo.y, gi.lo.z}, maxs[4] = {gi.hi.x, gi.hi.y, gi.hi.z, gi.rmax};
+    comm.min(mins, 3);
+    comm.max(maxs, 4);
+    std::uint64_t counts[2] = {gi.n, gi.nbody};
+    comm.sum(counts, 2);
+    gi.lo = {mins[0], mins[1], mins[2]}, gi.hi = {maxs[0], maxs[1], maxs[2]}, gi.rmax = maxs[3];
+    gi.n = counts[0], gi.nbody = counts[1] > 0 ? 1u : 0u;
+  }
+  if (gi.nbody == 0) {
+    Particles own_only;  // the moments of this rank's own particles, whose positions alone matter
+    own_only.x.reserve(n);
+    for (std::size_t k = 0; k < n; ++k)
+      if (owned(k)) own_only.x.push_back(p_.x[k]), own_only.body.push_back(kNoBody);
+    NeighborList::grid_moments(own_only, gi);
+    comm.sum(gi.moments.data(), static_cast<int>(gi.moments.size()));
+  }
+  const NeighborList::CellGrid g = nl_.grid_for(gi);
+
+  // (4) Units (a free sphere, a clump whole) and their cells: a clump's is that of the mean of
+  // its spheres, summed in storage order as one process sums them.
+  std::vector<Unit> units;
+  units.reserve(n);
+  std::vector<double> unit_work;
+  const PairContacts& pc = nl_.pairs;
+  const bool have_lists = pc.i_begin.size() == n + 1;
+  auto work_of = [&](std::size_t k) { return 1.0 + (have_lists ? pc.i_begin[k + 1] - pc.i_begin[k] : 0.0); };
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!owned(k) || is_clump_sphere(p_.body[k])) continue;
+    Unit u;
+    u.s = record(k);
+    u.cell = g.index(p_.x[k]);
+    u.order = dd.key[k];
+    units.push_back(std::move(u));
+    unit_work.push_back(work_of(k));
+  }
+  for (std::size_t b = 0; b < b_.size(); ++b) {
+    if (body_gone[b]) continue;
+    Unit u;
+    u.body = true;
+    BodyRecord& r = u.b;
+    r.x = b_.x[b], r.v = b_.v[b], r.pi = b_.pi[b], r.inertia = b_.inertia[b], r.inv_inertia = b_.inv_inertia[b];
+    r.f = body_f_[b], r.t = body_t_[b], r.q = b_.q[b], r.mass = b_.mass[b], r.inv_mass = b_.inv_mass[b];
+    r.tag = b_.tag[b], r.shape = b_.shape[b];
+    Vec3 sum{};
+    double w = 0.0;
+    for (std::uint32_t q = b_.sphere_begin[b]; q < b_.sphere_begin[b + 1]; ++q) {
+      const std::uint32_t k = b_.sphere_index[q];
+      r.spheres.push_back(record(k));
+      sum += p_.x[k];
+      w += work_of(k);
+    }
+    const std::size_t cnt = r.spheres.size();
+    u.cell = g.index(sum * (1.0 / static_cast<double>(cnt)));
+    u.order = r.spheres.front().key;
+    units.push_back(std::move(u));
+    unit_work.push_back(w);
+  }
+  // The split: slabs across the axis with the most cells, each rank an equal share of the
+  // work (spheres plus pair candidates at the last build). It only decides who computes what.
+  dd.axis = static_cast<int>(std::max_element(g.dims.begin(), g.dims.end()) - g.dims.begin());
+  const auto nslab = static_cast<std::size_t>(g.dims[static_cast<std::size_t>(dd.axis)]);
+  auto cell_slab = [&](std::uint32_t cell) {
+    // The cell index is (slow, mid, fast) over g.axis; the split axis' coordinate out of it.
+    const std::int64_t f = cell % g.dim(2), m = (cell / g.dim(2)) % g.dim(1), s = cell / (g.dim(2) * g.dim(1));
+    const std::int64_t c[3] = {s, m, f};
+    for (int o = 0; o < 3; ++o)
+      if (g.axis[static_cast<std::size_t>(o)] == dd.axis) return c[o];
+    return std::int64_t{0};
+  };
+  std::vector<std::uint64_t> slab_work(nslab, 0);
+  for (std::size_t u = 0; u < units.size(); ++u)
+    slab_work[static_cast<std::size_t>(cell_slab(units[u].cell))] += static_cast<std::uint64_t>(unit_work[u]);
+  comm.sum(slab_work.data(), static_cast<int>(nslab));
+  {
+    std::uint64_t total = 0;
+    for (std::uint64_t w : slab_work) total += w;
+    dd.split.assign(static_cast<std::size_t>(nr) + 1, static_cast<std::int64_t>(nslab));
+    dd.split[0] = 0;
+    std::uint64_t acc = 0;
+    std::size_t s = 0;
+    for (int r = 1; r < nr; ++r) {
+      const double target = static_cast<double>(total) * r / nr;
+      while (s < nslab && static_cast<double>(acc + slab_work[s]) <= target) acc += slab_work[s++];
+      dd.split[static_cast<std::size_t>(r)] = static_cast<std::int64_t>(s);
+    }
+    double largest = 0.0;
+    for (int r = 0; r < nr; ++r) {
+      double w = 0.0;
+      for (auto q = dd.split[static_cast<std::size_t>(r)]; q < dd.split[static_cast<std::size_t>(r) + 1]; ++q)
+        w += static_cast<double>(slab_work[static_cast<std::size_t>(q)]);
+      largest = std::max(largest, w);
+    }
+    dd.imbalance = total ? largest / (static_cast<double>(total) / nr) : 1.0;
+    dd.max_imbalance = std::max(dd.max_imbalance, dd.imbalance);
+  }
+  auto owner_of_slab = [&](std::int64_t s) {
+    return static_cast<int>(std::upper_bound(dd.split.begin(), dd.split.end(), s) - dd.split.begin()) - 1;
+  };
+
+  // (5) Every unit to the rank of its cell's slab.
+  std::vector<std::string> outgoing(static_cast<std::size_t>(nr));
+  {
+    std::vector<Pack> packs(static_cast<std::size_t>(nr));
+    for (const Unit& u : units) {
+      Pack& out = packs[static_cast<std::size_t>(std::min(owner_of_slab(cell_slab(u.cell)), nr - 1))];
+      out.put(static_cast<std::uint8_t>(u.body));
+      if (u.body) put_body(out, u.b);
+      else put_sphere(out, u.s);
+    }
+    for (int q = 0; q < nr; ++q) outgoing[static_cast<std::size_t>(q)].swap(packs[static_cast<std::size_t>(q)].bytes());
+  }
+  units.clear();
+  {
+    const std::vector<std::string> incoming = comm.alltoall(outgoing);
+    for (const std::string& m : incoming) {
+      Unpack in(m);
+      while (!in.done()) {
+        Unit u;
+        u.body = in.get<std::uint8_t>() != 0;
+        if (u.body) {
+          u.b = get_body(in);
+          Vec3 sum{};
+          for (const SphereRecord& s : u.b.spheres) sum += s.x;
+          u.cell = g.index(sum * (1.0 / static_cast<double>(u.b.spheres.size())));
+          u.order = u.b.spheres.front().key;
+        } else {
+          u.s = get_sphere(in);
+          u.cell = g.index(u.s.x);
+          u.order = u.s.key;
+        }
+        units.push_back(std::move(u));
+      }
+    }
+  }
+
+  // (6) The new order: by cell; within a cell clumps first, by their first sphere's key, then
+  // free spheres by key (one process's stable sorts: by body, then by cell). The new keys are
+  // (cell, place in the cell).
+  std::sort(units.begin(), units.end(), [](const Unit& a, const Unit& b) {
+    if (a.cell != b.cell) return a.cell < b.cell;
+    if (a.body != b.body) return a.body;
+    return a.order < b.order;
+  });
+  std::vector<SphereRecord*> mine;  // this rank's spheres in the new order
+  std::vector<std::uint32_t> mine_body;  // their body (index into the units' bodies), or kNoBody
+  {
+    std::uint32_t in_cell = 0, nbody = 0;
+    for (std::size_t u = 0; u < units.size(); ++u) {
+      if (u > 0 && units[u].cell != units[u - 1].cell) in_cell = 0;
+      auto place = [&](SphereRecord& s, std::uint32_t body) {
+        s.key = (std::uint64_t{units[u].cell} << 32) | in_cell++;
+        mine.push_back(&s);
+        mine_body.push_back(body);
+      };
+      if (units[u].body) {
+        for (SphereRecord& s : units[u].b.spheres) place(s, nbody);
+        ++nbody;
+      } else {
+        place(units[u].s, kNoBody);
+      }
+    }
+  }
+
+  // (7) Ghosts: a sphere goes to every other rank whose own spheres lie within one cell of it
+  // along the split axis (by their own positions: a clump's spheres may reach into the next
+  // cell); a pair within reach of a build always lies within one cell.
+  std::int64_t range[2] = {std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::min()};
+  for (const SphereRecord* s : mine) {
+    const std::int64_t c = slab_of(g, s->x, dd.axis);
+    range[0] = std::min(range[0], c), range[1] = std::max(range[1], c);
+  }
+  std::vector<std::int64_t> lo(static_cast<std::size_t>(nr)), hi(static_cast<std::size_t>(nr));
+  {
+    Pack out;
+    out.put(range[0]), out.put(range[1]);
+    const std::vector<std::string> all = comm.allgather(out.bytes());
+    for (int q = 0; q < nr; ++q) {
+      Unpack in(all[static_cast<std::size_t>(q)]);
+      lo[static_cast<std::size_t>(q)] = in.get<std::int64_t>(), hi[static_cast<std::size_t>(q)] = in.get<std::int64_t>();
+    }
+  }
+  std::vector<std::vector<std::uint32_t>> send_mine(static_cast<std::size_t>(nr));  // index into `mine`
+  {
+    std::vector<Pack> packs(static_cast<std::size_t>(nr));
+    for (std::size_t k = 0; k < mine.size(); ++k) {
+      const std::int64_t c = slab_of(g, mine[k]->x, dd.axis);
+      for (int q = 0; q < nr; ++q) {
+        if (q == me || lo[static_cast<std::size_t>(q)] > hi[static_cast<std::size_t>(q)]) continue;
+        if (c < lo[static_cast<std::size_t>(q)] - 1 || c > hi[static_cast<std::size_t>(q)] + 1) continue;
+        put_sphere(packs[static_cast<std::size_t>(q)], *mine[k]);
+        send_mine[static_cast<std::size_t>(q)].push_back(static_cast<std::uint32_t>(k));
+      }
+    }
+    for (int q = 0; q < nr; ++q) outgoing[static_cast<std::size_t>(q)].swap(packs[static_cast<std::size_t>(q)].bytes());
+  }
+  std::vector<SphereRecord> ghost_records;
+  std::vector<int> ghost_from;
+  {
+    const std::vector<std::string> incoming = comm.alltoall(outgoing);
+    for (int q = 0; q < nr; ++q) {
+      Unpack in(incoming[static_cast<std::size_t>(q)]);
+      while (!in.done()) {
+        ghost_records.push_back(get_sphere(in));
+        ghost_from.push_back(q);
+      }
+    }
+  }
+
+  // (8) This rank's arrays: its spheres and its ghosts merged by key, its bodies in the order
+  // of their first sphere; the springs installed under the new indices; the lists built.
+  const std::size_t n_mine = mine.size(), n_ghost = ghost_records.size(), nn = n_mine + n_ghost;
+  std::vector<std::uint32_t> ghost_order(n_ghost);
+  std::iota(ghost_order.begin(), ghost_order.end(), 0u);
+  std::sort(ghost_order.begin(), ghost_order.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return ghost_records[a].key < ghost_records[b].key; });
+  Particles np;
+  np.next_tag = p_.next_tag;
+  Bodies nb;
+  nb.next_tag = b_.next_tag;
+  std::vector<Vec3> nbf, nbt;
+  std::vector<std::uint64_t> nkey;
+  nkey.reserve(nn);
+  std::vector<std::uint32_t> mine_index(n_mine), ghost_index(n_ghost);
+  std::vector<std::uint32_t> body_local;  // unit body number → local body index
+  HistoryStore& hp = nl_.saved_pairs();
+  HistoryStore& hw = nl_.saved_walls();
+  hp.clear();
+  hw.clear();
+  auto append = [&](const SphereRecord& s, std::uint32_t body) {
+    const auto k = static_cast<std::uint32_t>(np.size());
+    np.x.push_back(s.x), np.v.push_back(s.v), np.w.push_back(s.w), np.f.push_back(s.f), np.t.push_back(s.t);
+    np.x_build.push_back(s.x), np.offset.push_back(s.offset);
+    np.radius.push_back(s.radius), np.mass.push_back(s.mass), np.inv_mass.push_back(s.inv_mass);
+    np.inertia.push_back(s.inertia), np.inv_inertia.push_back(s.inv_inertia);
+    np.material.push_back(s.material), np.tag.push_back(s.tag), np.carry.push_back(k), np.body.push_back(body);
+    nkey.push_back(s.key);
+    for (const SphereRecord::Spring& e : s.pair_springs) hp.add(k, e.partner, e.h, keep_roll ? &e.r : nullptr);
+    for (const SphereRecord::Spring& e : s.wall_springs) hw.add(k, e.partner, e.h, keep_roll ? &e.r : nullptr);
+    return k;
+  };
+  {
+    std::vector<const Unit*> body_units;
+    for (const Unit& u : units)
+      if (u.body) body_units.push_back(&u);
+    body_local.assign(body_units.size(), kNoBody);
+    std::size_t a = 0, b = 0;
+    while (a < n_mine || b < n_ghost) {
+      const bool take_mine = b == n_ghost || (a < n_mine && mine[a]->key < ghost_records[ghost_order[b]].key);
+      if (take_mine) {
+        std::uint32_t body = kNoBody;
+        if (mine_body[a] != kNoBody) {
+          std::uint32_t& local = body_local[mine_body[a]];
+          if (local == kNoBody) {
+            const BodyRecord& r = body_units[mine_body[a]]->b;
+            local = static_cast<std::uint32_t>(nb.size());
+            nb.x.push_back(r.x), nb.v.push_back(r.v), nb.q.push_back(r.q), nb.pi.push_back(r.pi);
+            nb.inertia.push_back(r.inertia), nb.inv_inertia.push_back(r.inv_inertia);
+            nb.mass.push_back(r.mass), nb.inv_mass.push_back(r.inv_mass), nb.tag.push_back(r.tag);
+            nb.shape.push_back(r.shape);
+            nbf.push_back(r.f), nbt.push_back(r.t);
+          }
+          body = local;
+        }
+        mine_index[a] = append(*mine[a], body);
+        ++a;
+      } else {
+        ghost_index[ghost_order[b]] = append(ghost_records[ghost_order[b]], kGhostSphere);
+        ++b;
+      }
+    }
+  }
+  hp.finish(nn);
+  hw.finish(nn);
+  for (int q = 0; q < nr; ++q) {
+    auto& s = dd.send[static_cast<std::size_t>(q)];
+    s.clear();
+    for (std::uint32_t k : send_mine[static_cast<std::size_t>(q)]) s.push_back(mine_index[k]);
+    dd.recv[static_cast<std::size_t>(q)].clear();
+  }
+  for (std::size_t k = 0; k < n_ghost; ++k) dd.recv[static_cast<std::size_t>(ghost_from[k])].push_back(ghost_index[k]);
+  p_ = std::move(np);
+  b_ = std::move(nb);
+  body_f_.swap(nbf);
+  body_t_.swap(nbt);
+  dd.key.swap(nkey);
+  dd.owned = n_mine, dd.ghosts = n_ghost;
+  {
+    std::int64_t counts[2] = {static_cast<std::int64_t>(n_mine), static_cast<std::int64_t>(n_ghost)};
+    comm.max(counts, 2);
+    dd.max_owned = static_cast<std::uint64_t>(counts[0]), dd.max_ghosts = static_cast<std::uint64_t>(counts[1]);
+  }
+
+  // The lists on this rank's arrays. A fault on one rank (a mesh too fine) stops all with it.
+  std::string fault;
+  try {
+    nl_.build_presorted(p_, walls_, meshes_, g);
+  } catch (const std::exception& e) {
+    fault = e.what();
+  }
+  if (any_rank(!fault.empty())) throw_collective(fault, 0);
+  meshes_.mark_build();
+  {
+    std::int64_t m[2] = {std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::min()};
+    for (std::size_t k = 0; k < p_.size(); ++k)
+      if (p_.body[k] != kGhostSphere) m[0] = std::min<std::int64_t>(m[0], p_.material[k]), m[1] = std::max<std::int64_t>(m[1], p_.material[k]);
+    comm.min(&m[0], 1);
+    comm.max(&m[1], 1);
+    single_material_ = gi.n > 0 && m[0] == m[1] ? static_cast<int>(m[0]) : -1;
+  }
+  index_body_spheres();
+}
+
+void Simulation::exchange_ghosts() {
+  Decomposition& dd = *dd_;
+  const auto nr = static_cast<std::size_t>(dd.comm.size());
+  for (std::size_t q = 0; q < nr; ++q) {
+    std::vector<double>& out = dd.send_buf[q];
+    out.resize(9 * dd.send[q].size());
+    double* o = out.data();
+    for (const std::uint32_t k : dd.send[q]) {
+      const Vec3 x = p_.x[k], v = p_.v[k], w = p_.w[k];
+      *o++ = x.x, *o++ = x.y, *o++ = x.z, *o++ = v.x, *o++ = v.y, *o++ = v.z, *o++ = w.x, *o++ = w.y, *o++ = w.z;
+    }
+    dd.recv_buf[q].resize(9 * dd.recv[q].size());
+  }
+  dd.comm.exchange(dd.send_buf, dd.recv_buf);
+  for (std::size_t q = 0; q < nr; ++q) {
+    const double* in = dd.recv_buf[q].data();
+    for (const std::uint32_t k : dd.recv[q]) {
+      p_.x[k] = {in[0], in[1], in[2]}, p_.v[k] = {in[3], in[4], in[5]}, p_.w[k] = {in[6], in[7], in[8]};
+      in += 9;
+    }
+  }
+}
+
+}  // namespace talus

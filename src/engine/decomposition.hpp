@@ -1,0 +1,45 @@
+#pragma once
+// One run over many ranks (MPI domain decomposition): what a rank keeps between two neighbour
+// builds. The passes of decomposition.cpp are Simulation's own (the distributed rebuild, the
+// ghost exchange, the reductions); ARCHITECTURE.md, "Ranks", explains why the bits are the
+// same on any number of ranks:
+//
+// - The run has one storage order, the order one process would give its particles: at every
+//   build the particles sort by cell of a grid every rank computes alike (its inputs combine
+//   exactly: min, max, integer sums), ties in the order of the last build. A particle's `key`
+//   is its place in that order; every cell belongs to one rank, which gives the keys of its
+//   particles, so a rank's particles are a part of that order, with its ghosts among them.
+// - Every sum is over a particle's contacts in that order (the threads' rule,
+//   ARCHITECTURE.md, "Determinism"), so the rank that owns a particle adds what one process
+//   would, in the same order; a pair between two ranks is evaluated by both, with the same
+//   inputs, and its springs advance alike on both.
+// - Ownership, the split and the ghosts only decide who computes what: the split is free to
+//   follow measured work.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/comm.hpp"
+
+namespace talus {
+
+struct Decomposition {
+  Comm comm;
+  /// Per particle of this rank (owned and ghosts), its place in the run's storage order.
+  std::vector<std::uint64_t> key;
+  /// The split: rank r owns the cells whose coordinate along `axis` is in [split[r], split[r+1]).
+  int axis = 0;
+  std::vector<std::int64_t> split;
+  /// Per rank: this rank's spheres that rank holds as ghosts, and the ghosts it sent here, as
+  /// indices of this rank's arrays in the order of the messages (kept from build to build).
+  std::vector<std::vector<std::uint32_t>> send, recv;
+  std::vector<std::vector<double>> send_buf, recv_buf;
+  std::size_t owned = 0, ghosts = 0;
+  // What the run log and the summary report.
+  std::uint64_t builds = 0;
+  double imbalance = 1.0;      ///< the largest rank's measured work over the mean, at the last split
+  double max_imbalance = 1.0;  ///< the largest of those
+  std::uint64_t max_ghosts = 0, max_owned = 0;  ///< over the ranks, at the last build
+};
+
+}  // namespace talus

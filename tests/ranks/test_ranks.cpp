@@ -1,0 +1,79 @@
+// One run over many ranks against the same run in one process: run under mpirun with any
+// number of ranks (tests/CMakeLists.txt runs 1, 2 and 3), every rank also runs the one-process
+// reference, and the state hashes must be equal: the decomposition changes no bit.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <string>
+
+#include "core/comm.hpp"
+#include "engine/decomposition.hpp"
+#include "scenario/build.hpp"
+#include "scenario/load.hpp"
+#include "scenes/pile.hpp"
+
+using namespace talus;
+
+namespace {
+
+struct Outcome {
+  std::uint64_t hash = 0;
+  std::uint64_t builds = 0;
+  std::size_t touching = 0;
+};
+
+// The run `steps` steps from `toml`, on this process alone or over every rank.
+Outcome run(const std::string& toml, std::uint64_t steps, bool ranks) {
+  Scenario s = load_scenario_string(toml, "scene.toml");
+  BuiltRun b = build_simulation(s);
+  if (ranks) b.sim->decompose(Comm::world());
+  b.sim->step(steps);
+  Outcome o;
+  o.hash = b.sim->state_hash();
+  o.builds = b.sim->neighbors().builds;
+  o.touching = b.sim->touching_contacts();
+  if (ranks) {
+    const Decomposition& dd = *b.sim->decomposition();
+    EXPECT_EQ(dd.builds, o.builds);
+    if (Comm::world().size() > 1) EXPECT_GT(dd.max_ghosts, 0u) << "ranks that share no ghosts test nothing";
+  }
+  return o;
+}
+
+void expect_same_bits(const std::string& toml, std::uint64_t steps) {
+  const Outcome one = run(toml, steps, false);
+  const Outcome many = run(toml, steps, true);
+  EXPECT_GT(one.builds, 3u);
+  EXPECT_GT(one.touching, 50u);
+  EXPECT_EQ(one.hash, many.hash) << "ranks: " << Comm::world().size();
+}
+
+}  // namespace
+
+TEST(Ranks, SpherePileSameBitsAsOneProcess) {
+  expect_same_bits(scenes::pile_toml({.count = 1500, .seed = 7, .region_top_m = 0.1}), 4000);
+}
+
+TEST(Ranks, RollingSpringsSameBitsAsOneProcess) {
+  expect_same_bits(scenes::pile_toml({.count = 1000, .seed = 8, .region_top_m = 0.08, .rolling_friction = 0.1,
+                                      .rolling_damping = 0.3, .physics = "contact_model = \"hertz_mindlin\"\nrolling_model = \"epsd\"\n"}),
+                   3500);
+}
+
+TEST(Ranks, ClumpPileSameBitsAsOneProcess) {
+  expect_same_bits(scenes::pile_toml({.count = 400, .seed = 9, .region_top_m = 0.1,
+                                      .clump_class_sizes_m = std::string("[0.014, 0.02]")}),
+                   3500);
+}
+
+int main(int argc, char** argv) {
+  MpiSession mpi;
+  ::testing::InitGoogleTest(&argc, argv);
+  omp_set_num_threads(1);
+  // Only rank 0 prints; every rank runs every test (they are collective).
+  if (Comm::world().rank() != 0) {
+    auto& listeners = ::testing::UnitTest::GetInstance()->listeners();
+    delete listeners.Release(listeners.default_result_printer());
+  }
+  return RUN_ALL_TESTS();
+}
