@@ -21,6 +21,8 @@ int checked(int rc, const char* what) {
 }
 }  // namespace
 
+static MPI_Comm Comm_of(int handle) { return MPI_Comm_f2c(static_cast<MPI_Fint>(handle)); }
+
 bool MpiSession::available() { return true; }
 bool MpiSession::active() {
   int init = 0, fin = 0;
@@ -47,30 +49,66 @@ MpiSession::~MpiSession() {
 Comm Comm::world() {
   Comm c;
   if (!MpiSession::active()) return c;
+  c.handle_ = static_cast<int>(MPI_Comm_c2f(MPI_COMM_WORLD));
   MPI_Comm_rank(MPI_COMM_WORLD, &c.rank_);
   MPI_Comm_size(MPI_COMM_WORLD, &c.size_);
   return c;
 }
 
+Comm Comm::split(int color) const {
+  Comm c;
+  if (!MpiSession::active()) return c;
+  MPI_Comm out;
+  checked(MPI_Comm_split(Comm_of(handle_), color, rank_, &out), "comm_split");
+  c.handle_ = static_cast<int>(MPI_Comm_c2f(out));
+  MPI_Comm_rank(out, &c.rank_);
+  MPI_Comm_size(out, &c.size_);
+  return c;
+}
+
+std::vector<std::string> Comm::gather(const std::string& mine) const {
+  if (serial()) return {mine};
+  int n = static_cast<int>(mine.size());
+  std::vector<int> counts(static_cast<std::size_t>(size_)), displs(static_cast<std::size_t>(size_) + 1, 0);
+  checked(MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, Comm_of(handle_)), "gather");
+  for (int q = 0; q < size_; ++q) displs[q + 1] = displs[q] + counts[q];
+  std::string all(rank_ == 0 ? static_cast<std::size_t>(displs[size_]) : 0, '\0');
+  checked(MPI_Gatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, 0, Comm_of(handle_)), "gatherv");
+  std::vector<std::string> out;
+  if (rank_ != 0) return out;
+  out.resize(static_cast<std::size_t>(size_));
+  for (int q = 0; q < size_; ++q) out[q] = all.substr(static_cast<std::size_t>(displs[q]), static_cast<std::size_t>(counts[q]));
+  return out;
+}
+
+std::string Comm::broadcast(std::string bytes) const {
+  if (serial()) return bytes;
+  std::uint64_t n = bytes.size();
+  checked(MPI_Bcast(&n, 1, MPI_UINT64_T, 0, Comm_of(handle_)), "bcast");
+  bytes.resize(n);
+  checked(MPI_Bcast(bytes.data(), static_cast<int>(n), MPI_BYTE, 0, Comm_of(handle_)), "bcast");
+  return bytes;
+}
+
 void Comm::max(double* v, int n) const {
-  if (!serial()) checked(MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD), "allreduce");
+  if (!serial()) checked(MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_MAX, Comm_of(handle_)), "allreduce");
 }
 void Comm::min(double* v, int n) const {
-  if (!serial()) checked(MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_MIN, MPI_COMM_WORLD), "allreduce");
+  if (!serial()) checked(MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_MIN, Comm_of(handle_)), "allreduce");
 }
 void Comm::max(std::int64_t* v, int n) const {
-  if (!serial()) checked(MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_INT64_T, MPI_MAX, MPI_COMM_WORLD), "allreduce");
+  if (!serial()) checked(MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_INT64_T, MPI_MAX, Comm_of(handle_)), "allreduce");
 }
 void Comm::min(std::int64_t* v, int n) const {
-  if (!serial()) checked(MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_INT64_T, MPI_MIN, MPI_COMM_WORLD), "allreduce");
+  if (!serial()) checked(MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_INT64_T, MPI_MIN, Comm_of(handle_)), "allreduce");
 }
 void Comm::sum(std::uint64_t* v, int n) const {
-  if (!serial()) checked(MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD), "allreduce");
+  if (!serial()) checked(MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_UINT64_T, MPI_SUM, Comm_of(handle_)), "allreduce");
 }
 bool Comm::any(bool v) const {
   if (serial()) return v;
   int x = v ? 1 : 0;
-  checked(MPI_Allreduce(MPI_IN_PLACE, &x, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD), "allreduce");
+  checked(MPI_Allreduce(MPI_IN_PLACE, &x, 1, MPI_INT, MPI_MAX, Comm_of(handle_)), "allreduce");
   return x != 0;
 }
 
@@ -78,10 +116,10 @@ std::vector<std::string> Comm::allgather(const std::string& mine) const {
   if (serial()) return {mine};
   int n = static_cast<int>(mine.size());
   std::vector<int> counts(static_cast<std::size_t>(size_)), displs(static_cast<std::size_t>(size_) + 1, 0);
-  checked(MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD), "allgather");
+  checked(MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, Comm_of(handle_)), "allgather");
   for (int q = 0; q < size_; ++q) displs[q + 1] = displs[q] + counts[q];
   std::string all(static_cast<std::size_t>(displs[size_]), '\0');
-  checked(MPI_Allgatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, MPI_COMM_WORLD),
+  checked(MPI_Allgatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, Comm_of(handle_)),
           "allgatherv");
   std::vector<std::string> out(static_cast<std::size_t>(size_));
   for (int q = 0; q < size_; ++q) out[q] = all.substr(static_cast<std::size_t>(displs[q]), static_cast<std::size_t>(counts[q]));
@@ -93,13 +131,13 @@ std::vector<std::string> Comm::alltoall(const std::vector<std::string>& send) co
   const auto n = static_cast<std::size_t>(size_);
   std::vector<int> scount(n), rcount(n), sdispl(n + 1, 0), rdispl(n + 1, 0);
   for (std::size_t q = 0; q < n; ++q) scount[q] = static_cast<int>(send[q].size());
-  checked(MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, MPI_COMM_WORLD), "alltoall");
+  checked(MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, Comm_of(handle_)), "alltoall");
   std::string sbuf;
   for (std::size_t q = 0; q < n; ++q) sdispl[q + 1] = sdispl[q] + scount[q], sbuf += send[q];
   for (std::size_t q = 0; q < n; ++q) rdispl[q + 1] = rdispl[q] + rcount[q];
   std::string rbuf(static_cast<std::size_t>(rdispl[n]), '\0');
   checked(MPI_Alltoallv(sbuf.data(), scount.data(), sdispl.data(), MPI_BYTE, rbuf.data(), rcount.data(), rdispl.data(),
-                        MPI_BYTE, MPI_COMM_WORLD),
+                        MPI_BYTE, Comm_of(handle_)),
           "alltoallv");
   std::vector<std::string> out(n);
   for (std::size_t q = 0; q < n; ++q)
@@ -114,13 +152,13 @@ void Comm::exchange(const std::vector<std::vector<double>>& send, std::vector<st
   for (int q = 0; q < size_; ++q)
     if (!recv[q].empty()) {
       reqs.emplace_back();
-      checked(MPI_Irecv(recv[q].data(), static_cast<int>(recv[q].size()), MPI_DOUBLE, q, 71, MPI_COMM_WORLD, &reqs.back()),
+      checked(MPI_Irecv(recv[q].data(), static_cast<int>(recv[q].size()), MPI_DOUBLE, q, 71, Comm_of(handle_), &reqs.back()),
               "irecv");
     }
   for (int q = 0; q < size_; ++q)
     if (!send[q].empty()) {
       reqs.emplace_back();
-      checked(MPI_Isend(send[q].data(), static_cast<int>(send[q].size()), MPI_DOUBLE, q, 71, MPI_COMM_WORLD, &reqs.back()),
+      checked(MPI_Isend(send[q].data(), static_cast<int>(send[q].size()), MPI_DOUBLE, q, 71, Comm_of(handle_), &reqs.back()),
               "isend");
     }
   checked(MPI_Waitall(static_cast<int>(reqs.size()), reqs.data(), MPI_STATUSES_IGNORE), "waitall");
@@ -129,7 +167,7 @@ void Comm::exchange(const std::vector<std::vector<double>>& send, std::vector<st
 void Comm::abort(const std::string& why) const {
   std::fprintf(stderr, "talus: rank %d: %s\n", rank_, why.c_str());
   std::fflush(stderr);
-  if (!serial()) MPI_Abort(MPI_COMM_WORLD, 1);
+  if (!serial()) MPI_Abort(Comm_of(handle_), 1);
   std::abort();
 }
 
@@ -147,6 +185,9 @@ void Comm::min(std::int64_t*, int) const {}
 void Comm::sum(std::uint64_t*, int) const {}
 bool Comm::any(bool v) const { return v; }
 std::vector<std::string> Comm::allgather(const std::string& mine) const { return {mine}; }
+std::vector<std::string> Comm::gather(const std::string& mine) const { return {mine}; }
+std::string Comm::broadcast(std::string bytes) const { return bytes; }
+Comm Comm::split(int) const { return {}; }
 std::vector<std::string> Comm::alltoall(const std::vector<std::string>& send) const { return {send.at(0)}; }
 void Comm::exchange(const std::vector<std::vector<double>>&, std::vector<std::vector<double>>&) const {}
 void Comm::abort(const std::string& why) const {

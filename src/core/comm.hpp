@@ -47,6 +47,12 @@ class Comm {
 
   /// Every rank's bytes, in rank order.
   std::vector<std::string> allgather(const std::string& mine) const;
+  /// Every rank's bytes on rank 0, in rank order (empty elsewhere).
+  std::vector<std::string> gather(const std::string& mine) const;
+  /// Rank 0's bytes on every rank.
+  std::string broadcast(std::string bytes) const;
+  /// The ranks of the same `color`, as a Comm of their own (ranks in the order of this one's).
+  Comm split(int color) const;
   /// send[q] goes to rank q; returns what each rank sent this one, by rank.
   std::vector<std::string> alltoall(const std::vector<std::string>& send) const;
   /// Point to point with the ranks whose counts are not zero: send[q] (doubles) to q,
@@ -57,6 +63,7 @@ class Comm {
 
  private:
   int rank_ = 0, size_ = 1;
+  int handle_ = 0;  // the MPI communicator as its Fortran handle (0: MPI_COMM_WORLD)
 };
 
 }  // namespace talus

@@ -15,6 +15,7 @@
 #include "core/hash.hpp"
 #include "engine/simulation.hpp"
 #include "integrate/body_pass.hpp"
+#include "neighbor/bucket_sort.hpp"
 
 namespace talus {
 
@@ -37,7 +38,7 @@ class Pack {
 
 class Unpack {
  public:
-  explicit Unpack(const std::string& s) : s_(s) {}
+  explicit Unpack(const std::string& s, std::size_t at = 0) : s_(s), at_(at) {}
   template <class T>
   T get() {
     T v;
@@ -162,41 +163,104 @@ DriftReport Simulation::reduce_drift(DriftReport d) const {
   return {v[0], v[1] != 0.0};
 }
 
+// Every rank holds the whole state, as one process would (built from the scenario, or loaded
+// from a checkpoint); each keeps an equal share of the storage order (a clump by its first
+// sphere), copies of every partner of its share's contact candidates as ghosts, and the
+// candidates that concern its share, in their order, with their springs: the next steps are
+// those of one process, without a rebuild, until one is due.
 void Simulation::decompose(const Comm& comm) {
-  if (forces_valid_ || steps_ != 0)
-    throw std::logic_error("Simulation::decompose: split a run before its first step");
+  if (dd_) throw std::logic_error("Simulation::decompose: this run is split already");
   dd_ = std::make_unique<Decomposition>();
-  dd_->comm = comm;
+  Decomposition& dd = *dd_;
+  dd.comm = comm;
   const int nr = comm.size(), me = comm.rank();
-  // Every rank holds every particle; each keeps an equal share of the construction order (a
-  // clump by its first sphere) until the first build sends each to the rank of its cell. The
-  // key of the first build is that order, which is the one process's.
   const std::size_t n = p_.size();
-  dd_->key.resize(n);
-  std::iota(dd_->key.begin(), dd_->key.end(), std::uint64_t{0});
-  auto initial_rank = [&](std::size_t k) { return static_cast<int>(k * static_cast<std::size_t>(nr) / std::max<std::size_t>(n, 1)); };
-  std::vector<char> drop(n, 0), drop_body(b_.size(), 0);
-  for (std::size_t b = 0; b < b_.size(); ++b)
-    drop_body[b] = initial_rank(b_.sphere_index[b_.sphere_begin[b]]) != me;
+  auto share = [&](std::size_t k) { return static_cast<int>(k * static_cast<std::size_t>(nr) / std::max<std::size_t>(n, 1)); };
+  std::vector<int> rank_of(n);
+  for (std::size_t k = 0; k < n; ++k) rank_of[k] = share(k);
+  for (std::size_t b = 0; b < b_.size(); ++b) {
+    const int r = share(b_.sphere_index[b_.sphere_begin[b]]);
+    for (std::uint32_t q = b_.sphere_begin[b]; q < b_.sphere_begin[b + 1]; ++q) rank_of[b_.sphere_index[q]] = r;
+  }
+  // Who holds whom: a rank needs both particles of every candidate with one of its own.
+  const PairContacts& pc = nl_.pairs;
+  std::vector<std::vector<char>> needs(static_cast<std::size_t>(nr), std::vector<char>(n, 0));
+  for (std::size_t k = 0; k < n; ++k) needs[static_cast<std::size_t>(rank_of[k])][k] = 1;
+  for (std::size_t c = 0; c < pc.size(); ++c) {
+    const std::uint32_t i = pc.i[c], j = pc.j[c];
+    needs[static_cast<std::size_t>(rank_of[i])][j] = 1;
+    needs[static_cast<std::size_t>(rank_of[j])][i] = 1;
+  }
+  const std::vector<char>& mine = needs[static_cast<std::size_t>(me)];
+  std::vector<std::uint32_t> local(n, kNoBody);  // global index → this rank's
+  std::vector<std::uint32_t> keep;
   for (std::size_t k = 0; k < n; ++k)
-    drop[k] = is_clump_sphere(p_.body[k]) ? drop_body[p_.body[k]] : initial_rank(k) != me;
-  std::vector<std::uint64_t> keys;
-  for (std::size_t k = 0; k < n; ++k)
-    if (!drop[k]) keys.push_back(dd_->key[k]);
-  dd_->key.swap(keys);
+    if (mine[k]) local[k] = static_cast<std::uint32_t>(keep.size()), keep.push_back(static_cast<std::uint32_t>(k));
+  dd.send.assign(static_cast<std::size_t>(nr), {});
+  dd.recv.assign(static_cast<std::size_t>(nr), {});
+  dd.send_buf.assign(static_cast<std::size_t>(nr), {});
+  dd.recv_buf.assign(static_cast<std::size_t>(nr), {});
+  for (std::size_t k = 0; k < n; ++k) {
+    if (rank_of[k] == me) {
+      for (int q = 0; q < nr; ++q)
+        if (q != me && needs[static_cast<std::size_t>(q)][k]) dd.send[static_cast<std::size_t>(q)].push_back(local[k]);
+    } else if (mine[k]) {
+      dd.recv[static_cast<std::size_t>(rank_of[k])].push_back(local[k]);
+    }
+  }
+  // The lists: the candidates with a particle of this rank, in their order.
+  PairContacts lp;
+  const bool roll = pc.rolling.size() == pc.size();
+  lp.i_begin.assign(keep.size() + 1, 0);
+  for (std::size_t c = 0; c < pc.size(); ++c) {
+    const std::uint32_t i = pc.i[c], j = pc.j[c];
+    if (rank_of[i] != me && rank_of[j] != me) continue;
+    lp.i.push_back(local[i]), lp.j.push_back(local[j]), lp.r_eff.push_back(pc.r_eff[c]), lp.m_eff.push_back(pc.m_eff[c]);
+    lp.history.push_back(pc.history[c]);
+    if (roll) lp.rolling.push_back(pc.rolling[c]);
+    lp.force.push_back(pc.force[c]), lp.torque_j.push_back(pc.torque_j[c]), lp.touching.push_back(pc.touching[c]);
+    ++lp.i_begin[local[i] + 1];
+  }
+  for (std::size_t k = 0; k < keep.size(); ++k) lp.i_begin[k + 1] += lp.i_begin[k];
+  bucket_sort(lp.j, keep.size(), lp.j_begin, lp.j_pairs);
+  const WallContacts& wc = nl_.wall_contacts;
+  WallContacts lw;
+  const bool wroll = wc.rolling.size() == wc.size();
+  lw.begin.assign(keep.size() + 1, 0);
+  lw.work_begin.assign(keep.size() + 1, 0);
+  const auto nwall = static_cast<std::uint32_t>(walls_.size());
+  for (std::size_t c = 0; c < wc.size(); ++c) {
+    const std::uint32_t k = wc.particle[c];
+    if (rank_of[k] != me) continue;
+    lw.particle.push_back(local[k]), lw.wall.push_back(wc.wall[c]), lw.history.push_back(wc.history[c]);
+    if (wroll) lw.rolling.push_back(wc.rolling[c]);
+    lw.touching.push_back(wc.touching[c]);
+    ++lw.begin[local[k] + 1];
+    lw.work_begin[local[k] + 1] += wc.wall[c] < nwall ? 1u : WallContacts::kTriangleWork;
+  }
+  for (std::size_t k = 0; k < keep.size(); ++k)
+    lw.begin[k + 1] += lw.begin[k], lw.work_begin[k + 1] += lw.work_begin[k];
+  if (!nl_.pairs.i_begin.empty()) nl_.pairs = std::move(lp);
+  if (!nl_.wall_contacts.begin.empty()) nl_.wall_contacts = std::move(lw);
+  // The particles and bodies: this rank's own, its ghosts (no body), in the storage order.
+  std::vector<char> drop(n, 1), drop_body(b_.size(), 1);
+  for (std::size_t k = 0; k < n; ++k) drop[k] = !mine[k];
+  for (std::size_t b = 0; b < b_.size(); ++b) drop_body[b] = rank_of[b_.sphere_index[b_.sphere_begin[b]]] != me;
   const std::vector<std::uint32_t> map = b_.remove_flagged(drop_body);
   std::size_t o = 0;
   for (std::size_t b = 0; b < map.size(); ++b)
     if (map[b] != kNoBody) body_f_[o] = body_f_[b], body_t_[o++] = body_t_[b];
   body_f_.resize(o), body_t_.resize(o);
-  for (std::size_t k = 0; k < n; ++k)
-    if (is_clump_sphere(p_.body[k]) && !drop[k]) p_.body[k] = map[p_.body[k]];
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!mine[k]) continue;
+    if (rank_of[k] != me) p_.body[k] = kGhostSphere;
+    else if (is_clump_sphere(p_.body[k])) p_.body[k] = map[p_.body[k]];
+  }
   p_.remove_flagged(drop);
+  dd.key.assign(keep.begin(), keep.end());  // the storage order is the key of the first build
+  for (std::size_t k = 0; k < keep.size(); ++k) dd.owned += rank_of[keep[k]] == me;
+  dd.ghosts = keep.size() - dd.owned;
   index_body_spheres();
-  dd_->send.assign(static_cast<std::size_t>(nr), {});
-  dd_->recv.assign(static_cast<std::size_t>(nr), {});
-  dd_->send_buf.assign(static_cast<std::size_t>(nr), {});
-  dd_->recv_buf.assign(static_cast<std::size_t>(nr), {});
   execution_.team_steps = false;  // the ghosts' state is exchanged between the drift and the contact pass
 }
 
@@ -635,6 +699,181 @@ void Simulation::exchange_ghosts() {
       in += 9;
     }
   }
+}
+
+}  // namespace talus
+
+namespace talus {
+
+namespace {
+// One particle of a rank as the gathered state needs it.
+struct ParticleRow {
+  std::uint64_t key, body_key;  // body_key: its body's first sphere's key, or ~0 for a free sphere
+  Vec3 x, v, w, f, t, x_build, offset;
+  double radius, mass, inv_mass, inertia, inv_inertia;
+  std::uint16_t material;
+  std::uint32_t tag;
+  std::uint32_t pairs, walls;  // its candidates, which follow it
+};
+struct PairRow {
+  std::uint64_t j_key;
+  double r_eff, m_eff;
+  TangentialHistory h;
+  RollingHistory r;
+  Vec3 force, torque_j;
+  std::uint8_t touching;
+};
+struct WallRow {
+  std::uint32_t wall;
+  TangentialHistory h;
+  RollingHistory r;
+  std::uint8_t touching;
+};
+struct BodyRow {
+  std::uint64_t key;  // its first sphere's
+  Vec3 x, v, pi, inertia, inv_inertia, f, t;
+  Quat q;
+  double mass, inv_mass;
+  std::uint32_t tag;
+  std::uint16_t shape;
+};
+}  // namespace
+
+void Simulation::save_state_gathered(ArchiveOut& ar) {
+  const Decomposition& dd = *dd_;
+  const PairContacts& pc = nl_.pairs;
+  const WallContacts& wc = nl_.wall_contacts;
+  const bool roll = pc.rolling.size() == pc.size() && !pc.rolling.empty();
+  const bool wroll = wc.rolling.size() == wc.size() && !wc.rolling.empty();
+  const bool lists = pc.i_begin.size() == p_.size() + 1;
+  Pack out;
+  std::uint64_t n_own = 0;
+  for (std::size_t k = 0; k < p_.size(); ++k) n_own += p_.body[k] != kGhostSphere;
+  out.put(n_own);
+  for (std::size_t k = 0; k < p_.size(); ++k) {
+    if (p_.body[k] == kGhostSphere) continue;
+    const std::uint32_t pb = lists ? pc.i_begin[k] : 0, pe = lists ? pc.i_begin[k + 1] : 0;
+    const std::uint32_t wb = lists ? wc.begin[k] : 0, we = lists ? wc.begin[k + 1] : 0;
+    const std::uint64_t body_key =
+        is_clump_sphere(p_.body[k]) ? dd.key[b_.sphere_index[b_.sphere_begin[p_.body[k]]]] : ~std::uint64_t{0};
+    out.put(ParticleRow{dd.key[k], body_key, p_.x[k], p_.v[k], p_.w[k], p_.f[k], p_.t[k], p_.x_build[k], p_.offset[k],
+                        p_.radius[k], p_.mass[k], p_.inv_mass[k], p_.inertia[k], p_.inv_inertia[k], p_.material[k],
+                        p_.tag[k], pe - pb, we - wb});
+    for (std::uint32_t c = pb; c < pe; ++c)
+      out.put(PairRow{dd.key[pc.j[c]], pc.r_eff[c], pc.m_eff[c], pc.history[c], roll ? pc.rolling[c] : RollingHistory{},
+                      pc.force[c], pc.torque_j[c], pc.touching[c]});
+    for (std::uint32_t c = wb; c < we; ++c)
+      out.put(WallRow{wc.wall[c], wc.history[c], wroll ? wc.rolling[c] : RollingHistory{}, wc.touching[c]});
+  }
+  out.put(static_cast<std::uint64_t>(b_.size()));
+  for (std::size_t b = 0; b < b_.size(); ++b)
+    out.put(BodyRow{dd.key[b_.sphere_index[b_.sphere_begin[b]]], b_.x[b], b_.v[b], b_.pi[b], b_.inertia[b],
+                    b_.inv_inertia[b], body_f_[b], body_t_[b], b_.q[b], b_.mass[b], b_.inv_mass[b], b_.tag[b], b_.shape[b]});
+  out.put(static_cast<std::uint8_t>(lists));
+  const std::vector<std::string> all = dd.comm.gather(out.bytes());
+  if (dd.comm.rank() != 0) return;
+
+  // Rank 0: every particle in key order, the candidates' partners as indices of that order.
+  struct Item {
+    std::uint64_t key;
+    std::size_t rank, at;
+  };
+  std::vector<Item> items;
+  std::vector<BodyRow> body_rows;
+  bool all_lists = true;
+  for (std::size_t q = 0; q < all.size(); ++q) {
+    Unpack in(all[q]);
+    std::size_t at = 0;
+    const auto np = in.get<std::uint64_t>();
+    at += sizeof(std::uint64_t);
+    for (std::uint64_t k = 0; k < np; ++k) {
+      const auto row = in.get<ParticleRow>();
+      items.push_back({row.key, q, at});
+      for (std::uint32_t c = 0; c < row.pairs; ++c) in.get<PairRow>();
+      for (std::uint32_t c = 0; c < row.walls; ++c) in.get<WallRow>();
+      at += sizeof(ParticleRow) + row.pairs * sizeof(PairRow) + row.walls * sizeof(WallRow);
+    }
+    for (auto nb = in.get<std::uint64_t>(); nb-- > 0;) body_rows.push_back(in.get<BodyRow>());
+    all_lists = all_lists && in.get<std::uint8_t>() != 0;
+  }
+  std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.key < b.key; });
+  std::sort(body_rows.begin(), body_rows.end(), [](const BodyRow& a, const BodyRow& b) { return a.key < b.key; });
+  auto index_of = [&](std::uint64_t key) {
+    const auto it = std::lower_bound(items.begin(), items.end(), key, [](const Item& a, std::uint64_t k) { return a.key < k; });
+    if (it == items.end() || it->key != key) throw std::logic_error("gathered state: a candidate's partner is missing");
+    return static_cast<std::uint32_t>(it - items.begin());
+  };
+  auto body_of = [&](std::uint64_t key) {
+    const auto it = std::lower_bound(body_rows.begin(), body_rows.end(), key,
+                                     [](const BodyRow& a, std::uint64_t k) { return a.key < k; });
+    return static_cast<std::uint32_t>(it - body_rows.begin());
+  };
+  const std::size_t n = items.size();
+  Particles fp;
+  fp.next_tag = p_.next_tag;
+  Bodies fb;
+  fb.next_tag = b_.next_tag;
+  std::vector<Vec3> fbf, fbt;
+  PairContacts fpc;
+  WallContacts fwc;
+  fpc.i_begin.assign(n + 1, 0);
+  fwc.begin.assign(n + 1, 0);
+  fwc.work_begin.assign(n + 1, 0);
+  const auto nwall = static_cast<std::uint32_t>(walls_.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    Unpack in(all[items[k].rank], items[k].at);  // the row and its candidates
+    const auto row = in.get<ParticleRow>();
+    fp.x.push_back(row.x), fp.v.push_back(row.v), fp.w.push_back(row.w), fp.f.push_back(row.f), fp.t.push_back(row.t);
+    fp.x_build.push_back(row.x_build), fp.offset.push_back(row.offset);
+    fp.radius.push_back(row.radius), fp.mass.push_back(row.mass), fp.inv_mass.push_back(row.inv_mass);
+    fp.inertia.push_back(row.inertia), fp.inv_inertia.push_back(row.inv_inertia);
+    fp.material.push_back(row.material), fp.tag.push_back(row.tag), fp.carry.push_back(static_cast<std::uint32_t>(k));
+    fp.body.push_back(row.body_key == ~std::uint64_t{0} ? kNoBody : body_of(row.body_key));
+    for (std::uint32_t c = 0; c < row.pairs; ++c) {
+      const auto pr = in.get<PairRow>();
+      fpc.i.push_back(static_cast<std::uint32_t>(k)), fpc.j.push_back(index_of(pr.j_key));
+      fpc.r_eff.push_back(pr.r_eff), fpc.m_eff.push_back(pr.m_eff), fpc.history.push_back(pr.h);
+      if (roll) fpc.rolling.push_back(pr.r);
+      fpc.force.push_back(pr.force), fpc.torque_j.push_back(pr.torque_j), fpc.touching.push_back(pr.touching);
+    }
+    fpc.i_begin[k + 1] = fpc.i_begin[k] + row.pairs;
+    for (std::uint32_t c = 0; c < row.walls; ++c) {
+      const auto wr = in.get<WallRow>();
+      fwc.particle.push_back(static_cast<std::uint32_t>(k)), fwc.wall.push_back(wr.wall), fwc.history.push_back(wr.h);
+      if (wroll) fwc.rolling.push_back(wr.r);
+      fwc.touching.push_back(wr.touching);
+      fwc.work_begin[k + 1] += wr.wall < nwall ? 1u : WallContacts::kTriangleWork;
+    }
+    fwc.begin[k + 1] = fwc.begin[k] + row.walls;
+    fwc.work_begin[k + 1] += fwc.work_begin[k];
+  }
+  if (nl_.keeps_rolling_springs() && !roll) fpc.rolling.assign(fpc.i.size(), {});
+  bucket_sort(fpc.j, n, fpc.j_begin, fpc.j_pairs);
+  for (const BodyRow& r : body_rows) {
+    fb.x.push_back(r.x), fb.v.push_back(r.v), fb.q.push_back(r.q), fb.pi.push_back(r.pi);
+    fb.inertia.push_back(r.inertia), fb.inv_inertia.push_back(r.inv_inertia), fb.mass.push_back(r.mass);
+    fb.inv_mass.push_back(r.inv_mass), fb.tag.push_back(r.tag), fb.shape.push_back(r.shape);
+    fbf.push_back(r.f), fbt.push_back(r.t);
+  }
+  if (!all_lists) fpc = {}, fwc = {};
+  // The one-process state in place of this rank's for the writing, then this rank's again.
+  std::unique_ptr<Decomposition> keep = std::move(dd_);
+  std::swap(p_, fp), std::swap(b_, fb), std::swap(body_f_, fbf), std::swap(body_t_, fbt);
+  std::swap(nl_.pairs, fpc), std::swap(nl_.wall_contacts, fwc);
+  auto restore = [&] {
+    std::swap(p_, fp), std::swap(b_, fb), std::swap(body_f_, fbf), std::swap(body_t_, fbt);
+    std::swap(nl_.pairs, fpc), std::swap(nl_.wall_contacts, fwc);
+    index_body_spheres();
+    dd_ = std::move(keep);
+  };
+  try {
+    index_body_spheres();
+    transfer_state(ar);
+  } catch (...) {
+    restore();
+    throw;
+  }
+  restore();
 }
 
 }  // namespace talus

@@ -158,7 +158,9 @@ class Simulation {
   /// The complete state between two step() calls (engine/state_io.cpp), for checkpoints:
   /// loaded into a Simulation built from the same scenario, every later step gives the same
   /// bits as the run that saved it (for any thread count). Throws CheckpointError when the
-  /// saved state does not fit this Simulation (another scenario).
+  /// saved state does not fit this Simulation (another scenario). Decomposed, save_state is
+  /// collective and rank 0 gets the state one process would hold (the other ranks' `ar` stays
+  /// empty): load it on one process, then decompose() over any number of ranks.
   void save_state(ArchiveOut& ar) const;
   void load_state(ArchiveIn& ar);
   /// The execution's switches (the same bits whichever is chosen); may change between steps.
@@ -189,6 +191,9 @@ class Simulation {
   // A decomposed run's passes (engine/decomposition.cpp).
   void rebuild_decomposed();
   void exchange_ghosts();
+  /// Every rank's own particles, bodies and contact candidates gathered into the one-process
+  /// state on rank 0, written there by transfer_state.
+  void save_state_gathered(ArchiveOut& ar);
   DriftReport reduce_drift(DriftReport d) const;
   /// Every rank's first message (by the run's storage order), thrown on every rank as a
   /// PhysicsFault: one rank's fault stops them all with its message.

@@ -4,6 +4,7 @@
 // and only checked; what the steps change is saved as raw bytes, so a resumed run continues
 // with the same bits. Thread speeds (ThreadSpeeds) are left out on purpose: they only place
 // the thread blocks, which no result depends on.
+#include <stdexcept>
 #include <string>
 
 #include "engine/simulation.hpp"
@@ -73,8 +74,16 @@ void Simulation::transfer_state(Ar& ar) {
   ar(lost_mass_kg_), ar(lost_count_), ar(losses_);
 }
 
-void Simulation::save_state(ArchiveOut& ar) const { const_cast<Simulation*>(this)->transfer_state(ar); }
+void Simulation::save_state(ArchiveOut& ar) const {
+  if (dd_) return const_cast<Simulation*>(this)->save_state_gathered(ar);
+  const_cast<Simulation*>(this)->transfer_state(ar);
+}
 
-void Simulation::load_state(ArchiveIn& ar) { transfer_state(ar); }
+void Simulation::load_state(ArchiveIn& ar) {
+  if (dd_) throw std::logic_error("Simulation::load_state: load into one process's Simulation, then decompose()");
+  transfer_state(ar);
+}
+
+template void Simulation::transfer_state(ArchiveOut&);
 
 }  // namespace talus

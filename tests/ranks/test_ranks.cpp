@@ -8,6 +8,7 @@
 
 #include "core/comm.hpp"
 #include "engine/decomposition.hpp"
+#include "io/archive.hpp"
 #include "scenario/build.hpp"
 #include "scenario/load.hpp"
 #include "scenes/pile.hpp"
@@ -64,6 +65,59 @@ TEST(Ranks, ClumpPileSameBitsAsOneProcess) {
   expect_same_bits(scenes::pile_toml({.count = 400, .seed = 9, .region_top_m = 0.1,
                                       .clump_class_sizes_m = std::string("[0.014, 0.02]")}),
                    3500);
+}
+
+// Split mid-run: a run of one process for `first` steps, then over the ranks (its contact
+// lists and springs handed over, no rebuild), to `steps`.
+TEST(Ranks, SplitMidRunSameBitsAsOneProcess) {
+  const std::string toml = scenes::pile_toml({.count = 1200, .seed = 11, .region_top_m = 0.1, .rolling_friction = 0.05});
+  const Outcome one = run(toml, 3000, false);
+  Scenario s = load_scenario_string(toml, "scene.toml");
+  BuiltRun b = build_simulation(s);
+  b.sim->step(1700);
+  ASSERT_GT(b.sim->touching_contacts(), 50u);
+  b.sim->decompose(Comm::world());
+  b.sim->step(1300);
+  EXPECT_EQ(one.hash, b.sim->state_hash());
+}
+
+// A checkpoint written by some ranks resumes on any number: here written by the first two
+// (or the one) and resumed in one process and over every rank, each to the uninterrupted
+// run's bits.
+TEST(Ranks, CheckpointResumesOnOtherRankCounts) {
+  for (const bool clumps : {false, true}) {
+    const std::string toml =
+        clumps ? scenes::pile_toml({.count = 300, .seed = 12, .region_top_m = 0.1, .clump_class_sizes_m = std::string("[0.014, 0.02]")})
+               : scenes::pile_toml({.count = 1200, .seed = 12, .region_top_m = 0.1});
+    const std::uint64_t first = 1500, total = 3000;
+    const Outcome one = run(toml, total, false);
+    const Comm world = Comm::world();
+    const bool writer = world.rank() < 2;
+    const Comm writers = world.split(writer ? 0 : 1);
+    std::string bytes;
+    if (writer) {
+      Scenario s = load_scenario_string(toml, "scene.toml");
+      BuiltRun b = build_simulation(s);
+      b.sim->decompose(writers);
+      b.sim->step(first);
+      ArchiveOut ar;
+      b.sim->save_state(ar);
+      bytes = ar.data();
+      if (writers.rank() != 0) EXPECT_TRUE(bytes.empty());
+    }
+    bytes = world.broadcast(bytes);
+    ASSERT_FALSE(bytes.empty());
+    for (const bool ranks : {false, true}) {
+      Scenario s = load_scenario_string(toml, "scene.toml");
+      BuiltRun b = build_simulation(s);
+      ArchiveIn in(bytes, "checkpoint");
+      b.sim->load_state(in);
+      if (ranks) b.sim->decompose(world);
+      b.sim->step(total - first);
+      EXPECT_EQ(one.hash, b.sim->state_hash()) << (clumps ? "clumps, " : "spheres, ")
+                                                << (ranks ? "resumed on every rank" : "resumed in one process");
+    }
+  }
 }
 
 int main(int argc, char** argv) {
