@@ -69,6 +69,7 @@ set(TALUS_LIB_SOURCES
   src/engine/observables.cpp
   src/run/runner.cpp
   src/run/step_loop.cpp
+  src/run/ranks_run.cpp
   src/run/run_folder.cpp
   src/run/protocol.cpp
   src/run/frames.cpp

@@ -133,4 +133,7 @@ if(MPI_CXX_FOUND)
              $<TARGET_FILE:talus_rank_tests>)
     set_tests_properties(ranks_${n} PROPERTIES TIMEOUT 600 ENVIRONMENT "OMP_NUM_THREADS=1")
   endforeach()
+  # `mpirun -np N talus run` writes the folder one process writes (mesh flume, clump flume).
+  add_test(NAME ranks_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/ranks_run.sh $<TARGET_FILE:talus>)
+  set_tests_properties(ranks_run PROPERTIES TIMEOUT 600)
 endif()

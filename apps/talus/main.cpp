@@ -17,7 +17,9 @@
 
 #include "calibrate/calibrate.hpp"
 #include "study/plan.hpp"
+#include "study/ranks.hpp"
 #include "study/study.hpp"
+#include "core/comm.hpp"
 #include "core/error.hpp"
 #include "run/run_folder.hpp"
 #include "scenario/schema.hpp"
@@ -178,7 +180,14 @@ int main(int argc, char** argv) {
   }
   try {
     if (*check) return talus::check_scenario(copt);
-    if (*run) return talus::run_scenario(opt);
+    if (*run) {
+      // Under mpirun (several ranks): one run split over them (engine/decomposition.hpp); not
+      // a run a study started (it inherits the study's MPI environment, not its ranks).
+      std::optional<talus::MpiSession> mpi;
+      if (talus::StudyRanks::launched_by_mpi() && talus::MpiSession::available() && !std::getenv(talus::kParentPidEnv))
+        mpi.emplace();
+      return talus::run_scenario(opt);
+    }
     if (*plotc) return plot(plotc->remaining());
     if (*study) {
       std::error_code ec;

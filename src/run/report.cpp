@@ -166,6 +166,8 @@ void write_summary(const RunEnd& end, const Scenario& sc, const BuiltRun& built,
   j.add("threads", static_cast<std::int64_t>(end.threads));
   j.add("threads_min", static_cast<std::int64_t>(end.threads_min));
   j.add("thread_changes", end.thread_changes);
+  j.add("ranks", static_cast<std::int64_t>(end.ranks));
+  j.add("rank_imbalance_max", end.rank_imbalance_max);
   j.add("checkpoints_written", end.checkpoints);
   j.add("checkpoint_write_s", end.checkpoint_write_s);
   j.add("checkpoint_bytes", end.checkpoint_bytes);

@@ -52,6 +52,8 @@ struct RunEnd {
   double checkpoint_write_s = 0.0;    ///< their wall time, all together
   double checkpoint_bytes = 0.0;      ///< the last one's size
   std::string resumed_from;           ///< the checkpoint this process started from, if any
+  int ranks = 1;                      ///< MPI ranks of the run (engine/decomposition.hpp)
+  double rank_imbalance_max = 1.0;    ///< the largest rank's work over the mean, at the worst split
 };
 /// summary.json, and the final lines of the log (the runout last: the answer a user waits for).
 void write_summary(const RunEnd& end, const Scenario& sc, const BuiltRun& built, const RunProtocol& protocol,

@@ -61,6 +61,8 @@ const std::vector<SummaryKeyInfo>& summary_keys() {
       {"threads", "", "threads at the start"},
       {"threads_min", "", "the fewest threads used (the load)"},
       {"thread_changes", "", "thread count changes with the load"},
+      {"ranks", "", "MPI ranks the run was split over (mpirun -np N talus run; 1 without)"},
+      {"rank_imbalance_max", "", "the largest rank's work (spheres and contact candidates) over the mean, at the worst split"},
       {"checkpoints_written", "", "checkpoints this process wrote"},
       {"checkpoint_write_s", "s", "wall time writing them"},
       {"checkpoint_bytes", "B", "the last checkpoint's size"},

@@ -14,9 +14,12 @@
 #include <optional>
 #include <sstream>
 
+#include "core/comm.hpp"
 #include "core/error.hpp"
 #include "core/memory.hpp"
 #include "core/steps.hpp"
+#include "engine/decomposition.hpp"
+#include "io/archive.hpp"
 #include "io/atomic_file.hpp"
 #include "io/folder_lock.hpp"
 #include "io/stl.hpp"
@@ -24,6 +27,7 @@
 #include "run/checkpoint.hpp"
 #include "run/frames.hpp"
 #include "run/protocol.hpp"
+#include "run/ranks_run.hpp"
 #include "run/report.hpp"
 #include "run/run_folder.hpp"
 #include "run/step_loop.hpp"
@@ -368,18 +372,70 @@ int write_results(OpenedRun& r, RunContext& ctx, RunEnd& end, int rc) {
 
 }  // namespace
 
+namespace {
+
+// Over many ranks, what rank 0 tells the others before the first step: whether the run goes
+// ahead, and the scenario and overrides it resolved (a resume's come from its checkpoint).
+struct RanksStart {
+  bool go = false;
+  std::string scenario_path;
+  std::vector<std::string> overrides;
+};
+
+std::string pack_start(const RanksStart& s) {
+  ArchiveOut ar;
+  ar(s.go), ar(s.scenario_path), ar(s.overrides);
+  return ar.data();
+}
+
+// A rank other than 0: the scenario as rank 0 resolved it, the state rank 0 sends, its part of
+// the run, then rank 0's commands.
+int follow_run(const RunOptions& opt_in, const Comm& comm) {
+  // Ctrl-C and SIGTERM reach every rank (mpirun passes them on): rank 0 answers them, with a
+  // checkpoint, and then tells this rank to stop.
+  std::signal(SIGINT, SIG_IGN);
+  std::signal(SIGTERM, SIG_IGN);
+  const std::string start_bytes = comm.broadcast({});
+  ArchiveIn start_in(start_bytes, "rank 0's start");
+  RanksStart start;
+  start_in(start.go), start_in(start.scenario_path), start_in(start.overrides);
+  if (!start.go) return kExitInputError;  // rank 0 said why
+  RunOptions opt = opt_in;
+  opt.scenario_path = start.scenario_path, opt.overrides = start.overrides;
+  Scenario sc;
+  BuiltRun built;
+  if (!load_and_build(opt, sc, built, " on this rank")) comm.abort("the scenario does not load here as on rank 0");
+  const std::string state_bytes = comm.broadcast({});
+  ArchiveIn state(state_bytes, "rank 0's state");
+  built.sim->load_state(state);
+  built.sim->decompose(comm);
+  return follow_rank0(comm, *built.sim);
+}
+
+}  // namespace
+
 int run_scenario(const RunOptions& opt_in) {
   namespace fs = std::filesystem;
+  const Comm world = Comm::world();
+  const bool ranks = world.size() > 1;
+  if (ranks && world.rank() != 0) {
+    if (opt_in.threads > 0) omp_set_num_threads(opt_in.threads);
+    return follow_run(opt_in, world);
+  }
   if (!follow_parent()) {
     std::fprintf(stderr, "talus run: the study that started this run has ended; not started\n");
+    if (ranks) world.broadcast(pack_start({}));
     return kExitInterrupted;
   }
   if (opt_in.threads > 0) omp_set_num_threads(opt_in.threads);
   // From here: its first window measures the load while the scenario is built (one thread),
-  // so that a loaded machine is seen before the first step.
-  ThreadGovernor governor(omp_get_max_threads(), !opt_in.fixed_threads);
+  // so that a loaded machine is seen before the first step. Over ranks the count stays.
+  ThreadGovernor governor(omp_get_max_threads(), !opt_in.fixed_threads && !ranks);
   std::optional<OpenedRun> opened = open_run(opt_in);
-  if (!opened) return kExitInputError;
+  if (!opened) {
+    if (ranks) world.broadcast(pack_start({}));
+    return kExitInputError;
+  }
   OpenedRun& r = *opened;
   const RunOptions& opt = r.opt;
   const Scenario& sc = r.sc;
@@ -402,6 +458,7 @@ int run_scenario(const RunOptions& opt_in) {
       ctx.load(r.ck->payload, r.ck->file.string());
     } catch (const std::exception& e) {
       std::fprintf(stderr, "error: cannot resume from %s: %s\n", r.ck->file.c_str(), e.what());
+      if (ranks) world.broadcast(pack_start({}));
       return kExitInputError;
     }
     r.ck->payload.clear();
@@ -415,7 +472,35 @@ int run_scenario(const RunOptions& opt_in) {
     if (r.removed) log.line(fmt::format("output folder: removed {} files of an earlier run (talus' own; nothing else)", r.removed));
     log_run_header(log, sc, r.built);
   }
-  const int rc = step_to_end(ctx, isatty(STDERR_FILENO) && !opt.quiet, end, r.ck.has_value(), governor);
+  if (!ranks) {
+    Stepper one;
+    const int rc = step_to_end(ctx, isatty(STDERR_FILENO) && !opt.quiet, end, r.ck.has_value(), governor, one);
+    return write_results(r, ctx, end, rc);
+  }
+  // Over ranks: every rank builds the scenario and takes rank 0's state (built or resumed);
+  // rank 0 keeps this one, the whole state, for its observers and files.
+  world.broadcast(pack_start({true, opt.scenario_path, opt.overrides}));
+  Scenario rsc;
+  BuiltRun rbuilt;
+  if (!load_and_build(opt, rsc, rbuilt, " for the ranks")) world.abort("the scenario does not load a second time");
+  {
+    ArchiveOut ar;
+    sim.save_state(ar);
+    const std::string bytes = world.broadcast(ar.data());
+    ArchiveIn in(bytes, "the run's state");
+    rbuilt.sim->load_state(in);
+  }
+  rbuilt.sim->decompose(world);
+  RanksStepper stepper(world, *rbuilt.sim);
+  log.line(fmt::format("ranks: {} × {} thread{} (MPI domain decomposition)", world.size(), threads, threads == 1 ? "" : "s"));
+  const int rc = step_to_end(ctx, false, end, r.ck.has_value(), governor, stepper);
+  stepper.finish(rc);
+  const Decomposition& dd = stepper.decomposition();
+  end.ranks = world.size();
+  end.rank_imbalance_max = dd.max_imbalance;
+  log.line(fmt::format("ranks: {} builds, each a new split across {}; work (spheres and candidates) of the largest "
+                       "rank over the mean {:.3f} at the last, {:.3f} at most; at most {} spheres and {} ghosts on a rank",
+                       dd.builds, "xyz"[dd.axis], dd.imbalance, dd.max_imbalance, dd.max_owned, dd.max_ghosts));
   return write_results(r, ctx, end, rc);
 }
 

@@ -145,13 +145,13 @@ class Stopwatch {
 
 // Steps up to `next` in slices of about kSliceS of wall time (signals, wall-clock checkpoints
 // and the progress line are served between slices; where a slice ends changes no bit).
-void step_slices(Simulation& sim, std::uint64_t next, std::uint64_t& slice, const std::vector<StepObserver*>& obs,
-                 const Stopwatch& clock) {
+void step_slices(Simulation& sim, Stepper& stepper, std::uint64_t next, std::uint64_t& slice,
+                 const std::vector<StepObserver*>& obs, const Stopwatch& clock) {
   constexpr double kSliceS = 0.25;
-  while (sim.steps() < next) {
+  while (stepper.steps(sim) < next) {
     const double t0 = clock.elapsed_s();
-    const std::uint64_t n = std::min<std::uint64_t>(next - sim.steps(), slice);
-    sim.step(n);
+    const std::uint64_t n = std::min<std::uint64_t>(next - stepper.steps(sim), slice);
+    stepper.step(sim, n);
     const double now = clock.elapsed_s(), took = now - t0;
     if (n == slice)
       slice = std::clamp<std::uint64_t>(took > 0 ? static_cast<std::uint64_t>(static_cast<double>(slice) * kSliceS / took) : 2 * slice,
@@ -162,6 +162,9 @@ void step_slices(Simulation& sim, std::uint64_t next, std::uint64_t& slice, cons
 }
 
 }  // namespace
+
+void Stepper::step(Simulation& sim, std::uint64_t n) { sim.step(n); }
+std::uint64_t Stepper::steps(const Simulation& sim) const { return sim.steps(); }
 
 void RunContext::checkpoint(double wall_s) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -204,7 +207,7 @@ void RunContext::flush_log(double wall_s, bool now) {
   write_file_atomic((out / "run.log").string(), log.text());
 }
 
-int step_to_end(RunContext& c, bool tty, RunEnd& end, bool resumed, ThreadGovernor& governor) {
+int step_to_end(RunContext& c, bool tty, RunEnd& end, bool resumed, ThreadGovernor& governor, Stepper& stepper) {
   Simulation& sim = c.sim;
   const std::uint64_t total = c.protocol.total_steps();
   ProtocolChecks protocol(c.protocol);
@@ -227,19 +230,24 @@ int step_to_end(RunContext& c, bool tty, RunEnd& end, bool resumed, ThreadGovern
   try {
     if (!resumed) {
       c.protocol.start(sim);
-      sim.step(0);  // initial forces, so frame 0 shows contact counts
+      stepper.mirror(sim);
+      stepper.step(sim, 0);  // initial forces, so frame 0 shows contact counts
+      stepper.sync(sim);
       c.frames.write(sim);
     }
     c.flush_log(0.0, true);
     bool stopped = false;
-    while (!stopped && sim.steps() < total) {
+    while (!stopped && stepper.steps(sim) < total) {
       std::uint64_t next = total;
-      for (const StepObserver* o : obs) next = std::min(next, o->next_step(sim.steps()));
-      step_slices(sim, next, slice, obs, clock);
+      for (const StepObserver* o : obs) next = std::min(next, o->next_step(stepper.steps(sim)));
+      step_slices(sim, stepper, next, slice, obs, clock);
       const double now = clock.elapsed_s();
+      const std::uint64_t at = stepper.steps(sim);
+      if (std::any_of(obs.begin(), obs.end(), [&](const StepObserver* o) { return o->due(at, now); })) stepper.sync(sim);
       for (StepObserver* o : obs) {
-        if (!o->due(sim.steps(), now)) continue;
+        if (!o->due(at, now)) continue;
         const StepEvent e = o->act(sim, now);
+        stepper.mirror(sim);
         if (e == StepEvent::kReleased) {
           for (StepObserver* p : obs) p->on_release(sim, c.protocol.release_time_s());
           c.log.line(fmt::format("release at t = {:.4g} s ({}: {:.3g} J per particle)", c.protocol.release_time_s(),
@@ -264,6 +272,12 @@ int step_to_end(RunContext& c, bool tty, RunEnd& end, bool resumed, ThreadGovern
     c.log.line(std::string("error: the run stopped: ") + e.what());
     end.end_reason = EndReason::kError;
     rc = kExitRuntimeError;
+  }
+  try {
+    stepper.sync(sim);  // the state the results are written from
+  } catch (const std::exception& e) {
+    c.log.line(std::string("error: the ranks' state could not be gathered: ") + e.what());
+    if (rc == 0) rc = kExitRuntimeError;
   }
   if (tty) std::fprintf(stderr, "\n");
   std::signal(SIGINT, old_int);

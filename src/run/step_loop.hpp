@@ -18,6 +18,20 @@ namespace talus {
 class FrameWriter;
 class Camera;
 
+/// How the loop advances the run. One process: its Simulation itself. Over many ranks
+/// (run/ranks_run.cpp) rank 0 drives every rank's part of the run, and the loop's Simulation is
+/// a copy of the whole state (one process's) that `sync` brings up to date before an observer
+/// reads it; what an observer changes in it (the schedules' origin at a release) goes back to
+/// the ranks through `mirror`.
+class Stepper {
+ public:
+  virtual ~Stepper() = default;
+  virtual void step(Simulation& sim, std::uint64_t n);
+  virtual std::uint64_t steps(const Simulation& sim) const;
+  virtual void sync(Simulation&) {}
+  virtual void mirror(const Simulation&) {}
+};
+
 /// What the loop reads and writes, and what a checkpoint holds.
 struct RunContext {
   const Scenario& sc;
@@ -45,6 +59,6 @@ struct RunContext {
 
 /// Steps to the end: sets end.end_reason, wall_s and the thread counts; returns the exit code.
 /// `resumed`: the state came from a checkpoint (no start, no frame 0).
-int step_to_end(RunContext& c, bool tty, RunEnd& end, bool resumed, ThreadGovernor& governor);
+int step_to_end(RunContext& c, bool tty, RunEnd& end, bool resumed, ThreadGovernor& governor, Stepper& stepper);
 
 }  // namespace talus

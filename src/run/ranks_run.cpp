@@ -1,0 +1,110 @@
+// Rank 0's commands and the other ranks' answers (ranks_run.hpp). A command is a kind and a
+// number, broadcast from rank 0; every rank then does the same collective part of the run.
+#include "run/ranks_run.hpp"
+
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#include "core/error.hpp"
+#include "engine/decomposition.hpp"
+#include "engine/simulation.hpp"
+#include "io/archive.hpp"
+
+namespace talus {
+namespace {
+
+enum class Command : std::uint8_t { kStep, kSync, kOrigin, kStop };
+
+struct Message {
+  Command command;
+  std::uint64_t n;
+  double x;
+};
+
+void send(const Comm& comm, Message m) {
+  std::string bytes(sizeof m, '\0');
+  std::memcpy(bytes.data(), &m, sizeof m);
+  comm.broadcast(bytes);
+}
+
+Message receive(const Comm& comm) {
+  const std::string bytes = comm.broadcast({});
+  Message m{};
+  if (bytes.size() != sizeof m) throw std::runtime_error("a command from rank 0 of the wrong size");
+  std::memcpy(&m, bytes.data(), sizeof m);
+  return m;
+}
+
+}  // namespace
+
+RanksStepper::RanksStepper(const Comm& comm, Simulation& ranks)
+    : comm_(comm), ranks_(ranks), origin_s_(ranks.schedule_origin()) {}
+
+void RanksStepper::step(Simulation&, std::uint64_t n) {
+  send(comm_, {Command::kStep, n, 0.0});
+  stale_ = true;
+  try {
+    ranks_.step(n);
+  } catch (const PhysicsFault&) {
+    throw;  // every rank throws it (a collective fault)
+  } catch (const std::exception& e) {
+    comm_.abort(std::string("rank 0 stopped within a step: ") + e.what());  // the others wait in a collective
+  }
+}
+
+std::uint64_t RanksStepper::steps(const Simulation&) const { return ranks_.steps(); }
+
+void RanksStepper::sync(Simulation& whole) {
+  if (!stale_) return;
+  send(comm_, {Command::kSync, 0, 0.0});
+  ArchiveOut ar;
+  ranks_.save_state(ar);
+  ArchiveIn in(ar.data(), "the ranks' state");
+  whole.load_state(in);
+  stale_ = false;
+}
+
+void RanksStepper::mirror(const Simulation& whole) {
+  const double t = whole.schedule_origin();
+  if (t == origin_s_) return;  // +inf while a flume settles: equal to itself
+  origin_s_ = t;
+  send(comm_, {Command::kOrigin, 0, t});
+  ranks_.set_schedule_origin(t);
+}
+
+void RanksStepper::finish(int rc) { send(comm_, {Command::kStop, static_cast<std::uint64_t>(rc), 0.0}); }
+
+const Decomposition& RanksStepper::decomposition() const { return *ranks_.decomposition(); }
+
+int follow_rank0(const Comm& comm, Simulation& sim) {
+  for (;;) {
+    const Message m = receive(comm);
+    try {
+      switch (m.command) {
+        case Command::kStep:
+          try {
+            sim.step(m.n);
+          } catch (const PhysicsFault&) {
+            // Thrown on every rank alike; rank 0 reports it.
+          }
+          break;
+        case Command::kSync: {
+          ArchiveOut ar;
+          sim.save_state(ar);
+          break;
+        }
+        case Command::kOrigin:
+          sim.set_schedule_origin(m.x);
+          break;
+        case Command::kStop:
+          return static_cast<int>(m.n);
+      }
+    } catch (const std::exception& e) {
+      comm.abort(std::string("stopped: ") + e.what());  // rank 0 would wait for this rank forever
+    }
+  }
+}
+
+}  // namespace talus

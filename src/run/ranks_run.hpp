@@ -1,0 +1,40 @@
+#pragma once
+// `mpirun -np N talus run SCENARIO`: one run over N ranks (engine/decomposition.hpp). Rank 0
+// runs the loop, its observers and every file, as one process would, on a copy of the whole
+// state (gathered when an observer reads it); it drives the other ranks, which only step
+// their part of the run and take part in the gathering, by short commands.
+#include <cstdint>
+#include <memory>
+
+#include "core/comm.hpp"
+#include "run/step_loop.hpp"
+
+namespace talus {
+
+class Simulation;
+struct Decomposition;
+
+/// Rank 0's stepper: its own part of the decomposed run (`ranks`) and the commands to the rest.
+class RanksStepper : public Stepper {
+ public:
+  RanksStepper(const Comm& comm, Simulation& ranks);
+  void step(Simulation& whole, std::uint64_t n) override;
+  std::uint64_t steps(const Simulation& whole) const override;
+  void sync(Simulation& whole) override;
+  void mirror(const Simulation& whole) override;
+  /// The other ranks stop with this exit code.
+  void finish(int rc);
+  const Decomposition& decomposition() const;
+
+ private:
+  Comm comm_;
+  Simulation& ranks_;
+  bool stale_ = true;
+  double origin_s_;
+};
+
+/// A rank other than 0: steps its part of `sim` (already decomposed) as rank 0 says, until it
+/// says stop; returns the run's exit code.
+int follow_rank0(const Comm& comm, Simulation& sim);
+
+}  // namespace talus
