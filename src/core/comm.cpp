@@ -126,23 +126,34 @@ std::vector<std::string> Comm::allgather(const std::string& mine) const {
   return out;
 }
 
-std::vector<std::string> Comm::alltoall(const std::vector<std::string>& send) const {
-  if (serial()) return {send.at(0)};
+void Comm::alltoall(const std::vector<std::string>& send, std::string& recv, std::vector<std::size_t>& recv_begin) const {
+  if (serial()) {
+    recv = send.at(0);
+    recv_begin = {0, recv.size()};
+    return;
+  }
   const auto n = static_cast<std::size_t>(size_);
   std::vector<int> scount(n), rcount(n), sdispl(n + 1, 0), rdispl(n + 1, 0);
   for (std::size_t q = 0; q < n; ++q) scount[q] = static_cast<int>(send[q].size());
   checked(MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, Comm_of(handle_)), "alltoall");
-  std::string sbuf;
-  for (std::size_t q = 0; q < n; ++q) sdispl[q + 1] = sdispl[q] + scount[q], sbuf += send[q];
+  // One message per rank pair, each straight from its own buffer: no copy into one.
+  std::vector<MPI_Request> reqs;
+  reqs.reserve(2 * n);
   for (std::size_t q = 0; q < n; ++q) rdispl[q + 1] = rdispl[q] + rcount[q];
-  std::string rbuf(static_cast<std::size_t>(rdispl[n]), '\0');
-  checked(MPI_Alltoallv(sbuf.data(), scount.data(), sdispl.data(), MPI_BYTE, rbuf.data(), rcount.data(), rdispl.data(),
-                        MPI_BYTE, Comm_of(handle_)),
-          "alltoallv");
-  std::vector<std::string> out(n);
+  recv.resize(static_cast<std::size_t>(rdispl[n]));
+  recv_begin.assign(rdispl.begin(), rdispl.end());
   for (std::size_t q = 0; q < n; ++q)
-    out[q] = rbuf.substr(static_cast<std::size_t>(rdispl[q]), static_cast<std::size_t>(rcount[q]));
-  return out;
+    if (rcount[q] > 0) {
+      reqs.emplace_back();
+      checked(MPI_Irecv(recv.data() + rdispl[q], rcount[q], MPI_BYTE, static_cast<int>(q), 72, Comm_of(handle_), &reqs.back()),
+              "irecv");
+    }
+  for (std::size_t q = 0; q < n; ++q)
+    if (scount[q] > 0) {
+      reqs.emplace_back();
+      checked(MPI_Isend(send[q].data(), scount[q], MPI_BYTE, static_cast<int>(q), 72, Comm_of(handle_), &reqs.back()), "isend");
+    }
+  checked(MPI_Waitall(static_cast<int>(reqs.size()), reqs.data(), MPI_STATUSES_IGNORE), "waitall");
 }
 
 void Comm::exchange(const std::vector<std::vector<double>>& send, std::vector<std::vector<double>>& recv) const {
@@ -188,7 +199,10 @@ std::vector<std::string> Comm::allgather(const std::string& mine) const { return
 std::vector<std::string> Comm::gather(const std::string& mine) const { return {mine}; }
 std::string Comm::broadcast(std::string bytes) const { return bytes; }
 Comm Comm::split(int) const { return {}; }
-std::vector<std::string> Comm::alltoall(const std::vector<std::string>& send) const { return {send.at(0)}; }
+void Comm::alltoall(const std::vector<std::string>& send, std::string& recv, std::vector<std::size_t>& recv_begin) const {
+  recv = send.at(0);
+  recv_begin = {0, recv.size()};
+}
 void Comm::exchange(const std::vector<std::vector<double>>&, std::vector<std::vector<double>>&) const {}
 void Comm::abort(const std::string& why) const {
   std::fprintf(stderr, "talus: %s\n", why.c_str());

@@ -53,8 +53,9 @@ class Comm {
   std::string broadcast(std::string bytes) const;
   /// The ranks of the same `color`, as a Comm of their own (ranks in the order of this one's).
   Comm split(int color) const;
-  /// send[q] goes to rank q; returns what each rank sent this one, by rank.
-  std::vector<std::string> alltoall(const std::vector<std::string>& send) const;
+  /// send[q] goes to rank q; `recv` gets what every rank sent this one, rank q's from
+  /// recv_begin[q] to recv_begin[q + 1] (both reused from call to call, keeping their capacity).
+  void alltoall(const std::vector<std::string>& send, std::string& recv, std::vector<std::size_t>& recv_begin) const;
   /// Point to point with the ranks whose counts are not zero: send[q] (doubles) to q,
   /// recv[q] (already sized to what q sends) from q.
   void exchange(const std::vector<std::vector<double>>& send, std::vector<std::vector<double>>& recv) const;

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstddef>
 #include <cstring>
 #include <numeric>
 #include <stdexcept>
@@ -54,81 +55,44 @@ class Unpack {
   std::size_t at_ = 0;
 };
 
-// One sphere as it travels between ranks: its state, its place in the storage order and the
-// springs of its touching contacts that it keeps (pairs under their lower-tag particle, walls).
-struct SphereRecord {
+// A sphere as it travels between ranks, followed by its springs (pairs under their lower-tag
+// particle, then walls): its state and its place in the storage order.
+struct SphereWire {
   Vec3 x, v, w, f, t, offset;
   double radius, mass, inv_mass, inertia, inv_inertia;
-  std::uint16_t material;
-  std::uint32_t tag;
   std::uint64_t key;
-  struct Spring {
-    std::uint32_t partner;
-    TangentialHistory h;
-    RollingHistory r;
-  };
-  std::vector<Spring> pair_springs, wall_springs;
+  std::uint32_t tag;
+  std::uint16_t material, pad;
+  std::uint32_t pair_springs, wall_springs;
 };
-
-struct BodyRecord {
+struct SpringWire {
+  std::uint32_t partner;
+  TangentialHistory h;
+  RollingHistory r;
+};
+// A clump, followed by its spheres in storage order.
+struct BodyWire {
   Vec3 x, v, pi, inertia, inv_inertia, f, t;
   Quat q;
   double mass, inv_mass;
   std::uint32_t tag;
-  std::uint16_t shape;
-  std::vector<SphereRecord> spheres;  // in storage order
+  std::uint16_t shape, pad;
+  std::uint32_t spheres;
 };
 
-void put_sphere(Pack& out, const SphereRecord& s) {
-  out.put(s.x), out.put(s.v), out.put(s.w), out.put(s.f), out.put(s.t), out.put(s.offset);
-  out.put(s.radius), out.put(s.mass), out.put(s.inv_mass), out.put(s.inertia), out.put(s.inv_inertia);
-  out.put(s.material), out.put(s.tag), out.put(s.key);
-  for (const auto* springs : {&s.pair_springs, &s.wall_springs}) {
-    out.put(static_cast<std::uint32_t>(springs->size()));
-    for (const SphereRecord::Spring& e : *springs) out.put(e);
-  }
+template <class T>
+void append(std::string& s, const T& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  s.append(reinterpret_cast<const char*>(&v), sizeof v);
 }
-
-SphereRecord get_sphere(Unpack& in) {
-  SphereRecord s;
-  s.x = in.get<Vec3>(), s.v = in.get<Vec3>(), s.w = in.get<Vec3>(), s.f = in.get<Vec3>(), s.t = in.get<Vec3>();
-  s.offset = in.get<Vec3>();
-  s.radius = in.get<double>(), s.mass = in.get<double>(), s.inv_mass = in.get<double>();
-  s.inertia = in.get<double>(), s.inv_inertia = in.get<double>();
-  s.material = in.get<std::uint16_t>(), s.tag = in.get<std::uint32_t>(), s.key = in.get<std::uint64_t>();
-  for (auto* springs : {&s.pair_springs, &s.wall_springs}) {
-    springs->resize(in.get<std::uint32_t>());
-    for (SphereRecord::Spring& e : *springs) e = in.get<SphereRecord::Spring>();
-  }
-  return s;
+template <class T>
+T read(const std::string& s, std::size_t at) {
+  if (at + sizeof(T) > s.size()) throw std::logic_error("a rank's message is shorter than its contents");
+  T v;
+  std::memcpy(&v, s.data() + at, sizeof v);
+  return v;
 }
-
-void put_body(Pack& out, const BodyRecord& b) {
-  out.put(b.x), out.put(b.v), out.put(b.pi), out.put(b.inertia), out.put(b.inv_inertia), out.put(b.f), out.put(b.t);
-  out.put(b.q), out.put(b.mass), out.put(b.inv_mass), out.put(b.tag), out.put(b.shape);
-  out.put(static_cast<std::uint32_t>(b.spheres.size()));
-  for (const SphereRecord& s : b.spheres) put_sphere(out, s);
-}
-
-BodyRecord get_body(Unpack& in) {
-  BodyRecord b;
-  b.x = in.get<Vec3>(), b.v = in.get<Vec3>(), b.pi = in.get<Vec3>(), b.inertia = in.get<Vec3>();
-  b.inv_inertia = in.get<Vec3>(), b.f = in.get<Vec3>(), b.t = in.get<Vec3>();
-  b.q = in.get<Quat>(), b.mass = in.get<double>(), b.inv_mass = in.get<double>();
-  b.tag = in.get<std::uint32_t>(), b.shape = in.get<std::uint16_t>();
-  b.spheres.resize(in.get<std::uint32_t>());
-  for (SphereRecord& s : b.spheres) s = get_sphere(in);
-  return b;
-}
-
-// A unit of ownership: a free sphere, or a clump with all its spheres.
-struct Unit {
-  bool body = false;
-  BodyRecord b;      // when body
-  SphereRecord s;    // when not
-  std::uint32_t cell = 0;
-  std::uint64_t order = 0;  // the key of its first sphere: bodies sort by it within a cell
-};
+std::size_t sphere_bytes(const SphereWire& w) { return sizeof(SphereWire) + (w.pair_springs + w.wall_springs) * sizeof(SpringWire); }
 
 std::int64_t slab_of(const NeighborList::CellGrid& g, const Vec3& x, int axis) { return g.coord(x, axis); }
 
@@ -282,18 +246,6 @@ void Simulation::rebuild_decomposed() {
   nl_.save_history(p_);
   const HistoryStore& sp = nl_.saved_pairs();
   const HistoryStore& sw = nl_.saved_walls();
-  auto record = [&](std::size_t k) {
-    SphereRecord s{p_.x[k],          p_.v[k],          p_.w[k],       p_.f[k],           p_.t[k],
-                   p_.offset[k],     p_.radius[k],     p_.mass[k],    p_.inv_mass[k],    p_.inertia[k],
-                   p_.inv_inertia[k], p_.material[k],  p_.tag[k],     dd.key[k],         {},
-                   {}};
-    for (std::uint32_t e = sp.first(static_cast<std::uint32_t>(k)); e < sp.end(static_cast<std::uint32_t>(k)); ++e)
-      s.pair_springs.push_back({sp.partner(e), sp.tangential(e), sp.rolling(e)});
-    for (std::uint32_t e = sw.first(static_cast<std::uint32_t>(k)); e < sw.end(static_cast<std::uint32_t>(k)); ++e)
-      s.wall_springs.push_back({sw.partner(e), sw.tangential(e), sw.rolling(e)});
-    return s;
-  };
-
   // (2) Removal: this rank's own particles outside the domain; the losses of every rank in the
   // one-process order (spheres by key, then clumps by the key of their first sphere).
   std::vector<char> gone(n, 0), body_gone(b_.size(), 0);
@@ -385,59 +337,45 @@ void Simulation::rebuild_decomposed() {
   const NeighborList::CellGrid g = nl_.grid_for(gi);
 
   // (4) Units (a free sphere, a clump whole) and their cells: a clump's is that of the mean of
-  // its spheres, summed in storage order as one process sums them.
-  std::vector<Unit> units;
-  units.reserve(n);
-  std::vector<double> unit_work;
+  // its spheres, summed in storage order as one process sums them. The work of a unit: its
+  // spheres plus their pair candidates at the last build.
   const PairContacts& pc = nl_.pairs;
   const bool have_lists = pc.i_begin.size() == n + 1;
-  auto work_of = [&](std::size_t k) { return 1.0 + (have_lists ? pc.i_begin[k + 1] - pc.i_begin[k] : 0.0); };
-  for (std::size_t k = 0; k < n; ++k) {
-    if (!owned(k) || is_clump_sphere(p_.body[k])) continue;
-    Unit u;
-    u.s = record(k);
-    u.cell = g.index(p_.x[k]);
-    u.order = dd.key[k];
-    units.push_back(std::move(u));
-    unit_work.push_back(work_of(k));
-  }
+  auto work_of = [&](std::size_t k) { return 1 + (have_lists ? pc.i_begin[k + 1] - pc.i_begin[k] : 0u); };
+  struct OwnUnit {
+    std::uint32_t first;  // a free sphere's index, or a body's
+    bool body;
+    std::uint32_t cell;
+    std::uint64_t work;
+  };
+  std::vector<OwnUnit> own;
+  own.reserve(n);
+  for (std::size_t k = 0; k < n; ++k)
+    if (owned(k) && !is_clump_sphere(p_.body[k]))
+      own.push_back({static_cast<std::uint32_t>(k), false, g.index(p_.x[k]), work_of(k)});
   for (std::size_t b = 0; b < b_.size(); ++b) {
     if (body_gone[b]) continue;
-    Unit u;
-    u.body = true;
-    BodyRecord& r = u.b;
-    r.x = b_.x[b], r.v = b_.v[b], r.pi = b_.pi[b], r.inertia = b_.inertia[b], r.inv_inertia = b_.inv_inertia[b];
-    r.f = body_f_[b], r.t = body_t_[b], r.q = b_.q[b], r.mass = b_.mass[b], r.inv_mass = b_.inv_mass[b];
-    r.tag = b_.tag[b], r.shape = b_.shape[b];
     Vec3 sum{};
-    double w = 0.0;
-    for (std::uint32_t q = b_.sphere_begin[b]; q < b_.sphere_begin[b + 1]; ++q) {
-      const std::uint32_t k = b_.sphere_index[q];
-      r.spheres.push_back(record(k));
-      sum += p_.x[k];
-      w += work_of(k);
-    }
-    const std::size_t cnt = r.spheres.size();
-    u.cell = g.index(sum * (1.0 / static_cast<double>(cnt)));
-    u.order = r.spheres.front().key;
-    units.push_back(std::move(u));
-    unit_work.push_back(w);
+    std::uint64_t w = 0;
+    for (std::uint32_t q = b_.sphere_begin[b]; q < b_.sphere_begin[b + 1]; ++q)
+      sum += p_.x[b_.sphere_index[q]], w += work_of(b_.sphere_index[q]);
+    const double cnt = static_cast<double>(b_.sphere_begin[b + 1] - b_.sphere_begin[b]);
+    own.push_back({static_cast<std::uint32_t>(b), true, g.index(sum * (1.0 / cnt)), w});
   }
   // The split: slabs across the axis with the most cells, each rank an equal share of the
-  // work (spheres plus pair candidates at the last build). It only decides who computes what.
+  // work. It only decides who computes what.
   dd.axis = static_cast<int>(std::max_element(g.dims.begin(), g.dims.end()) - g.dims.begin());
   const auto nslab = static_cast<std::size_t>(g.dims[static_cast<std::size_t>(dd.axis)]);
-  auto cell_slab = [&](std::uint32_t cell) {
-    // The cell index is (slow, mid, fast) over g.axis; the split axis' coordinate out of it.
-    const std::int64_t f = cell % g.dim(2), m = (cell / g.dim(2)) % g.dim(1), s = cell / (g.dim(2) * g.dim(1));
-    const std::int64_t c[3] = {s, m, f};
-    for (int o = 0; o < 3; ++o)
-      if (g.axis[static_cast<std::size_t>(o)] == dd.axis) return c[o];
-    return std::int64_t{0};
+  int order_of_axis = 0;
+  for (int o = 0; o < 3; ++o)
+    if (g.axis[static_cast<std::size_t>(o)] == dd.axis) order_of_axis = o;
+  auto cell_slab = [&](std::uint32_t cell) -> std::int64_t {
+    // The cell index is (slow, mid, fast) over g.axis: the split axis' coordinate out of it.
+    const std::int64_t f = cell % g.dim(2), m = (cell / g.dim(2)) % g.dim(1), sl = cell / (g.dim(2) * g.dim(1));
+    return order_of_axis == 0 ? sl : order_of_axis == 1 ? m : f;
   };
   std::vector<std::uint64_t> slab_work(nslab, 0);
-  for (std::size_t u = 0; u < units.size(); ++u)
-    slab_work[static_cast<std::size_t>(cell_slab(units[u].cell))] += static_cast<std::uint64_t>(unit_work[u]);
+  for (const OwnUnit& u : own) slab_work[static_cast<std::size_t>(cell_slab(u.cell))] += u.work;
   comm.sum(slab_work.data(), static_cast<int>(nslab));
   {
     std::uint64_t total = 0;
@@ -445,11 +383,11 @@ void Simulation::rebuild_decomposed() {
     dd.split.assign(static_cast<std::size_t>(nr) + 1, static_cast<std::int64_t>(nslab));
     dd.split[0] = 0;
     std::uint64_t acc = 0;
-    std::size_t s = 0;
+    std::size_t sl = 0;
     for (int r = 1; r < nr; ++r) {
       const double target = static_cast<double>(total) * r / nr;
-      while (s < nslab && static_cast<double>(acc + slab_work[s]) <= target) acc += slab_work[s++];
-      dd.split[static_cast<std::size_t>(r)] = static_cast<std::int64_t>(s);
+      while (sl < nslab && static_cast<double>(acc + slab_work[sl]) <= target) acc += slab_work[sl++];
+      dd.split[static_cast<std::size_t>(r)] = static_cast<std::int64_t>(sl);
     }
     double largest = 0.0;
     for (int r = 0; r < nr; ++r) {
@@ -461,71 +399,107 @@ void Simulation::rebuild_decomposed() {
     dd.imbalance = total ? largest / (static_cast<double>(total) / nr) : 1.0;
     dd.max_imbalance = std::max(dd.max_imbalance, dd.imbalance);
   }
-  auto owner_of_slab = [&](std::int64_t s) {
-    return static_cast<int>(std::upper_bound(dd.split.begin(), dd.split.end(), s) - dd.split.begin()) - 1;
+  auto owner_of_slab = [&](std::int64_t sl) {
+    const int r = static_cast<int>(std::upper_bound(dd.split.begin(), dd.split.end(), sl) - dd.split.begin()) - 1;
+    return std::clamp(r, 0, nr - 1);
   };
 
-  // (5) Every unit to the rank of its cell's slab.
-  std::vector<std::string> outgoing(static_cast<std::size_t>(nr));
-  {
-    std::vector<Pack> packs(static_cast<std::size_t>(nr));
-    for (const Unit& u : units) {
-      Pack& out = packs[static_cast<std::size_t>(std::min(owner_of_slab(cell_slab(u.cell)), nr - 1))];
-      out.put(static_cast<std::uint8_t>(u.body));
-      if (u.body) put_body(out, u.b);
-      else put_sphere(out, u.s);
+  // (5) Every unit to the rank of its cell's slab, as flat records (wire.hpp-like, below).
+  std::vector<std::string>& out = dd.out;
+  out.resize(static_cast<std::size_t>(nr));
+  for (std::string& o : out) o.clear();
+  auto put_sphere_at = [&](std::string& o, std::size_t k) {
+    SphereWire w{p_.x[k],       p_.v[k],      p_.w[k],        p_.f[k],           p_.t[k],
+                 p_.offset[k],  p_.radius[k], p_.mass[k],     p_.inv_mass[k],    p_.inertia[k],
+                 p_.inv_inertia[k], dd.key[k], p_.tag[k],     p_.material[k],    0,
+                 sp.end(static_cast<std::uint32_t>(k)) - sp.first(static_cast<std::uint32_t>(k)),
+                 sw.end(static_cast<std::uint32_t>(k)) - sw.first(static_cast<std::uint32_t>(k))};
+    append(o, w);
+    for (std::uint32_t e = sp.first(static_cast<std::uint32_t>(k)); e < sp.end(static_cast<std::uint32_t>(k)); ++e)
+      append(o, SpringWire{sp.partner(e), sp.tangential(e), sp.rolling(e)});
+    for (std::uint32_t e = sw.first(static_cast<std::uint32_t>(k)); e < sw.end(static_cast<std::uint32_t>(k)); ++e)
+      append(o, SpringWire{sw.partner(e), sw.tangential(e), sw.rolling(e)});
+  };
+  for (const OwnUnit& u : own) {
+    std::string& o = out[static_cast<std::size_t>(owner_of_slab(cell_slab(u.cell)))];
+    if (!u.body) {
+      append(o, std::uint32_t{0});
+      put_sphere_at(o, u.first);
+      continue;
     }
-    for (int q = 0; q < nr; ++q) outgoing[static_cast<std::size_t>(q)].swap(packs[static_cast<std::size_t>(q)].bytes());
+    const std::uint32_t b = u.first;
+    append(o, std::uint32_t{1});
+    append(o, BodyWire{b_.x[b], b_.v[b], b_.pi[b], b_.inertia[b], b_.inv_inertia[b], body_f_[b], body_t_[b], b_.q[b],
+                       b_.mass[b], b_.inv_mass[b], b_.tag[b], b_.shape[b], 0,
+                       b_.sphere_begin[b + 1] - b_.sphere_begin[b]});
+    for (std::uint32_t q = b_.sphere_begin[b]; q < b_.sphere_begin[b + 1]; ++q) put_sphere_at(o, b_.sphere_index[q]);
   }
-  units.clear();
-  {
-    const std::vector<std::string> incoming = comm.alltoall(outgoing);
-    for (const std::string& m : incoming) {
-      Unpack in(m);
-      while (!in.done()) {
-        Unit u;
-        u.body = in.get<std::uint8_t>() != 0;
-        if (u.body) {
-          u.b = get_body(in);
-          Vec3 sum{};
-          for (const SphereRecord& s : u.b.spheres) sum += s.x;
-          u.cell = g.index(sum * (1.0 / static_cast<double>(u.b.spheres.size())));
-          u.order = u.b.spheres.front().key;
-        } else {
-          u.s = get_sphere(in);
-          u.cell = g.index(u.s.x);
-          u.order = u.s.key;
-        }
-        units.push_back(std::move(u));
-      }
-    }
-  }
+  comm.alltoall(out, dd.in, dd.in_begin);
+  const std::string& in = dd.in;
 
   // (6) The new order: by cell; within a cell clumps first, by their first sphere's key, then
   // free spheres by key (one process's stable sorts: by body, then by cell). The new keys are
   // (cell, place in the cell).
-  std::sort(units.begin(), units.end(), [](const Unit& a, const Unit& b) {
+  struct InUnit {
+    std::uint32_t cell;
+    bool body;
+    std::uint64_t order;
+    std::size_t at;  // the body's record, or the sphere's
+  };
+  std::vector<InUnit> units;
+  for (std::size_t at = 0; at < in.size();) {
+    const auto kind = read<std::uint32_t>(in, at);
+    at += sizeof(std::uint32_t);
+    if (kind == 0) {
+      const auto w = read<SphereWire>(in, at);
+      units.push_back({g.index(w.x), false, w.key, at});
+      at += sphere_bytes(w);
+      continue;
+    }
+    const auto bw = read<BodyWire>(in, at);
+    const std::size_t body_at = at;
+    at += sizeof(BodyWire);
+    Vec3 sum{};
+    std::uint64_t first_key = 0;
+    for (std::uint32_t q = 0; q < bw.spheres; ++q) {
+      const auto w = read<SphereWire>(in, at);
+      if (q == 0) first_key = w.key;
+      sum += w.x;
+      at += sphere_bytes(w);
+    }
+    units.push_back({g.index(sum * (1.0 / static_cast<double>(bw.spheres))), true, first_key, body_at});
+  }
+  std::sort(units.begin(), units.end(), [](const InUnit& a, const InUnit& b) {
     if (a.cell != b.cell) return a.cell < b.cell;
     if (a.body != b.body) return a.body;
     return a.order < b.order;
   });
-  std::vector<SphereRecord*> mine;  // this rank's spheres in the new order
-  std::vector<std::uint32_t> mine_body;  // their body (index into the units' bodies), or kNoBody
+  struct Mine {
+    std::size_t at;        // its record in `in`
+    std::uint64_t key;     // the new one
+    std::uint32_t body;    // its unit's body number among this rank's, or kNoBody
+    std::int64_t slab;     // along the split axis, by its own position
+  };
+  std::vector<Mine> mine;
+  std::vector<std::size_t> body_at;  // this rank's bodies' records, in the new order
   {
-    std::uint32_t in_cell = 0, nbody = 0;
+    std::uint32_t in_cell = 0;
     for (std::size_t u = 0; u < units.size(); ++u) {
       if (u > 0 && units[u].cell != units[u - 1].cell) in_cell = 0;
-      auto place = [&](SphereRecord& s, std::uint32_t body) {
-        s.key = (std::uint64_t{units[u].cell} << 32) | in_cell++;
-        mine.push_back(&s);
-        mine_body.push_back(body);
+      auto place = [&](std::size_t at, std::uint32_t body) {
+        const auto w = read<SphereWire>(in, at);
+        mine.push_back({at, (std::uint64_t{units[u].cell} << 32) | in_cell++, body, slab_of(g, w.x, dd.axis)});
+        return at + sphere_bytes(w);
       };
-      if (units[u].body) {
-        for (SphereRecord& s : units[u].b.spheres) place(s, nbody);
-        ++nbody;
-      } else {
-        place(units[u].s, kNoBody);
+      if (!units[u].body) {
+        place(units[u].at, kNoBody);
+        continue;
       }
+      const auto bw = read<BodyWire>(in, units[u].at);
+      const auto body = static_cast<std::uint32_t>(body_at.size());
+      body_at.push_back(units[u].at);
+      std::size_t at = units[u].at + sizeof(BodyWire);
+      for (std::uint32_t q = 0; q < bw.spheres; ++q) at = place(at, body);
     }
   }
 
@@ -533,120 +507,120 @@ void Simulation::rebuild_decomposed() {
   // along the split axis (by their own positions: a clump's spheres may reach into the next
   // cell); a pair within reach of a build always lies within one cell.
   std::int64_t range[2] = {std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::min()};
-  for (const SphereRecord* s : mine) {
-    const std::int64_t c = slab_of(g, s->x, dd.axis);
-    range[0] = std::min(range[0], c), range[1] = std::max(range[1], c);
-  }
+  for (const Mine& m : mine) range[0] = std::min(range[0], m.slab), range[1] = std::max(range[1], m.slab);
   std::vector<std::int64_t> lo(static_cast<std::size_t>(nr)), hi(static_cast<std::size_t>(nr));
   {
-    Pack out;
-    out.put(range[0]), out.put(range[1]);
-    const std::vector<std::string> all = comm.allgather(out.bytes());
+    std::string r(sizeof range, '\0');
+    std::memcpy(r.data(), range, sizeof range);
+    const std::vector<std::string> all = comm.allgather(r);
     for (int q = 0; q < nr; ++q) {
-      Unpack in(all[static_cast<std::size_t>(q)]);
-      lo[static_cast<std::size_t>(q)] = in.get<std::int64_t>(), hi[static_cast<std::size_t>(q)] = in.get<std::int64_t>();
+      lo[static_cast<std::size_t>(q)] = read<std::int64_t>(all[static_cast<std::size_t>(q)], 0);
+      hi[static_cast<std::size_t>(q)] = read<std::int64_t>(all[static_cast<std::size_t>(q)], sizeof(std::int64_t));
     }
   }
+  for (std::string& o : out) o.clear();
   std::vector<std::vector<std::uint32_t>> send_mine(static_cast<std::size_t>(nr));  // index into `mine`
-  {
-    std::vector<Pack> packs(static_cast<std::size_t>(nr));
-    for (std::size_t k = 0; k < mine.size(); ++k) {
-      const std::int64_t c = slab_of(g, mine[k]->x, dd.axis);
-      for (int q = 0; q < nr; ++q) {
-        if (q == me || lo[static_cast<std::size_t>(q)] > hi[static_cast<std::size_t>(q)]) continue;
-        if (c < lo[static_cast<std::size_t>(q)] - 1 || c > hi[static_cast<std::size_t>(q)] + 1) continue;
-        put_sphere(packs[static_cast<std::size_t>(q)], *mine[k]);
-        send_mine[static_cast<std::size_t>(q)].push_back(static_cast<std::uint32_t>(k));
-      }
-    }
-    for (int q = 0; q < nr; ++q) outgoing[static_cast<std::size_t>(q)].swap(packs[static_cast<std::size_t>(q)].bytes());
-  }
-  std::vector<SphereRecord> ghost_records;
-  std::vector<int> ghost_from;
-  {
-    const std::vector<std::string> incoming = comm.alltoall(outgoing);
+  for (std::size_t k = 0; k < mine.size(); ++k) {
+    const std::int64_t c = mine[k].slab;
     for (int q = 0; q < nr; ++q) {
-      Unpack in(incoming[static_cast<std::size_t>(q)]);
-      while (!in.done()) {
-        ghost_records.push_back(get_sphere(in));
-        ghost_from.push_back(q);
-      }
+      const auto uq = static_cast<std::size_t>(q);
+      if (q == me || lo[uq] > hi[uq] || c < lo[uq] - 1 || c > hi[uq] + 1) continue;
+      const auto w = read<SphereWire>(in, mine[k].at);
+      const std::size_t start = out[uq].size();
+      out[uq].append(in, mine[k].at, sphere_bytes(w));
+      std::memcpy(out[uq].data() + start + offsetof(SphereWire, key), &mine[k].key, sizeof(std::uint64_t));
+      send_mine[uq].push_back(static_cast<std::uint32_t>(k));
     }
   }
+  comm.alltoall(out, dd.ghost_in, dd.ghost_in_begin);
+  const std::string& gin = dd.ghost_in;
+  struct Ghost {
+    std::uint64_t key;
+    std::size_t at;
+    int from;
+  };
+  std::vector<Ghost> ghosts;
+  for (int q = 0; q < nr; ++q)
+    for (std::size_t at = dd.ghost_in_begin[static_cast<std::size_t>(q)]; at < dd.ghost_in_begin[static_cast<std::size_t>(q) + 1];) {
+      const auto w = read<SphereWire>(gin, at);
+      ghosts.push_back({w.key, at, q});
+      at += sphere_bytes(w);
+    }
+  std::stable_sort(ghosts.begin(), ghosts.end(), [](const Ghost& a, const Ghost& b) { return a.key < b.key; });
 
   // (8) This rank's arrays: its spheres and its ghosts merged by key, its bodies in the order
   // of their first sphere; the springs installed under the new indices; the lists built.
-  const std::size_t n_mine = mine.size(), n_ghost = ghost_records.size(), nn = n_mine + n_ghost;
-  std::vector<std::uint32_t> ghost_order(n_ghost);
-  std::iota(ghost_order.begin(), ghost_order.end(), 0u);
-  std::sort(ghost_order.begin(), ghost_order.end(),
-            [&](std::uint32_t a, std::uint32_t b) { return ghost_records[a].key < ghost_records[b].key; });
-  Particles np;
+  const std::size_t n_mine = mine.size(), n_ghost = ghosts.size(), nn = n_mine + n_ghost;
+  Particles& np = dd.scratch;
+  for (auto* v : {&np.x, &np.v, &np.w, &np.f, &np.t, &np.x_build, &np.offset}) v->clear(), v->reserve(nn);
+  for (auto* v : {&np.radius, &np.mass, &np.inv_mass, &np.inertia, &np.inv_inertia}) v->clear(), v->reserve(nn);
+  for (auto* v : {&np.tag, &np.carry, &np.body}) v->clear(), v->reserve(nn);
+  np.material.clear(), np.material.reserve(nn);
   np.next_tag = p_.next_tag;
-  Bodies nb;
-  nb.next_tag = b_.next_tag;
-  std::vector<Vec3> nbf, nbt;
-  std::vector<std::uint64_t> nkey;
-  nkey.reserve(nn);
+  std::vector<std::uint64_t>& nkey = dd.scratch_key;
+  nkey.clear(), nkey.reserve(nn);
   std::vector<std::uint32_t> mine_index(n_mine), ghost_index(n_ghost);
-  std::vector<std::uint32_t> body_local;  // unit body number → local body index
   HistoryStore& hp = nl_.saved_pairs();
   HistoryStore& hw = nl_.saved_walls();
   hp.clear();
   hw.clear();
-  auto append = [&](const SphereRecord& s, std::uint32_t body) {
+  auto append_sphere = [&](const std::string& buf, std::size_t at, std::uint64_t key, std::uint32_t body) {
     const auto k = static_cast<std::uint32_t>(np.size());
+    const auto s = read<SphereWire>(buf, at);
     np.x.push_back(s.x), np.v.push_back(s.v), np.w.push_back(s.w), np.f.push_back(s.f), np.t.push_back(s.t);
     np.x_build.push_back(s.x), np.offset.push_back(s.offset);
     np.radius.push_back(s.radius), np.mass.push_back(s.mass), np.inv_mass.push_back(s.inv_mass);
     np.inertia.push_back(s.inertia), np.inv_inertia.push_back(s.inv_inertia);
     np.material.push_back(s.material), np.tag.push_back(s.tag), np.carry.push_back(k), np.body.push_back(body);
-    nkey.push_back(s.key);
-    for (const SphereRecord::Spring& e : s.pair_springs) hp.add(k, e.partner, e.h, keep_roll ? &e.r : nullptr);
-    for (const SphereRecord::Spring& e : s.wall_springs) hw.add(k, e.partner, e.h, keep_roll ? &e.r : nullptr);
+    nkey.push_back(key);
+    std::size_t e = at + sizeof(SphereWire);
+    for (std::uint32_t c = 0; c < s.pair_springs + s.wall_springs; ++c, e += sizeof(SpringWire)) {
+      const auto sp_w = read<SpringWire>(buf, e);
+      (c < s.pair_springs ? hp : hw).add(k, sp_w.partner, sp_w.h, keep_roll ? &sp_w.r : nullptr);
+    }
     return k;
   };
-  {
-    std::vector<const Unit*> body_units;
-    for (const Unit& u : units)
-      if (u.body) body_units.push_back(&u);
-    body_local.assign(body_units.size(), kNoBody);
-    std::size_t a = 0, b = 0;
-    while (a < n_mine || b < n_ghost) {
-      const bool take_mine = b == n_ghost || (a < n_mine && mine[a]->key < ghost_records[ghost_order[b]].key);
-      if (take_mine) {
-        std::uint32_t body = kNoBody;
-        if (mine_body[a] != kNoBody) {
-          std::uint32_t& local = body_local[mine_body[a]];
-          if (local == kNoBody) {
-            const BodyRecord& r = body_units[mine_body[a]]->b;
-            local = static_cast<std::uint32_t>(nb.size());
-            nb.x.push_back(r.x), nb.v.push_back(r.v), nb.q.push_back(r.q), nb.pi.push_back(r.pi);
-            nb.inertia.push_back(r.inertia), nb.inv_inertia.push_back(r.inv_inertia);
-            nb.mass.push_back(r.mass), nb.inv_mass.push_back(r.inv_mass), nb.tag.push_back(r.tag);
-            nb.shape.push_back(r.shape);
-            nbf.push_back(r.f), nbt.push_back(r.t);
-          }
-          body = local;
-        }
-        mine_index[a] = append(*mine[a], body);
-        ++a;
-      } else {
-        ghost_index[ghost_order[b]] = append(ghost_records[ghost_order[b]], kGhostSphere);
-        ++b;
-      }
+  Bodies nb;
+  nb.next_tag = b_.next_tag;
+  std::vector<Vec3> nbf, nbt;
+  std::vector<std::uint32_t> body_local(body_at.size(), kNoBody);  // this rank's body number → local index
+  for (std::size_t a = 0, b = 0; a < n_mine || b < n_ghost;) {
+    const bool take_mine = b == n_ghost || (a < n_mine && mine[a].key < ghosts[b].key);
+    if (!take_mine) {
+      ghost_index[b] = append_sphere(gin, ghosts[b].at, ghosts[b].key, kGhostSphere);
+      ++b;
+      continue;
     }
+    std::uint32_t body = kNoBody;
+    if (mine[a].body != kNoBody) {
+      std::uint32_t& local = body_local[mine[a].body];
+      if (local == kNoBody) {
+        const auto r = read<BodyWire>(in, body_at[mine[a].body]);
+        local = static_cast<std::uint32_t>(nb.size());
+        nb.x.push_back(r.x), nb.v.push_back(r.v), nb.q.push_back(r.q), nb.pi.push_back(r.pi);
+        nb.inertia.push_back(r.inertia), nb.inv_inertia.push_back(r.inv_inertia);
+        nb.mass.push_back(r.mass), nb.inv_mass.push_back(r.inv_mass), nb.tag.push_back(r.tag);
+        nb.shape.push_back(r.shape);
+        nbf.push_back(r.f), nbt.push_back(r.t);
+      }
+      body = local;
+    }
+    mine_index[a] = append_sphere(in, mine[a].at, mine[a].key, body);
+    ++a;
   }
   hp.finish(nn);
   hw.finish(nn);
   for (int q = 0; q < nr; ++q) {
-    auto& s = dd.send[static_cast<std::size_t>(q)];
-    s.clear();
-    for (std::uint32_t k : send_mine[static_cast<std::size_t>(q)]) s.push_back(mine_index[k]);
+    auto& sq = dd.send[static_cast<std::size_t>(q)];
+    sq.clear();
+    for (std::uint32_t k : send_mine[static_cast<std::size_t>(q)]) sq.push_back(mine_index[k]);
     dd.recv[static_cast<std::size_t>(q)].clear();
   }
-  for (std::size_t k = 0; k < n_ghost; ++k) dd.recv[static_cast<std::size_t>(ghost_from[k])].push_back(ghost_index[k]);
-  p_ = std::move(np);
+  // Ghosts from one rank arrive in its key order, so their places here increase.
+  for (int q = 0; q < nr; ++q)
+    for (std::size_t b = 0; b < n_ghost; ++b)
+      if (ghosts[b].from == q) dd.recv[static_cast<std::size_t>(q)].push_back(ghost_index[b]);
+  std::swap(p_, np);
   b_ = std::move(nb);
   body_f_.swap(nbf);
   body_t_.swap(nbt);

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "core/comm.hpp"
+#include "particles/particles.hpp"
 
 namespace talus {
 
@@ -34,6 +35,12 @@ struct Decomposition {
   /// indices of this rank's arrays in the order of the messages (kept from build to build).
   std::vector<std::vector<std::uint32_t>> send, recv;
   std::vector<std::vector<double>> send_buf, recv_buf;
+  // A build's messages and the arrays it fills, kept from build to build for their capacity.
+  std::vector<std::string> out;
+  std::string in, ghost_in;
+  std::vector<std::size_t> in_begin, ghost_in_begin;
+  Particles scratch;
+  std::vector<std::uint64_t> scratch_key;
   std::size_t owned = 0, ghosts = 0;
   // What the run log and the summary report.
   std::uint64_t builds = 0;
