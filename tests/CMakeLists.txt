@@ -131,9 +131,11 @@ if(MPI_CXX_FOUND)
   foreach(n 1 2 3)
     add_test(NAME ranks_${n} COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe -np ${n}
              $<TARGET_FILE:talus_rank_tests>)
-    set_tests_properties(ranks_${n} PROPERTIES TIMEOUT 600 ENVIRONMENT "OMP_NUM_THREADS=1")
+    # OpenMPI keeps its own allocations to the end of the process: LeakSanitizer would count
+    # them (the one-process tests check talus' own).
+    set_tests_properties(ranks_${n} PROPERTIES TIMEOUT 600 ENVIRONMENT "OMP_NUM_THREADS=1;ASAN_OPTIONS=detect_leaks=0")
   endforeach()
   # `mpirun -np N talus run` writes the folder one process writes (mesh flume, clump flume).
   add_test(NAME ranks_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/ranks_run.sh $<TARGET_FILE:talus>)
-  set_tests_properties(ranks_run PROPERTIES TIMEOUT 600)
+  set_tests_properties(ranks_run PROPERTIES TIMEOUT 600 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 endif()

@@ -5,6 +5,7 @@
 #include "engine/decomposition.hpp"
 
 #include <fmt/format.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cstddef>
@@ -102,7 +103,13 @@ Simulation::~Simulation() = default;
 Simulation::Simulation(Simulation&&) noexcept = default;
 Simulation& Simulation::operator=(Simulation&&) noexcept = default;
 
-bool Simulation::any_rank(bool v) const { return dd_ ? dd_->comm.any(v) : v; }
+bool Simulation::any_rank(bool v) const {
+  if (!dd_) return v;
+  const double t0 = omp_get_wtime();
+  v = dd_->comm.any(v);
+  dd_->wait_s += omp_get_wtime() - t0;
+  return v;
+}
 
 void Simulation::throw_collective(const std::string& mine, std::uint64_t order) const {
   if (!dd_ || dd_->comm.serial()) throw PhysicsFault(mine);
@@ -123,7 +130,9 @@ void Simulation::throw_collective(const std::string& mine, std::uint64_t order) 
 DriftReport Simulation::reduce_drift(DriftReport d) const {
   if (!dd_ || dd_->comm.serial()) return d;
   double v[2] = {d.max_displacement2_m2, d.left_domain ? 1.0 : 0.0};
+  const double t0 = omp_get_wtime();
   dd_->comm.max(v, 2);
+  dd_->wait_s += omp_get_wtime() - t0;
   return {v[0], v[1] != 0.0};
 }
 
@@ -240,6 +249,26 @@ void Simulation::rebuild_decomposed() {
   const std::size_t n = p_.size();
   const bool keep_roll = nl_.keeps_rolling_springs();
   ++dd.builds;
+  {
+    // Each rank's speed since the last build: its share of the work over its busy time.
+    const double busy = dd.built_at_s < 0.0 ? 0.0 : omp_get_wtime() - dd.built_at_s - dd.wait_s;
+    const double mine_speed = busy > 1e-4 && dd.assigned_work > 0.0 ? dd.assigned_work / busy : 0.0;
+    std::string b(sizeof mine_speed, '\0');
+    std::memcpy(b.data(), &mine_speed, sizeof mine_speed);
+    const std::vector<std::string> all = comm.allgather(b);
+    std::vector<double> speed(static_cast<std::size_t>(nr));
+    bool measured = true;
+    for (int q = 0; q < nr; ++q) {
+      std::memcpy(&speed[static_cast<std::size_t>(q)], all[static_cast<std::size_t>(q)].data(), sizeof(double));
+      measured = measured && speed[static_cast<std::size_t>(q)] > 0.0;
+    }
+    // Smoothed over builds: one build's interval is a few steps, and a step's time is noisy.
+    if (measured) {
+      if (dd.speed.size() != speed.size()) dd.speed = speed;
+      else
+        for (std::size_t q = 0; q < speed.size(); ++q) dd.speed[q] = 0.7 * dd.speed[q] + 0.3 * speed[q];
+    }
+  }
 
   // (1) The springs of touching contacts, under the current indices (a pair under its
   // lower-tag particle: the copy whose particle this rank owns is the one that travels).
@@ -384,8 +413,12 @@ void Simulation::rebuild_decomposed() {
     dd.split[0] = 0;
     std::uint64_t acc = 0;
     std::size_t sl = 0;
+    double speed_sum = 0.0;
+    for (int r = 0; r < nr; ++r) speed_sum += dd.speed.empty() ? 1.0 : dd.speed[static_cast<std::size_t>(r)];
+    double share = 0.0;  // of the ranks before r, by their measured speeds
     for (int r = 1; r < nr; ++r) {
-      const double target = static_cast<double>(total) * r / nr;
+      share += (dd.speed.empty() ? 1.0 : dd.speed[static_cast<std::size_t>(r) - 1]) / speed_sum;
+      const double target = static_cast<double>(total) * share;
       while (sl < nslab && static_cast<double>(acc + slab_work[sl]) <= target) acc += slab_work[sl++];
       dd.split[static_cast<std::size_t>(r)] = static_cast<std::int64_t>(sl);
     }
@@ -395,6 +428,7 @@ void Simulation::rebuild_decomposed() {
       for (auto q = dd.split[static_cast<std::size_t>(r)]; q < dd.split[static_cast<std::size_t>(r) + 1]; ++q)
         w += static_cast<double>(slab_work[static_cast<std::size_t>(q)]);
       largest = std::max(largest, w);
+      if (r == me) dd.assigned_work = w;
     }
     dd.imbalance = total ? largest / (static_cast<double>(total) / nr) : 1.0;
     dd.max_imbalance = std::max(dd.max_imbalance, dd.imbalance);
@@ -650,6 +684,8 @@ void Simulation::rebuild_decomposed() {
     single_material_ = gi.n > 0 && m[0] == m[1] ? static_cast<int>(m[0]) : -1;
   }
   index_body_spheres();
+  dd.wait_s = 0.0;
+  dd.built_at_s = omp_get_wtime();
 }
 
 void Simulation::exchange_ghosts() {
@@ -665,7 +701,9 @@ void Simulation::exchange_ghosts() {
     }
     dd.recv_buf[q].resize(9 * dd.recv[q].size());
   }
+  const double t0 = omp_get_wtime();
   dd.comm.exchange(dd.send_buf, dd.recv_buf);
+  dd.wait_s += omp_get_wtime() - t0;
   for (std::size_t q = 0; q < nr; ++q) {
     const double* in = dd.recv_buf[q].data();
     for (const std::uint32_t k : dd.recv[q]) {

@@ -42,6 +42,13 @@ struct Decomposition {
   Particles scratch;
   std::vector<std::uint64_t> scratch_key;
   std::size_t owned = 0, ghosts = 0;
+  // The measured speed of each rank (work per second of its own passes, waits left out), which
+  // places the next split: a rank that is slower per unit of work (walls, meshes, another
+  // machine, another process on its core) gets less.
+  double wait_s = 0.0;          ///< in collectives and the ghost exchange since the last build
+  double built_at_s = -1.0;     ///< wall clock at the end of the last build
+  double assigned_work = 0.0;   ///< this rank's share of the work at the last split
+  std::vector<double> speed;    ///< per rank, work per busy second (empty: not measured yet)
   // What the run log and the summary report.
   std::uint64_t builds = 0;
   double imbalance = 1.0;      ///< the largest rank's measured work over the mean, at the last split

@@ -112,18 +112,18 @@ std::uint64_t Simulation::state_hash() const {
     std::string mine;
     const std::uint64_t ns = spheres.size();
     mine.append(reinterpret_cast<const char*>(&ns), sizeof ns);
-    mine.append(reinterpret_cast<const char*>(spheres.data()), spheres.size() * sizeof(SphereState));
-    mine.append(reinterpret_cast<const char*>(bodies.data()), bodies.size() * sizeof(BodyState));
+    if (!spheres.empty()) mine.append(reinterpret_cast<const char*>(spheres.data()), spheres.size() * sizeof(SphereState));
+    if (!bodies.empty()) mine.append(reinterpret_cast<const char*>(bodies.data()), bodies.size() * sizeof(BodyState));
     spheres.clear(), bodies.clear();
     for (const std::string& m : dd_->comm.allgather(mine)) {
       std::uint64_t c = 0;
       std::memcpy(&c, m.data(), sizeof c);
       const std::size_t at = sizeof c + c * sizeof(SphereState);
       spheres.resize(spheres.size() + c);
-      std::memcpy(spheres.data() + spheres.size() - c, m.data() + sizeof c, c * sizeof(SphereState));
+      if (c) std::memcpy(spheres.data() + spheres.size() - c, m.data() + sizeof c, c * sizeof(SphereState));
       const std::size_t nb = (m.size() - at) / sizeof(BodyState);
       bodies.resize(bodies.size() + nb);
-      std::memcpy(bodies.data() + bodies.size() - nb, m.data() + at, nb * sizeof(BodyState));
+      if (nb) std::memcpy(bodies.data() + bodies.size() - nb, m.data() + at, nb * sizeof(BodyState));
     }
   }
   std::sort(spheres.begin(), spheres.end(), [](const auto& a, const auto& b) { return a.tag < b.tag; });
