@@ -184,8 +184,14 @@ int main(int argc, char** argv) {
       // Under mpirun (several ranks): one run split over them (engine/decomposition.hpp); not
       // a run a study started (it inherits the study's MPI environment, not its ranks).
       std::optional<talus::MpiSession> mpi;
-      if (talus::StudyRanks::launched_by_mpi() && talus::MpiSession::available() && !std::getenv(talus::kParentPidEnv))
+      if (talus::StudyRanks::launched_by_mpi() && !std::getenv(talus::kParentPidEnv)) {
+        if (!talus::MpiSession::available()) {
+          std::fprintf(stderr, "talus run: started by mpirun, but this talus was built without MPI (libopenmpi-dev): "
+                       "run it without mpirun, or build it with MPI\n");
+          return talus::kExitInputError;
+        }
         mpi.emplace();
+      }
       return talus::run_scenario(opt);
     }
     if (*plotc) return plot(plotc->remaining());

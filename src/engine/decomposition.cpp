@@ -394,6 +394,7 @@ void Simulation::rebuild_decomposed() {
   // The split: slabs across the axis with the most cells, each rank an equal share of the
   // work. It only decides who computes what.
   dd.axis = static_cast<int>(std::max_element(g.dims.begin(), g.dims.end()) - g.dims.begin());
+  dd.origin_m = g.lo[dd.axis], dd.cell_m = g.cell;
   const auto nslab = static_cast<std::size_t>(g.dims[static_cast<std::size_t>(dd.axis)]);
   int order_of_axis = 0;
   for (int o = 0; o < 3; ++o)
@@ -751,7 +752,7 @@ struct BodyRow {
 };
 }  // namespace
 
-void Simulation::save_state_gathered(ArchiveOut& ar) {
+void Simulation::save_state_gathered(ArchiveOut& ar, bool touching_only) {
   const Decomposition& dd = *dd_;
   const PairContacts& pc = nl_.pairs;
   const WallContacts& wc = nl_.wall_contacts;
@@ -766,16 +767,24 @@ void Simulation::save_state_gathered(ArchiveOut& ar) {
     if (p_.body[k] == kGhostSphere) continue;
     const std::uint32_t pb = lists ? pc.i_begin[k] : 0, pe = lists ? pc.i_begin[k + 1] : 0;
     const std::uint32_t wb = lists ? wc.begin[k] : 0, we = lists ? wc.begin[k + 1] : 0;
+    std::uint32_t np = pe - pb, nw = we - wb;
+    if (touching_only) {
+      np = nw = 0;
+      for (std::uint32_t c = pb; c < pe; ++c) np += pc.touching[c] != 0;
+      for (std::uint32_t c = wb; c < we; ++c) nw += wc.touching[c] != 0;
+    }
     const std::uint64_t body_key =
         is_clump_sphere(p_.body[k]) ? dd.key[b_.sphere_index[b_.sphere_begin[p_.body[k]]]] : ~std::uint64_t{0};
     out.put(ParticleRow{dd.key[k], body_key, p_.x[k], p_.v[k], p_.w[k], p_.f[k], p_.t[k], p_.x_build[k], p_.offset[k],
                         p_.radius[k], p_.mass[k], p_.inv_mass[k], p_.inertia[k], p_.inv_inertia[k], p_.material[k],
-                        p_.tag[k], pe - pb, we - wb});
+                        p_.tag[k], np, nw});
     for (std::uint32_t c = pb; c < pe; ++c)
-      out.put(PairRow{dd.key[pc.j[c]], pc.r_eff[c], pc.m_eff[c], pc.history[c], roll ? pc.rolling[c] : RollingHistory{},
+      if (!touching_only || pc.touching[c])
+        out.put(PairRow{dd.key[pc.j[c]], pc.r_eff[c], pc.m_eff[c], pc.history[c], roll ? pc.rolling[c] : RollingHistory{},
                       pc.force[c], pc.torque_j[c], pc.touching[c]});
     for (std::uint32_t c = wb; c < we; ++c)
-      out.put(WallRow{wc.wall[c], wc.history[c], wroll ? wc.rolling[c] : RollingHistory{}, wc.touching[c]});
+      if (!touching_only || wc.touching[c])
+        out.put(WallRow{wc.wall[c], wc.history[c], wroll ? wc.rolling[c] : RollingHistory{}, wc.touching[c]});
   }
   out.put(static_cast<std::uint64_t>(b_.size()));
   for (std::size_t b = 0; b < b_.size(); ++b)

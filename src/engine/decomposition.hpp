@@ -31,6 +31,7 @@ struct Decomposition {
   /// The split: rank r owns the cells whose coordinate along `axis` is in [split[r], split[r+1]).
   int axis = 0;
   std::vector<std::int64_t> split;
+  double origin_m = 0.0, cell_m = 0.0;  ///< the split's cells: cell c starts at origin_m + c · cell_m along axis
   /// Per rank: this rank's spheres that rank holds as ghosts, and the ghosts it sent here, as
   /// indices of this rank's arrays in the order of the messages (kept from build to build).
   std::vector<std::vector<std::uint32_t>> send, recv;

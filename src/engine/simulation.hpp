@@ -163,6 +163,10 @@ class Simulation {
   /// empty): load it on one process, then decompose() over any number of ranks.
   void save_state(ArchiveOut& ar) const;
   void load_state(ArchiveIn& ar);
+  /// save_state with only the touching contacts: what the observers read (particles, bodies,
+  /// contact forces), not what a resumed run needs. Decomposed, the gathering is that much
+  /// smaller (most candidates do not touch).
+  void save_observed_state(ArchiveOut& ar) const;
   /// The execution's switches (the same bits whichever is chosen); may change between steps.
   ExecutionPolicy& execution() { return execution_; }
   const ExecutionPolicy& execution() const { return execution_; }
@@ -193,7 +197,7 @@ class Simulation {
   void exchange_ghosts();
   /// Every rank's own particles, bodies and contact candidates gathered into the one-process
   /// state on rank 0, written there by transfer_state.
-  void save_state_gathered(ArchiveOut& ar);
+  void save_state_gathered(ArchiveOut& ar, bool touching_only);
   DriftReport reduce_drift(DriftReport d) const;
   /// Every rank's first message (by the run's storage order), thrown on every rank as a
   /// PhysicsFault: one rank's fault stops them all with its message.

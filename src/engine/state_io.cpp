@@ -75,7 +75,12 @@ void Simulation::transfer_state(Ar& ar) {
 }
 
 void Simulation::save_state(ArchiveOut& ar) const {
-  if (dd_) return const_cast<Simulation*>(this)->save_state_gathered(ar);
+  if (dd_) return const_cast<Simulation*>(this)->save_state_gathered(ar, false);
+  const_cast<Simulation*>(this)->transfer_state(ar);
+}
+
+void Simulation::save_observed_state(ArchiveOut& ar) const {
+  if (dd_) return const_cast<Simulation*>(this)->save_state_gathered(ar, true);
   const_cast<Simulation*>(this)->transfer_state(ar);
 }
 

@@ -339,8 +339,12 @@ void NeighborList::unit_pair_candidates(const Particles& p, const CellGrid& g) {
   bucket_sort(ukey, static_cast<std::size_t>(ud[0] * ud[1] * ud[2]), unit_cell_start_, unit_list_);
   unit_scan_.resize(nu);
   for (std::size_t k = 0; k < nu; ++k) unit_scan_[k] = unit_bound_[unit_list_[k]];
+  // A ghost is a unit of its own (kGhostSphere): two ghosts never pair here (another rank's).
+  const bool ghosts = ghosts_;
+  auto ghost_unit = [&](std::size_t u) { return ghosts && p.body[unit_begin_[u]] == kGhostSphere; };
   collect_by_row(nu, unit_bufs_, unit_nb_begin_, unit_nb_, [&](std::size_t a, std::vector<std::uint32_t>& out) {
     const std::size_t first = out.size();
+    const bool ghost_a = ghost_unit(a);
     const Vec3 ca = unit_bound_[a].c;
     const double ra = unit_bound_[a].r + skin_m_;
     const std::int64_t cx = ucoord(ca, 0), cy = ucoord(ca, 1), cz = ucoord(ca, 2);
@@ -349,7 +353,7 @@ void NeighborList::unit_pair_candidates(const Particles& p, const CellGrid& g) {
         const std::int64_t row = (z * ud[1] + y) * ud[0];
         const std::int64_t x0 = std::max<std::int64_t>(cx - 1, 0), x1 = std::min(cx + 1, ud[0] - 1);
         for (std::uint32_t k = unit_cell_start_[row + x0], e = unit_cell_start_[row + x1 + 1]; k < e; ++k) {
-          if (unit_list_[k] <= a) continue;
+          if (unit_list_[k] <= a || (ghost_a && ghost_unit(unit_list_[k]))) continue;
           const double cut = ra + unit_scan_[k].r;
           if (norm2(unit_scan_[k].c - ca) < cut * cut) out.push_back(unit_list_[k]);
         }

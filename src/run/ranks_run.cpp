@@ -15,7 +15,7 @@
 namespace talus {
 namespace {
 
-enum class Command : std::uint8_t { kStep, kSync, kOrigin, kStop };
+enum class Command : std::uint8_t { kStep, kSync, kSyncFull, kOrigin, kStop };
 
 struct Message {
   Command command;
@@ -56,14 +56,15 @@ void RanksStepper::step(Simulation&, std::uint64_t n) {
 
 std::uint64_t RanksStepper::steps(const Simulation&) const { return ranks_.steps(); }
 
-void RanksStepper::sync(Simulation& whole) {
-  if (!stale_) return;
-  send(comm_, {Command::kSync, 0, 0.0});
+void RanksStepper::sync(Simulation& whole, bool full) {
+  if (!stale_ && (full_ || !full)) return;
+  send(comm_, {full ? Command::kSyncFull : Command::kSync, 0, 0.0});
   ArchiveOut ar;
-  ranks_.save_state(ar);
+  if (full) ranks_.save_state(ar);
+  else ranks_.save_observed_state(ar);
   ArchiveIn in(ar.data(), "the ranks' state");
   whole.load_state(in);
-  stale_ = false;
+  stale_ = false, full_ = full;
 }
 
 void RanksStepper::mirror(const Simulation& whole) {
@@ -91,6 +92,11 @@ int follow_rank0(const Comm& comm, Simulation& sim) {
           }
           break;
         case Command::kSync: {
+          ArchiveOut ar;
+          sim.save_observed_state(ar);
+          break;
+        }
+        case Command::kSyncFull: {
           ArchiveOut ar;
           sim.save_state(ar);
           break;

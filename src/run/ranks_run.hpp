@@ -20,7 +20,7 @@ class RanksStepper : public Stepper {
   RanksStepper(const Comm& comm, Simulation& ranks);
   void step(Simulation& whole, std::uint64_t n) override;
   std::uint64_t steps(const Simulation& whole) const override;
-  void sync(Simulation& whole) override;
+  void sync(Simulation& whole, bool full) override;
   void mirror(const Simulation& whole) override;
   /// The other ranks stop with this exit code.
   void finish(int rc);
@@ -29,7 +29,7 @@ class RanksStepper : public Stepper {
  private:
   Comm comm_;
   Simulation& ranks_;
-  bool stale_ = true;
+  bool stale_ = true, full_ = false;  // whether `whole` is the state now, and all of it
   double origin_s_;
 };
 

@@ -232,7 +232,7 @@ int step_to_end(RunContext& c, bool tty, RunEnd& end, bool resumed, ThreadGovern
       c.protocol.start(sim);
       stepper.mirror(sim);
       stepper.step(sim, 0);  // initial forces, so frame 0 shows contact counts
-      stepper.sync(sim);
+      stepper.sync(sim, false);
       c.frames.write(sim);
     }
     c.flush_log(0.0, true);
@@ -243,7 +243,8 @@ int step_to_end(RunContext& c, bool tty, RunEnd& end, bool resumed, ThreadGovern
       step_slices(sim, stepper, next, slice, obs, clock);
       const double now = clock.elapsed_s();
       const std::uint64_t at = stepper.steps(sim);
-      if (std::any_of(obs.begin(), obs.end(), [&](const StepObserver* o) { return o->due(at, now); })) stepper.sync(sim);
+      if (std::any_of(obs.begin(), obs.end(), [&](const StepObserver* o) { return o->due(at, now); }))
+        stepper.sync(sim, interrupt.due(at, now) || checkpoints.due(at, now));
       for (StepObserver* o : obs) {
         if (!o->due(at, now)) continue;
         const StepEvent e = o->act(sim, now);
@@ -274,7 +275,7 @@ int step_to_end(RunContext& c, bool tty, RunEnd& end, bool resumed, ThreadGovern
     rc = kExitRuntimeError;
   }
   try {
-    stepper.sync(sim);  // the state the results are written from
+    stepper.sync(sim, true);  // the state the results (and an error's checkpoint) are written from
   } catch (const std::exception& e) {
     c.log.line(std::string("error: the ranks' state could not be gathered: ") + e.what());
     if (rc == 0) rc = kExitRuntimeError;

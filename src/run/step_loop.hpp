@@ -28,7 +28,9 @@ class Stepper {
   virtual ~Stepper() = default;
   virtual void step(Simulation& sim, std::uint64_t n);
   virtual std::uint64_t steps(const Simulation& sim) const;
-  virtual void sync(Simulation&) {}
+  /// `full`: with every contact candidate and spring, for a checkpoint; else what the other
+  /// observers read (particles, bodies, touching contacts).
+  virtual void sync(Simulation&, bool /*full*/) {}
   virtual void mirror(const Simulation&) {}
 };
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <set>
 #include <string>
 
 #include "core/comm.hpp"
@@ -62,9 +63,111 @@ TEST(Ranks, RollingSpringsSameBitsAsOneProcess) {
 }
 
 TEST(Ranks, ClumpPileSameBitsAsOneProcess) {
-  expect_same_bits(scenes::pile_toml({.count = 400, .seed = 9, .region_top_m = 0.1,
-                                      .clump_class_sizes_m = std::string("[0.014, 0.02]")}),
-                   3500);
+  const std::string toml = scenes::pile_toml({.count = 400, .seed = 9, .region_top_m = 0.1,
+                                              .clump_class_sizes_m = std::string("[0.014, 0.02]")});
+  expect_same_bits(toml, 3500);
+  // Clumps straddle the ranks' boundaries (a body's spheres on both sides of one): their
+  // spheres' forces reach the body's rank through the ghosts' pairs.
+  Scenario s = load_scenario_string(toml, "scene.toml");
+  BuiltRun b = build_simulation(s);
+  b.sim->decompose(Comm::world());
+  std::uint64_t straddling = 0;
+  for (int k = 0; k < 35; ++k) {
+    b.sim->step(100);
+    const Decomposition& dd = *b.sim->decomposition();
+    const Particles& p = b.sim->particles();
+    const Bodies& bodies = b.sim->bodies();
+    for (std::size_t c = 0; c < bodies.size(); ++c) {
+      std::set<std::int64_t> sides;
+      for (std::uint32_t q = bodies.sphere_begin[c]; q < bodies.sphere_begin[c + 1]; ++q) {
+        const double x = p.x[bodies.sphere_index[q]][dd.axis];
+        std::int64_t side = 0;
+        for (std::size_t r = 1; r + 1 < dd.split.size(); ++r) side += x >= dd.origin_m + static_cast<double>(dd.split[r]) * dd.cell_m;
+        sides.insert(side);
+      }
+      straddling += sides.size() > 1;
+    }
+  }
+  straddling = Comm::world().sum(straddling);
+  if (Comm::world().size() > 1) EXPECT_GT(straddling, 10u);
+}
+
+// One sphere flies back and forth between two walls across the boundary of two ranks (two
+// resting heaps, one each side, place the boundary between them), with no gravity and no
+// loss at the walls: it changes rank at many builds.
+TEST(Ranks, SphereCrossingRanksManyTimes) {
+  const std::string toml = R"(
+[time]
+dt_s = 1e-5
+end_time_s = 1.0
+[physics]
+gravity_mps2 = [0.0, 0.0, 0.0]
+[domain]
+min_m = [-1.0, -1.0, -1.0]
+max_m = [1.0, 1.0, 1.0]
+[materials.rock]
+youngs_modulus_pa = 5.0e7
+poisson_ratio = 0.3
+density_kgpm3 = 2700.0
+[[pairs]]
+materials = ["rock", "rock"]
+restitution = 0.99
+friction = 0.0
+[[walls]]
+type = "plane"
+material = "rock"
+point_m = [-0.25, 0.0, 0.0]
+normal = [1.0, 0.0, 0.0]
+[[walls]]
+type = "plane"
+material = "rock"
+point_m = [0.25, 0.0, 0.0]
+normal = [-1.0, 0.0, 0.0]
+[[insert]]
+material = "rock"
+region_min_m = [-0.2, -0.05, 0.1]
+region_max_m = [-0.1, 0.05, 0.2]
+count = 300
+radius_min_m = 0.005
+radius_max_m = 0.005
+seed = 1
+[[insert]]
+material = "rock"
+region_min_m = [0.1, -0.05, 0.1]
+region_max_m = [0.2, 0.05, 0.2]
+count = 300
+radius_min_m = 0.005
+radius_max_m = 0.005
+seed = 2
+[[insert]]
+material = "rock"
+region_min_m = [-0.01, -0.01, -0.01]
+region_max_m = [0.01, 0.01, 0.01]
+count = 1
+radius_min_m = 0.006
+radius_max_m = 0.006
+velocity_mps = [8.0, 0.0, 0.0]
+seed = 3
+)";
+  const Outcome one = run(toml, 40000, false);
+  Scenario s = load_scenario_string(toml, "scene.toml");
+  BuiltRun b = build_simulation(s);
+  const Comm world = Comm::world();
+  b.sim->decompose(world);
+  const std::uint32_t flyer = 600;  // the third insert's sphere
+  int owner = -1, changes = 0;
+  for (int k = 0; k < 400; ++k) {
+    b.sim->step(100);
+    const Particles& p = b.sim->particles();
+    std::uint64_t here = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) here += p.tag[i] == flyer && p.body[i] != kGhostSphere;
+    std::int64_t who = here ? world.rank() : -1;
+    world.max(&who, 1);
+    if (owner >= 0 && who != owner) ++changes;
+    owner = static_cast<int>(who);
+  }
+  EXPECT_EQ(one.hash, b.sim->state_hash());
+  if (world.size() > 1) EXPECT_GE(changes, 8) << "the sphere did not cross between ranks";
 }
 
 // Split mid-run: a run of one process for `first` steps, then over the ranks (its contact
