@@ -24,14 +24,22 @@ namespace talus {
 namespace {
 
 // Bytes in, bytes out: trivially copyable values appended and read back in the same order.
+template <class T>
+void append(std::string& s, const T& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  s.append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+template <class T>
+T read(const std::string& s, std::size_t at) {
+  if (at + sizeof(T) > s.size()) throw std::logic_error("a rank's message is shorter than its contents");
+  T v;
+  std::memcpy(&v, s.data() + at, sizeof v);
+  return v;
+}
 class Pack {
  public:
   template <class T>
-  void put(const T& v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    const auto* b = reinterpret_cast<const char*>(&v);
-    s_.append(b, sizeof(T));
-  }
+  void put(const T& v) { append(s_, v); }
   std::string& bytes() { return s_; }
 
  private:
@@ -43,9 +51,7 @@ class Unpack {
   explicit Unpack(const std::string& s, std::size_t at = 0) : s_(s), at_(at) {}
   template <class T>
   T get() {
-    T v;
-    if (at_ + sizeof(T) > s_.size()) throw std::logic_error("a rank's message is shorter than its contents");
-    std::memcpy(&v, s_.data() + at_, sizeof(T));
+    const T v = read<T>(s_, at_);
     at_ += sizeof(T);
     return v;
   }
@@ -81,18 +87,6 @@ struct BodyWire {
   std::uint32_t spheres;
 };
 
-template <class T>
-void append(std::string& s, const T& v) {
-  static_assert(std::is_trivially_copyable_v<T>);
-  s.append(reinterpret_cast<const char*>(&v), sizeof v);
-}
-template <class T>
-T read(const std::string& s, std::size_t at) {
-  if (at + sizeof(T) > s.size()) throw std::logic_error("a rank's message is shorter than its contents");
-  T v;
-  std::memcpy(&v, s.data() + at, sizeof v);
-  return v;
-}
 std::size_t sphere_bytes(const SphereWire& w) { return sizeof(SphereWire) + (w.pair_springs + w.wall_springs) * sizeof(SpringWire); }
 
 std::int64_t slab_of(const NeighborList::CellGrid& g, const Vec3& x, int axis) { return g.coord(x, axis); }
@@ -439,7 +433,7 @@ void Simulation::rebuild_decomposed() {
     return std::clamp(r, 0, nr - 1);
   };
 
-  // (5) Every unit to the rank of its cell's slab, as flat records (wire.hpp-like, below).
+  // (5) Every unit to the rank of its cell's slab, as flat records (SphereWire, BodyWire).
   std::vector<std::string>& out = dd.out;
   out.resize(static_cast<std::size_t>(nr));
   for (std::string& o : out) o.clear();

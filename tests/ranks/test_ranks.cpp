@@ -149,14 +149,14 @@ radius_max_m = 0.006
 velocity_mps = [8.0, 0.0, 0.0]
 seed = 3
 )";
-  const Outcome one = run(toml, 40000, false);
+  const Outcome one = run(toml, 60000, false);
   Scenario s = load_scenario_string(toml, "scene.toml");
   BuiltRun b = build_simulation(s);
   const Comm world = Comm::world();
   b.sim->decompose(world);
   const std::uint32_t flyer = 600;  // the third insert's sphere
   int owner = -1, changes = 0;
-  for (int k = 0; k < 400; ++k) {
+  for (int k = 0; k < 600; ++k) {
     b.sim->step(100);
     const Particles& p = b.sim->particles();
     std::uint64_t here = 0;
