@@ -91,6 +91,61 @@ std::size_t sphere_bytes(const SphereWire& w) { return sizeof(SphereWire) + (w.p
 
 std::int64_t slab_of(const NeighborList::CellGrid& g, const Vec3& x, int axis) { return g.coord(x, axis); }
 
+// Each rank's speed since the last build (its share of the work over its busy time, the waits
+// in collectives left out), smoothed over builds: one build's interval is a few steps, and a
+// step's time is noisy.
+void measure_speeds(Decomposition& dd) {
+  const int nr = dd.comm.size();
+  const double busy = dd.built_at_s < 0.0 ? 0.0 : omp_get_wtime() - dd.built_at_s - dd.wait_s;
+  const double mine_speed = busy > 1e-4 && dd.assigned_work > 0.0 ? dd.assigned_work / busy : 0.0;
+  std::string b(sizeof mine_speed, '\0');
+  std::memcpy(b.data(), &mine_speed, sizeof mine_speed);
+  const std::vector<std::string> all = dd.comm.allgather(b);
+  std::vector<double> speed(static_cast<std::size_t>(nr));
+  bool measured = true;
+  for (int q = 0; q < nr; ++q) {
+    std::memcpy(&speed[static_cast<std::size_t>(q)], all[static_cast<std::size_t>(q)].data(), sizeof(double));
+    measured = measured && speed[static_cast<std::size_t>(q)] > 0.0;
+  }
+  if (measured) {
+    if (dd.speed.size() != speed.size()) dd.speed = speed;
+    else
+      for (std::size_t q = 0; q < speed.size(); ++q) dd.speed[q] = 0.7 * dd.speed[q] + 0.3 * speed[q];
+  }
+}
+
+// The split: slab boundaries such that each rank's share of the work is its share of the ranks'
+// measured speeds (equal shares before any is measured); this rank's work and the imbalance.
+void place_split(Decomposition& dd, const std::vector<std::uint64_t>& slab_work) {
+  const int nr = dd.comm.size(), me = dd.comm.rank();
+  const std::size_t nslab = slab_work.size();
+  std::uint64_t total = 0;
+  for (std::uint64_t w : slab_work) total += w;
+  dd.split.assign(static_cast<std::size_t>(nr) + 1, static_cast<std::int64_t>(nslab));
+  dd.split[0] = 0;
+  std::uint64_t acc = 0;
+  std::size_t sl = 0;
+  double speed_sum = 0.0;
+  for (int r = 0; r < nr; ++r) speed_sum += dd.speed.empty() ? 1.0 : dd.speed[static_cast<std::size_t>(r)];
+  double share = 0.0;  // of the ranks before r, by their measured speeds
+  for (int r = 1; r < nr; ++r) {
+    share += (dd.speed.empty() ? 1.0 : dd.speed[static_cast<std::size_t>(r) - 1]) / speed_sum;
+    const double target = static_cast<double>(total) * share;
+    while (sl < nslab && static_cast<double>(acc + slab_work[sl]) <= target) acc += slab_work[sl++];
+    dd.split[static_cast<std::size_t>(r)] = static_cast<std::int64_t>(sl);
+  }
+  double largest = 0.0;
+  for (int r = 0; r < nr; ++r) {
+    double w = 0.0;
+    for (auto q = dd.split[static_cast<std::size_t>(r)]; q < dd.split[static_cast<std::size_t>(r) + 1]; ++q)
+      w += static_cast<double>(slab_work[static_cast<std::size_t>(q)]);
+    largest = std::max(largest, w);
+    if (r == me) dd.assigned_work = w;
+  }
+  dd.imbalance = total ? largest / (static_cast<double>(total) / nr) : 1.0;
+  dd.max_imbalance = std::max(dd.max_imbalance, dd.imbalance);
+}
+
 }  // namespace
 
 Simulation::~Simulation() = default;
@@ -243,26 +298,7 @@ void Simulation::rebuild_decomposed() {
   const std::size_t n = p_.size();
   const bool keep_roll = nl_.keeps_rolling_springs();
   ++dd.builds;
-  {
-    // Each rank's speed since the last build: its share of the work over its busy time.
-    const double busy = dd.built_at_s < 0.0 ? 0.0 : omp_get_wtime() - dd.built_at_s - dd.wait_s;
-    const double mine_speed = busy > 1e-4 && dd.assigned_work > 0.0 ? dd.assigned_work / busy : 0.0;
-    std::string b(sizeof mine_speed, '\0');
-    std::memcpy(b.data(), &mine_speed, sizeof mine_speed);
-    const std::vector<std::string> all = comm.allgather(b);
-    std::vector<double> speed(static_cast<std::size_t>(nr));
-    bool measured = true;
-    for (int q = 0; q < nr; ++q) {
-      std::memcpy(&speed[static_cast<std::size_t>(q)], all[static_cast<std::size_t>(q)].data(), sizeof(double));
-      measured = measured && speed[static_cast<std::size_t>(q)] > 0.0;
-    }
-    // Smoothed over builds: one build's interval is a few steps, and a step's time is noisy.
-    if (measured) {
-      if (dd.speed.size() != speed.size()) dd.speed = speed;
-      else
-        for (std::size_t q = 0; q < speed.size(); ++q) dd.speed[q] = 0.7 * dd.speed[q] + 0.3 * speed[q];
-    }
-  }
+  measure_speeds(dd);
 
   // (1) The springs of touching contacts, under the current indices (a pair under its
   // lower-tag particle: the copy whose particle this rank owns is the one that travels).
@@ -401,33 +437,7 @@ void Simulation::rebuild_decomposed() {
   std::vector<std::uint64_t> slab_work(nslab, 0);
   for (const OwnUnit& u : own) slab_work[static_cast<std::size_t>(cell_slab(u.cell))] += u.work;
   comm.sum(slab_work.data(), static_cast<int>(nslab));
-  {
-    std::uint64_t total = 0;
-    for (std::uint64_t w : slab_work) total += w;
-    dd.split.assign(static_cast<std::size_t>(nr) + 1, static_cast<std::int64_t>(nslab));
-    dd.split[0] = 0;
-    std::uint64_t acc = 0;
-    std::size_t sl = 0;
-    double speed_sum = 0.0;
-    for (int r = 0; r < nr; ++r) speed_sum += dd.speed.empty() ? 1.0 : dd.speed[static_cast<std::size_t>(r)];
-    double share = 0.0;  // of the ranks before r, by their measured speeds
-    for (int r = 1; r < nr; ++r) {
-      share += (dd.speed.empty() ? 1.0 : dd.speed[static_cast<std::size_t>(r) - 1]) / speed_sum;
-      const double target = static_cast<double>(total) * share;
-      while (sl < nslab && static_cast<double>(acc + slab_work[sl]) <= target) acc += slab_work[sl++];
-      dd.split[static_cast<std::size_t>(r)] = static_cast<std::int64_t>(sl);
-    }
-    double largest = 0.0;
-    for (int r = 0; r < nr; ++r) {
-      double w = 0.0;
-      for (auto q = dd.split[static_cast<std::size_t>(r)]; q < dd.split[static_cast<std::size_t>(r) + 1]; ++q)
-        w += static_cast<double>(slab_work[static_cast<std::size_t>(q)]);
-      largest = std::max(largest, w);
-      if (r == me) dd.assigned_work = w;
-    }
-    dd.imbalance = total ? largest / (static_cast<double>(total) / nr) : 1.0;
-    dd.max_imbalance = std::max(dd.max_imbalance, dd.imbalance);
-  }
+  place_split(dd, slab_work);
   auto owner_of_slab = [&](std::int64_t sl) {
     const int r = static_cast<int>(std::upper_bound(dd.split.begin(), dd.split.end(), sl) - dd.split.begin()) - 1;
     return std::clamp(r, 0, nr - 1);
