@@ -158,8 +158,9 @@ void Comm::alltoall(const std::vector<std::string>& send, std::string& recv, std
 
 void Comm::exchange(const std::vector<std::vector<double>>& send, std::vector<std::vector<double>>& recv) const {
   if (serial()) return;
-  std::vector<MPI_Request> reqs;
-  reqs.reserve(2 * static_cast<std::size_t>(size_));
+  // Every step: the requests' storage is kept from call to call (no allocation per step).
+  static thread_local std::vector<MPI_Request> reqs;
+  reqs.clear();
   for (int q = 0; q < size_; ++q)
     if (!recv[q].empty()) {
       reqs.emplace_back();
