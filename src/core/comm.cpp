@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <stdexcept>
 
 #ifdef TALUS_HAVE_MPI
@@ -79,6 +80,25 @@ std::vector<std::string> Comm::gather(const std::string& mine) const {
   out.resize(static_cast<std::size_t>(size_));
   for (int q = 0; q < size_; ++q) out[q] = all.substr(static_cast<std::size_t>(displs[q]), static_cast<std::size_t>(counts[q]));
   return out;
+}
+
+void Comm::gather(const std::string& mine, std::string& all, std::vector<std::size_t>& begin) const {
+  if (serial()) {
+    all = mine;
+    begin = {0, all.size()};
+    return;
+  }
+  if (mine.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    throw std::runtime_error("a rank's part of the gathered state is over 2 GiB: run on more ranks");
+  int n = static_cast<int>(mine.size());
+  std::vector<int> counts(static_cast<std::size_t>(size_)), displs(static_cast<std::size_t>(size_) + 1, 0);
+  checked(MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, Comm_of(handle_)), "gather");
+  for (int q = 0; q < size_; ++q) displs[q + 1] = displs[q] + counts[q];
+  if (rank_ == 0) all.resize(static_cast<std::size_t>(displs[size_]));
+  checked(MPI_Gatherv(mine.data(), n, MPI_BYTE, rank_ == 0 ? all.data() : nullptr, counts.data(), displs.data(), MPI_BYTE,
+                      0, Comm_of(handle_)),
+          "gatherv");
+  begin.assign(displs.begin(), displs.end());
 }
 
 std::string Comm::broadcast(std::string bytes) const {
@@ -198,6 +218,10 @@ void Comm::sum(std::uint64_t*, int) const {}
 bool Comm::any(bool v) const { return v; }
 std::vector<std::string> Comm::allgather(const std::string& mine) const { return {mine}; }
 std::vector<std::string> Comm::gather(const std::string& mine) const { return {mine}; }
+void Comm::gather(const std::string& mine, std::string& all, std::vector<std::size_t>& begin) const {
+  all = mine;
+  begin = {0, all.size()};
+}
 std::string Comm::broadcast(std::string bytes) const { return bytes; }
 Comm Comm::split(int) const { return {}; }
 void Comm::alltoall(const std::vector<std::string>& send, std::string& recv, std::vector<std::size_t>& recv_begin) const {

@@ -49,6 +49,8 @@ class Comm {
   std::vector<std::string> allgather(const std::string& mine) const;
   /// Every rank's bytes on rank 0, in rank order (empty elsewhere).
   std::vector<std::string> gather(const std::string& mine) const;
+  /// The same into `all` (rank q's bytes from begin[q] to begin[q + 1]), both reused.
+  void gather(const std::string& mine, std::string& all, std::vector<std::size_t>& begin) const;
   /// Rank 0's bytes on every rank.
   std::string broadcast(std::string bytes) const;
   /// The ranks of the same `color`, as a Comm of their own (ranks in the order of this one's).

@@ -17,6 +17,7 @@
 #include "core/hash.hpp"
 #include "engine/simulation.hpp"
 #include "integrate/body_pass.hpp"
+#include "io/archive.hpp"
 #include "neighbor/bucket_sort.hpp"
 
 namespace talus {
@@ -69,7 +70,8 @@ struct SphereWire {
   double radius, mass, inv_mass, inertia, inv_inertia;
   std::uint64_t key;
   std::uint32_t tag;
-  std::uint16_t material, pad;
+  std::uint16_t material;
+  std::uint16_t clump;  // as a ghost: 0 a free sphere, 1 a clump's first sphere here, 2 a later one
   std::uint32_t pair_springs, wall_springs;
 };
 struct SpringWire {
@@ -96,7 +98,7 @@ std::int64_t slab_of(const NeighborList::CellGrid& g, const Vec3& x, int axis) {
 // step's time is noisy.
 void measure_speeds(Decomposition& dd) {
   const int nr = dd.comm.size();
-  const double busy = dd.built_at_s < 0.0 ? 0.0 : omp_get_wtime() - dd.built_at_s - dd.wait_s;
+  const double busy = dd.built_at_s < 0.0 ? 0.0 : omp_get_wtime() - dd.built_at_s - dd.wait_s - dd.outside_s;
   const double mine_speed = busy > 1e-4 && dd.assigned_work > 0.0 ? dd.assigned_work / busy : 0.0;
   std::string b(sizeof mine_speed, '\0');
   std::memcpy(b.data(), &mine_speed, sizeof mine_speed);
@@ -298,6 +300,8 @@ void Simulation::rebuild_decomposed() {
   const std::size_t n = p_.size();
   const bool keep_roll = nl_.keeps_rolling_springs();
   ++dd.builds;
+  const double build_start_s = omp_get_wtime();
+  dd.wait_total_s += dd.wait_s;
   measure_speeds(dd);
 
   // (1) The springs of touching contacts, under the current indices (a pair under its
@@ -568,6 +572,8 @@ void Simulation::rebuild_decomposed() {
       const std::size_t start = out[uq].size();
       out[uq].append(in, mine[k].at, sphere_bytes(w));
       std::memcpy(out[uq].data() + start + offsetof(SphereWire, key), &mine[k].key, sizeof(std::uint64_t));
+      const std::uint16_t clump = mine[k].body == kNoBody ? 0 : k == 0 || mine[k - 1].body != mine[k].body ? 1 : 2;
+      std::memcpy(out[uq].data() + start + offsetof(SphereWire, clump), &clump, sizeof clump);
       send_mine[uq].push_back(static_cast<std::uint32_t>(k));
     }
   }
@@ -599,6 +605,10 @@ void Simulation::rebuild_decomposed() {
   std::vector<std::uint64_t>& nkey = dd.scratch_key;
   nkey.clear(), nkey.reserve(nn);
   std::vector<std::uint32_t> mine_index(n_mine), ghost_index(n_ghost);
+  // A ghost continues the previous ghost's clump when it is a later sphere of a clump and
+  // follows that sphere in the order (a clump's spheres have consecutive keys, from one rank).
+  std::vector<std::uint8_t>& joins = dd.ghost_joins;
+  joins.assign(nn, 0);
   HistoryStore& hp = nl_.saved_pairs();
   HistoryStore& hw = nl_.saved_walls();
   hp.clear();
@@ -626,6 +636,9 @@ void Simulation::rebuild_decomposed() {
   for (std::size_t a = 0, b = 0; a < n_mine || b < n_ghost;) {
     const bool take_mine = b == n_ghost || (a < n_mine && mine[a].key < ghosts[b].key);
     if (!take_mine) {
+      const std::size_t k = np.size();
+      joins[k] = k > 0 && np.body[k - 1] == kGhostSphere && nkey[k - 1] + 1 == ghosts[b].key &&
+                 read<SphereWire>(gin, ghosts[b].at).clump == 2;
       ghost_index[b] = append_sphere(gin, ghosts[b].at, ghosts[b].key, kGhostSphere);
       ++b;
       continue;
@@ -674,7 +687,7 @@ void Simulation::rebuild_decomposed() {
   // The lists on this rank's arrays. A fault on one rank (a mesh too fine) stops all with it.
   std::string fault;
   try {
-    nl_.build_presorted(p_, walls_, meshes_, g);
+    nl_.build_presorted(p_, walls_, meshes_, g, dd.ghost_joins);
   } catch (const std::exception& e) {
     fault = e.what();
   }
@@ -689,8 +702,9 @@ void Simulation::rebuild_decomposed() {
     single_material_ = gi.n > 0 && m[0] == m[1] ? static_cast<int>(m[0]) : -1;
   }
   index_body_spheres();
-  dd.wait_s = 0.0;
+  dd.wait_s = dd.outside_s = 0.0;
   dd.built_at_s = omp_get_wtime();
+  dd.build_total_s += dd.built_at_s - build_start_s;
 }
 
 void Simulation::exchange_ghosts() {
@@ -756,17 +770,42 @@ struct BodyRow {
 };
 }  // namespace
 
-void Simulation::save_state_gathered(ArchiveOut& ar, bool touching_only) {
-  const Decomposition& dd = *dd_;
+namespace {
+// Empty, keeping the capacity: the gathered copy is remade at every observer's frame.
+void clear_keeping(Particles& p) {
+  for (auto* v : {&p.x, &p.v, &p.w, &p.f, &p.t, &p.x_build, &p.offset}) v->clear();
+  for (auto* v : {&p.radius, &p.mass, &p.inv_mass, &p.inertia, &p.inv_inertia}) v->clear();
+  for (auto* v : {&p.tag, &p.body, &p.carry}) v->clear();
+  p.material.clear();
+}
+void clear_keeping(Bodies& b) {
+  for (auto* v : {&b.x, &b.v, &b.pi, &b.inertia, &b.inv_inertia}) v->clear();
+  b.q.clear(), b.mass.clear(), b.inv_mass.clear(), b.tag.clear(), b.shape.clear();
+  b.sphere_begin.clear(), b.sphere_index.clear();
+}
+void clear_keeping(PairContacts& c) {
+  for (auto* v : {&c.i, &c.j, &c.i_begin, &c.j_begin, &c.j_pairs}) v->clear();
+  c.r_eff.clear(), c.m_eff.clear(), c.history.clear(), c.rolling.clear(), c.force.clear(), c.torque_j.clear();
+  c.touching.clear();
+}
+void clear_keeping(WallContacts& c) {
+  for (auto* v : {&c.particle, &c.wall, &c.begin, &c.work_begin}) v->clear();
+  c.history.clear(), c.rolling.clear(), c.touching.clear();
+}
+}  // namespace
+
+bool Simulation::assemble_gathered(bool touching_only, GatheredState& g) {
+  Decomposition& dd = *dd_;
   const PairContacts& pc = nl_.pairs;
   const WallContacts& wc = nl_.wall_contacts;
   const bool roll = pc.rolling.size() == pc.size() && !pc.rolling.empty();
   const bool wroll = wc.rolling.size() == wc.size() && !wc.rolling.empty();
   const bool lists = pc.i_begin.size() == p_.size() + 1;
-  Pack out;
+  std::string& out = dd.gather_out;
+  out.clear();
   std::uint64_t n_own = 0;
   for (std::size_t k = 0; k < p_.size(); ++k) n_own += p_.body[k] != kGhostSphere;
-  out.put(n_own);
+  append(out, n_own);
   for (std::size_t k = 0; k < p_.size(); ++k) {
     if (p_.body[k] == kGhostSphere) continue;
     const std::uint32_t pb = lists ? pc.i_begin[k] : 0, pe = lists ? pc.i_begin[k + 1] : 0;
@@ -779,47 +818,47 @@ void Simulation::save_state_gathered(ArchiveOut& ar, bool touching_only) {
     }
     const std::uint64_t body_key =
         is_clump_sphere(p_.body[k]) ? dd.key[b_.sphere_index[b_.sphere_begin[p_.body[k]]]] : ~std::uint64_t{0};
-    out.put(ParticleRow{dd.key[k], body_key, p_.x[k], p_.v[k], p_.w[k], p_.f[k], p_.t[k], p_.x_build[k], p_.offset[k],
-                        p_.radius[k], p_.mass[k], p_.inv_mass[k], p_.inertia[k], p_.inv_inertia[k], p_.material[k],
-                        p_.tag[k], np, nw});
+    append(out, ParticleRow{dd.key[k], body_key, p_.x[k], p_.v[k], p_.w[k], p_.f[k], p_.t[k], p_.x_build[k], p_.offset[k],
+                            p_.radius[k], p_.mass[k], p_.inv_mass[k], p_.inertia[k], p_.inv_inertia[k], p_.material[k],
+                            p_.tag[k], np, nw});
     for (std::uint32_t c = pb; c < pe; ++c)
       if (!touching_only || pc.touching[c])
-        out.put(PairRow{dd.key[pc.j[c]], pc.r_eff[c], pc.m_eff[c], pc.history[c], roll ? pc.rolling[c] : RollingHistory{},
-                      pc.force[c], pc.torque_j[c], pc.touching[c]});
+        append(out, PairRow{dd.key[pc.j[c]], pc.r_eff[c], pc.m_eff[c], pc.history[c], roll ? pc.rolling[c] : RollingHistory{},
+                            pc.force[c], pc.torque_j[c], pc.touching[c]});
     for (std::uint32_t c = wb; c < we; ++c)
       if (!touching_only || wc.touching[c])
-        out.put(WallRow{wc.wall[c], wc.history[c], wroll ? wc.rolling[c] : RollingHistory{}, wc.touching[c]});
+        append(out, WallRow{wc.wall[c], wc.history[c], wroll ? wc.rolling[c] : RollingHistory{}, wc.touching[c]});
   }
-  out.put(static_cast<std::uint64_t>(b_.size()));
+  append(out, static_cast<std::uint64_t>(b_.size()));
   for (std::size_t b = 0; b < b_.size(); ++b)
-    out.put(BodyRow{dd.key[b_.sphere_index[b_.sphere_begin[b]]], b_.x[b], b_.v[b], b_.pi[b], b_.inertia[b],
-                    b_.inv_inertia[b], body_f_[b], body_t_[b], b_.q[b], b_.mass[b], b_.inv_mass[b], b_.tag[b], b_.shape[b]});
-  out.put(static_cast<std::uint8_t>(lists));
-  const std::vector<std::string> all = dd.comm.gather(out.bytes());
-  if (dd.comm.rank() != 0) return;
+    append(out, BodyRow{dd.key[b_.sphere_index[b_.sphere_begin[b]]], b_.x[b], b_.v[b], b_.pi[b], b_.inertia[b],
+                        b_.inv_inertia[b], body_f_[b], body_t_[b], b_.q[b], b_.mass[b], b_.inv_mass[b], b_.tag[b], b_.shape[b]});
+  append(out, static_cast<std::uint8_t>(lists));
+  const std::string& all = dd.gather_in;
+  dd.comm.gather(out, dd.gather_in, dd.gather_begin);
+  if (dd.comm.rank() != 0) return false;
 
   // Rank 0: every particle in key order, the candidates' partners as indices of that order.
   struct Item {
     std::uint64_t key;
-    std::size_t rank, at;
+    std::size_t at;  // its row in `all`
   };
   std::vector<Item> items;
   std::vector<BodyRow> body_rows;
   bool all_lists = true;
-  for (std::size_t q = 0; q < all.size(); ++q) {
-    Unpack in(all[q]);
-    std::size_t at = 0;
-    const auto np = in.get<std::uint64_t>();
+  for (std::size_t q = 0; q + 1 < dd.gather_begin.size(); ++q) {
+    std::size_t at = dd.gather_begin[q];
+    const auto np = read<std::uint64_t>(all, at);
     at += sizeof(std::uint64_t);
     for (std::uint64_t k = 0; k < np; ++k) {
-      const auto row = in.get<ParticleRow>();
-      items.push_back({row.key, q, at});
-      for (std::uint32_t c = 0; c < row.pairs; ++c) in.get<PairRow>();
-      for (std::uint32_t c = 0; c < row.walls; ++c) in.get<WallRow>();
+      const auto row = read<ParticleRow>(all, at);
+      items.push_back({row.key, at});
       at += sizeof(ParticleRow) + row.pairs * sizeof(PairRow) + row.walls * sizeof(WallRow);
     }
-    for (auto nb = in.get<std::uint64_t>(); nb-- > 0;) body_rows.push_back(in.get<BodyRow>());
-    all_lists = all_lists && in.get<std::uint8_t>() != 0;
+    const auto nb = read<std::uint64_t>(all, at);
+    at += sizeof(std::uint64_t);
+    for (std::uint64_t b = 0; b < nb; ++b, at += sizeof(BodyRow)) body_rows.push_back(read<BodyRow>(all, at));
+    all_lists = all_lists && read<std::uint8_t>(all, at) != 0;
   }
   std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.key < b.key; });
   std::sort(body_rows.begin(), body_rows.end(), [](const BodyRow& a, const BodyRow& b) { return a.key < b.key; });
@@ -834,19 +873,20 @@ void Simulation::save_state_gathered(ArchiveOut& ar, bool touching_only) {
     return static_cast<std::uint32_t>(it - body_rows.begin());
   };
   const std::size_t n = items.size();
-  Particles fp;
+  Particles& fp = g.p;
+  Bodies& fb = g.b;
+  PairContacts& fpc = g.pairs;
+  WallContacts& fwc = g.walls;
+  clear_keeping(fp), clear_keeping(fb), clear_keeping(fpc), clear_keeping(fwc);
+  g.body_f.clear(), g.body_t.clear();
   fp.next_tag = p_.next_tag;
-  Bodies fb;
   fb.next_tag = b_.next_tag;
-  std::vector<Vec3> fbf, fbt;
-  PairContacts fpc;
-  WallContacts fwc;
   fpc.i_begin.assign(n + 1, 0);
   fwc.begin.assign(n + 1, 0);
   fwc.work_begin.assign(n + 1, 0);
   const auto nwall = static_cast<std::uint32_t>(walls_.size());
   for (std::size_t k = 0; k < n; ++k) {
-    Unpack in(all[items[k].rank], items[k].at);  // the row and its candidates
+    Unpack in(all, items[k].at);  // the row and its candidates
     const auto row = in.get<ParticleRow>();
     fp.x.push_back(row.x), fp.v.push_back(row.v), fp.w.push_back(row.w), fp.f.push_back(row.f), fp.t.push_back(row.t);
     fp.x_build.push_back(row.x_build), fp.offset.push_back(row.offset);
@@ -878,16 +918,24 @@ void Simulation::save_state_gathered(ArchiveOut& ar, bool touching_only) {
     fb.x.push_back(r.x), fb.v.push_back(r.v), fb.q.push_back(r.q), fb.pi.push_back(r.pi);
     fb.inertia.push_back(r.inertia), fb.inv_inertia.push_back(r.inv_inertia), fb.mass.push_back(r.mass);
     fb.inv_mass.push_back(r.inv_mass), fb.tag.push_back(r.tag), fb.shape.push_back(r.shape);
-    fbf.push_back(r.f), fbt.push_back(r.t);
+    g.body_f.push_back(r.f), g.body_t.push_back(r.t);
   }
-  if (!all_lists) fpc = {}, fwc = {};
+  if (!all_lists) clear_keeping(fpc), clear_keeping(fwc);
+  return true;
+}
+
+void Simulation::save_state_gathered(ArchiveOut& ar, bool touching_only) {
+  GatheredState g;
+  if (!assemble_gathered(touching_only, g)) return;
   // The one-process state in place of this rank's for the writing, then this rank's again.
   std::unique_ptr<Decomposition> keep = std::move(dd_);
-  std::swap(p_, fp), std::swap(b_, fb), std::swap(body_f_, fbf), std::swap(body_t_, fbt);
-  std::swap(nl_.pairs, fpc), std::swap(nl_.wall_contacts, fwc);
+  auto swap_in = [&] {
+    std::swap(p_, g.p), std::swap(b_, g.b), std::swap(body_f_, g.body_f), std::swap(body_t_, g.body_t);
+    std::swap(nl_.pairs, g.pairs), std::swap(nl_.wall_contacts, g.walls);
+  };
+  swap_in();
   auto restore = [&] {
-    std::swap(p_, fp), std::swap(b_, fb), std::swap(body_f_, fbf), std::swap(body_t_, fbt);
-    std::swap(nl_.pairs, fpc), std::swap(nl_.wall_contacts, fwc);
+    swap_in();
     index_body_spheres();
     dd_ = std::move(keep);
   };
@@ -899,6 +947,25 @@ void Simulation::save_state_gathered(ArchiveOut& ar, bool touching_only) {
     throw;
   }
   restore();
+}
+
+void Simulation::gather_observed_into(Simulation* whole) {
+  if (!dd_) throw std::logic_error("Simulation::gather_observed_into: this run is not split");
+  GatheredState& g = dd_->observed;
+  if (!assemble_gathered(true, g)) return;
+  if (!whole) throw std::logic_error("Simulation::gather_observed_into: rank 0 needs the whole Simulation");
+  // The arrays by swapping (the old ones keep their capacity for the next frame); the clock
+  // and the walls', meshes' and faults' state as a checkpoint carries them.
+  std::swap(whole->p_, g.p), std::swap(whole->b_, g.b);
+  std::swap(whole->body_f_, g.body_f), std::swap(whole->body_t_, g.body_t);
+  std::swap(whole->nl_.pairs, g.pairs), std::swap(whole->nl_.wall_contacts, g.walls);
+  whole->nl_.copy_skins_from(nl_);
+  whole->single_material_ = single_material_;
+  ArchiveOut small;
+  transfer_clock(small), transfer_surroundings(small);
+  ArchiveIn in(small.data(), "the ranks' clock and surroundings");
+  whole->transfer_clock(in), whole->transfer_surroundings(in);
+  whole->index_body_spheres();
 }
 
 }  // namespace talus

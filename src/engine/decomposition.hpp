@@ -20,9 +20,20 @@
 #include <vector>
 
 #include "core/comm.hpp"
+#include "neighbor/contact_list.hpp"
+#include "particles/bodies.hpp"
 #include "particles/particles.hpp"
 
 namespace talus {
+
+/// The one-process arrays gathered from every rank (Simulation::assemble_gathered).
+struct GatheredState {
+  Particles p;
+  Bodies b;
+  std::vector<Vec3> body_f, body_t;
+  PairContacts pairs;
+  WallContacts walls;
+};
 
 struct Decomposition {
   Comm comm;
@@ -42,12 +53,19 @@ struct Decomposition {
   std::vector<std::size_t> in_begin, ghost_in_begin;
   Particles scratch;
   std::vector<std::uint64_t> scratch_key;
+  std::vector<std::uint8_t> ghost_joins;  ///< per particle: a ghost continuing the previous ghost's clump
+  // The observers' gathering, kept from frame to frame for its capacity.
+  std::string gather_out, gather_in;
+  std::vector<std::size_t> gather_begin;
+  GatheredState observed;
   std::size_t owned = 0, ghosts = 0;
   // The measured speed of each rank (work per second of its own passes, waits left out), which
   // places the next split: a rank that is slower per unit of work (walls, meshes, another
   // machine, another process on its core) gets less.
   double wait_s = 0.0;          ///< in collectives and the ghost exchange since the last build
   double built_at_s = -1.0;     ///< wall clock at the end of the last build
+  double outside_s = 0.0;       ///< outside Simulation::step since the last build (rank 0's observers, the commands)
+  double left_step_at_s = -1.0; ///< wall clock when the last Simulation::step call returned
   double assigned_work = 0.0;   ///< this rank's share of the work at the last split
   std::vector<double> speed;    ///< per rank, work per busy second (empty: not measured yet)
   // What the run log and the summary report.
@@ -55,6 +73,8 @@ struct Decomposition {
   double imbalance = 1.0;      ///< the largest rank's measured work over the mean, at the last split
   double max_imbalance = 1.0;  ///< the largest of those
   std::uint64_t max_ghosts = 0, max_owned = 0;  ///< over the ranks, at the last build
+  double build_total_s = 0.0;  ///< this rank's wall time in builds (their waits included)
+  double wait_total_s = 0.0;   ///< this rank's waits at the steps' reductions and ghost exchanges
 };
 
 }  // namespace talus

@@ -205,6 +205,17 @@ bool Simulation::needs_rebuild(const DriftReport& d, bool schedule_changed) cons
 // step's 1-2 for many steps in one thread team (team_steps.cpp).
 void Simulation::step(std::uint64_t nsteps) {
   const double half = 0.5 * cfg_.dt_s;
+  // Ranks: the time between two calls (rank 0's observers, the others' wait for its next
+  // command) is not this rank's work, and stays out of its measured speed.
+  struct StepClock {
+    Decomposition* dd;
+    explicit StepClock(Decomposition* d) : dd(d) {
+      if (dd && dd->left_step_at_s >= 0.0) dd->outside_s += omp_get_wtime() - dd->left_step_at_s;
+    }
+    ~StepClock() {
+      if (dd) dd->left_step_at_s = omp_get_wtime();
+    }
+  } clock(dd_.get());
   if (!forces_valid_) {  // the first forces, before any kick
     rebuild();
     compute_forces(0.0, false);

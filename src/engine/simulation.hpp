@@ -27,6 +27,7 @@ class ArchiveOut;  // io/archive.hpp
 class ArchiveIn;
 struct ContactScene;  // engine/contact_pass.hpp
 struct Decomposition;  // engine/decomposition.hpp
+struct GatheredState;  // engine/decomposition.hpp
 class Comm;          // core/comm.hpp
 struct BodyStep;      // integrate/body_pass.hpp
 
@@ -167,6 +168,10 @@ class Simulation {
   /// contact forces), not what a resumed run needs. Decomposed, the gathering is that much
   /// smaller (most candidates do not touch).
   void save_observed_state(ArchiveOut& ar) const;
+  /// Decomposed (collective): `whole` on rank 0 (a one-process Simulation of the same scenario)
+  /// becomes what save_observed_state then load_state would make it, without the archive in
+  /// between (an observer's frame, hundreds of times a run); null on the other ranks.
+  void gather_observed_into(Simulation* whole);
   /// The execution's switches (the same bits whichever is chosen); may change between steps.
   ExecutionPolicy& execution() { return execution_; }
   const ExecutionPolicy& execution() const { return execution_; }
@@ -198,6 +203,9 @@ class Simulation {
   /// Every rank's own particles, bodies and contact candidates gathered into the one-process
   /// state on rank 0, written there by transfer_state.
   void save_state_gathered(ArchiveOut& ar, bool touching_only);
+  /// The gathering itself (collective): on rank 0 `out` becomes the one-process arrays (their
+  /// capacity kept from call to call); false on the other ranks.
+  bool assemble_gathered(bool touching_only, GatheredState& out);
   DriftReport reduce_drift(DriftReport d) const;
   /// Every rank's first message (by the run's storage order), thrown on every rank as a
   /// PhysicsFault: one rank's fault stops them all with its message.
@@ -205,6 +213,11 @@ class Simulation {
   bool any_rank(bool v) const;
   template <class Ar>
   void transfer_state(Ar& ar);
+  // transfer_state's parts besides the arrays: the clock; the walls', meshes' and faults' state.
+  template <class Ar>
+  void transfer_clock(Ar& ar);
+  template <class Ar>
+  void transfer_surroundings(Ar& ar);
   /// Step 1 on its own (the first step of a call): every free sphere and body.
   DriftReport opening_kick_drift();
   /// The clock and the wall and mesh schedules of the next step; true when they change the

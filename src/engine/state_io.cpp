@@ -53,13 +53,23 @@ void Simulation::transfer_state(Ar& ar) {
   same_size(ar, meshes_.meshes.size(), "the number of meshes");
   same_size(ar, meshes_.size(), "the number of mesh triangles");
   same_size(ar, static_cast<std::uint64_t>(law_.index()), "the contact law");
-  ar(time_s_), ar(schedule_origin_s_), ar(steps_), ar(forces_valid_);
+  transfer_clock(ar);
   transfer(ar, p_);
   transfer(ar, b_);
   ar(body_f_), ar(body_t_), ar(clump_spheres_), ar(single_material_);
   if (body_f_.size() != b_.size() || body_t_.size() != b_.size() || b_.sphere_begin.size() != b_.size() + 1)
     throw CheckpointError("checkpoint: body arrays of unequal length (damaged)");
   nl_.transfer(ar);
+  transfer_surroundings(ar);
+}
+
+template <class Ar>
+void Simulation::transfer_clock(Ar& ar) {
+  ar(time_s_), ar(schedule_origin_s_), ar(steps_), ar(forces_valid_);
+}
+
+template <class Ar>
+void Simulation::transfer_surroundings(Ar& ar) {
   // Walls and meshes: the schedules' effects (removed or not, where the moving ones are).
   for (Wall& w : walls_) ar(w.active);
   for (MeshWall& m : meshes_.meshes) ar(m.active);
@@ -90,5 +100,9 @@ void Simulation::load_state(ArchiveIn& ar) {
 }
 
 template void Simulation::transfer_state(ArchiveOut&);
+template void Simulation::transfer_clock(ArchiveOut&);
+template void Simulation::transfer_clock(ArchiveIn&);
+template void Simulation::transfer_surroundings(ArchiveOut&);
+template void Simulation::transfer_surroundings(ArchiveIn&);
 
 }  // namespace talus

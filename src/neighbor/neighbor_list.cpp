@@ -105,6 +105,7 @@ void NeighborList::build(Particles& p, const std::vector<Wall>& walls, const Mes
   ++builds;
   skin_m_ = next_skin_m_;
   ghosts_ = false;
+  ghost_joins_ = nullptr;
   const CellGrid grid = make_grid(p);
   sort_by_cell(p, grid);
   if (grid.nbody == 0) sphere_pair_candidates(p, grid);
@@ -242,7 +243,7 @@ void NeighborList::cell_starts_presorted(const Particles& p, const CellGrid& g) 
 }
 
 void NeighborList::build_presorted(Particles& p, const std::vector<Wall>& walls, const MeshSet& meshes,
-                                   const CellGrid& grid) {
+                                   const CellGrid& grid, const std::vector<std::uint8_t>& ghost_joins) {
   ++builds;
   skin_m_ = next_skin_m_;
   ghosts_ = true;
@@ -250,7 +251,11 @@ void NeighborList::build_presorted(Particles& p, const std::vector<Wall>& walls,
     cell_starts_presorted(p, grid);
     sphere_pair_candidates(p, grid);
   } else {
+    if (!ghost_joins.empty() && ghost_joins.size() != p.size())
+      throw std::logic_error("build_presorted: one ghost_joins entry per particle");
+    ghost_joins_ = ghost_joins.empty() ? nullptr : &ghost_joins;
     unit_pair_candidates(p, grid);
+    ghost_joins_ = nullptr;
   }
   for (std::size_t k = 0; k < p.size(); ++k) p.x_build[k] = p.x[k];
   finish_pairs(p);
@@ -306,9 +311,10 @@ void NeighborList::unit_pair_candidates(const Particles& p, const CellGrid& g) {
   const Vec3 lo = g.lo;
   unit_begin_.clear();
   unit_of_.resize(n);
+  const std::uint8_t* joins = ghost_joins_ ? ghost_joins_->data() : nullptr;
   for (std::size_t k = 0; k < n; ++k) {
-    if (k == 0 || !is_clump_sphere(p.body[k]) || p.body[k] != p.body[k - 1])
-      unit_begin_.push_back(static_cast<std::uint32_t>(k));
+    const bool same_clump = k > 0 && ((is_clump_sphere(p.body[k]) && p.body[k] == p.body[k - 1]) || (joins && joins[k]));
+    if (!same_clump) unit_begin_.push_back(static_cast<std::uint32_t>(k));
     unit_of_[k] = static_cast<std::uint32_t>(unit_begin_.size() - 1);
   }
   const std::size_t nu = unit_begin_.size();
@@ -339,7 +345,8 @@ void NeighborList::unit_pair_candidates(const Particles& p, const CellGrid& g) {
   bucket_sort(ukey, static_cast<std::size_t>(ud[0] * ud[1] * ud[2]), unit_cell_start_, unit_list_);
   unit_scan_.resize(nu);
   for (std::size_t k = 0; k < nu; ++k) unit_scan_[k] = unit_bound_[unit_list_[k]];
-  // A ghost is a unit of its own (kGhostSphere): two ghosts never pair here (another rank's).
+  // A ghost unit (a free sphere, or the ghosts of one clump) never pairs with another here:
+  // another rank owns those pairs.
   const bool ghosts = ghosts_;
   auto ghost_unit = [&](std::size_t u) { return ghosts && p.body[unit_begin_[u]] == kGhostSphere; };
   collect_by_row(nu, unit_bufs_, unit_nb_begin_, unit_nb_, [&](std::size_t a, std::vector<std::uint32_t>& out) {

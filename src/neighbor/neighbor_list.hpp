@@ -27,6 +27,8 @@ class NeighborList {
   /// The skin of the next build(). The current lists keep theirs: a larger skin applied to
   /// lists built with a smaller one would let the rebuild check miss pairs.
   void set_next_skin_m(double s) { next_skin_m_ = s; }
+  /// The skins and the build count of `o` (a decomposed run's, for the gathered copy).
+  void copy_skins_from(const NeighborList& o) { skin_m_ = o.skin_m_, next_skin_m_ = o.next_skin_m_, builds = o.builds; }
 
   // When to rebuild is decided by the engine from the drift pass (integrate/verlet.hpp):
   // some particle moved more than skin / 2 since the last build.
@@ -87,8 +89,11 @@ class NeighborList {
   /// A rank's build (engine/decomposition.cpp): `p` already in the storage order of the whole
   /// run, its ghosts (kGhostSphere) among the rest, the history saved by the ranks installed in
   /// saved_pairs() and saved_walls() under each particle's current index. Pairs of two ghosts
-  /// and ghosts' wall contacts are left out: another rank owns them.
-  void build_presorted(Particles& p, const std::vector<Wall>& walls, const MeshSet& meshes, const CellGrid& g);
+  /// and ghosts' wall contacts are left out: another rank owns them. `ghost_joins[k]` (one per
+  /// particle, or empty) says that ghost k is a sphere of the clump of ghost k − 1: with clumps
+  /// the search takes the ghosts of one clump as one unit, as it takes the clump on its rank.
+  void build_presorted(Particles& p, const std::vector<Wall>& walls, const MeshSet& meshes, const CellGrid& g,
+                       const std::vector<std::uint8_t>& ghost_joins);
   HistoryStore& saved_pairs() { return saved_pairs_; }
   HistoryStore& saved_walls() { return saved_walls_; }
 
@@ -126,6 +131,7 @@ class NeighborList {
   // one process, a rank's window of them in a decomposed run.
   std::int64_t cell_base_ = 0;
   bool ghosts_ = false;  // the particles include ghosts (a decomposed run's build)
+  const std::vector<std::uint8_t>* ghost_joins_ = nullptr;  // during build_presorted
   // Search units with clumps (a clump or a free sphere): sphere ranges, bounding spheres, their
   // grid and each unit's higher neighbours.
   struct UnitBound {

@@ -59,11 +59,14 @@ std::uint64_t RanksStepper::steps(const Simulation&) const { return ranks_.steps
 void RanksStepper::sync(Simulation& whole, bool full) {
   if (!stale_ && (full_ || !full)) return;
   send(comm_, {full ? Command::kSyncFull : Command::kSync, 0, 0.0});
-  ArchiveOut ar;
-  if (full) ranks_.save_state(ar);
-  else ranks_.save_observed_state(ar);
-  ArchiveIn in(ar.data(), "the ranks' state");
-  whole.load_state(in);
+  if (full) {
+    ArchiveOut ar;
+    ranks_.save_state(ar);
+    ArchiveIn in(ar.data(), "the ranks' state");
+    whole.load_state(in);
+  } else {
+    ranks_.gather_observed_into(&whole);
+  }
   stale_ = false, full_ = full;
 }
 
@@ -91,11 +94,9 @@ int follow_rank0(const Comm& comm, Simulation& sim) {
             // Thrown on every rank alike; rank 0 reports it.
           }
           break;
-        case Command::kSync: {
-          ArchiveOut ar;
-          sim.save_observed_state(ar);
+        case Command::kSync:
+          sim.gather_observed_into(nullptr);
           break;
-        }
         case Command::kSyncFull: {
           ArchiveOut ar;
           sim.save_state(ar);

@@ -501,6 +501,10 @@ int run_scenario(const RunOptions& opt_in) {
   log.line(fmt::format("ranks: {} builds, each a new split across {}; work (spheres and candidates) of the largest "
                        "rank over the mean {:.3f} at the last, {:.3f} at most; at most {} spheres and {} ghosts on a rank",
                        dd.builds, "xyz"[dd.axis], dd.imbalance, dd.max_imbalance, dd.max_owned, dd.max_ghosts));
+  log.line(fmt::format("ranks: rank 0 spent {:.2f} s in the builds ({:.3g} ms each) and {:.2f} s waiting for the other "
+                       "ranks between them",
+                       dd.build_total_s, dd.builds ? 1e3 * dd.build_total_s / static_cast<double>(dd.builds) : 0.0,
+                       dd.wait_total_s + dd.wait_s));
   return write_results(r, ctx, end, rc);
 }
 
