@@ -447,7 +447,8 @@ void Simulation::rebuild_decomposed() {
     return std::clamp(r, 0, nr - 1);
   };
 
-  // (5) Every unit to the rank of its cell's slab, as flat records (SphereWire, BodyWire).
+  // (5) Every unit to the rank of its cell's slab: a unit that stays is read from this rank's
+  // arrays where it is; the others travel as flat records (SphereWire, BodyWire).
   std::vector<std::string>& out = dd.out;
   out.resize(static_cast<std::size_t>(nr));
   for (std::string& o : out) o.clear();
@@ -463,8 +464,25 @@ void Simulation::rebuild_decomposed() {
     for (std::uint32_t e = sw.first(static_cast<std::uint32_t>(k)); e < sw.end(static_cast<std::uint32_t>(k)); ++e)
       append(o, SpringWire{sw.partner(e), sw.tangential(e), sw.rolling(e)});
   };
+  // A unit of the new order: this rank's own (`local`: a free sphere's index or a body's) or
+  // a record in `in` (the sphere's, or the body's followed by its spheres').
+  struct InUnit {
+    std::uint32_t cell;
+    bool body;
+    std::uint64_t order;
+    std::size_t at;
+    bool local;
+  };
+  std::vector<InUnit> units;
+  units.reserve(own.size());
   for (const OwnUnit& u : own) {
-    std::string& o = out[static_cast<std::size_t>(owner_of_slab(cell_slab(u.cell)))];
+    const auto owner = static_cast<std::size_t>(owner_of_slab(cell_slab(u.cell)));
+    if (static_cast<int>(owner) == me) {
+      const std::uint64_t order = u.body ? dd.key[b_.sphere_index[b_.sphere_begin[u.first]]] : dd.key[u.first];
+      units.push_back({u.cell, u.body, order, u.first, true});
+      continue;
+    }
+    std::string& o = out[owner];
     if (!u.body) {
       append(o, std::uint32_t{0});
       put_sphere_at(o, u.first);
@@ -482,20 +500,14 @@ void Simulation::rebuild_decomposed() {
 
   // (6) The new order: by cell; within a cell clumps first, by their first sphere's key, then
   // free spheres by key (one process's stable sorts: by body, then by cell). The new keys are
-  // (cell, place in the cell).
-  struct InUnit {
-    std::uint32_t cell;
-    bool body;
-    std::uint64_t order;
-    std::size_t at;  // the body's record, or the sphere's
-  };
-  std::vector<InUnit> units;
+  // (cell, place in the cell). A clump's cell is that of the mean of its spheres, summed in
+  // their order as the sender summed them.
   for (std::size_t at = 0; at < in.size();) {
     const auto kind = read<std::uint32_t>(in, at);
     at += sizeof(std::uint32_t);
     if (kind == 0) {
       const auto w = read<SphereWire>(in, at);
-      units.push_back({g.index(w.x), false, w.key, at});
+      units.push_back({g.index(w.x), false, w.key, at, false});
       at += sphere_bytes(w);
       continue;
     }
@@ -510,7 +522,7 @@ void Simulation::rebuild_decomposed() {
       sum += w.x;
       at += sphere_bytes(w);
     }
-    units.push_back({g.index(sum * (1.0 / static_cast<double>(bw.spheres))), true, first_key, body_at});
+    units.push_back({g.index(sum * (1.0 / static_cast<double>(bw.spheres))), true, first_key, body_at, false});
   }
   std::sort(units.begin(), units.end(), [](const InUnit& a, const InUnit& b) {
     if (a.cell != b.cell) return a.cell < b.cell;
@@ -518,29 +530,41 @@ void Simulation::rebuild_decomposed() {
     return a.order < b.order;
   });
   struct Mine {
-    std::size_t at;        // its record in `in`
+    std::size_t at;        // this rank's index (local) or its record in `in`
     std::uint64_t key;     // the new one
     std::uint32_t body;    // its unit's body number among this rank's, or kNoBody
     std::int64_t slab;     // along the split axis, by its own position
+    bool local;
+  };
+  struct BodySource {
+    std::size_t at;  // this rank's body index (local) or its record in `in`
+    bool local;
   };
   std::vector<Mine> mine;
-  std::vector<std::size_t> body_at;  // this rank's bodies' records, in the new order
+  mine.reserve(n);
+  std::vector<BodySource> body_at;  // this rank's bodies, in the new order
   {
     std::uint32_t in_cell = 0;
     for (std::size_t u = 0; u < units.size(); ++u) {
       if (u > 0 && units[u].cell != units[u - 1].cell) in_cell = 0;
+      const bool local = units[u].local;
       auto place = [&](std::size_t at, std::uint32_t body) {
-        const auto w = read<SphereWire>(in, at);
-        mine.push_back({at, (std::uint64_t{units[u].cell} << 32) | in_cell++, body, slab_of(g, w.x, dd.axis)});
-        return at + sphere_bytes(w);
+        const Vec3 x = local ? p_.x[at] : read<SphereWire>(in, at).x;
+        mine.push_back({at, (std::uint64_t{units[u].cell} << 32) | in_cell++, body, slab_of(g, x, dd.axis), local});
+        return local ? at : at + sphere_bytes(read<SphereWire>(in, at));
       };
       if (!units[u].body) {
         place(units[u].at, kNoBody);
         continue;
       }
-      const auto bw = read<BodyWire>(in, units[u].at);
       const auto body = static_cast<std::uint32_t>(body_at.size());
-      body_at.push_back(units[u].at);
+      body_at.push_back({units[u].at, local});
+      if (local) {
+        const auto b = static_cast<std::uint32_t>(units[u].at);
+        for (std::uint32_t q = b_.sphere_begin[b]; q < b_.sphere_begin[b + 1]; ++q) place(b_.sphere_index[q], body);
+        continue;
+      }
+      const auto bw = read<BodyWire>(in, units[u].at);
       std::size_t at = units[u].at + sizeof(BodyWire);
       for (std::uint32_t q = 0; q < bw.spheres; ++q) at = place(at, body);
     }
@@ -568,9 +592,9 @@ void Simulation::rebuild_decomposed() {
     for (int q = 0; q < nr; ++q) {
       const auto uq = static_cast<std::size_t>(q);
       if (q == me || lo[uq] > hi[uq] || c < lo[uq] - 1 || c > hi[uq] + 1) continue;
-      const auto w = read<SphereWire>(in, mine[k].at);
       const std::size_t start = out[uq].size();
-      out[uq].append(in, mine[k].at, sphere_bytes(w));
+      if (mine[k].local) put_sphere_at(out[uq], mine[k].at);
+      else out[uq].append(in, mine[k].at, sphere_bytes(read<SphereWire>(in, mine[k].at)));
       std::memcpy(out[uq].data() + start + offsetof(SphereWire, key), &mine[k].key, sizeof(std::uint64_t));
       const std::uint16_t clump = mine[k].body == kNoBody ? 0 : k == 0 || mine[k - 1].body != mine[k].body ? 1 : 2;
       std::memcpy(out[uq].data() + start + offsetof(SphereWire, clump), &clump, sizeof clump);
@@ -594,16 +618,17 @@ void Simulation::rebuild_decomposed() {
   std::stable_sort(ghosts.begin(), ghosts.end(), [](const Ghost& a, const Ghost& b) { return a.key < b.key; });
 
   // (8) This rank's arrays: its spheres and its ghosts merged by key, its bodies in the order
-  // of their first sphere; the springs installed under the new indices; the lists built.
+  // of their first sphere; the springs installed under the new indices (staged beside the
+  // saved ones, which the units that stayed still read); the lists built.
   const std::size_t n_mine = mine.size(), n_ghost = ghosts.size(), nn = n_mine + n_ghost;
   Particles& np = dd.scratch;
-  for (auto* v : {&np.x, &np.v, &np.w, &np.f, &np.t, &np.x_build, &np.offset}) v->clear(), v->reserve(nn);
-  for (auto* v : {&np.radius, &np.mass, &np.inv_mass, &np.inertia, &np.inv_inertia}) v->clear(), v->reserve(nn);
-  for (auto* v : {&np.tag, &np.carry, &np.body}) v->clear(), v->reserve(nn);
-  np.material.clear(), np.material.reserve(nn);
+  for (auto* v : {&np.x, &np.v, &np.w, &np.f, &np.t, &np.x_build, &np.offset}) v->resize(nn);
+  for (auto* v : {&np.radius, &np.mass, &np.inv_mass, &np.inertia, &np.inv_inertia}) v->resize(nn);
+  for (auto* v : {&np.tag, &np.carry, &np.body}) v->resize(nn);
+  np.material.resize(nn);
   np.next_tag = p_.next_tag;
   std::vector<std::uint64_t>& nkey = dd.scratch_key;
-  nkey.clear(), nkey.reserve(nn);
+  nkey.resize(nn);
   std::vector<std::uint32_t> mine_index(n_mine), ghost_index(n_ghost);
   // A ghost continues the previous ghost's clump when it is a later sphere of a clump and
   // follows that sphere in the order (a clump's spheres have consecutive keys, from one rank).
@@ -611,21 +636,38 @@ void Simulation::rebuild_decomposed() {
   joins.assign(nn, 0);
   HistoryStore& hp = nl_.saved_pairs();
   HistoryStore& hw = nl_.saved_walls();
-  hp.clear();
-  hw.clear();
-  auto append_sphere = [&](const std::string& buf, std::size_t at, std::uint64_t key, std::uint32_t body) {
-    const auto k = static_cast<std::uint32_t>(np.size());
+  std::uint32_t filled = 0;
+  auto append_wire = [&](const std::string& buf, std::size_t at, std::uint64_t key, std::uint32_t body) {
+    const std::uint32_t k = filled++;
     const auto s = read<SphereWire>(buf, at);
-    np.x.push_back(s.x), np.v.push_back(s.v), np.w.push_back(s.w), np.f.push_back(s.f), np.t.push_back(s.t);
-    np.x_build.push_back(s.x), np.offset.push_back(s.offset);
-    np.radius.push_back(s.radius), np.mass.push_back(s.mass), np.inv_mass.push_back(s.inv_mass);
-    np.inertia.push_back(s.inertia), np.inv_inertia.push_back(s.inv_inertia);
-    np.material.push_back(s.material), np.tag.push_back(s.tag), np.carry.push_back(k), np.body.push_back(body);
-    nkey.push_back(key);
+    np.x[k] = s.x, np.v[k] = s.v, np.w[k] = s.w, np.f[k] = s.f, np.t[k] = s.t, np.x_build[k] = s.x, np.offset[k] = s.offset;
+    np.radius[k] = s.radius, np.mass[k] = s.mass, np.inv_mass[k] = s.inv_mass;
+    np.inertia[k] = s.inertia, np.inv_inertia[k] = s.inv_inertia;
+    np.material[k] = s.material, np.tag[k] = s.tag, np.carry[k] = k, np.body[k] = body;
+    nkey[k] = key;
     std::size_t e = at + sizeof(SphereWire);
     for (std::uint32_t c = 0; c < s.pair_springs + s.wall_springs; ++c, e += sizeof(SpringWire)) {
       const auto sp_w = read<SpringWire>(buf, e);
       (c < s.pair_springs ? hp : hw).add(k, sp_w.partner, sp_w.h, keep_roll ? &sp_w.r : nullptr);
+    }
+    return k;
+  };
+  auto append_local = [&](std::size_t o, std::uint64_t key, std::uint32_t body) {
+    const std::uint32_t k = filled++;
+    np.x[k] = p_.x[o], np.v[k] = p_.v[o], np.w[k] = p_.w[o], np.f[k] = p_.f[o], np.t[k] = p_.t[o];
+    np.x_build[k] = p_.x[o], np.offset[k] = p_.offset[o];
+    np.radius[k] = p_.radius[o], np.mass[k] = p_.mass[o], np.inv_mass[k] = p_.inv_mass[o];
+    np.inertia[k] = p_.inertia[o], np.inv_inertia[k] = p_.inv_inertia[o];
+    np.material[k] = p_.material[o], np.tag[k] = p_.tag[o], np.carry[k] = k, np.body[k] = body;
+    nkey[k] = key;
+    const auto uo = static_cast<std::uint32_t>(o);
+    for (std::uint32_t e = sp.first(uo); e < sp.end(uo); ++e) {
+      const RollingHistory r = sp.rolling(e);
+      hp.add(k, sp.partner(e), sp.tangential(e), keep_roll ? &r : nullptr);
+    }
+    for (std::uint32_t e = sw.first(uo); e < sw.end(uo); ++e) {
+      const RollingHistory r = sw.rolling(e);
+      hw.add(k, sw.partner(e), sw.tangential(e), keep_roll ? &r : nullptr);
     }
     return k;
   };
@@ -636,10 +678,10 @@ void Simulation::rebuild_decomposed() {
   for (std::size_t a = 0, b = 0; a < n_mine || b < n_ghost;) {
     const bool take_mine = b == n_ghost || (a < n_mine && mine[a].key < ghosts[b].key);
     if (!take_mine) {
-      const std::size_t k = np.size();
+      const std::uint32_t k = filled;
       joins[k] = k > 0 && np.body[k - 1] == kGhostSphere && nkey[k - 1] + 1 == ghosts[b].key &&
                  read<SphereWire>(gin, ghosts[b].at).clump == 2;
-      ghost_index[b] = append_sphere(gin, ghosts[b].at, ghosts[b].key, kGhostSphere);
+      ghost_index[b] = append_wire(gin, ghosts[b].at, ghosts[b].key, kGhostSphere);
       ++b;
       continue;
     }
@@ -647,17 +689,27 @@ void Simulation::rebuild_decomposed() {
     if (mine[a].body != kNoBody) {
       std::uint32_t& local = body_local[mine[a].body];
       if (local == kNoBody) {
-        const auto r = read<BodyWire>(in, body_at[mine[a].body]);
         local = static_cast<std::uint32_t>(nb.size());
-        nb.x.push_back(r.x), nb.v.push_back(r.v), nb.q.push_back(r.q), nb.pi.push_back(r.pi);
-        nb.inertia.push_back(r.inertia), nb.inv_inertia.push_back(r.inv_inertia);
-        nb.mass.push_back(r.mass), nb.inv_mass.push_back(r.inv_mass), nb.tag.push_back(r.tag);
-        nb.shape.push_back(r.shape);
-        nbf.push_back(r.f), nbt.push_back(r.t);
+        const BodySource src = body_at[mine[a].body];
+        if (src.local) {
+          const std::size_t o = src.at;
+          nb.x.push_back(b_.x[o]), nb.v.push_back(b_.v[o]), nb.q.push_back(b_.q[o]), nb.pi.push_back(b_.pi[o]);
+          nb.inertia.push_back(b_.inertia[o]), nb.inv_inertia.push_back(b_.inv_inertia[o]);
+          nb.mass.push_back(b_.mass[o]), nb.inv_mass.push_back(b_.inv_mass[o]), nb.tag.push_back(b_.tag[o]);
+          nb.shape.push_back(b_.shape[o]);
+          nbf.push_back(body_f_[o]), nbt.push_back(body_t_[o]);
+        } else {
+          const auto r = read<BodyWire>(in, src.at);
+          nb.x.push_back(r.x), nb.v.push_back(r.v), nb.q.push_back(r.q), nb.pi.push_back(r.pi);
+          nb.inertia.push_back(r.inertia), nb.inv_inertia.push_back(r.inv_inertia);
+          nb.mass.push_back(r.mass), nb.inv_mass.push_back(r.inv_mass), nb.tag.push_back(r.tag);
+          nb.shape.push_back(r.shape);
+          nbf.push_back(r.f), nbt.push_back(r.t);
+        }
       }
       body = local;
     }
-    mine_index[a] = append_sphere(in, mine[a].at, mine[a].key, body);
+    mine_index[a] = mine[a].local ? append_local(mine[a].at, mine[a].key, body) : append_wire(in, mine[a].at, mine[a].key, body);
     ++a;
   }
   hp.finish(nn);
