@@ -178,13 +178,14 @@ void Simulation::throw_collective(const std::string& mine, std::uint64_t order) 
   throw PhysicsFault(message);
 }
 
-DriftReport Simulation::reduce_drift(DriftReport d) const {
-  if (!dd_ || dd_->comm.serial()) return d;
-  double v[2] = {d.max_displacement2_m2, d.left_domain ? 1.0 : 0.0};
+DriftReport Simulation::reduce_drift(DriftReport d, bool* bad) const {
+  if (!dd_ || dd_->comm.serial()) return {d.max_displacement2_m2, d.left_domain, true};
+  double v[3] = {d.max_displacement2_m2, d.left_domain ? 1.0 : 0.0, bad && *bad ? 1.0 : 0.0};
   const double t0 = omp_get_wtime();
-  dd_->comm.max(v, 2);
+  dd_->comm.max(v, bad ? 3 : 2);
   dd_->wait_s += omp_get_wtime() - t0;
-  return {v[0], v[1] != 0.0};
+  if (bad) *bad = v[2] != 0.0;
+  return {v[0], v[1] != 0.0, true};
 }
 
 // Every rank holds the whole state, as one process would (built from the scenario, or loaded
@@ -312,7 +313,7 @@ void Simulation::rebuild_decomposed() {
   // (2) Removal: this rank's own particles outside the domain; the losses of every rank in the
   // one-process order (spheres by key, then clumps by the key of their first sphere).
   std::vector<char> gone(n, 0), body_gone(b_.size(), 0);
-  std::uint64_t bad_key = ~std::uint64_t{0};
+  bool blown_up = false;
   struct LossKey {
     std::uint64_t key;
     Loss loss;
@@ -321,7 +322,7 @@ void Simulation::rebuild_decomposed() {
   for (std::size_t k = 0; k < n; ++k) {
     if (p_.body[k] == kGhostSphere || inside_box(p_.x[k], cfg_.domain_min_m, cfg_.domain_max_m)) continue;
     if (!is_finite(p_.x[k])) {
-      bad_key = std::min(bad_key, dd.key[k]);
+      blown_up = true;
       continue;
     }
     if (is_clump_sphere(p_.body[k])) {
@@ -331,15 +332,7 @@ void Simulation::rebuild_decomposed() {
     gone[k] = 1;
     sphere_losses.push_back({dd.key[k], {time_s_, p_.tag[k], false, p_.mass[k], p_.x[k], p_.v[k]}});
   }
-  if (any_rank(bad_key != ~std::uint64_t{0})) {
-    std::string why;
-    for (std::size_t k = 0; k < n; ++k)
-      if (dd.key[k] == bad_key && p_.body[k] != kGhostSphere)
-        why = fmt::format("step {} (t = {:.6g} s): particle {} has a non-finite position. The run blew up: reduce "
-                          "time.dt_s (now {:.3g} s) and check the material constants.",
-                          steps_, time_s_, p_.tag[k], cfg_.dt_s);
-    throw_collective(why, bad_key);
-  }
+  if (any_rank(blown_up)) fault_nonfinite();  // blown up, not gone, as in one process
   for (std::size_t b = 0; b < b_.size(); ++b)
     if (body_gone[b]) {
       body_losses.push_back({dd.key[b_.sphere_index[b_.sphere_begin[b]]], {time_s_, b_.tag[b], true, b_.mass[b], b_.x[b], b_.v[b]}});

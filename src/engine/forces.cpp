@@ -81,7 +81,14 @@ DriftReport Simulation::gather_forces(double kick_dt, bool drift_next) {
     disp2 = std::max(disp2, db.max_displacement2_m2);
     left = left || db.left_domain;
   }
-  if (any_rank(bad)) fault_nonfinite();
+  if (dd_) {
+    // Ranks: the fault check and the next step's neighbour check in one reduction (between the
+    // two nothing moves a particle).
+    const DriftReport all = reduce_drift({disp2, left}, &bad);
+    if (bad) fault_nonfinite();
+    return all;
+  }
+  if (bad) fault_nonfinite();
   return {disp2, left};
 }
 

@@ -228,7 +228,7 @@ void Simulation::step(std::uint64_t nsteps) {
     if (!drifted) d = opening_kick_drift();                       // 1
     if (!begun) {                                                  // 2
       const bool schedule_changed = begin_step();
-      rebuild_next = needs_rebuild(dd_ ? reduce_drift(d) : d, schedule_changed);
+      rebuild_next = needs_rebuild(dd_ && !d.all_ranks ? reduce_drift(d) : d, schedule_changed);
     }
     if (rebuild_next) rebuild();                                   // 3
     else if (dd_) exchange_ghosts();                               //   (ranks: the ghosts' new state)

@@ -206,7 +206,9 @@ class Simulation {
   /// The gathering itself (collective): on rank 0 `out` becomes the one-process arrays (their
   /// capacity kept from call to call); false on the other ranks.
   bool assemble_gathered(bool touching_only, GatheredState& out);
-  DriftReport reduce_drift(DriftReport d) const;
+  /// The neighbour check's inputs over every rank (and, given `bad`, whether any rank's forces
+  /// are not finite, in the same reduction).
+  DriftReport reduce_drift(DriftReport d, bool* bad = nullptr) const;
   /// Every rank's first message (by the run's storage order), thrown on every rank as a
   /// PhysicsFault: one rank's fault stops them all with its message.
   [[noreturn]] void throw_collective(const std::string& mine, std::uint64_t order) const;

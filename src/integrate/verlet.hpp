@@ -20,6 +20,7 @@ inline void kick(Vec3& v, Vec3& w, const Vec3& f, const Vec3& t, double inv_mass
 struct DriftReport {
   double max_displacement2_m2 = 0.0;  ///< since the last neighbour build, squared
   bool left_domain = false;
+  bool all_ranks = false;  ///< already combined over a decomposed run's ranks
 };
 
 /// One particle's opening half kick and drift; accumulates what the neighbour check needs.

@@ -4,10 +4,12 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <cmath>
 #include <set>
 #include <string>
 
 #include "core/comm.hpp"
+#include "core/error.hpp"
 #include "engine/decomposition.hpp"
 #include "io/archive.hpp"
 #include "scenario/build.hpp"
@@ -220,6 +222,35 @@ TEST(Ranks, CheckpointResumesOnOtherRankCounts) {
       EXPECT_EQ(one.hash, b.sim->state_hash()) << (clumps ? "clumps, " : "spheres, ")
                                                 << (ranks ? "resumed on every rank" : "resumed in one process");
     }
+  }
+}
+
+// A run that stops: one particle given a non-finite velocity, or thrown into its neighbours
+// beyond the overlap limit, on whichever rank owns it. Every rank stops with the message one
+// process gives (the same step, particles and numbers).
+std::string fault_after_kick(const std::string& toml, bool ranks, Vec3 v) {
+  Scenario s = load_scenario_string(toml, "scene.toml");
+  BuiltRun b = build_simulation(s);
+  if (ranks) b.sim->decompose(Comm::world());
+  b.sim->step(400);
+  Particles& p = b.sim->particles();
+  for (std::size_t k = 0; k < p.size(); ++k)
+    if (p.tag[k] == 17 && p.body[k] != kGhostSphere) p.v[k] = v;
+  try {
+    b.sim->step(3000);
+  } catch (const PhysicsFault& f) {
+    return f.what();
+  }
+  return "";
+}
+
+TEST(Ranks, FaultOnOneRankStopsAllWithOneProcessMessage) {
+  const std::string toml = scenes::pile_toml({.count = 1000, .seed = 13, .region_top_m = 0.08});
+  for (const Vec3 v : {Vec3{std::nan(""), 0.0, 0.0}, Vec3{0.0, 0.0, -400.0}}) {
+    const std::string one = fault_after_kick(toml, false, v), many = fault_after_kick(toml, true, v);
+    ASSERT_FALSE(one.empty()) << "the kick did not stop the run";
+    EXPECT_NE(one.find(std::isnan(v.x) ? "non-finite" : "exceeds the limit"), std::string::npos) << one;
+    EXPECT_EQ(one, many) << "ranks: " << Comm::world().size();
   }
 }
 
