@@ -6,6 +6,7 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "core/error.hpp"
 #include "engine/decomposition.hpp"
@@ -78,7 +79,26 @@ void RanksStepper::mirror(const Simulation& whole) {
   ranks_.set_schedule_origin(t);
 }
 
-void RanksStepper::finish(int rc) { send(comm_, {Command::kStop, static_cast<std::uint64_t>(rc), 0.0}); }
+namespace {
+// Each rank's time in builds and waiting, on rank 0, in rank order (after the stop).
+std::vector<RankTimes> gather_times(const Comm& comm, const Decomposition& dd) {
+  const RankTimes mine{dd.build_total_s, dd.wait_total_s + dd.wait_s};
+  std::string b(sizeof mine, '\0');
+  std::memcpy(b.data(), &mine, sizeof mine);
+  std::vector<RankTimes> all;
+  for (const std::string& m : comm.gather(b)) {
+    RankTimes t{};
+    if (m.size() == sizeof t) std::memcpy(&t, m.data(), sizeof t);
+    all.push_back(t);
+  }
+  return all;
+}
+}  // namespace
+
+std::vector<RankTimes> RanksStepper::finish(int rc) {
+  send(comm_, {Command::kStop, static_cast<std::uint64_t>(rc), 0.0});
+  return gather_times(comm_, *ranks_.decomposition());
+}
 
 const Decomposition& RanksStepper::decomposition() const { return *ranks_.decomposition(); }
 
@@ -106,6 +126,7 @@ int follow_rank0(const Comm& comm, Simulation& sim) {
           sim.set_schedule_origin(m.x);
           break;
         case Command::kStop:
+          gather_times(comm, *sim.decomposition());
           return static_cast<int>(m.n);
       }
     } catch (const std::exception& e) {

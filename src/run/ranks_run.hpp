@@ -5,6 +5,7 @@
 // their part of the run and take part in the gathering, by short commands.
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "core/comm.hpp"
 #include "run/step_loop.hpp"
@@ -14,6 +15,12 @@ namespace talus {
 class Simulation;
 struct Decomposition;
 
+/// Where one rank's wall time went besides its own passes.
+struct RankTimes {
+  double build_s = 0.0;  ///< in neighbour builds (their exchanges included)
+  double wait_s = 0.0;   ///< at the steps' reductions and ghost exchanges
+};
+
 /// Rank 0's stepper: its own part of the decomposed run (`ranks`) and the commands to the rest.
 class RanksStepper : public Stepper {
  public:
@@ -22,8 +29,8 @@ class RanksStepper : public Stepper {
   std::uint64_t steps(const Simulation& whole) const override;
   void sync(Simulation& whole, bool full) override;
   void mirror(const Simulation& whole) override;
-  /// The other ranks stop with this exit code.
-  void finish(int rc);
+  /// The other ranks stop with this exit code; each rank's times, in rank order.
+  std::vector<RankTimes> finish(int rc);
   const Decomposition& decomposition() const;
 
  private:

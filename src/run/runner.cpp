@@ -494,17 +494,20 @@ int run_scenario(const RunOptions& opt_in) {
   RanksStepper stepper(world, *rbuilt.sim);
   log.line(fmt::format("ranks: {} × {} thread{} (MPI domain decomposition)", world.size(), threads, threads == 1 ? "" : "s"));
   const int rc = step_to_end(ctx, false, end, r.ck.has_value(), governor, stepper);
-  stepper.finish(rc);
+  const std::vector<RankTimes> times = stepper.finish(rc);
   const Decomposition& dd = stepper.decomposition();
   end.ranks = world.size();
   end.rank_imbalance_max = dd.max_imbalance;
   log.line(fmt::format("ranks: {} builds, each a new split across {}; work (spheres and candidates) of the largest "
                        "rank over the mean {:.3f} at the last, {:.3f} at most; at most {} spheres and {} ghosts on a rank",
                        dd.builds, "xyz"[dd.axis], dd.imbalance, dd.max_imbalance, dd.max_owned, dd.max_ghosts));
-  log.line(fmt::format("ranks: rank 0 spent {:.2f} s in the builds ({:.3g} ms each) and {:.2f} s waiting for the other "
-                       "ranks between them",
-                       dd.build_total_s, dd.builds ? 1e3 * dd.build_total_s / static_cast<double>(dd.builds) : 0.0,
-                       dd.wait_total_s + dd.wait_s));
+  std::string builds_s, waits_s;
+  for (const RankTimes& t : times)
+    builds_s += fmt::format("{}{:.1f}", builds_s.empty() ? "" : ", ", t.build_s),
+        waits_s += fmt::format("{}{:.1f}", waits_s.empty() ? "" : ", ", t.wait_s);
+  log.line(fmt::format("ranks: seconds in the builds per rank {} ({:.3g} ms a build on rank 0); waiting for the others "
+                       "at the steps {}",
+                       builds_s, dd.builds ? 1e3 * dd.build_total_s / static_cast<double>(dd.builds) : 0.0, waits_s));
   return write_results(r, ctx, end, rc);
 }
 
