@@ -122,19 +122,25 @@ if(TARGET _talus)
   add_test(NAME python_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python/test_install.sh ${CMAKE_BINARY_DIR})
 endif()
 
-# One run over many ranks (engine/decomposition.*): the same bits as one process on 1, 2 and 3
-# ranks (oversubscribed on a 2-core machine), each rank one thread.
+# One run over many ranks (engine/decomposition.*): the same bits as one process on 1, 2, 3 and
+# 4 ranks (oversubscribed on a 2-core machine), each rank one thread, and 2 ranks × 2 threads.
 if(MPI_CXX_FOUND)
   add_executable(talus_rank_tests ranks/test_ranks.cpp)
   target_link_libraries(talus_rank_tests PRIVATE talus_lib GTest::gtest)
   target_include_directories(talus_rank_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  foreach(n 1 2 3)
+  foreach(n 1 2 3 4)
     add_test(NAME ranks_${n} COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe -np ${n}
              $<TARGET_FILE:talus_rank_tests>)
     # OpenMPI keeps its own allocations to the end of the process: LeakSanitizer would count
     # them (the one-process tests check talus' own).
     set_tests_properties(ranks_${n} PROPERTIES TIMEOUT 600 ENVIRONMENT "OMP_NUM_THREADS=1;ASAN_OPTIONS=detect_leaks=0")
   endforeach()
+  # Two threads in each of two ranks (the one-process reference on two threads as well); passive
+  # waits, since four threads share two cores.
+  add_test(NAME ranks_2x2 COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe -np 2
+           $<TARGET_FILE:talus_rank_tests>)
+  set_tests_properties(ranks_2x2 PROPERTIES TIMEOUT 600 ENVIRONMENT
+    "OMP_NUM_THREADS=2;OMP_WAIT_POLICY=passive;TALUS_RANK_TEST_THREADS=2;ASAN_OPTIONS=detect_leaks=0")
   # `mpirun -np N talus run` writes the folder one process writes (mesh flume, clump flume).
   add_test(NAME ranks_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/ranks_run.sh $<TARGET_FILE:talus>)
   set_tests_properties(ranks_run PROPERTIES TIMEOUT 600 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")

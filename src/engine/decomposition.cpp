@@ -282,6 +282,11 @@ void Simulation::decompose(const Comm& comm) {
     else if (is_clump_sphere(p_.body[k])) p_.body[k] = map[p_.body[k]];
   }
   p_.remove_flagged(drop);
+  // A rank keeps its share only: the whole state's capacity goes back.
+  for (auto* v : {&p_.x, &p_.v, &p_.w, &p_.f, &p_.t, &p_.x_build, &p_.offset}) v->shrink_to_fit();
+  for (auto* v : {&p_.radius, &p_.mass, &p_.inv_mass, &p_.inertia, &p_.inv_inertia}) v->shrink_to_fit();
+  for (auto* v : {&p_.tag, &p_.body, &p_.carry}) v->shrink_to_fit();
+  p_.material.shrink_to_fit();
   dd.key.assign(keep.begin(), keep.end());  // the storage order is the key of the first build
   for (std::size_t k = 0; k < keep.size(); ++k) dd.owned += rank_of[keep[k]] == me;
   dd.ghosts = keep.size() - dd.owned;
@@ -970,7 +975,12 @@ bool Simulation::assemble_gathered(bool touching_only, GatheredState& g) {
 }
 
 void Simulation::save_state_gathered(ArchiveOut& ar, bool touching_only) {
-  GatheredState g;
+  Particles fp;
+  Bodies fb;
+  std::vector<Vec3> fbf, fbt;
+  PairContacts fpc;
+  WallContacts fwc;
+  GatheredState g{fp, fb, fbf, fbt, fpc, fwc};
   if (!assemble_gathered(touching_only, g)) return;
   // The one-process state in place of this rank's for the writing, then this rank's again.
   std::unique_ptr<Decomposition> keep = std::move(dd_);
@@ -996,14 +1006,19 @@ void Simulation::save_state_gathered(ArchiveOut& ar, bool touching_only) {
 
 void Simulation::gather_observed_into(Simulation* whole) {
   if (!dd_) throw std::logic_error("Simulation::gather_observed_into: this run is not split");
-  GatheredState& g = dd_->observed;
+  if (dd_->comm.rank() == 0 && !whole) throw std::logic_error("Simulation::gather_observed_into: rank 0 needs the whole Simulation");
+  // Straight into the whole copy's arrays (emptied, their capacity kept for the next frame);
+  // the other ranks only send.
+  Particles np;
+  Bodies nb;
+  std::vector<Vec3> nf, nt;
+  PairContacts npc;
+  WallContacts nwc;
+  GatheredState g = whole ? GatheredState{whole->p_, whole->b_, whole->body_f_, whole->body_t_, whole->nl_.pairs,
+                                          whole->nl_.wall_contacts}
+                          : GatheredState{np, nb, nf, nt, npc, nwc};
   if (!assemble_gathered(true, g)) return;
-  if (!whole) throw std::logic_error("Simulation::gather_observed_into: rank 0 needs the whole Simulation");
-  // The arrays by swapping (the old ones keep their capacity for the next frame); the clock
-  // and the walls', meshes' and faults' state as a checkpoint carries them.
-  std::swap(whole->p_, g.p), std::swap(whole->b_, g.b);
-  std::swap(whole->body_f_, g.body_f), std::swap(whole->body_t_, g.body_t);
-  std::swap(whole->nl_.pairs, g.pairs), std::swap(whole->nl_.wall_contacts, g.walls);
+  // The clock and the walls', meshes' and faults' state as a checkpoint carries them.
   whole->nl_.copy_skins_from(nl_);
   whole->single_material_ = single_material_;
   ArchiveOut small;

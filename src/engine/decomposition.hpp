@@ -26,13 +26,14 @@
 
 namespace talus {
 
-/// The one-process arrays gathered from every rank (Simulation::assemble_gathered).
+/// Where the one-process arrays gathered from every rank go (Simulation::assemble_gathered):
+/// a checkpoint's own copies, or the observers' whole Simulation's arrays.
 struct GatheredState {
-  Particles p;
-  Bodies b;
-  std::vector<Vec3> body_f, body_t;
-  PairContacts pairs;
-  WallContacts walls;
+  Particles& p;
+  Bodies& b;
+  std::vector<Vec3>&body_f, &body_t;
+  PairContacts& pairs;
+  WallContacts& walls;
 };
 
 struct Decomposition {
@@ -57,7 +58,6 @@ struct Decomposition {
   // The observers' gathering, kept from frame to frame for its capacity.
   std::string gather_out, gather_in;
   std::vector<std::size_t> gather_begin;
-  GatheredState observed;
   std::size_t owned = 0, ghosts = 0;
   // The measured speed of each rank (work per second of its own passes, waits left out), which
   // places the next split: a rank that is slower per unit of work (walls, meshes, another

@@ -44,6 +44,8 @@ class ArchiveOut {
     bytes(s.data(), s.size());
   }
   const std::string& data() const { return buf_; }
+  /// The bytes, moved out (the archive is empty after).
+  std::string take() { return std::move(buf_); }
 
  private:
   void bytes(const void* p, std::size_t n) { buf_.append(static_cast<const char*>(p), n); }

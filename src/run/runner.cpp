@@ -486,7 +486,7 @@ int run_scenario(const RunOptions& opt_in) {
   {
     ArchiveOut ar;
     sim.save_state(ar);
-    const std::string bytes = world.broadcast(ar.data());
+    const std::string bytes = world.broadcast(ar.take());  // one copy of the state at a time
     ArchiveIn in(bytes, "the run's state");
     rbuilt.sim->load_state(in);
   }

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <set>
 #include <string>
 
@@ -257,7 +259,9 @@ TEST(Ranks, FaultOnOneRankStopsAllWithOneProcessMessage) {
 int main(int argc, char** argv) {
   MpiSession mpi;
   ::testing::InitGoogleTest(&argc, argv);
-  omp_set_num_threads(1);
+  // One thread per rank unless the test names more (ranks_2x2): the threads change no bit either.
+  const char* threads = std::getenv("TALUS_RANK_TEST_THREADS");
+  omp_set_num_threads(threads ? std::max(1, std::atoi(threads)) : 1);
   // Only rank 0 prints; every rank runs every test (they are collective).
   if (Comm::world().rank() != 0) {
     auto& listeners = ::testing::UnitTest::GetInstance()->listeners();
