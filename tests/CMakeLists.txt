@@ -144,4 +144,7 @@ if(MPI_CXX_FOUND)
   # `mpirun -np N talus run` writes the folder one process writes (mesh flume, clump flume).
   add_test(NAME ranks_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/ranks_run.sh $<TARGET_FILE:talus>)
   set_tests_properties(ranks_run PROPERTIES TIMEOUT 600 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  # A rank that hangs: the job ends with the reason in run.log (RankWatchdog).
+  add_test(NAME ranks_hang COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/ranks_hang.sh $<TARGET_FILE:talus>)
+  set_tests_properties(ranks_hang PROPERTIES TIMEOUT 300 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 endif()

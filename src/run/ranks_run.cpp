@@ -2,7 +2,12 @@
 // number, broadcast from rank 0; every rank then does the same collective part of the run.
 #include "run/ranks_run.hpp"
 
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -40,14 +45,74 @@ Message receive(const Comm& comm) {
 
 }  // namespace
 
-RanksStepper::RanksStepper(const Comm& comm, Simulation& ranks)
-    : comm_(comm), ranks_(ranks), origin_s_(ranks.schedule_origin()) {}
+namespace {
+double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+}  // namespace
+
+RankWatchdog::RankWatchdog(int rank, double timeout_s, std::function<void(const std::string&)> on_timeout)
+    : rank_(rank), timeout_s_(timeout_s), on_timeout_(std::move(on_timeout)), last_s_(now_s()), thread_([this] { watch(); }) {}
+
+RankWatchdog::~RankWatchdog() {
+  {
+    std::lock_guard<std::mutex> l(m_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  thread_.join();
+}
+
+void RankWatchdog::beat() {
+  last_s_.store(now_s(), std::memory_order_relaxed);
+  armed_.store(true, std::memory_order_relaxed);
+}
+
+void RankWatchdog::rest() { armed_.store(false, std::memory_order_relaxed); }
+
+double RankWatchdog::timeout_from_env(std::string* warning) {
+  const char* v = std::getenv("TALUS_RANK_TIMEOUT_S");
+  if (!v || !*v) return kDefaultTimeoutS;
+  char* end = nullptr;
+  const double t = std::strtod(v, &end);
+  if (end == v || *end != '\0' || !(t > 0.0) || !std::isfinite(t)) {
+    if (warning)
+      *warning = fmt::format("warning: TALUS_RANK_TIMEOUT_S = '{}' is not a number of seconds > 0: the ranks wait {:.0f} s",
+                             v, kDefaultTimeoutS);
+    return kDefaultTimeoutS;
+  }
+  return t;
+}
+
+void RankWatchdog::watch() {
+  std::unique_lock<std::mutex> l(m_);
+  while (!stop_) {
+    cv_.wait_for(l, std::chrono::milliseconds(200));
+    if (stop_) return;
+    const double idle = now_s() - last_s_.load(std::memory_order_relaxed);
+    if (!armed_.load(std::memory_order_relaxed) || idle <= timeout_s_) continue;
+    // The main thread waits in a collective that will not end: say why, and end this process
+    // (from this thread only _Exit is safe); the launcher stops the others.
+    const std::string why = fmt::format(
+        "no progress for {:.0f} s: another rank stopped answering (stopped, swapping, or its machine cut off); the job "
+        "is stopped. A checkpoint of the run, if one was written, resumes it (talus run --resume DIR, on any number of ranks); "
+        "TALUS_RANK_TIMEOUT_S sets this wait",
+        idle);
+    if (on_timeout_) on_timeout_(why);
+    std::fprintf(stderr, "talus: rank %d: %s\n", rank_, why.c_str());
+    std::fflush(stderr);
+    std::_Exit(kExitRuntimeError);
+  }
+}
+
+RanksStepper::RanksStepper(const Comm& comm, Simulation& ranks, RankWatchdog* watchdog)
+    : comm_(comm), ranks_(ranks), watchdog_(watchdog), origin_s_(ranks.schedule_origin()) {}
 
 void RanksStepper::step(Simulation&, std::uint64_t n) {
+  if (watchdog_) watchdog_->beat();
   send(comm_, {Command::kStep, n, 0.0});
   stale_ = true;
   try {
     ranks_.step(n);
+    if (watchdog_) watchdog_->rest();
   } catch (const PhysicsFault&) {
     throw;  // every rank throws it (a collective fault)
   } catch (const std::exception& e) {
@@ -59,6 +124,7 @@ std::uint64_t RanksStepper::steps(const Simulation&) const { return ranks_.steps
 
 void RanksStepper::sync(Simulation& whole, bool full) {
   if (!stale_ && (full_ || !full)) return;
+  if (watchdog_) watchdog_->beat();
   send(comm_, {full ? Command::kSyncFull : Command::kSync, 0, 0.0});
   if (full) {
     ArchiveOut ar;
@@ -68,6 +134,7 @@ void RanksStepper::sync(Simulation& whole, bool full) {
   } else {
     ranks_.gather_observed_into(&whole);
   }
+  if (watchdog_) watchdog_->rest();
   stale_ = false, full_ = full;
 }
 
@@ -75,8 +142,10 @@ void RanksStepper::mirror(const Simulation& whole) {
   const double t = whole.schedule_origin();
   if (t == origin_s_) return;  // +inf while a flume settles: equal to itself
   origin_s_ = t;
+  if (watchdog_) watchdog_->beat();
   send(comm_, {Command::kOrigin, 0, t});
   ranks_.set_schedule_origin(t);
+  if (watchdog_) watchdog_->rest();
 }
 
 namespace {
@@ -96,15 +165,20 @@ std::vector<RankTimes> gather_times(const Comm& comm, const Decomposition& dd) {
 }  // namespace
 
 std::vector<RankTimes> RanksStepper::finish(int rc) {
+  if (watchdog_) watchdog_->beat();
   send(comm_, {Command::kStop, static_cast<std::uint64_t>(rc), 0.0});
-  return gather_times(comm_, *ranks_.decomposition());
+  std::vector<RankTimes> times = gather_times(comm_, *ranks_.decomposition());
+  if (watchdog_) watchdog_->rest();
+  return times;
 }
 
 const Decomposition& RanksStepper::decomposition() const { return *ranks_.decomposition(); }
 
-int follow_rank0(const Comm& comm, Simulation& sim) {
+int follow_rank0(const Comm& comm, Simulation& sim, RankWatchdog* watchdog) {
   for (;;) {
+    if (watchdog) watchdog->beat();
     const Message m = receive(comm);
+    if (watchdog) watchdog->beat();
     try {
       switch (m.command) {
         case Command::kStep:

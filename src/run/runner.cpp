@@ -409,7 +409,8 @@ int follow_run(const RunOptions& opt_in, const Comm& comm) {
   ArchiveIn state(state_bytes, "rank 0's state");
   built.sim->load_state(state);
   built.sim->decompose(comm);
-  return follow_rank0(comm, *built.sim);
+  RankWatchdog watchdog(comm.rank(), RankWatchdog::timeout_from_env(), nullptr);
+  return follow_rank0(comm, *built.sim, &watchdog);
 }
 
 }  // namespace
@@ -491,7 +492,18 @@ int run_scenario(const RunOptions& opt_in) {
     rbuilt.sim->load_state(in);
   }
   rbuilt.sim->decompose(world);
-  RanksStepper stepper(world, *rbuilt.sim);
+  // A rank that stops answering: the reason goes to run.log (the main thread waits in MPI then,
+  // and does not touch the log), and the job ends.
+  std::string timeout_warning;
+  const double timeout_s = RankWatchdog::timeout_from_env(&timeout_warning);
+  if (!timeout_warning.empty()) log.line(timeout_warning);
+  RankWatchdog watchdog(world.rank(), timeout_s, [&](const std::string& why) {
+    try {
+      write_file_atomic((r.out / "run.log").string(), log.text() + "error: " + why + "\n");
+    } catch (...) {
+    }
+  });
+  RanksStepper stepper(world, *rbuilt.sim, &watchdog);
   log.line(fmt::format("ranks: {} × {} thread{} (MPI domain decomposition)", world.size(), threads, threads == 1 ? "" : "s"));
   const int rc = step_to_end(ctx, false, end, r.ck.has_value(), governor, stepper);
   const std::vector<RankTimes> times = stepper.finish(rc);
