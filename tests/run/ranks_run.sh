@@ -2,7 +2,8 @@
 # `mpirun -np N talus run`: one run split over N ranks writes the folder one process writes, bit
 # for bit (every snapshot, the camera's files, the deposit's, the state hash; the log and the
 # summary differ only in timings and the ranks' own lines): the mesh flume with its hinged gate
-# (spheres) and the peer's clump flume, on 2 and 3 ranks (oversubscribed on 2 cores).
+# (spheres) and the peer's clump flume, on 2 and 3 ranks (oversubscribed on 2 cores) of one
+# thread and on 2 ranks of 2 threads.
 set -u
 talus=$1; examples=$(cd "$(dirname "$0")/../../examples" && pwd); tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
@@ -16,7 +17,8 @@ compare() {  # folder of one process, folder of ranks, their count
   /usr/bin/python3 - "$a/summary.json" "$b/summary.json" "$n" <<'PY' || fail "$n ranks: summary"
 import json, sys
 a, b, n = json.load(open(sys.argv[1])), json.load(open(sys.argv[2])), int(sys.argv[3])
-timing = {"wall_time_s", "sphere_steps_per_s", "ranks", "rank_imbalance_max", "checkpoint_write_s", "peak_memory_mib"}
+timing = {"wall_time_s", "sphere_steps_per_s", "ranks", "rank_imbalance_max", "checkpoint_write_s", "peak_memory_mib",
+          "threads", "threads_min"}
 for k in a:
     if k not in timing:
         assert a[k] == b[k], (k, a[k], b[k])
@@ -32,7 +34,12 @@ run_case() {  # name, scenario, settings...
     compare "$tmp/$name-1" "$tmp/$name-$n" $n
     grep -q "^ranks: $n × 1 thread" "$tmp/$name-$n/run.log" || fail "$name: the log does not say the ranks"
   done
-  echo "$name: the same folder on 1 process, 2 and 3 ranks ($(grep -o '"state_hash": "[0-9a-f]*"' "$tmp/$name-1/summary.json"))"
+  # Two ranks of two threads each (passive waits: four threads on two cores).
+  OMP_WAIT_POLICY=passive "${mpi[@]}" -x OMP_WAIT_POLICY -np 2 "$talus" run "$scenario" --out "$tmp/$name-2x2" --quiet --threads 2 "$@" \
+    || fail "$name: 2 ranks x 2 threads rc $?"
+  compare "$tmp/$name-1" "$tmp/$name-2x2" 2
+  grep -q "^ranks: 2 × 2 threads" "$tmp/$name-2x2/run.log" || fail "$name: the log does not say 2 threads"
+  echo "$name: the same folder on 1 process, 2 and 3 ranks, 2 ranks x 2 threads ($(grep -o '"state_hash": "[0-9a-f]*"' "$tmp/$name-1/summary.json"))"
 }
 # The gate swings open at 1.0 s: the moving mesh on every rank.
 run_case mesh "$examples/04_flume_mesh/scenario.toml" --set time.end_time_s=1.03 --set time.output_interval_s=0.01
