@@ -546,10 +546,15 @@ void Simulation::rebuild_decomposed() {
     for (std::size_t u = 0; u < units.size(); ++u) {
       if (u > 0 && units[u].cell != units[u - 1].cell) in_cell = 0;
       const bool local = units[u].local;
-      auto place = [&](std::size_t at, std::uint32_t body) {
-        const Vec3 x = local ? p_.x[at] : read<SphereWire>(in, at).x;
-        mine.push_back({at, (std::uint64_t{units[u].cell} << 32) | in_cell++, body, slab_of(g, x, dd.axis), local});
-        return local ? at : at + sphere_bytes(read<SphereWire>(in, at));
+      auto place = [&](std::size_t at, std::uint32_t body) {  // returns the next record's place in `in`
+        const auto key = (std::uint64_t{units[u].cell} << 32) | in_cell++;
+        if (local) {
+          mine.push_back({at, key, body, slab_of(g, p_.x[at], dd.axis), true});
+          return at;
+        }
+        const auto w = read<SphereWire>(in, at);
+        mine.push_back({at, key, body, slab_of(g, w.x, dd.axis), false});
+        return at + sphere_bytes(w);
       };
       if (!units[u].body) {
         place(units[u].at, kNoBody);
