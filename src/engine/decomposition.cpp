@@ -283,10 +283,7 @@ void Simulation::decompose(const Comm& comm) {
   }
   p_.remove_flagged(drop);
   // A rank keeps its share only: the whole state's capacity goes back.
-  for (auto* v : {&p_.x, &p_.v, &p_.w, &p_.f, &p_.t, &p_.x_build, &p_.offset}) v->shrink_to_fit();
-  for (auto* v : {&p_.radius, &p_.mass, &p_.inv_mass, &p_.inertia, &p_.inv_inertia}) v->shrink_to_fit();
-  for (auto* v : {&p_.tag, &p_.body, &p_.carry}) v->shrink_to_fit();
-  p_.material.shrink_to_fit();
+  p_.for_each_array([](auto& a) { a.shrink_to_fit(); });
   dd.key.assign(keep.begin(), keep.end());  // the storage order is the key of the first build
   for (std::size_t k = 0; k < keep.size(); ++k) dd.owned += rank_of[keep[k]] == me;
   dd.ghosts = keep.size() - dd.owned;
@@ -625,10 +622,7 @@ void Simulation::rebuild_decomposed() {
   // saved ones, which the units that stayed still read); the lists built.
   const std::size_t n_mine = mine.size(), n_ghost = ghosts.size(), nn = n_mine + n_ghost;
   Particles& np = dd.scratch;
-  for (auto* v : {&np.x, &np.v, &np.w, &np.f, &np.t, &np.x_build, &np.offset}) v->resize(nn);
-  for (auto* v : {&np.radius, &np.mass, &np.inv_mass, &np.inertia, &np.inv_inertia}) v->resize(nn);
-  for (auto* v : {&np.tag, &np.carry, &np.body}) v->resize(nn);
-  np.material.resize(nn);
+  np.for_each_array([nn](auto& a) { a.resize(nn); });
   np.next_tag = p_.next_tag;
   std::vector<std::uint64_t>& nkey = dd.scratch_key;
   nkey.resize(nn);
@@ -828,10 +822,7 @@ struct BodyRow {
 namespace {
 // Empty, keeping the capacity: the gathered copy is remade at every observer's frame.
 void clear_keeping(Particles& p) {
-  for (auto* v : {&p.x, &p.v, &p.w, &p.f, &p.t, &p.x_build, &p.offset}) v->clear();
-  for (auto* v : {&p.radius, &p.mass, &p.inv_mass, &p.inertia, &p.inv_inertia}) v->clear();
-  for (auto* v : {&p.tag, &p.body, &p.carry}) v->clear();
-  p.material.clear();
+  p.for_each_array([](auto& a) { a.clear(); });
 }
 void clear_keeping(Bodies& b) {
   for (auto* v : {&b.x, &b.v, &b.pi, &b.inertia, &b.inv_inertia}) v->clear();

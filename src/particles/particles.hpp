@@ -46,6 +46,13 @@ struct Particles {
   /// A sphere of body `b` at `offset_m` (body frame); position and velocity are set by the body.
   std::uint32_t add_clump_sphere(double radius_m, std::uint16_t material, std::uint32_t b,
                                  const Vec3& offset_m, double body_mass_kg);
+  /// `fn(array)` for every per-particle array (what clears, sizes or trims them all).
+  template <class Fn>
+  void for_each_array(Fn&& fn) {
+    fn(x), fn(v), fn(w), fn(f), fn(t), fn(x_build), fn(offset);
+    fn(radius), fn(mass), fn(inv_mass), fn(inertia), fn(inv_inertia);
+    fn(material), fn(tag), fn(body), fn(carry);
+  }
   /// Reorder every array: new index k takes the particle that was at perm[k].
   void permute(const std::vector<std::uint32_t>& perm);
   /// Remove the particles flagged in `remove` (same length as size()); keeps order.

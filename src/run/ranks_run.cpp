@@ -103,16 +103,33 @@ void RankWatchdog::watch() {
   }
 }
 
+namespace {
+// Rank 0 waits for the other ranks from here to the end of the scope (however it ends).
+class Waiting {
+ public:
+  explicit Waiting(RankWatchdog* w) : w_(w) {
+    if (w_) w_->beat();
+  }
+  ~Waiting() {
+    if (w_) w_->rest();
+  }
+  Waiting(const Waiting&) = delete;
+  Waiting& operator=(const Waiting&) = delete;
+
+ private:
+  RankWatchdog* w_;
+};
+}  // namespace
+
 RanksStepper::RanksStepper(const Comm& comm, Simulation& ranks, RankWatchdog* watchdog)
     : comm_(comm), ranks_(ranks), watchdog_(watchdog), origin_s_(ranks.schedule_origin()) {}
 
 void RanksStepper::step(Simulation&, std::uint64_t n) {
-  if (watchdog_) watchdog_->beat();
+  const Waiting waiting(watchdog_);
   send(comm_, {Command::kStep, n, 0.0});
   stale_ = true;
   try {
     ranks_.step(n);
-    if (watchdog_) watchdog_->rest();
   } catch (const PhysicsFault&) {
     throw;  // every rank throws it (a collective fault)
   } catch (const std::exception& e) {
@@ -124,7 +141,7 @@ std::uint64_t RanksStepper::steps(const Simulation&) const { return ranks_.steps
 
 void RanksStepper::sync(Simulation& whole, bool full) {
   if (!stale_ && (full_ || !full)) return;
-  if (watchdog_) watchdog_->beat();
+  const Waiting waiting(watchdog_);
   send(comm_, {full ? Command::kSyncFull : Command::kSync, 0, 0.0});
   if (full) {
     ArchiveOut ar;
@@ -134,7 +151,6 @@ void RanksStepper::sync(Simulation& whole, bool full) {
   } else {
     ranks_.gather_observed_into(&whole);
   }
-  if (watchdog_) watchdog_->rest();
   stale_ = false, full_ = full;
 }
 
@@ -142,10 +158,9 @@ void RanksStepper::mirror(const Simulation& whole) {
   const double t = whole.schedule_origin();
   if (t == origin_s_) return;  // +inf while a flume settles: equal to itself
   origin_s_ = t;
-  if (watchdog_) watchdog_->beat();
+  const Waiting waiting(watchdog_);
   send(comm_, {Command::kOrigin, 0, t});
   ranks_.set_schedule_origin(t);
-  if (watchdog_) watchdog_->rest();
 }
 
 namespace {
@@ -165,11 +180,9 @@ std::vector<RankTimes> gather_times(const Comm& comm, const Decomposition& dd) {
 }  // namespace
 
 std::vector<RankTimes> RanksStepper::finish(int rc) {
-  if (watchdog_) watchdog_->beat();
+  const Waiting waiting(watchdog_);
   send(comm_, {Command::kStop, static_cast<std::uint64_t>(rc), 0.0});
-  std::vector<RankTimes> times = gather_times(comm_, *ranks_.decomposition());
-  if (watchdog_) watchdog_->rest();
-  return times;
+  return gather_times(comm_, *ranks_.decomposition());
 }
 
 const Decomposition& RanksStepper::decomposition() const { return *ranks_.decomposition(); }
