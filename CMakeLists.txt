@@ -112,6 +112,7 @@ set(TALUS_LIB_SOURCES
   src/analysis/profile_compare.cpp
   src/io/json.cpp
   src/io/particle_csv.cpp
+  src/core/team_wait.cpp
 )
 # The library, as `name`: talus_lib for the programs; talus_lib_pic, position-independent, for
 # the Python module (python/), so that the programs' code is not compiled for a shared object.

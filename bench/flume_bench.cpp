@@ -40,6 +40,7 @@
 #include "core/memory.hpp"
 #include "scenario/build.hpp"
 #include "scenario/load.hpp"
+#include "core/team_wait.hpp"
 
 using namespace talus;
 
@@ -58,6 +59,7 @@ std::vector<int> parse_list(const char* s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  talus::restart_with_team_wait(argv);  // as talus runs (core/team_wait.hpp)
   const std::string spheres = TALUS_SOURCE_DIR "/examples/02_flume_spheres/scenario.toml";
   const std::string clumps = TALUS_SOURCE_DIR "/examples/03_flume_clumps/scenario.toml";
   const std::string mesh = TALUS_SOURCE_DIR "/examples/04_flume_mesh/scenario.toml";

@@ -2,8 +2,8 @@
 # Speed under load (run/thread_governor.hpp): examples 02 (free spheres, END_S × 4 simulated
 # seconds) and 03 (the peer's clumps, END_S), on 2 threads as talus runs by default (the governor
 # adapting the thread count), on 2 threads held fixed (--fixed-threads: talus before the
-# governor) and on 1 thread, alone and beside 1 and 2 busy single-thread processes (shell
-# loops). Every run's sphere-steps/s and whole-process wall time into OUT_CSV; the state hash
+# governor) and on 1 thread, alone, beside 1 and 2 busy single-thread processes (shell
+# loops) and beside one process that is busy 0.1 s and idle 0.1 s in turn (load "flap"). Every run's sphere-steps/s and whole-process wall time into OUT_CSV; the state hash
 # is the same in every row of an example (checked).
 #   bench/under_load.sh BUILD_DIR OUT_CSV [END_S=0.3]
 set -eu
@@ -14,8 +14,16 @@ stop_busy() { for p in "${busy_pids[@]:-}"; do [ -n "$p" ] && kill "$p" 2>/dev/n
 trap 'stop_busy; rm -rf "$tmp"' EXIT
 echo "example,load_processes,config,threads_asked,threads_min,thread_changes,sphere_steps_per_s,wall_s,state_hash" > "$csv"
 for ex in 02_flume_spheres 03_flume_clumps; do
-  for load in 0 1 2; do
-    for i in $(seq 1 "$load"); do (while :; do :; done) & busy_pids+=($!); done
+  for load in 0 1 2 flap; do
+    if [ "$load" = flap ]; then
+      /usr/bin/python3 -c 'import time
+while True:
+    t = time.monotonic() + 0.1
+    while time.monotonic() < t: pass
+    time.sleep(0.1)' & busy_pids+=($!)
+    else
+      for i in $(seq 1 "$load"); do (while :; do :; done) & busy_pids+=($!); done
+    fi
     sleep 0.5
     for cfg in adaptive_2 fixed_2 one; do
       case $cfg in adaptive_2) a=(--threads 2);; fixed_2) a=(--threads 2 --fixed-threads);; one) a=(--threads 1);; esac

@@ -10,6 +10,7 @@ add_executable(talus_tests
   calibrate/test_lab_tests.cpp
   contact/test_contact_block.cpp
   contact/test_restitution.cpp
+  core/test_team_wait.cpp
   core/test_thread_blocks.cpp
   engine/test_contact_pass.cpp
   engine/test_contact_forces.cpp
@@ -19,6 +20,7 @@ add_executable(talus_tests
   integrate/test_rigid_block.cpp
   neighbor/test_neighbor_list.cpp
   particles/test_clump_shape.cpp
+  run/test_thread_rule.cpp
   scenario/test_clump_insert.cpp
   study/test_foreign_run.cpp
   study/test_input_schemas.cpp

@@ -3,8 +3,10 @@
 // (Traps are per thread; the small test systems run below kMinParallelItems, on this one.)
 #include <fenv.h>
 #include <gtest/gtest.h>
+#include "core/team_wait.hpp"
 
 int main(int argc, char** argv) {
+  talus::restart_with_team_wait(argv);  // as talus runs (core/team_wait.hpp)
   feenableexcept(FE_INVALID | FE_DIVBYZERO | FE_OVERFLOW);
   ::testing::InitGoogleTest(&argc, argv);
   return RUN_ALL_TESTS();

@@ -25,6 +25,7 @@
 #include "scenario/schema.hpp"
 #include "talus/talus.hpp"
 #include "talus/version.hpp"
+#include "core/team_wait.hpp"
 
 namespace {
 
@@ -73,6 +74,7 @@ std::optional<std::string> checkpoint_override(const std::string& v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  talus::restart_with_team_wait(argv);  // first: libgomp reads its wait policy only at start-up
   CLI::App app{"talus — discrete element simulation of rock avalanches"};
   app.set_version_flag("--version", std::string(talus::kVersion));
   app.require_subcommand(1);

@@ -12,6 +12,11 @@ the command line does, and read run and study folders as tables. docs/python.md 
 
 import os
 
+# The OpenMP threads' wait, as the talus command runs (src/core/team_wait.hpp): libgomp reads it
+# when it is loaded, with the extension below, unless another module loaded it before.
+if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
+    os.environ["GOMP_SPINCOUNT"] = "1000"
+
 from ._talus import InputError, PhysicsFault, Scenario, Simulation, StateError, version  # noqa: F401
 from . import _talus
 from .folders import RunFolder, StudyFolder, read_run, read_study  # noqa: F401

@@ -14,14 +14,37 @@
 
 namespace talus {
 namespace {
-constexpr double kWindowS = 0.3;        // a decision every 0.3 s: some 30 jiffies per core, a few OS time slices
-constexpr double kRoundUp = 0.3;        // 1.7 free cores → 2 threads: spinning partners cost little
-constexpr int kWindowsBeforeMore = 3;   // fewer at once (the collapse is steep), more after three windows
 constexpr std::size_t kMaxLogLines = 20;
 }  // namespace
 
+int ThreadRule::decide(double now_s, double free_cores) {
+  const int fit = std::clamp(static_cast<int>(std::floor(free_cores + kRoundUp)), 1, max_);
+  if (now_s - std::max(last_change_s_, last_halving_s_) >= kQuietS && hold_s_ > kMinHoldS) {
+    hold_s_ = std::max(kMinHoldS, 0.5 * hold_s_);
+    last_halving_s_ = now_s;
+  }
+  int next = threads_;
+  if (fit < threads_) {
+    next = fit;
+    pending_up_ = 0;
+    if (now_s - last_rise_s_ < kFlapS) hold_s_ = std::min(kMaxHoldS, 2.0 * hold_s_);
+    last_fall_s_ = now_s;
+  } else if (fit > threads_) {
+    if (++pending_up_ >= kWindowsBeforeMore && now_s - last_fall_s_ >= hold_s_) {
+      next = fit;
+      pending_up_ = 0;
+      last_rise_s_ = now_s;
+    }
+  } else {
+    pending_up_ = 0;
+  }
+  if (next != threads_) last_change_s_ = now_s;
+  threads_ = next;
+  return threads_;
+}
+
 ThreadGovernor::ThreadGovernor(int max_threads, bool adapt)
-    : max_(std::max(1, max_threads)), threads_(max_), min_used_(max_), adapt_(adapt && max_ > 1) {
+    : max_(std::max(1, max_threads)), threads_(max_), min_used_(max_), rule_(max_), adapt_(adapt && max_ > 1) {
   if (const char* c = std::getenv("TALUS_TEST_THREAD_CYCLE")) cycle_ = *c && *c != '0' && max_ > 1;
   cpu_set_t set;
   CPU_ZERO(&set);
@@ -78,7 +101,7 @@ int ThreadGovernor::after_slice(double sim_time_s) {
   }
   if (!adapt_) return threads_;
   const double now = wall_s();
-  if (now - window_start_wall_ < kWindowS) return threads_;
+  if (now - window_start_wall_ < ThreadRule::kWindowS) return threads_;
   const double cpu = process_cpu_s();
   const CpuTimes times = read_cpu_times();
   const double wall = now - window_start_wall_;
@@ -89,16 +112,7 @@ int ThreadGovernor::after_slice(double sim_time_s) {
   if (!(jiffies > 0)) return threads_;
   const double cores = static_cast<double>(cpus_.size());
   const double others = std::clamp(busy_fraction * cores - ours, 0.0, cores);
-  const int fit = std::clamp(static_cast<int>(std::floor(cores - others + kRoundUp)), 1, max_);
-  int next = threads_;
-  if (fit < threads_) {
-    next = fit;
-    pending_up_ = 0;
-  } else if (fit > threads_) {
-    if (++pending_up_ >= kWindowsBeforeMore) next = fit, pending_up_ = 0;
-  } else {
-    pending_up_ = 0;
-  }
+  const int next = rule_.decide(now, cores - others);
   if (next == threads_) return threads_;
   if (changes_ < kMaxLogLines)
     lines_.push_back(fmt::format("threads: {} from t = {:.4g} s: other processes keep {:.2f} of the {} cores busy "
