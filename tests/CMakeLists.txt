@@ -51,6 +51,8 @@ add_test(NAME example_01_smoke COMMAND talus run ${CMAKE_SOURCE_DIR}/examples/01
 set_tests_properties(example_01_smoke PROPERTIES TIMEOUT 120)
 add_test(NAME flume_to_rest COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/flume_rest.sh $<TARGET_FILE:talus>)
 set_tests_properties(flume_to_rest PROPERTIES TIMEOUT 600)
+add_test(NAME rest_rule_deposit COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/rest_rule.sh $<TARGET_FILE:talus>)
+set_tests_properties(rest_rule_deposit PROPERTIES TIMEOUT 300)
 # `talus run` end to end (run/): the command, its files and VTK read back (io/), a flume to rest.
 # The eight paper cases extend the base case and mean what their names say.
 add_test(NAME paper_cases_check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run/paper_cases.sh $<TARGET_FILE:talus>)

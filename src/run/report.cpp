@@ -92,38 +92,46 @@ void report_losses(const Simulation& sim, const RunProtocol& protocol, const std
   }
 }
 
+std::optional<DepositConfig> deposit_config_of(const Scenario& sc, const Simulation& sim) {
+  if (!sc.analysis.enabled) return std::nullopt;
+  DepositConfig dc;
+  const auto& a = sc.analysis;
+  dc.bin_m = a.bin_m;
+  dc.layers_threshold = a.layers_threshold;
+  dc.rest_speed_mps = a.rest_speed_mps;
+  if (sc.flume) {
+    const double th = sc.flume->slope_angle_deg * 3.14159265358979323846 / 180.0;
+    dc.slope_angle_deg = sc.flume->slope_angle_deg;
+    dc.width_m = sc.flume->width_m;
+    dc.x_min_m = -sc.flume->slope_length_m * std::cos(th) - 0.1;
+    dc.x_max_m = sc.flume->floor_length_m + 0.1;
+  }
+  if (a.width_m) dc.width_m = *a.width_m;
+  if (!a.flow_line_m.empty()) {
+    dc.flow.points_m = a.flow_line_m;
+    dc.flow.toe_m = a.toe_m;
+    double len = 0;
+    for (std::size_t q = 0; q + 1 < a.flow_line_m.size(); ++q) len += norm(a.flow_line_m[q + 1] - a.flow_line_m[q]);
+    dc.x_min_m = -len;
+    dc.x_max_m = len;
+    for (const MeshWall& w : sim.meshes().meshes)
+      if (w.name == a.terrain) dc.flow.terrain = &w.mesh;
+  }
+  return dc;
+}
+
+DepositResult deposit_now(const Simulation& sim, const DepositConfig& dc) {
+  return analyse_deposit(deposit_particles(sim), dc);
+}
+
 std::optional<DepositResult> analyse_deposit_of(const Scenario& sc, const Simulation& sim,
                                                 const std::filesystem::path& out) {
-  if (!sc.analysis.enabled) return std::nullopt;
-  {
-    DepositConfig dc;
-    const auto& a = sc.analysis;
-    dc.bin_m = a.bin_m;
-    dc.layers_threshold = a.layers_threshold;
-    dc.rest_speed_mps = a.rest_speed_mps;
-    if (sc.flume) {
-      const double th = sc.flume->slope_angle_deg * 3.14159265358979323846 / 180.0;
-      dc.slope_angle_deg = sc.flume->slope_angle_deg;
-      dc.width_m = sc.flume->width_m;
-      dc.x_min_m = -sc.flume->slope_length_m * std::cos(th) - 0.1;
-      dc.x_max_m = sc.flume->floor_length_m + 0.1;
-    }
-    if (a.width_m) dc.width_m = *a.width_m;
-    if (!a.flow_line_m.empty()) {
-      dc.flow.points_m = a.flow_line_m;
-      dc.flow.toe_m = a.toe_m;
-      double len = 0;
-      for (std::size_t q = 0; q + 1 < a.flow_line_m.size(); ++q) len += norm(a.flow_line_m[q + 1] - a.flow_line_m[q]);
-      dc.x_min_m = -len;
-      dc.x_max_m = len;
-      for (const MeshWall& w : sim.meshes().meshes)
-        if (w.name == a.terrain) dc.flow.terrain = &w.mesh;
-    }
-    const DepositResult deposit = analyse_deposit(deposit_particles(sim), dc);
-    write_file_atomic((out / "deposition_profile.csv").string(), deposition_profile_csv(deposit));
-    write_file_atomic((out / "deposition_map.csv").string(), deposition_map_csv(deposit));
-    return deposit;
-  }
+  const std::optional<DepositConfig> dc = deposit_config_of(sc, sim);
+  if (!dc) return std::nullopt;
+  const DepositResult deposit = deposit_now(sim, *dc);
+  write_file_atomic((out / "deposition_profile.csv").string(), deposition_profile_csv(deposit));
+  write_file_atomic((out / "deposition_map.csv").string(), deposition_map_csv(deposit));
+  return deposit;
 }
 
 void write_summary(const RunEnd& end, const Scenario& sc, const BuiltRun& built, const RunProtocol& protocol,
@@ -221,9 +229,12 @@ void write_summary(const RunEnd& end, const Scenario& sc, const BuiltRun& built,
         dov.largest_ratio, dov.largest_time_s, dov.largest_step, dov.largest_where, dov.steps_over_01,
         dov.contacts_over_01, dov.steps_over_025, dov.contacts_over_025, dov.largest_cause));
   log.line(fmt::format("{}: {} steps, t = {:.6g} s in {:.2f} s wall ({:.3g} sphere-steps/s), KE {:.4g} J, "
-                       "lost {:.4g} kg", name(end.end_reason), sim.steps(), sim.time_s(), wall,
+                       "lost {:.4g} kg{}", name(end.end_reason), sim.steps(), sim.time_s(), wall,
                        wall > 0 ? static_cast<double>(n) * static_cast<double>(sim.steps()) / wall : 0.0,
-                       ke.total(), sim.lost_mass_kg()));
+                       ke.total(), sim.lost_mass_kg(),
+                       protocol.ended_by_deposit() ? fmt::format(" (the deposit unchanged for {:g} s: run.rest_rule = "
+                                                                 "\"deposit\")", sc.run.rest_duration_s)
+                                                   : ""));
   if (deposit) {
     // The answer a user runs a flume for, last on the terminal.
     log.line(deposit->runout_m

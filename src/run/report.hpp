@@ -37,6 +37,11 @@ void log_run_header(Log& log, const Scenario& sc, const BuiltRun& built);
 /// lost.csv (when anything left the domain) and a line per exit face in the log.
 void report_losses(const Simulation& sim, const RunProtocol& protocol, const std::filesystem::path& out, Log& log);
 
+/// What the deposit analysis measures in this run: none without a [flume] or a flow line.
+std::optional<DepositConfig> deposit_config_of(const Scenario& sc, const Simulation& sim);
+/// The deposit of the state now (no files).
+DepositResult deposit_now(const Simulation& sim, const DepositConfig& dc);
+
 /// With a [flume] or a flow line: runout and deposition (docs/analysis.md) and their CSVs.
 std::optional<DepositResult> analyse_deposit_of(const Scenario& sc, const Simulation& sim,
                                                 const std::filesystem::path& out);

@@ -445,6 +445,8 @@ int run_scenario(const RunOptions& opt_in) {
   Log log(!opt.quiet);
   const int threads = omp_get_max_threads();
   RunProtocol protocol(sc);
+  if (sc.run.rest_by_deposit)
+    if (const std::optional<DepositConfig> dc = deposit_config_of(sc, sim)) protocol.watch_deposit(*dc);
   FrameWriter frames(r.out, sc.write_vtk, sc.write_vtk && sc.write_contact_forces, steps_of(sc.output_interval_s, sc.dt_s),
                      protocol.total_steps());
   RunEnd end;

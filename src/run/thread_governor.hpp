@@ -27,7 +27,7 @@ namespace talus {
 class ThreadRule {
  public:
   static constexpr double kWindowS = 0.3;   // some 30 jiffies per core, a few OS time slices
-  static constexpr double kRoundUp = 0.3;   // 1.7 free cores → 2 threads: waits that yield cost little
+  static constexpr double kRoundUp = 0.45;  // 1.55 free cores → 2 threads: waits that yield cost little
   static constexpr int kWindowsBeforeMore = 3;
   static constexpr double kMinHoldS = 1.0, kMaxHoldS = 16.0, kFlapS = 10.0, kQuietS = 30.0;
 

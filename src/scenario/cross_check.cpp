@@ -151,6 +151,13 @@ class CrossCheck {
       error(*an.get("terrain"), "analysis.terrain = \"{}\" is not the name of a [[meshes]] entry", a.terrain);
   }
 
+  // run.rest_rule = "deposit" watches the deposit: a [flume] or a flow line measures one
+  void rest_rule() {
+    if (!s.run.rest_by_deposit || s.analysis.enabled) return;
+    error(*s.resolved["run"]["rest_rule"].node(), "run.rest_rule = \"deposit\" needs a deposit to watch: give a [flume], "
+          "or [analysis] flow_line_m and toe_m; else rest_rule = \"energy\"");
+  }
+
   // the camera films a flume, over a time span, a stretch near the toe, in a bounded grid
   void camera() {
     const auto& c = s.camera;
@@ -305,6 +312,7 @@ void cross_check(const Scenario& s, std::vector<std::string>& errors) {
   c.meshes();
   c.analysis();
   c.camera();
+  c.rest_rule();
   c.clumps();
   c.inserts();
 }

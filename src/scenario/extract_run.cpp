@@ -21,6 +21,8 @@ void Extract::time_run_physics() {
     s.run.rest_duration_s = number_at(r, "run.rest_duration_s");
     s.run.max_time_s = number_at(r, "run.max_time_s");
     s.run.check_interval_s = number_at(r, "run.check_interval_s");
+    s.run.rest_by_deposit = text_at(r, "run.rest_rule") == "deposit";
+    s.run.rest_deposit_tolerance_m = number_at(r, "run.rest_deposit_tolerance_m");
   }
   s.end_time_s = time["end_time_s"].value_or(0.0);  // required without run.mode = "flume": cross_check
   s.output_interval_s = get_or(time, "output_interval_s", s.run.flume ? 0.05 : s.end_time_s / 20.0);

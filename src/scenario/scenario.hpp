@@ -97,6 +97,8 @@ struct Scenario {
     bool flume = false;  ///< run.mode = "flume"
     double settle_ke_per_particle_j = 0, settle_max_s = 0, rest_ke_per_particle_j = 0, rest_duration_s = 0,
            max_time_s = 0, check_interval_s = 0;
+    bool rest_by_deposit = false;  ///< run.rest_rule = "deposit"
+    double rest_deposit_tolerance_m = 0;
   } run;
   std::optional<double> expected_max_speed_mps;
   Vec3 gravity_mps2;

@@ -65,6 +65,15 @@ std::vector<KeyDecl> make_schema() {
       F("run.rest_ke_per_particle_j", "J", "1e-6", 0, kInf, true, false,
         "flume: at rest when the translational kinetic energy per particle stays below this ..."),
       F("run.rest_duration_s", "s", "0.2", 0, kInf, false, false, "flume: ... for this long."),
+      T("run.rest_rule", K::String, "", "\"energy\"", "flume: energy: at rest by the energy alone (above). deposit: "
+        "also at rest once the deposit (runout_m, floor_centroid_m, deposit_mass_kg and the mean height of every "
+        "profile bin, docs/analysis.md), measured every 0.05 s, has changed by no more than "
+        "rest_deposit_tolerance_m (the mass by a thousandth of the whole) for rest_duration_s; an option, not the "
+        "default (docs/performance.md, \"Work that changes nothing\").",
+        false, {"energy", "deposit"}),
+      F("run.rest_deposit_tolerance_m", "m", "0.005", 0, kInf, true, false,
+        "flume, rest_rule = \"deposit\": the change in runout, floor centroid and profile heights below which the "
+        "deposit counts as unchanged."),
       F("run.max_time_s", "s", "10.0", 0, kInf, true, false, "flume: the run ends at the latest this long after the release."),
       F("run.check_interval_s", "s", "0.01", 0, kInf, true, false, "flume: how often the energy is checked."),
       F("time.expected_max_speed_mps", "m/s", "sqrt(v0² + 2 g h), h = fall from the highest particle to the domain's bottom",
