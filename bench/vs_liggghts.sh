@@ -64,8 +64,8 @@ for r in $(seq 1 "$rounds"); do
   # Whole processes: the sphere-steps both phases stepped over each process's wall time.
   pwall=$(sed -n 's/.*total_wall_s=\([0-9.]*\).*/\1/p' "$root/$name/wall.txt")
   pss=$(/usr/bin/python3 "$peer/parse_log.py" "$root/$name/screen.txt" |
-        awk '$1=="settle" || $1=="run1" {s += $2 * $3} END {print s}')
-  tss=$(awk -F, 'NR>1 {s += $4 * $6} END {print s}' "$root/talus_${name}_before.csv")
+        awk '$1=="settle" || $1=="run1" {s += $2 * $3} END {printf "%.0f", s}')
+  tss=$(awk -F, 'NR>1 {s += $4 * $6} END {printf "%.0f", s}' "$root/talus_${name}_before.csv")
   twall=$(echo "($t1 - $t0 + $t3 - $t2) / 2" | bc -l)
   ratio=$(awk -v ps="$pss" -v pw="$pwall" -v ts="$tss" -v tw="$twall" 'BEGIN {printf "%.3f", (ts / tw) / (ps / pw)}')
   printf "%s,whole,%.4g,%.4g,%s\n" "$r" "$(echo "$pss / $pwall / $nt" | bc -l)" "$(echo "$tss / $twall / $nt" | bc -l)" "$ratio" | tee -a "$results"
