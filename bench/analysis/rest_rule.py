@@ -4,14 +4,16 @@
 # spread of the three seeds under the energy rule (their range; the profile: the mean over the
 # floor's bins of the per-bin range). The issue's bar for a default: the effect below a tenth
 # of the spread.
-#   /usr/bin/python3 bench/analysis/rest_rule.py ENERGY_RUN ... -- DEPOSIT_RUN ...   (same seeds, same order)
+#   /usr/bin/python3 bench/analysis/rest_rule.py ENERGY_RUN ... -- DEPOSIT_RUN ...
+# (the deposit-rule runs of the first seeds, in the energy runs' order; the spread from all
+# energy runs)
 import csv, json, sys
 import numpy as np
 
 args = sys.argv[1:]
 cut = args.index("--")
 energy, deposit = args[:cut], args[cut + 1:]
-assert len(energy) == len(deposit) and energy, "as many deposit-rule runs as energy-rule runs, same seeds"
+assert 0 < len(deposit) <= len(energy) and len(energy) >= 2, "two or more energy runs, deposit runs of their first seeds"
 
 def summary(d):
     return json.load(open(f"{d}/summary.json"))
@@ -35,7 +37,7 @@ spread["profile_m"] = float(np.mean(heights[:, floor].max(axis=0) - heights[:, f
 print("seed-to-seed range under the energy rule: " + ", ".join(f"{k} {v:.4g}" for k, v in spread.items()))
 print("seed | steps energy / deposit (saved) | wall s energy / deposit | d runout m | d centroid m | d mass kg | profile mean|d| m, max|d| m")
 worst = {k: 0.0 for k in spread}
-for e, d, pe, pd in zip(E, D, PE, PD):
+for e, d, pe, pd in zip(E[:len(D)], D, PE[:len(D)], PD):
     dp = np.abs(pd[1][floor] - pe[1][floor])
     diffs = {"runout_m": abs(d["runout_m"] - e["runout_m"]), "floor_centroid_m": abs(d["floor_centroid_m"] - e["floor_centroid_m"]),
              "deposit_mass_kg": abs(d["deposit_mass_kg"] - e["deposit_mass_kg"]), "profile_m": float(dp.mean())}
