@@ -16,7 +16,8 @@ inline constexpr const char* kTeamSpinCount = "1000";
 /// environment changed any earlier): so a program's main() calls this first. Unless the user
 /// set GOMP_SPINCOUNT or OMP_WAIT_POLICY, it sets kTeamSpinCount and executes the program
 /// again, the same arguments, the same process (no thread exists yet); without /proc it
-/// returns and the run goes on with libgomp's default.
+/// returns and the run goes on with libgomp's default. Under a tool that does not follow exec
+/// (valgrind without --trace-children=yes), set GOMP_SPINCOUNT to keep the tool on the run.
 void restart_with_team_wait(char** argv);
 
 }  // namespace talus
