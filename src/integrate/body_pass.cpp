@@ -56,6 +56,35 @@ void place_spheres(const Bodies& bd, std::size_t b, Particles& p, const Vec3& lo
   left = left || !(inside[0] && inside[1] && inside[2]);
 }
 
+TALUS_LANES4_CLONES
+void sum_body_forces(const Bodies& bd, const Particles& p, const Vec3& g, std::size_t b0, std::size_t b1, Vec3* f_out,
+                     Vec3* t_out) {
+  const double* __restrict x = &p.x.data()->x;
+  const double* __restrict fs = &p.f.data()->x;
+  const double* __restrict ts = &p.t.data()->x;
+  const Lanes4 g4{g.x, g.y, g.z, 0.0};
+  for (std::size_t b = b0; b < b1; ++b) {
+    const Lanes4 X = load3(&bd.x[b].x);
+    Lanes4 F = g4 * bd.mass[b], T{0.0, 0.0, 0.0, 0.0};
+    for (std::uint32_t q = bd.sphere_begin[b], e = bd.sphere_begin[b + 1]; q < e; ++q) {
+      const std::size_t s = 3 * std::size_t{bd.sphere_index[q]};
+      const Lanes4 f = load3(fs + s), a = load3(x + s) - X;
+      F += f;
+      // cross(a, f) lane by lane: a_y f_z − a_z f_y, a_z f_x − a_x f_z, a_x f_y − a_y f_x
+#if defined(__clang__)
+      const Lanes4 a_yzx = __builtin_shufflevector(a, a, 1, 2, 0, 3), a_zxy = __builtin_shufflevector(a, a, 2, 0, 1, 3);
+      const Lanes4 f_yzx = __builtin_shufflevector(f, f, 1, 2, 0, 3), f_zxy = __builtin_shufflevector(f, f, 2, 0, 1, 3);
+#else
+      const Lanes4 a_yzx = __builtin_shuffle(a, Lanes4i{1, 2, 0, 3}), a_zxy = __builtin_shuffle(a, Lanes4i{2, 0, 1, 3});
+      const Lanes4 f_yzx = __builtin_shuffle(f, Lanes4i{1, 2, 0, 3}), f_zxy = __builtin_shuffle(f, Lanes4i{2, 0, 1, 3});
+#endif
+      T += load3(ts + s) + (a_yzx * f_zxy - a_zxy * f_yzx);
+    }
+    store3(&f_out[b].x, F);
+    store3(&t_out[b].x, T);
+  }
+}
+
 namespace {
 // Half kick of one body: v += h F / M, π += h Rᵀ T.
 inline void kick_body(Bodies& bd, std::size_t b, const Vec3& F, const Vec3& T, double h) {

@@ -27,6 +27,12 @@ struct BodyStep {
 void place_spheres(const Bodies& bd, std::size_t b, Particles& p, const Vec3& lo, const Vec3& hi, double& disp2,
                    bool& left);
 
+/// Bodies [b0, b1)'s forces and torques from their spheres' (F = M g + Σ F_s, T = Σ (T_s +
+/// (x_s − X) × F_s), in CSR order) into f_out, t_out: a sphere's x, y and z as one 4-lane
+/// vector, the same operations in the same order as the scalar sums (integrate/body_pass.cpp).
+void sum_body_forces(const Bodies& bd, const Particles& p, const Vec3& g, std::size_t b0, std::size_t b1, Vec3* f_out,
+                     Vec3* t_out);
+
 /// Every body's forces (F = M g + Σ F_s, T = Σ (T_s + (x_s − X) × F_s) over its spheres in CSR
 /// order, kept in body_f, body_t), then the kicks, rotation and placement of `step`. A
 /// worksharing loop: call it from every thread of a team (or outside one). Sets nonfinite
@@ -39,9 +45,6 @@ inline void body_pass(Bodies& bd, Particles& p, std::vector<Vec3>& body_f, std::
   const Vec3 g = step.gravity_mps2;
   const double kick_dt = step.kick_dt, half = step.half_dt, dt = step.dt;
   const bool drift_next = step.drift_next;
-  const Vec3* __restrict x = p.x.data();
-  const Vec3* __restrict fs = p.f.data();
-  const Vec3* __restrict ts = p.t.data();
   // Runs of 64 bodies, each through three short loops while its bodies are in cache: forces
   // and kicks, the free rotations (vectorised, the same bits as one body at a time), the
   // placement of the spheres (a short loop body lets the CPU overlap one body's work with
@@ -53,10 +56,7 @@ inline void body_pass(Bodies& bd, Particles& p, std::vector<Vec3>& body_f, std::
   Vec3* __restrict bv = bd.v.data();
   Vec3* __restrict bpi = bd.pi.data();
   const Quat* __restrict bq = bd.q.data();
-  const double* __restrict bmass = bd.mass.data();
   const double* __restrict binv_mass = bd.inv_mass.data();
-  const std::uint32_t* __restrict sbegin = bd.sphere_begin.data();
-  const std::uint32_t* __restrict sindex = bd.sphere_index.data();
   Vec3* __restrict bf = body_f.data();
   Vec3* __restrict bt = body_t.data();
   constexpr std::size_t kRun = 64;
@@ -65,17 +65,9 @@ inline void body_pass(Bodies& bd, Particles& p, std::vector<Vec3>& body_f, std::
 #pragma omp for schedule(static) reduction(max : disp2) reduction(|| : left)
   for (std::size_t r = 0; r < nrun; ++r) {
     const std::size_t b0 = r * kRun, b1 = std::min(nb, b0 + kRun);
+    sum_body_forces(bd, p, g, b0, b1, bf, bt);
     for (std::size_t b = b0; b < b1; ++b) {
-      const Vec3 X = bx[b];
-      Vec3 F = g * bmass[b], T{};
-      for (std::uint32_t q = sbegin[b], e = sbegin[b + 1]; q < e; ++q) {
-        const std::uint32_t s = sindex[q];
-        const Vec3 f = fs[s];
-        F += f;
-        T += ts[s] + cross(x[s] - X, f);
-      }
-      bf[b] = F;
-      bt[b] = T;
+      const Vec3 F = bf[b], T = bt[b];
       if (!(is_finite(F) && is_finite(T))) {
         bad = true;
         continue;
