@@ -378,7 +378,7 @@ void NeighborList::unit_pair_candidates(const Particles& p, const CellGrid& g) {
       // Sphere i against unit u's bounding sphere first: a sphere j of u within r_i + r_j +
       // skin has u's centre within r_i + skin + R_u (the same inequality as above), so this
       // drops no candidate and the row is the same; it skips u's spheres for a sphere on the
-      // far side of its clump (no speed-up measured: bench/JOURNAL.md, twenty-sixth session).
+      // far side of its clump (no speed-up measurable in bench/ab.sh on clumps80: bench/JOURNAL.md).
       const double cut_u = ri + unit_bound_[u].r;
       if (norm2(unit_bound_[u].c - xi) >= cut_u * cut_u) continue;
       for (std::uint32_t j = unit_begin_[u]; j < unit_begin_[u + 1]; ++j) {
