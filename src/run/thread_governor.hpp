@@ -1,8 +1,9 @@
 #pragma once
 // The run's thread count under load (docs/performance.md, "Under load"). OpenMP threads that
 // wait at a barrier for a partner the OS has descheduled (another process took its core) make
-// the whole team wait: beside one busy process on a 2-core machine, 2 threads ran at about
-// half the speed of 1 (a quarter before their waits yielded the core, core/team_wait.hpp). So
+// the whole team wait: beside one busy process on a 2-core machine, 2 threads ran at 0.6-0.7
+// of 1 thread's speed (0.28 before their waits yielded the core, core/team_wait.hpp;
+// bench/under_load.sh). So
 // between slices of steps the governor measures, every 0.3 s, how much of the cores other
 // processes use (the cores' busy time from /proc/stat less this process's CPU time) and runs on
 // the cores left: fewer threads when others take cores, more again when they leave, never more
