@@ -16,6 +16,7 @@
 
 #include "core/error.hpp"
 #include "core/steps.hpp"
+#include "core/team_wait.hpp"
 #include "io/archive.hpp"
 #include "talus/talus.hpp"
 #include "talus/version.hpp"
@@ -176,6 +177,7 @@ auto state_view(const Owner& (Simulation::*owner)() const, std::vector<T> Owner:
 PYBIND11_MODULE(_talus, m) {
   m.doc() = "talus: DEM of rock slope failures (the compiled part; use the talus package)";
   m.attr("version") = kVersion;
+  m.attr("team_spin_count") = kTeamSpinCount;  // what __init__.py sets before loading this (core/team_wait.hpp)
 
   static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
   static py::exception<PhysicsFault> physics_fault(m, "PhysicsFault", PyExc_RuntimeError);

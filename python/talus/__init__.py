@@ -12,9 +12,11 @@ the command line does, and read run and study folders as tables. docs/python.md 
 
 import os
 
-# The OpenMP threads' wait, as the talus command runs (src/core/team_wait.hpp): libgomp reads it
+# The OpenMP threads' wait, as the talus command runs (src/core/team_wait.hpp: kTeamSpinCount,
+# the extension's team_spin_count, which tests/python checks this against): libgomp reads it
 # when it is loaded, with the extension below, unless another module loaded it before.
-if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
+_team_wait_set = "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ
+if _team_wait_set:
     os.environ["GOMP_SPINCOUNT"] = "1000"
 
 from ._talus import InputError, PhysicsFault, Scenario, Simulation, StateError, version  # noqa: F401

@@ -300,3 +300,10 @@ def test_an_angular_rock_without_a_sphere_count_gets_its_own_default():
     k = index == 0
     r = sim.radii[k].copy()
     assert np.isclose(r.max(), 0.022 / 2) and np.isclose(r.min(), 0.5 * 0.022 / 2)  # the core, the grid
+
+
+def test_team_wait_as_the_command_line_runs():
+    # __init__.py sets the OpenMP wait before loading the extension: the C++ constant's value.
+    if not talus._team_wait_set:
+        pytest.skip("the user's OMP_WAIT_POLICY or GOMP_SPINCOUNT: kept")
+    assert os.environ["GOMP_SPINCOUNT"] == talus._talus.team_spin_count
