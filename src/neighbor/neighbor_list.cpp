@@ -308,7 +308,6 @@ void NeighborList::sphere_pair_candidates(const Particles& p, const CellGrid& g)
 // pair. Units B > A only: a sphere of A owns pairs with higher indices.
 void NeighborList::unit_pair_candidates(const Particles& p, const CellGrid& g) {
   const std::size_t n = p.size();
-  const Vec3 lo = g.lo;
   unit_begin_.clear();
   unit_of_.resize(n);
   const std::uint8_t* joins = ghost_joins_ ? ghost_joins_->data() : nullptr;
@@ -331,6 +330,74 @@ void NeighborList::unit_pair_candidates(const Particles& p, const CellGrid& g) {
     unit_bound_[u] = {c, r * (1.0 + 1e-12)};  // round-off in the distances must not lose a pair
     umax = std::max(umax, unit_bound_[u].r);
   }
+  // A ghost unit (a free sphere, or the ghosts of one clump) never pairs with another here:
+  // another rank owns those pairs.
+  if (ghosts_) unit_neighbours_by_grid(p, g, umax);
+  else unit_neighbours_in_storage(g, umax);
+  // Units in increasing order and each a contiguous range: the row comes out in increasing j.
+  collect_by_row(n, pair_bufs_, pairs.i_begin, pairs.j, [&](std::size_t i, std::vector<std::uint32_t>& out) {
+    const Vec3 xi = p.x[i];
+    const double ri = p.radius[i] + skin_m_;
+    const std::uint32_t a = unit_of_[i];
+    const bool ghost_i = ghosts_ && p.body[i] == kGhostSphere;  // then only pairs with a sphere of this rank
+    for (std::uint32_t q = unit_nb_begin_[a]; q < unit_nb_begin_[a + 1]; ++q) {
+      const std::uint32_t u = unit_nb_[q];
+      // Sphere i against unit u's bounding sphere first: a sphere j of u within r_i + r_j +
+      // skin has u's centre within r_i + skin + R_u (the same inequality as above), so this
+      // drops no candidate and the row is the same; it skips u's spheres for a sphere on the
+      // far side of its clump. (Listing once per pair of units the spheres of u that can reach
+      // unit a at all cost more than it saved: bench/JOURNAL.md.)
+      const double cut_u = ri + unit_bound_[u].r;
+      if (norm2(unit_bound_[u].c - xi) >= cut_u * cut_u) continue;
+      for (std::uint32_t j = unit_begin_[u]; j < unit_begin_[u + 1]; ++j) {
+        if (ghost_i && p.body[j] == kGhostSphere) continue;
+        const double cut = ri + p.radius[j];
+        if (norm2(p.x[j] - xi) < cut * cut) out.push_back(j);
+      }
+    }
+  });
+}
+
+// Each unit's higher neighbours (B > A within R_A + R_B + skin) in increasing B, from the
+// storage order itself: after sort_by_cell the units lie in the sphere grid's cell order (each
+// in the cell of its mean centre), so the units of cells f0..f1 of one grid row are one
+// contiguous index range, and the rows of a window around A, visited slow axis first, give
+// the neighbours already in increasing order (no sort per row, no second grid). The window
+// reaches R_A + skin + R_max from A's centre, and a little more: a unit's sorting centre and
+// its bounding sphere's centre may differ in the last bits.
+void NeighborList::unit_neighbours_in_storage(const CellGrid& g, double umax) {
+  const std::size_t nu = unit_bound_.size(), n = unit_of_.size();
+  const std::int64_t n_mid = g.dim(1), n_fast = g.dim(2);
+  auto unit_at = [&](std::uint32_t s) { return s < n ? unit_of_[s] : static_cast<std::uint32_t>(nu); };
+  const double margin = 1e-6 * g.cell;
+  collect_by_row(nu, unit_bufs_, unit_nb_begin_, unit_nb_, [&](std::size_t a, std::vector<std::uint32_t>& out) {
+    const Vec3 ca = unit_bound_[a].c;
+    const double ra = unit_bound_[a].r + skin_m_;
+    const double reach = ra + umax + margin;
+    const Vec3 lo_x = ca - Vec3{reach, reach, reach}, hi_x = ca + Vec3{reach, reach, reach};
+    const std::int64_t s0 = g.coord(lo_x, g.axis[0]), s1 = g.coord(hi_x, g.axis[0]);
+    const std::int64_t m0 = g.coord(lo_x, g.axis[1]), m1 = g.coord(hi_x, g.axis[1]);
+    const std::int64_t f0 = g.coord(lo_x, g.axis[2]), f1 = g.coord(hi_x, g.axis[2]);
+    for (std::int64_t sl = s0; sl <= s1; ++sl)
+      for (std::int64_t m = m0; m <= m1; ++m) {
+        const std::int64_t row = (sl * n_mid + m) * n_fast;
+        std::uint32_t b = unit_at(cell_start_[static_cast<std::size_t>(row + f0)]);
+        const std::uint32_t e = unit_at(cell_start_[static_cast<std::size_t>(row + f1 + 1)]);
+        if (b <= a) b = static_cast<std::uint32_t>(a + 1);
+        for (std::uint32_t u = b; u < e; ++u) {
+          const double cut = ra + unit_bound_[u].r;
+          if (norm2(unit_bound_[u].c - ca) < cut * cut) out.push_back(u);
+        }
+      }
+  });
+}
+
+// The same neighbours from a grid of units (a decomposed run's build, whose ghosts of one clump
+// are a unit that need not lie in its clump's cell): cells 2 R_max + skin wide, 27 of them
+// around each unit, each row sorted.
+void NeighborList::unit_neighbours_by_grid(const Particles& p, const CellGrid& g, double umax) {
+  const std::size_t nu = unit_bound_.size();
+  const Vec3 lo = g.lo;
   double ucell = 2.0 * umax + skin_m_;
   const auto ud = grid_dims(g.ext, ucell, nu);
   const double inv_ucell = 1.0 / ucell;
@@ -345,8 +412,6 @@ void NeighborList::unit_pair_candidates(const Particles& p, const CellGrid& g) {
   bucket_sort(ukey, static_cast<std::size_t>(ud[0] * ud[1] * ud[2]), unit_cell_start_, unit_list_);
   unit_scan_.resize(nu);
   for (std::size_t k = 0; k < nu; ++k) unit_scan_[k] = unit_bound_[unit_list_[k]];
-  // A ghost unit (a free sphere, or the ghosts of one clump) never pairs with another here:
-  // another rank owns those pairs.
   const bool ghosts = ghosts_;
   auto ghost_unit = [&](std::size_t u) { return ghosts && p.body[unit_begin_[u]] == kGhostSphere; };
   collect_by_row(nu, unit_bufs_, unit_nb_begin_, unit_nb_, [&](std::size_t a, std::vector<std::uint32_t>& out) {
@@ -366,27 +431,6 @@ void NeighborList::unit_pair_candidates(const Particles& p, const CellGrid& g) {
         }
       }
     std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
-  });
-  // Units in increasing order and each a contiguous range: the row comes out in increasing j.
-  collect_by_row(n, pair_bufs_, pairs.i_begin, pairs.j, [&](std::size_t i, std::vector<std::uint32_t>& out) {
-    const Vec3 xi = p.x[i];
-    const double ri = p.radius[i] + skin_m_;
-    const std::uint32_t a = unit_of_[i];
-    const bool ghost_i = ghosts_ && p.body[i] == kGhostSphere;  // then only pairs with a sphere of this rank
-    for (std::uint32_t q = unit_nb_begin_[a]; q < unit_nb_begin_[a + 1]; ++q) {
-      const std::uint32_t u = unit_nb_[q];
-      // Sphere i against unit u's bounding sphere first: a sphere j of u within r_i + r_j +
-      // skin has u's centre within r_i + skin + R_u (the same inequality as above), so this
-      // drops no candidate and the row is the same; it skips u's spheres for a sphere on the
-      // far side of its clump (no speed-up measurable in bench/ab.sh on clumps80: bench/JOURNAL.md).
-      const double cut_u = ri + unit_bound_[u].r;
-      if (norm2(unit_bound_[u].c - xi) >= cut_u * cut_u) continue;
-      for (std::uint32_t j = unit_begin_[u]; j < unit_begin_[u + 1]; ++j) {
-        if (ghost_i && p.body[j] == kGhostSphere) continue;
-        const double cut = ri + p.radius[j];
-        if (norm2(p.x[j] - xi) < cut * cut) out.push_back(j);
-      }
-    }
   });
 }
 

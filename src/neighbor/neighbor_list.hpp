@@ -119,6 +119,8 @@ class NeighborList {
   void sort_by_cell(Particles& p, const CellGrid& g);
   void sphere_pair_candidates(const Particles& p, const CellGrid& g);
   void unit_pair_candidates(const Particles& p, const CellGrid& g);
+  void unit_neighbours_in_storage(const CellGrid& g, double umax);
+  void unit_neighbours_by_grid(const Particles& p, const CellGrid& g, double umax);
   void finish_pairs(const Particles& p);
   void wall_candidates(const Particles& p, const std::vector<Wall>& walls, const MeshSet& meshes, const CellGrid& g);
   void finish_walls(const Particles& p, std::uint32_t nwall);
