@@ -15,25 +15,23 @@
 namespace talus {
 namespace {
 
-// One pass over rows 0..n-1: gen(i, out) appends row i's entries. Each thread takes one
-// contiguous block of rows and the blocks are concatenated in thread order, so `flat` is
-// ordered by row and identical for any thread count. begin gets n+1 offsets.
+// One pass over rows 0..n-1: gen(i, out) appends row i's entries. The rows are cut into
+// chunks of consecutive rows (several per thread), each with its own buffer, handed to the
+// threads as they come free: rows differ in cost (a dense deposit's against a flying
+// front's) and equal blocks of rows left one thread waiting for the other. The chunks are
+// concatenated in row order, so `flat` is ordered by row and identical for any thread count
+// and whichever thread filled a chunk. begin gets n+1 offsets.
 template <class T, class Gen>
 void collect_by_row(std::size_t n, std::vector<std::vector<T>>& bufs, std::vector<std::uint32_t>& begin,
                     std::vector<T>& flat, Gen&& gen) {
   begin.assign(n + 1, 0);
-  bufs.resize(static_cast<std::size_t>(omp_get_max_threads()));
-  std::vector<std::size_t> block_lo(bufs.size() + 1, n);
-  int used = 1;
-#pragma omp parallel if (n >= kMinParallelItems)
-  {
-    const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
-#pragma omp single
-    used = static_cast<int>(nt);
-    const std::size_t lo = n * t / nt, hi = n * (t + 1) / nt;
-    block_lo[t] = lo;
-    std::vector<T>& out = bufs[t];
+  const bool team = n >= kMinParallelItems && omp_get_max_threads() > 1;
+  const std::size_t chunks = team ? std::min<std::size_t>(16 * static_cast<std::size_t>(omp_get_max_threads()), n / 64) : 1;
+  if (bufs.size() < chunks) bufs.resize(chunks);
+#pragma omp parallel for schedule(dynamic, 1) if (team)
+  for (std::size_t c = 0; c < chunks; ++c) {
+    const std::size_t lo = n * c / chunks, hi = n * (c + 1) / chunks;
+    std::vector<T>& out = bufs[c];
     out.clear();
     for (std::size_t i = lo; i < hi; ++i) {
       const std::size_t before = out.size();
@@ -43,9 +41,9 @@ void collect_by_row(std::size_t n, std::vector<std::vector<T>>& bufs, std::vecto
   }
   for (std::size_t i = 0; i < n; ++i) begin[i + 1] += begin[i];
   flat.resize(begin[n]);
-#pragma omp parallel for schedule(static, 1) if (n >= kMinParallelItems)
-  for (int t = 0; t < used; ++t)
-    std::copy(bufs[t].begin(), bufs[t].end(), flat.begin() + begin[block_lo[t]]);
+#pragma omp parallel for schedule(static) if (team)
+  for (std::size_t c = 0; c < chunks; ++c)
+    std::copy(bufs[c].begin(), bufs[c].end(), flat.begin() + begin[n * c / chunks]);
 }
 
 // Cell counts per axis for cells at least `cell` wide over `ext`. A sparse cloud spread over a
@@ -197,7 +195,9 @@ void NeighborList::sort_by_cell(Particles& p, const CellGrid& g) {
   const std::size_t n = p.size();
   const std::uint32_t nbody = g.nbody;
   cell_of_.resize(n);
+  const bool team = n >= kMinParallelItems;
   if (nbody == 0) {
+#pragma omp parallel for schedule(static) if (team)
     for (std::size_t k = 0; k < n; ++k) cell_of_[k] = g.index(p.x[k]);
     bucket_sort(cell_of_, g.cells(), cell_start_, perm_);
   } else {
@@ -209,15 +209,18 @@ void NeighborList::sort_by_cell(Particles& p, const CellGrid& g) {
     std::vector<std::uint32_t> key(n);
     for (std::size_t k = 0; k < n; ++k) key[k] = p.body[k] == kNoBody ? nbody : p.body[k];
     bucket_sort(key, std::size_t{nbody} + 1, cell_start_, by_body);
+#pragma omp parallel for schedule(static) if (team)
     for (std::size_t k = 0; k < n; ++k) {
       const std::uint32_t o = by_body[k], b = p.body[o];
       cell_of_[k] = g.index(b == kNoBody ? p.x[o] : sum[b] * (1.0 / count[b]));
     }
     bucket_sort(cell_of_, g.cells(), cell_start_, perm_);
-    for (std::uint32_t& o : perm_) o = by_body[o];
+#pragma omp parallel for schedule(static) if (team)
+    for (std::size_t k = 0; k < n; ++k) perm_[k] = by_body[perm_[k]];
   }
   cell_base_ = 0;
-  p.permute(perm_);
+  p.permute(perm_, false);  // x_build is set here
+#pragma omp parallel for schedule(static) if (team)
   for (std::size_t k = 0; k < n; ++k) p.x_build[k] = p.x[k];
 }
 
@@ -320,6 +323,7 @@ void NeighborList::unit_pair_candidates(const Particles& p, const CellGrid& g) {
   unit_begin_.push_back(static_cast<std::uint32_t>(n));
   unit_bound_.resize(nu);
   double umax = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : umax) if (nu >= kMinParallelItems)
   for (std::size_t u = 0; u < nu; ++u) {
     Vec3 c{};
     for (std::uint32_t k = unit_begin_[u]; k < unit_begin_[u + 1]; ++k) c += p.x[k];

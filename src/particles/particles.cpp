@@ -1,6 +1,11 @@
 #include "particles/particles.hpp"
 
+#include <omp.h>
+
 #include <numbers>
+#include <type_traits>
+
+#include "core/parallel.hpp"
 
 namespace talus {
 
@@ -50,12 +55,6 @@ std::uint32_t Particles::add_clump_sphere(double radius_m, std::uint16_t mat, st
 
 namespace {
 template <class T>
-void apply_perm(std::vector<T>& a, const std::vector<std::uint32_t>& perm, std::vector<T>& tmp) {
-  tmp.resize(perm.size());
-  for (std::size_t k = 0; k < perm.size(); ++k) tmp[k] = a[perm[k]];
-  a.swap(tmp);
-}
-template <class T>
 void apply_keep(std::vector<T>& a, const std::vector<char>& remove) {
   std::size_t o = 0;
   for (std::size_t k = 0; k < a.size(); ++k)
@@ -72,20 +71,33 @@ std::size_t Particles::memory_bytes() const {
          (tag.capacity() + carry.capacity() + body.capacity()) * sizeof(std::uint32_t);
 }
 
-void Particles::permute(const std::vector<std::uint32_t>& perm) {
+void Particles::permute(const std::vector<std::uint32_t>& perm, bool keep_x_build) {
+  // One temporary per element type, swapped with each array in turn. A team gathers each
+  // array (every element written once, by one thread): this was a serial part of every
+  // neighbour build, the second thread idle through it.
   std::vector<Vec3> tv;
   std::vector<double> td;
   std::vector<std::uint16_t> tm;
   std::vector<std::uint32_t> tt;
-  apply_perm(x, perm, tv); apply_perm(v, perm, tv); apply_perm(w, perm, tv);
-  apply_perm(f, perm, tv); apply_perm(t, perm, tv); apply_perm(x_build, perm, tv);
-  apply_perm(radius, perm, td); apply_perm(mass, perm, td); apply_perm(inv_mass, perm, td);
-  apply_perm(inertia, perm, td); apply_perm(inv_inertia, perm, td);
-  apply_perm(material, perm, tm);
-  apply_perm(tag, perm, tt);
-  apply_perm(carry, perm, tt);
-  apply_perm(body, perm, tt);
-  apply_perm(offset, perm, tv);
+  auto temporary = [&](auto& a) -> auto& {
+    using T = typename std::decay_t<decltype(a)>::value_type;
+    if constexpr (std::is_same_v<T, Vec3>) return tv;
+    else if constexpr (std::is_same_v<T, double>) return td;
+    else if constexpr (std::is_same_v<T, std::uint16_t>) return tm;
+    else return tt;
+  };
+  const std::size_t n = perm.size();
+#pragma omp parallel if (n >= kMinParallelItems && !omp_in_parallel())
+  for_each_array([&](auto& a) {
+    if (!keep_x_build && static_cast<const void*>(&a) == static_cast<const void*>(&x_build)) return;
+    auto& tmp = temporary(a);
+#pragma omp single
+    tmp.resize(n);
+#pragma omp for schedule(static)
+    for (std::size_t k = 0; k < n; ++k) tmp[k] = a[perm[k]];
+#pragma omp single
+    a.swap(tmp);
+  });
 }
 
 void Particles::remove_flagged(const std::vector<char>& r) {

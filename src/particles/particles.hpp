@@ -53,8 +53,9 @@ struct Particles {
     fn(radius), fn(mass), fn(inv_mass), fn(inertia), fn(inv_inertia);
     fn(material), fn(tag), fn(body), fn(carry);
   }
-  /// Reorder every array: new index k takes the particle that was at perm[k].
-  void permute(const std::vector<std::uint32_t>& perm);
+  /// Reorder every array: new index k takes the particle that was at perm[k]. Without
+  /// keep_x_build x_build is left as it was (the caller sets it anew).
+  void permute(const std::vector<std::uint32_t>& perm, bool keep_x_build = true);
   /// Remove the particles flagged in `remove` (same length as size()); keeps order.
   void remove_flagged(const std::vector<char>& remove);
 };
