@@ -496,7 +496,10 @@ void NeighborList::wall_candidates(const Particles& p, const std::vector<Wall>& 
       std::vector<std::uint32_t> fixed;
       for (std::uint32_t t = 0; t < ntri; ++t)
         if (!meshes.meshes[meshes.mesh_of[t]].motion.moves()) fixed.push_back(t);
-      static_bins_.build(meshes, fixed, cell, reach);
+      // Half the particles' cells: a sphere tests the triangles binned with its cell, those
+      // within reach of any point of it, and a cell no wider than the reach holds about half
+      // as many (which triangles pass, and their order, do not depend on the bins' cells).
+      static_bins_.build(meshes, fixed, 0.5 * cell, reach);
     }
     std::vector<std::uint32_t> moving;
     for (std::uint32_t t = 0; t < ntri; ++t)
