@@ -158,21 +158,30 @@ DriftReport Simulation::body_forces(double kick_dt, bool drift_next, bool& bad, 
   const BodyStep step = body_step(kick_dt, drift_next);
   double disp2 = 0.0;
   bool left = false, nonfinite = false;
+  // Work before body b: its first entry in the CSR of spheres (the spheres of bodies < b).
+  const std::uint32_t* sphere_begin = b_.sphere_begin.data();
+  auto body_work = [sphere_begin](std::size_t b) { return std::uint64_t{sphere_begin[b]}; };
+  body_speeds_.update(static_cast<std::size_t>(omp_get_max_threads()));
   // One thread team: unless the gather did it, the spheres' second-partner slots (blocks of
-  // equal work, as in the gather), then the bodies in runs (static schedule).
-  auto pass = [&] {
+  // equal work, as in the gather), then the bodies in blocks of equal spheres sized by each
+  // thread's measured speed, as the contact pass's (a static split left the slower vCPU 1.3x
+  // behind: perf samples per thread of the base case).
+  auto pass = [&](double& d2, bool& out) {
     if (!slots_added) {
       const auto [k_begin, k_end] = balanced_block(n, work);
       slots.add_range(k_begin, k_end, fs, ts);  // now each sphere's total, kept for output
 #pragma omp barrier
     }
-    body_pass(b_, p_, body_f_, body_t_, step, disp2, left, nonfinite);
+    const double t_start = omp_get_wtime();
+    const auto [b_begin, b_end] = balanced_block(b_.size(), body_work, &body_speeds_.speed);
+    body_pass(b_, p_, body_f_, body_t_, step, b_begin, b_end, d2, out, nonfinite);
+    body_speeds_.record(omp_get_wtime() - t_start, body_work(b_end) - body_work(b_begin));
   };
   if (clump_spheres_ >= kMinParallelItems || omp_in_parallel()) {  // below it no region: see contact_forces
-#pragma omp parallel
-    pass();
+#pragma omp parallel reduction(max : disp2) reduction(|| : left)
+    pass(disp2, left);
   } else {
-    pass();
+    pass(disp2, left);
   }
   // A non-finite sphere force makes its body's sum non-finite (inf − inf is NaN).
   bad = bad || nonfinite;

@@ -290,7 +290,7 @@ class Simulation {
   std::vector<std::uint16_t> mesh_material_;
   int single_material_ = -1;  // every particle's material, if they share one (set at rebuilds)
   // Per thread: the contact pass's and the gather's measured speeds, for their blocks.
-  ThreadSpeeds contact_speeds_, gather_speeds_;
+  ThreadSpeeds contact_speeds_, gather_speeds_, body_speeds_;
   std::vector<Vec3> body_f_, body_t_;  // per body, world frame, for the unfused kick
   std::size_t clump_spheres_ = 0;
   NeighborList nl_;

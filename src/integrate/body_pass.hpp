@@ -33,15 +33,15 @@ void place_spheres(const Bodies& bd, std::size_t b, Particles& p, const Vec3& lo
 void sum_body_forces(const Bodies& bd, const Particles& p, const Vec3& g, std::size_t b0, std::size_t b1, Vec3* f_out,
                      Vec3* t_out);
 
-/// Every body's forces (F = M g + Σ F_s, T = Σ (T_s + (x_s − X) × F_s) over its spheres in CSR
-/// order, kept in body_f, body_t), then the kicks, rotation and placement of `step`. A
-/// worksharing loop: call it from every thread of a team (or outside one). Sets nonfinite
-/// when a body's sum is not finite (that body is not moved).
+/// Bodies [b_begin, b_end)'s forces (F = M g + Σ F_s, T = Σ (T_s + (x_s − X) × F_s) over their
+/// spheres in CSR order, kept in body_f, body_t), then the kicks, rotation and placement of
+/// `step`: one thread's block of the body pass (each body's arithmetic is its own, so any
+/// split gives the same bits). Raises disp2 and left (this thread's), sets nonfinite when a
+/// body's sum is not finite (that body is not moved).
 /// Inline: it runs inside the caller's thread team, where the compiler keeps its arrays in
 /// registers (an out-of-line call took 1.15x the time of the loop, bench/JOURNAL.md).
 inline void body_pass(Bodies& bd, Particles& p, std::vector<Vec3>& body_f, std::vector<Vec3>& body_t, const BodyStep& step,
-               double& disp2, bool& left, bool& nonfinite) {
-  const std::size_t nb = bd.size();
+                      std::size_t b_begin, std::size_t b_end, double& disp2, bool& left, bool& nonfinite) {
   const Vec3 g = step.gravity_mps2;
   const double kick_dt = step.kick_dt, half = step.half_dt, dt = step.dt;
   const bool drift_next = step.drift_next;
@@ -60,11 +60,9 @@ inline void body_pass(Bodies& bd, Particles& p, std::vector<Vec3>& body_f, std::
   Vec3* __restrict bf = body_f.data();
   Vec3* __restrict bt = body_t.data();
   constexpr std::size_t kRun = 64;
-  const std::size_t nrun = (nb + kRun - 1) / kRun;
-  bool bad = false;  // this thread's
-#pragma omp for schedule(static) reduction(max : disp2) reduction(|| : left)
-  for (std::size_t r = 0; r < nrun; ++r) {
-    const std::size_t b0 = r * kRun, b1 = std::min(nb, b0 + kRun);
+  bool bad = false;
+  for (std::size_t b0 = b_begin; b0 < b_end; b0 += kRun) {
+    const std::size_t b1 = std::min(b_end, b0 + kRun);
     sum_body_forces(bd, p, g, b0, b1, bf, bt);
     for (std::size_t b = b0; b < b1; ++b) {
       const Vec3 F = bf[b], T = bt[b];
