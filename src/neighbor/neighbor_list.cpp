@@ -340,6 +340,8 @@ void NeighborList::unit_pair_candidates(const Particles& p, const CellGrid& g) {
   else unit_neighbours_in_storage(g, umax);
   // Units in increasing order and each a contiguous range: the row comes out in increasing j.
   collect_by_row(n, pair_bufs_, pairs.i_begin, pairs.j, [&](std::size_t i, std::vector<std::uint32_t>& out) {
+    thread_local std::vector<std::uint32_t> row(256);  // this row's entries, then appended to out
+    std::size_t kept = 0;
     const Vec3 xi = p.x[i];
     const double ri = p.radius[i] + skin_m_;
     const std::uint32_t a = unit_of_[i];
@@ -353,12 +355,23 @@ void NeighborList::unit_pair_candidates(const Particles& p, const CellGrid& g) {
       // unit a at all cost more than it saved: bench/JOURNAL.md.)
       const double cut_u = ri + unit_bound_[u].r;
       if (norm2(unit_bound_[u].c - xi) >= cut_u * cut_u) continue;
-      for (std::uint32_t j = unit_begin_[u]; j < unit_begin_[u + 1]; ++j) {
-        if (ghost_i && p.body[j] == kGhostSphere) continue;
+      // Branch-free: every sphere of u is written at the row's end and kept (the count moves
+      // on) only where it passes; whether a nearby sphere passes is a coin toss a branch
+      // predictor loses. (Room for a unit's spheres first: one check per unit.)
+      const std::uint32_t jb = unit_begin_[u], je = unit_begin_[u + 1];
+      if (kept + (je - jb) > row.size()) {
+        out.insert(out.end(), row.begin(), row.begin() + kept);
+        kept = 0;
+        if (je - jb > row.size()) row.resize(je - jb);
+      }
+      for (std::uint32_t j = jb; j < je; ++j) {
         const double cut = ri + p.radius[j];
-        if (norm2(p.x[j] - xi) < cut * cut) out.push_back(j);
+        row[kept] = j;
+        kept += static_cast<std::size_t>(norm2(p.x[j] - xi) < cut * cut) &
+                static_cast<std::size_t>(!(ghost_i && p.body[j] == kGhostSphere));
       }
     }
+    out.insert(out.end(), row.begin(), row.begin() + kept);
   });
 }
 
