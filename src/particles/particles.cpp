@@ -87,12 +87,13 @@ void Particles::permute(const std::vector<std::uint32_t>& perm, bool keep_x_buil
     else return tt;
   };
   const std::size_t n = perm.size();
+  tv.resize(n), td.resize(n), tm.resize(n), tt.resize(n);  // sized once: a swap leaves one of n
+  // Two barriers per array (the gather's, the swap's): each waits for a descheduled thread
+  // when other processes load the cores (bench/under_load.sh).
 #pragma omp parallel if (n >= kMinParallelItems && !omp_in_parallel())
   for_each_array([&](auto& a) {
     if (!keep_x_build && static_cast<const void*>(&a) == static_cast<const void*>(&x_build)) return;
     auto& tmp = temporary(a);
-#pragma omp single
-    tmp.resize(n);
 #pragma omp for schedule(static)
     for (std::size_t k = 0; k < n; ++k) tmp[k] = a[perm[k]];
 #pragma omp single
