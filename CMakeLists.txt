@@ -114,6 +114,25 @@ set(TALUS_LIB_SOURCES
   src/io/particle_csv.cpp
   src/core/team_wait.cpp
 )
+# Code that runs once per run or study (the command line, input reading and checking, the
+# scenario's set-up, run folders, studies' planning and results, calibration's bookkeeping) is
+# compiled at -O1 in Release: 40-50 % less compile time for it, and a fresh clone's first
+# command waits on the build (bench/JOURNAL.md). The steps, the fill, the observers and the
+# writers of frames keep -O3. Without -ffast-math the level changes no result (IEEE arithmetic,
+# contraction off): the golden state hashes are the check.
+set(TALUS_COLD_SOURCES
+  apps/talus/main.cpp
+  src/core/error.cpp src/core/input_file.cpp
+  src/study/plan.cpp src/study/results.cpp src/study/scheduler.cpp src/study/study.cpp src/study/ranks.cpp
+  src/calibrate/calibrate.cpp src/calibrate/measurements.cpp src/calibrate/lab_tests.cpp
+  src/scenario/schema.cpp src/scenario/scenario.cpp src/scenario/load.cpp src/scenario/cross_check.cpp
+  src/scenario/extract.cpp src/scenario/extract_bodies.cpp src/scenario/extract_run.cpp
+  src/scenario/extract_walls.cpp src/scenario/build.cpp src/scenario/timestep.cpp
+  src/run/run_folder.cpp src/run/protocol.cpp src/run/ranks_run.cpp src/run/report.cpp src/run/runner.cpp
+  src/io/toml_schema.cpp src/io/json.cpp src/io/folder_lock.cpp
+)
+set_source_files_properties(${TALUS_COLD_SOURCES} PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release>:-O1>")
+
 # The library, as `name`: talus_lib for the programs; talus_lib_pic, position-independent, for
 # the Python module (python/), so that the programs' code is not compiled for a shared object.
 function(talus_library name pic)
@@ -162,15 +181,21 @@ else()
   message(STATUS "talus: no MPI found (libopenmpi-dev): studies run on one machine")
 endif()
 
-add_executable(talus apps/talus/main.cpp)
-target_link_libraries(talus PRIVATE talus_lib CLI11::CLI11)
-target_compile_definitions(talus PRIVATE TALUS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# The command line's own file compiles beside the library's, needing only headers: a target
+# linked to the library would wait for all of it (the Makefile generator), one core idle for
+# its 10 s at the end of `tools/setup.sh talus`.
+add_library(talus_cli OBJECT apps/talus/main.cpp)
+target_include_directories(talus_cli PRIVATE include src ${CMAKE_BINARY_DIR}/generated)
+target_compile_options(talus_cli PRIVATE ${TALUS_FP} ${TALUS_WARNINGS})
+target_compile_definitions(talus_cli PRIVATE TALUS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_link_libraries(talus_cli PRIVATE tomlplusplus::tomlplusplus fmt::fmt Eigen3::Eigen OpenMP::OpenMP_CXX CLI11::CLI11)
+add_executable(talus $<TARGET_OBJECTS:talus_cli>)
+target_link_libraries(talus PRIVATE talus_lib)
 # `talus plot` runs this copy, beside the executable.
 configure_file(tools/talus_plot.py ${CMAKE_BINARY_DIR}/talus_plot.py COPYONLY)
 foreach(part __init__ common folders run study calibration)  # its package, beside it (tools/talusplot; folders.py is the Python module's reader)
   configure_file(tools/talusplot/${part}.py ${CMAKE_BINARY_DIR}/talusplot/${part}.py COPYONLY)
 endforeach()
-target_compile_options(talus PRIVATE ${TALUS_WARNINGS})
 
 # Fuzz campaigns (tools/fuzz.sh; clang only): every file of the library built with libFuzzer's
 # coverage and ASan + UBSan, one fuzz_<target> per reader in tests/fuzz.
