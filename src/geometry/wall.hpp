@@ -46,4 +46,16 @@ inline WallPoint closest_point(const Wall& w, const Vec3& c) {
   return {w.normal, 0.0};
 }
 
+/// Whether the centre c is closer than `cut` to the wall (a plane: on its side, or behind it):
+/// closest_point's distance without its square root and division, for the neighbour build's
+/// candidate test. At the bound itself the two can differ in the last bit, which no result
+/// sees: a candidate that far away cannot touch before the next build.
+inline bool closer_than(const Wall& w, const Vec3& c, double cut) {
+  if (w.type == WallType::Plane) return dot(c - w.point, w.normal) < cut;
+  const Vec3 q = c - w.point;
+  const double s = std::clamp(dot(q, w.u1), 0.0, w.len1);
+  const double t = std::clamp(dot(q, w.u2), 0.0, w.len2);
+  return norm2(q - s * w.u1 - t * w.u2) < cut * cut;
+}
+
 }  // namespace talus

@@ -525,11 +525,9 @@ void NeighborList::wall_candidates(const Particles& p, const std::vector<Wall>& 
   std::size_t too_many = 0;
   collect_by_row(n, wall_bufs_, wc.begin, wc.wall, [&](std::size_t k, std::vector<std::uint32_t>& out) {
     if (ghosts_ && p.body[k] == kGhostSphere) return;  // its owner's contact
-    for (std::size_t w = 0; w < walls.size(); ++w) {
-      if (!walls[w].active) continue;
-      if (closest_point(walls[w], p.x[k]).distance < p.radius[k] + skin_m_)
+    for (std::size_t w = 0; w < walls.size(); ++w)
+      if (walls[w].active && closer_than(walls[w], p.x[k], p.radius[k] + skin_m_))
         out.push_back(static_cast<std::uint32_t>(w));
-    }
     if (!ntri) return;
     const Vec3 xk = p.x[k];
     const double cut = p.radius[k] + skin_m_;
