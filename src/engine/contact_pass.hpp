@@ -66,7 +66,8 @@ struct ContactArrays {
   const double* __restrict m_eff;
   std::uint8_t* __restrict p_touch;
   TangentialHistory* __restrict p_hist;
-  PairSlot* __restrict p_slot;
+  Vec3* __restrict p_force;
+  Vec3* __restrict p_torque_j;
   // wall candidates
   const std::uint32_t* __restrict wb;
   const std::uint32_t* __restrict wwall;
@@ -93,7 +94,7 @@ struct ContactArrays {
     x = p.x.data(), v = p.v.data(), w = p.w.data(), rad = p.radius.data(), mass = p.mass.data();
     mat = p.material.data(), fo = p.f.data(), to = p.t.data();
     ib = pc.i_begin.data(), pi = pc.i.data(), pj = pc.j.data(), r_eff = pc.r_eff.data(), m_eff = pc.m_eff.data();
-    p_touch = pc.touching.data(), p_hist = pc.history.data(), p_slot = pc.slot.data();
+    p_touch = pc.touching.data(), p_hist = pc.history.data(), p_force = pc.force.data(), p_torque_j = pc.torque_j.data();
     wb = wc.begin.data(), wwall = wc.wall.data(), w_part = wc.particle.data(), w_touch = wc.touching.data();
     w_hist = wc.history.data();
     p_roll = Law::Rolling::kHasHistory ? pc.rolling.data() : nullptr;
@@ -256,7 +257,8 @@ class ContactPass {
                                                     Law::Rolling::kHasHistory ? a.p_roll + c : nullptr, a.dt);
       const LeverTorques lt = lever_torques(s.normal, r.force, r.torque, s.arm_i_m, s.arm_j_m);
       a.p_touch[c] = 1;
-      a.p_slot[c] = {r.force, lt.on_j};
+      a.p_force[c] = r.force;
+      a.p_torque_j[c] = lt.on_j;
       fi += r.force;
       ti += lt.on_i;
       too_deep = too_deep || s.overlap_m > a.limit * std::min(ri, rj);
@@ -284,7 +286,8 @@ class ContactPass {
     const double* __restrict mass = a.mass;
     std::uint8_t* __restrict touch = a.p_touch;
     TangentialHistory* __restrict hist = a.p_hist;
-    PairSlot* __restrict p_slot = a.p_slot;
+    Vec3* __restrict p_force = a.p_force;
+    Vec3* __restrict p_torque_j = a.p_torque_j;
     RollingHistory* __restrict p_roll = a.p_roll;
     const auto* table = a.table;
     const std::size_t nmat = a.nmat;
@@ -308,7 +311,8 @@ class ContactPass {
         touch[c] = 1;
         hist[c] = {blk.hx[q], blk.hy[q], blk.hz[q]};
         if constexpr (Law::Rolling::kHasHistory) p_roll[c] = {blk.rhx[q], blk.rhy[q], blk.rhz[q]};
-        p_slot[c] = {f, {blk.tjx[q], blk.tjy[q], blk.tjz[q]}};
+        p_force[c] = f;
+        p_torque_j[c] = {blk.tjx[q], blk.tjy[q], blk.tjz[q]};
         fo[o] += f;
         to[o] += Vec3{blk.tix[q], blk.tiy[q], blk.tiz[q]};
         too_deep = too_deep || blk.overlap[q] > limit * std::min(blk.ri[q], blk.rj[q]);

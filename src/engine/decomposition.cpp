@@ -243,7 +243,7 @@ void Simulation::decompose(const Comm& comm) {
     lp.i.push_back(local[i]), lp.j.push_back(local[j]), lp.r_eff.push_back(pc.r_eff[c]), lp.m_eff.push_back(pc.m_eff[c]);
     lp.history.push_back(pc.history[c]);
     if (roll) lp.rolling.push_back(pc.rolling[c]);
-    lp.slot.push_back(pc.slot[c]), lp.touching.push_back(pc.touching[c]);
+    lp.force.push_back(pc.force[c]), lp.torque_j.push_back(pc.torque_j[c]), lp.touching.push_back(pc.touching[c]);
     ++lp.i_begin[local[i] + 1];
   }
   for (std::size_t k = 0; k < keep.size(); ++k) lp.i_begin[k + 1] += lp.i_begin[k];
@@ -831,7 +831,7 @@ void clear_keeping(Bodies& b) {
 }
 void clear_keeping(PairContacts& c) {
   for (auto* v : {&c.i, &c.j, &c.i_begin, &c.j_begin, &c.j_pairs}) v->clear();
-  c.r_eff.clear(), c.m_eff.clear(), c.history.clear(), c.rolling.clear(), c.slot.clear();
+  c.r_eff.clear(), c.m_eff.clear(), c.history.clear(), c.rolling.clear(), c.force.clear(), c.torque_j.clear();
   c.touching.clear();
 }
 void clear_keeping(WallContacts& c) {
@@ -870,7 +870,7 @@ bool Simulation::assemble_gathered(bool touching_only, GatheredState& g) {
     for (std::uint32_t c = pb; c < pe; ++c)
       if (!touching_only || pc.touching[c])
         append(out, PairRow{dd.key[pc.j[c]], pc.r_eff[c], pc.m_eff[c], pc.history[c], roll ? pc.rolling[c] : RollingHistory{},
-                            pc.slot[c].force, pc.slot[c].torque_j, pc.touching[c]});
+                            pc.force[c], pc.torque_j[c], pc.touching[c]});
     for (std::uint32_t c = wb; c < we; ++c)
       if (!touching_only || wc.touching[c])
         append(out, WallRow{wc.wall[c], wc.history[c], wroll ? wc.rolling[c] : RollingHistory{}, wc.touching[c]});
@@ -945,7 +945,7 @@ bool Simulation::assemble_gathered(bool touching_only, GatheredState& g) {
       fpc.i.push_back(static_cast<std::uint32_t>(k)), fpc.j.push_back(index_of(pr.j_key));
       fpc.r_eff.push_back(pr.r_eff), fpc.m_eff.push_back(pr.m_eff), fpc.history.push_back(pr.h);
       if (roll) fpc.rolling.push_back(pr.r);
-      fpc.slot.push_back({pr.force, pr.torque_j}), fpc.touching.push_back(pr.touching);
+      fpc.force.push_back(pr.force), fpc.torque_j.push_back(pr.torque_j), fpc.touching.push_back(pr.touching);
     }
     fpc.i_begin[k + 1] = fpc.i_begin[k] + row.pairs;
     for (std::uint32_t c = 0; c < row.walls; ++c) {

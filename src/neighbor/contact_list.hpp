@@ -18,27 +18,21 @@ std::size_t capacity_bytes(const V&... v) {
   return (... + (v.capacity() * sizeof(typename V::value_type)));
 }
 
-/// What a touching pair leaves its second partner at each step: one record, so that the
-/// contact pass writes, and the gather reads, one stretch of memory per contact instead of
-/// two arrays' (talus_bench small and clumps, bench/JOURNAL.md).
-struct PairSlot {
-  Vec3 force;     ///< on i, N
-  Vec3 torque_j;  ///< on j about its centre, N·m
-};
-
 struct PairContacts {
   std::vector<std::uint32_t> i, j;             // particle indices, i < j
   std::vector<double> r_eff, m_eff;            // R*, m* of the pair, fixed between builds
   std::vector<TangentialHistory> history;
   std::vector<RollingHistory> rolling;         // a rolling model's springs; empty when it has none
-  std::vector<PairSlot> slot;                  // per-step slots for the second partner
+  std::vector<Vec3> force;                     // per-step slots: force on i, N
+  std::vector<Vec3> torque_j;                  // torque on j about its centre, N·m
   std::vector<std::uint8_t> touching;
   std::vector<std::uint32_t> i_begin;          // pairs with first particle k: [i_begin[k], i_begin[k+1])
   std::vector<std::uint32_t> j_begin, j_pairs; // CSR of pairs whose second particle is k
 
   std::size_t size() const { return i.size(); }
   std::size_t memory_bytes() const {
-    return capacity_bytes(i, j, r_eff, m_eff, history, rolling, slot, touching, i_begin, j_begin, j_pairs);
+    return capacity_bytes(i, j, r_eff, m_eff, history, rolling, force, torque_j, touching, i_begin, j_begin,
+                          j_pairs);
   }
 };
 
@@ -76,17 +70,18 @@ struct SecondPartnerSlots {
   const std::uint32_t* __restrict pairs;
   const std::uint32_t* __restrict second;  // j of each pair: the particle an entry belongs to
   const std::uint8_t* __restrict touching;
-  const PairSlot* __restrict slot;
+  const Vec3* __restrict force;
+  const Vec3* __restrict torque_j;
   explicit SecondPartnerSlots(const PairContacts& pc)
       : begin(pc.j_begin.data()), pairs(pc.j_pairs.data()), second(pc.j.data()), touching(pc.touching.data()),
-        slot(pc.slot.data()) {}
+        force(pc.force.data()), torque_j(pc.torque_j.data()) {}
   void add_range(std::size_t lo, std::size_t hi, Vec3* __restrict f, Vec3* __restrict t) const {
     for (std::uint32_t q = begin[lo], e = begin[hi]; q < e; ++q) {
       const std::uint32_t c = pairs[q];
       if (!touching[c]) continue;
       const std::uint32_t k = second[c];
-      f[k] -= slot[c].force;
-      t[k] += slot[c].torque_j;
+      f[k] -= force[c];
+      t[k] += torque_j[c];
     }
   }
 };

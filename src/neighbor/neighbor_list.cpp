@@ -467,7 +467,8 @@ void NeighborList::finish_pairs(const Particles& p) {
   pairs.history.resize(np);
   pairs.rolling.resize(keep_rolling_ ? np : 0);
   RollingHistory* const roll = keep_rolling_ ? pairs.rolling.data() : nullptr;
-  pairs.slot.resize(np);
+  pairs.force.resize(np);
+  pairs.torque_j.resize(np);
   pairs.touching.resize(np);
 #pragma omp parallel for schedule(static) if (n >= kMinParallelItems)
   for (std::size_t i = 0; i < n; ++i) {

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
-#include <stdexcept>
 #include <vector>
 
 #include "geometry/mesh.hpp"
@@ -107,30 +106,14 @@ class NeighborList {
   template <class Ar>
   void transfer(Ar& ar) {
     ar(skin_m_), ar(next_skin_m_), ar(builds);
-    ar(pairs.i), ar(pairs.j), ar(pairs.r_eff), ar(pairs.m_eff), ar(pairs.history), ar(pairs.rolling);
-    transfer_slots(ar);
-    ar(pairs.touching), ar(pairs.i_begin), ar(pairs.j_begin), ar(pairs.j_pairs);
+    ar(pairs.i), ar(pairs.j), ar(pairs.r_eff), ar(pairs.m_eff), ar(pairs.history), ar(pairs.rolling),
+        ar(pairs.force), ar(pairs.torque_j), ar(pairs.touching), ar(pairs.i_begin), ar(pairs.j_begin),
+        ar(pairs.j_pairs);
     ar(wall_contacts.particle), ar(wall_contacts.wall), ar(wall_contacts.history), ar(wall_contacts.rolling),
         ar(wall_contacts.touching), ar(wall_contacts.begin), ar(wall_contacts.work_begin);
   }
 
  private:
-  // The slots in a checkpoint as two arrays, the forces and then the torques (their layout
-  // before they became one record per pair): checkpoints of either code load in the other.
-  template <class Ar>
-  void transfer_slots(Ar& ar) {
-    std::vector<Vec3> f, t;
-    if constexpr (Ar::kReading) {
-      ar(f), ar(t);
-      if (f.size() != t.size()) throw std::runtime_error("checkpoint: pair slot arrays of unequal length (damaged)");
-      pairs.slot.resize(f.size());
-      for (std::size_t c = 0; c < f.size(); ++c) pairs.slot[c] = {f[c], t[c]};
-    } else {
-      f.reserve(pairs.slot.size()), t.reserve(pairs.slot.size());
-      for (const PairSlot& s : pairs.slot) f.push_back(s.force), t.push_back(s.torque_j);
-      ar(f), ar(t);
-    }
-  }
   CellGrid make_grid(const Particles& p) const;
   void cell_starts_presorted(const Particles& p, const CellGrid& g);
   void sort_by_cell(Particles& p, const CellGrid& g);
