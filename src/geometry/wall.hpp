@@ -51,11 +51,17 @@ inline WallPoint closest_point(const Wall& w, const Vec3& c) {
 /// candidate test. At the bound itself the two can differ in the last bit, which no result
 /// sees: a candidate that far away cannot touch before the next build.
 inline bool closer_than(const Wall& w, const Vec3& c, double cut) {
-  if (w.type == WallType::Plane) return dot(c - w.point, w.normal) < cut;
-  const Vec3 q = c - w.point;
-  const double s = std::clamp(dot(q, w.u1), 0.0, w.len1);
-  const double t = std::clamp(dot(q, w.u2), 0.0, w.len2);
-  return norm2(q - s * w.u1 - t * w.u2) < cut * cut;
+  switch (w.type) {
+    case WallType::Plane:
+      return dot(c - w.point, w.normal) < cut;
+    case WallType::Rectangle: {
+      const Vec3 q = c - w.point;
+      const double s = std::clamp(dot(q, w.u1), 0.0, w.len1);
+      const double t = std::clamp(dot(q, w.u2), 0.0, w.len2);
+      return norm2(q - s * w.u1 - t * w.u2) < cut * cut;
+    }
+  }
+  return closest_point(w, c).distance < cut;  // a type with no fast case here
 }
 
 }  // namespace talus

@@ -5,6 +5,8 @@
 // body's spheres (x = X + R a, v = V + ω × R a, ω) against the scalar formulas, bit for bit.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -59,6 +61,46 @@ TEST(RigidBlock, RotateFreeManyGivesTheScalarBits) {
   EXPECT_GT(compared, 2000);
   EXPECT_GT(zero_axis, 300);
   EXPECT_GT(fast, 50);
+}
+
+// Blocks of slow bodies only, the usual case, which rotate_free_many runs without the long
+// series: half angles up to the short series' bound of 1e-3 and just past it (the block's test
+// of |π| must send those to the general lanes), the same bits as one body at a time.
+TEST(RigidBlock, SlowBlocksGiveTheScalarBits) {
+  std::mt19937_64 g(3301);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), u01(0.0, 1.0);
+  const double dt = 1e-5;
+  int compared = 0, near_bound = 0;
+  for (int round = 0; round < 200; ++round) {
+    const std::size_t n = 16 + static_cast<std::size_t>(round) % 17;
+    std::vector<Quat> q(n);
+    std::vector<Vec3> pi(n), ii(n);
+    // This round's largest half angle: 1e-9 .. 1e-3, a quarter of the rounds within 1 % of it.
+    const double top = round % 4 == 0 ? 1e-3 * (0.99 + 0.02 * u01(g)) : std::pow(10.0, -9.0 + 6.0 * u01(g));
+    near_bound += round % 4 == 0;
+    for (std::size_t b = 0; b < n; ++b) {
+      q[b] = normalized(Quat{u(g), u(g), u(g), u(g)});
+      ii[b] = Vec3{1.0 + u01(g), 1.0 + u01(g), 1.0 + u01(g)} * 1e5;
+      const double imax = std::max({ii[b].x, ii[b].y, ii[b].z});
+      const Vec3 dir = normalized(Vec3{u(g), u(g), u(g)});
+      // |π| so that dt/2 |π| max(1/I) (the largest half angle of the five turns) is `top` for
+      // one body of the block and below it for the others.
+      pi[b] = dir * (top * (b == 0 ? 1.0 : u01(g)) / (0.5 * dt * imax));
+    }
+    std::vector<Quat> q1 = q;
+    std::vector<Vec3> pi1 = pi;
+    for (std::size_t b = 0; b < n; ++b) rotate_free(q1[b], pi1[b], ii[b], dt);
+    rotate_free_many(q.data(), pi.data(), ii.data(), n, dt);
+    for (std::size_t b = 0; b < n; ++b) {
+      const double got[] = {q[b].w, q[b].x, q[b].y, q[b].z, pi[b].x, pi[b].y, pi[b].z};
+      const double want[] = {q1[b].w, q1[b].x, q1[b].y, q1[b].z, pi1[b].x, pi1[b].y, pi1[b].z};
+      for (int k = 0; k < 7; ++k)
+        ASSERT_TRUE(same_bits(got[k], want[k])) << "round " << round << " body " << b << " output " << k;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 4000);
+  EXPECT_EQ(near_bound, 50);
 }
 
 TEST(RigidBlock, PlacedSpheresGiveTheScalarBits) {
