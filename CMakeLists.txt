@@ -116,7 +116,7 @@ set(TALUS_LIB_SOURCES
 )
 # Code that runs once per run or study (the command line, input reading and checking, the
 # scenario's set-up, run folders, studies' planning and results, calibration's bookkeeping) is
-# compiled at -O1 in Release: 40-50 % less compile time for it, and a fresh clone's first
+# compiled at -O1 in Release: a quarter less compile time for it, and a fresh clone's first
 # command waits on the build (bench/JOURNAL.md). The steps, the fill, the observers and the
 # writers of frames keep -O3. Without -ffast-math the level changes no result (IEEE arithmetic,
 # contraction off): the golden state hashes are the check.
@@ -188,7 +188,10 @@ add_library(talus_cli OBJECT apps/talus/main.cpp)
 target_include_directories(talus_cli PRIVATE include src ${CMAKE_BINARY_DIR}/generated)
 target_compile_options(talus_cli PRIVATE ${TALUS_FP} ${TALUS_WARNINGS})
 target_compile_definitions(talus_cli PRIVATE TALUS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-target_link_libraries(talus_cli PRIVATE tomlplusplus::tomlplusplus fmt::fmt Eigen3::Eigen OpenMP::OpenMP_CXX CLI11::CLI11)
+target_link_libraries(talus_cli PRIVATE tomlplusplus::tomlplusplus fmt::fmt Eigen3::Eigen CLI11::CLI11)
+if(NOT TALUS_FUZZ)  # a fuzz build's OpenMP runtime comes with talus_lib (below)
+  target_link_libraries(talus_cli PRIVATE OpenMP::OpenMP_CXX)
+endif()
 add_executable(talus $<TARGET_OBJECTS:talus_cli>)
 target_link_libraries(talus PRIVATE talus_lib)
 # `talus plot` runs this copy, beside the executable.

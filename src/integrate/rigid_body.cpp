@@ -1,6 +1,5 @@
 #include "integrate/rigid_body.hpp"
 
-#include <algorithm>
 #include <bit>
 #include <cstdint>
 
@@ -92,14 +91,15 @@ void rotate_lanes_short(RotationLanes& r, int n, double dt) {
 }
 
 // Whether every angle of the block's five turns takes the short series: each turn's angle is
-// at most dt |π| max(1/I) (a turn keeps |π|, to round-off, which the 1e-6 margin covers), and
-// its half is what the series is taken of. Not finite: false, the general lanes.
+// at most dt |π| |1/I| (a turn keeps |π|, to round-off, which the 1e-6 margin covers; |1/I|,
+// the norm of the three, bounds the largest), and its half is what the series is taken of.
+// Anything not finite compares false: the general lanes.
 bool short_angles_only(const RotationLanes& r, int n, double dt) {
   bool all = true;
   for (int k = 0; k < n; ++k) {
     const double pi2 = r.p0[k] * r.p0[k] + r.p1[k] * r.p1[k] + r.p2[k] * r.p2[k];
-    const double ii = std::max({r.i0[k], r.i1[k], r.i2[k]});
-    all = all & (0.25 * dt * dt * pi2 * ii * ii < 1e-6 * (1.0 - 1e-6));
+    const double ii2 = r.i0[k] * r.i0[k] + r.i1[k] * r.i1[k] + r.i2[k] * r.i2[k];
+    all = all & (0.25 * dt * dt * pi2 * ii2 < 1e-6 * (1.0 - 1e-6));
   }
   return all;
 }

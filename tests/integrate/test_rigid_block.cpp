@@ -22,6 +22,25 @@ namespace {
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
+// rotate_free_many on the bodies against rotate_free one body at a time: the same bits for
+// orientation and angular momentum, or the first output that differs.
+testing::AssertionResult many_gives_scalar_bits(std::vector<Quat> q, std::vector<Vec3> pi, const std::vector<Vec3>& ii,
+                                                double dt) {
+  const std::size_t n = q.size();
+  std::vector<Quat> q1 = q;
+  std::vector<Vec3> pi1 = pi;
+  for (std::size_t b = 0; b < n; ++b) rotate_free(q1[b], pi1[b], ii[b], dt);
+  rotate_free_many(q.data(), pi.data(), ii.data(), n, dt);
+  for (std::size_t b = 0; b < n; ++b) {
+    const double got[] = {q[b].w, q[b].x, q[b].y, q[b].z, pi[b].x, pi[b].y, pi[b].z};
+    const double want[] = {q1[b].w, q1[b].x, q1[b].y, q1[b].z, pi1[b].x, pi1[b].y, pi1[b].z};
+    for (int k = 0; k < 7; ++k)
+      if (!same_bits(got[k], want[k]))
+        return testing::AssertionFailure() << "body " << b << " output " << k << ": " << got[k] << " vs " << want[k];
+  }
+  return testing::AssertionSuccess();
+}
+
 TEST(RigidBlock, RotateFreeManyGivesTheScalarBits) {
   std::mt19937_64 g(1217);
   std::uniform_real_distribution<double> u(-1.0, 1.0), u01(0.0, 1.0);
@@ -45,18 +64,8 @@ TEST(RigidBlock, RotateFreeManyGivesTheScalarBits) {
       if (b % 15 == 0) pi[b].z = -0.0;  // then the x rotation turns (−0, −0): no change either
       fast += std::fabs(0.25 * dt * pi[b].x * ii[b].x) >= 1e-2;
     }
-    std::vector<Quat> q1 = q;
-    std::vector<Vec3> pi1 = pi;
-    for (std::size_t b = 0; b < n; ++b) rotate_free(q1[b], pi1[b], ii[b], dt);
-    rotate_free_many(q.data(), pi.data(), ii.data(), n, dt);
-    for (std::size_t b = 0; b < n; ++b) {
-      const double got[] = {q[b].w, q[b].x, q[b].y, q[b].z, pi[b].x, pi[b].y, pi[b].z};
-      const double want[] = {q1[b].w, q1[b].x, q1[b].y, q1[b].z, pi1[b].x, pi1[b].y, pi1[b].z};
-      for (int k = 0; k < 7; ++k)
-        ASSERT_TRUE(same_bits(got[k], want[k])) << "round " << round << " body " << b << " output " << k << ": "
-                                                << got[k] << " vs " << want[k];
-      ++compared;
-    }
+    ASSERT_TRUE(many_gives_scalar_bits(q, pi, ii, dt)) << "round " << round;
+    compared += static_cast<int>(n);
   }
   EXPECT_GT(compared, 2000);
   EXPECT_GT(zero_axis, 300);
@@ -81,23 +90,13 @@ TEST(RigidBlock, SlowBlocksGiveTheScalarBits) {
     for (std::size_t b = 0; b < n; ++b) {
       q[b] = normalized(Quat{u(g), u(g), u(g), u(g)});
       ii[b] = Vec3{1.0 + u01(g), 1.0 + u01(g), 1.0 + u01(g)} * 1e5;
-      const double imax = std::max({ii[b].x, ii[b].y, ii[b].z});
       const Vec3 dir = normalized(Vec3{u(g), u(g), u(g)});
-      // |π| so that dt/2 |π| max(1/I) (the largest half angle of the five turns) is `top` for
-      // one body of the block and below it for the others.
-      pi[b] = dir * (top * (b == 0 ? 1.0 : u01(g)) / (0.5 * dt * imax));
+      // |π| so that dt/2 |π| |1/I| (the block's bound on the half angles of the five turns) is
+      // `top` for one body of the block and below it for the others.
+      pi[b] = dir * (top * (b == 0 ? 1.0 : u01(g)) / (0.5 * dt * norm(ii[b])));
     }
-    std::vector<Quat> q1 = q;
-    std::vector<Vec3> pi1 = pi;
-    for (std::size_t b = 0; b < n; ++b) rotate_free(q1[b], pi1[b], ii[b], dt);
-    rotate_free_many(q.data(), pi.data(), ii.data(), n, dt);
-    for (std::size_t b = 0; b < n; ++b) {
-      const double got[] = {q[b].w, q[b].x, q[b].y, q[b].z, pi[b].x, pi[b].y, pi[b].z};
-      const double want[] = {q1[b].w, q1[b].x, q1[b].y, q1[b].z, pi1[b].x, pi1[b].y, pi1[b].z};
-      for (int k = 0; k < 7; ++k)
-        ASSERT_TRUE(same_bits(got[k], want[k])) << "round " << round << " body " << b << " output " << k;
-      ++compared;
-    }
+    ASSERT_TRUE(many_gives_scalar_bits(q, pi, ii, dt)) << "round " << round;
+    compared += static_cast<int>(n);
   }
   EXPECT_GT(compared, 4000);
   EXPECT_EQ(near_bound, 50);
