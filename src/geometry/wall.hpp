@@ -31,16 +31,21 @@ struct WallPoint {
   double distance;  ///< centre-to-wall distance along normal (plane: signed)
 };
 
+/// A rectangle's closest point to c, as the offset from it to c.
+inline Vec3 rectangle_offset(const Wall& w, const Vec3& c) {
+  const Vec3 q = c - w.point;
+  const double s = std::clamp(dot(q, w.u1), 0.0, w.len1);
+  const double t = std::clamp(dot(q, w.u2), 0.0, w.len2);
+  return q - s * w.u1 - t * w.u2;
+}
+
 /// Closest point query. A plane is one-sided (a centre behind it gives a negative distance,
 /// i.e. an overlap larger than the radius, which the engine reports as a fault); a rectangle
 /// is two-sided and includes its edges and corners, so a sphere hitting the edge of a board
 /// is pushed along the edge normal.
 inline WallPoint closest_point(const Wall& w, const Vec3& c) {
   if (w.type == WallType::Plane) return {w.normal, dot(c - w.point, w.normal)};
-  const Vec3 q = c - w.point;
-  const double s = std::clamp(dot(q, w.u1), 0.0, w.len1);
-  const double t = std::clamp(dot(q, w.u2), 0.0, w.len2);
-  const Vec3 d = q - s * w.u1 - t * w.u2;
+  const Vec3 d = rectangle_offset(w, c);
   const double dist = norm(d);
   if (dist > 1e-12) return {d * (1.0 / dist), dist};
   return {w.normal, 0.0};
@@ -54,12 +59,8 @@ inline bool closer_than(const Wall& w, const Vec3& c, double cut) {
   switch (w.type) {
     case WallType::Plane:
       return dot(c - w.point, w.normal) < cut;
-    case WallType::Rectangle: {
-      const Vec3 q = c - w.point;
-      const double s = std::clamp(dot(q, w.u1), 0.0, w.len1);
-      const double t = std::clamp(dot(q, w.u2), 0.0, w.len2);
-      return norm2(q - s * w.u1 - t * w.u2) < cut * cut;
-    }
+    case WallType::Rectangle:
+      return norm2(rectangle_offset(w, c)) < cut * cut;
   }
   return closest_point(w, c).distance < cut;  // a type with no fast case here
 }
