@@ -117,14 +117,14 @@ set(TALUS_LIB_SOURCES
 # Code that runs once per run or study (the command line, input reading and checking, the
 # scenario's set-up, run folders, studies' planning and results, calibration's bookkeeping) is
 # compiled at -O1 in Release: a quarter less compile time for it, and a fresh clone's first
-# command waits on the build (bench/JOURNAL.md). The steps, the fill, the observers and the
-# writers of frames keep -O3. Without -ffast-math the level changes no result (IEEE arithmetic,
+# command waits on the build (bench/JOURNAL.md). The steps, the fill, the observers, the
+# writers of frames and the lab tests (which look at their rock every few steps) keep -O3. Without -ffast-math the level changes no result (IEEE arithmetic,
 # contraction off): the golden state hashes are the check.
 set(TALUS_COLD_SOURCES
   apps/talus/main.cpp
   src/core/error.cpp src/core/input_file.cpp
   src/study/plan.cpp src/study/results.cpp src/study/scheduler.cpp src/study/study.cpp src/study/ranks.cpp
-  src/calibrate/calibrate.cpp src/calibrate/measurements.cpp src/calibrate/lab_tests.cpp
+  src/calibrate/calibrate.cpp src/calibrate/measurements.cpp
   src/scenario/schema.cpp src/scenario/scenario.cpp src/scenario/load.cpp src/scenario/cross_check.cpp
   src/scenario/extract.cpp src/scenario/extract_bodies.cpp src/scenario/extract_run.cpp
   src/scenario/extract_walls.cpp src/scenario/build.cpp src/scenario/timestep.cpp
